@@ -1,0 +1,203 @@
+"""The public Python API: Settings, Renderer, render(), capture(). The CLI and tests use it.
+
+    from atoll.api import Renderer, Settings
+    r = Renderer()
+    frame = r.render(Settings(width=640, height=360, camera="beach"))
+    frame.save("island.png")
+    depth = r.capture("linear_depth")        # numpy (H, W, 1) float32
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from .errors import UsageError
+from .frame.frame import build_passes
+from .frame.uniforms import SIZE as FRAME_UNIFORM_SIZE, pack_frame
+from .gpu.device import Gpu, create_gpu
+from .gpu.mesh import SceneGpu, sea_mesh, upload_mesh
+from .graph import FrameContext, FrameGraph, PassStats
+from .images import viewable, write_png
+from .scene.scene import SEA_EXTENT, Scene, build_scene
+from .scene.sun import Sun, parse_time
+
+MAX_SIZE = 8192
+
+
+@dataclass
+class Settings:
+    width: int = 1280
+    height: int = 720
+    seed: int = 1
+    time: str = "17:00"
+    latitude: float = 12.0
+    day_of_year: int = 172
+    camera: str | None = None            # a preset name; default "overview"
+    eye: tuple[float, float, float] | None = None
+    look_at: tuple[float, float, float] | None = None
+    disable: tuple[str, ...] = ()
+    exposure: float = 1.0
+    seconds: float = 0.0                 # animation time (waves, wind, clouds)
+
+    def validate(self, max_size: int = MAX_SIZE) -> None:
+        for name in ("width", "height"):
+            v = getattr(self, name)
+            if not isinstance(v, int) or not 1 <= v <= max_size:
+                raise UsageError(f"--{name} {v}: must be a whole number of pixels from 1 to {max_size}")
+        if not isinstance(self.seed, int) or self.seed < 0:
+            raise UsageError(f"--seed {self.seed}: must be a non-negative integer")
+        if not -90 <= self.latitude <= 90:
+            raise UsageError(f"--latitude {self.latitude}: must be within -90..90")
+        if not 1 <= self.day_of_year <= 366:
+            raise UsageError(f"--day {self.day_of_year}: must be within 1..366")
+        if not (self.exposure > 0 and np.isfinite(self.exposure)):
+            raise UsageError(f"--exposure {self.exposure}: must be a positive number")
+        parse_time(self.time)
+
+    def sun(self) -> Sun:
+        return Sun(parse_time(self.time), self.latitude, self.day_of_year)
+
+
+@dataclass
+class Frame:
+    """One rendered frame: the 8-bit sRGB image and what it took."""
+
+    image: np.ndarray                    # (H, W, 4) uint8, sRGB
+    stats: list[PassStats]
+    settings: Settings
+    camera: object
+    scene: Scene
+    wall_ms: float
+    adapter: dict = field(default_factory=dict)
+
+    def save(self, path: str | Path) -> None:
+        write_png(path, self.image[..., :3])
+
+    def totals(self) -> dict:
+        gpu = [s.gpu_ms for s in self.stats if s.gpu_ms is not None]
+        return {"cpu_ms": sum(s.cpu_ms for s in self.stats), "gpu_ms": sum(gpu) if gpu else None,
+                "draw_calls": sum(s.draws for s in self.stats), "triangles": sum(s.triangles for s in self.stats),
+                "wall_ms": self.wall_ms}
+
+
+class Renderer:
+    """Owns the device, the scene's GPU data and the frame graph; renders frames on demand."""
+
+    def __init__(self, adapter: str | None = None, gpu: Gpu | None = None):
+        self.gpu = gpu or create_gpu(adapter)
+        import wgpu
+
+        self.ctx = FrameContext(gpu=self.gpu)
+        self.ctx.frame_buffer = self.gpu.device.create_buffer(
+            label="frame-uniforms", size=FRAME_UNIFORM_SIZE,
+            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+        self.graph: FrameGraph | None = None
+        self._seed: int | None = None
+        self._size: tuple[int, int] | None = None
+        self.last: Frame | None = None
+
+    @property
+    def max_size(self) -> int:
+        return min(MAX_SIZE, int(self.gpu.device.limits.get("max-texture-dimension-2d", MAX_SIZE)))
+
+    def _prepare(self, s: Settings) -> tuple[Scene, object]:
+        s.validate(self.max_size)
+        disabled = frozenset(s.disable)
+        if self.graph is None or self.graph.disabled != disabled:
+            self.graph = FrameGraph(build_passes(), disabled)
+            self._size = None
+        scene = build_scene(s.seed, s.sun())
+        camera = scene.camera(s.camera, s.eye, s.look_at, aspect=s.width / s.height)
+        if self._seed != s.seed:
+            t = scene.terrain
+            sv, si = sea_mesh(SEA_EXTENT)
+            self.ctx.scene_gpu = SceneGpu(upload_mesh(self.gpu.device, t.vertices, t.indices, "terrain"),
+                                          upload_mesh(self.gpu.device, sv, si, "sea"))
+            self._seed = s.seed
+        self.ctx.scene = scene
+        if self._size != (s.width, s.height):
+            self.graph.allocate(self.ctx, s.width, s.height)
+            self._size = (s.width, s.height)
+        return scene, camera
+
+    def render(self, settings: Settings | None = None) -> Frame:
+        s = settings or Settings()
+        t0 = time.perf_counter()
+        scene, camera = self._prepare(s)
+        self.ctx.settings = s
+        self.ctx.terrain_draws = scene.terrain.select_draws(camera.eye, camera.frustum_planes())
+        self.gpu.device.queue.write_buffer(
+            self.ctx.frame_buffer, 0, pack_frame(camera, scene.sun, s.width, s.height, s.seconds, s.exposure))
+        stats = self.graph.run(self.ctx)
+        image = self.graph.capture("ldr_color")
+        frame = Frame(image, stats, s, camera, scene, (time.perf_counter() - t0) * 1e3, self.gpu.info)
+        self.last = frame
+        return frame
+
+    def capture(self, name: str) -> np.ndarray:
+        """A resource of the last rendered frame as numpy, (H, W, C) in its own dtype."""
+        if self.graph is None or self.graph.ctx is None:
+            raise UsageError("render a frame before capturing its resources")
+        return self.graph.capture(name)
+
+    def resources(self) -> dict[str, dict]:
+        ctx = self.graph.ctx
+        out = {}
+        for name, tex in self.graph.resources.items():
+            t = ctx.textures[name]
+            out[name] = {"format": ctx.formats[name], "size": [t.size[0], t.size[1]],
+                         "writers": self.graph.writers[name], "about": tex.about}
+        return out
+
+
+def frame_report(renderer: Renderer, frame: Frame) -> dict:
+    """Everything frame.json holds about one frame."""
+    stats = {s.name: s for s in frame.stats}
+    passes = []
+    for d in renderer.graph.describe():
+        d.update(stats[d["name"]].to_dict())
+        passes.append(d)
+    return {
+        "atoll": __import__("atoll").__version__,
+        "settings": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(frame.settings).items()},
+        "adapter": frame.adapter,
+        "passes": passes,
+        "totals": frame.totals(),
+        "resources": renderer.resources(),
+        "camera": frame.camera.to_dict(),
+        "sun": frame.scene.sun.to_dict(),
+        "seed": frame.settings.seed,
+        "terrain": frame.scene.terrain.to_dict(),
+    }
+
+
+def write_capture(renderer: Renderer, frame: Frame, out_dir: str | Path) -> list[Path]:
+    """DIR/frame.json plus, per resource, NAME.npy (raw) and NAME.png (viewable)."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    report = frame_report(renderer, frame)
+    written = []
+    for name, info in report["resources"].items():
+        try:
+            data = renderer.capture(name)
+        except UsageError as e:
+            info["capture"] = f"not captured: {e}"
+            continue
+        np.save(out / f"{name}.npy", data)
+        write_png(out / f"{name}.png", viewable(data, info["format"]))
+        info["files"] = [f"{name}.npy", f"{name}.png"]
+        written += [out / f"{name}.npy", out / f"{name}.png"]
+    (out / "frame.json").write_text(json.dumps(report, indent=2))
+    written.append(out / "frame.json")
+    return written
+
+
+def render(settings: Settings | None = None, adapter: str | None = None, **kw) -> Frame:
+    """Render one frame with a fresh renderer: `render(width=640, height=360, camera="beach")`."""
+    s = replace(settings or Settings(), **kw)
+    return Renderer(adapter).render(s)

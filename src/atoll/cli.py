@@ -1,0 +1,197 @@
+"""The `atoll` command: render | capture | passes. Thin: parses, checks, calls the API.
+
+Every failure the user can fix prints one line, `atoll: error: ...`, and exits non-zero.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from .errors import AtollError, UsageError
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # argparse prints usage + message; we print one line
+        raise UsageError(message)
+
+
+def _triple(text: str) -> tuple[float, float, float]:
+    try:
+        parts = tuple(float(p) for p in text.split(","))
+    except ValueError:
+        parts = ()
+    if len(parts) != 3 or not all(abs(p) < 1e7 for p in parts):
+        raise argparse.ArgumentTypeError(f"expected X,Y,Z in metres, got {text!r}")
+    return parts
+
+
+def _names(text: str) -> tuple[str, ...]:
+    return tuple(n.strip() for n in text.split(",") if n.strip())
+
+
+def _add_frame_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--width", type=int, default=1280, help="output width in pixels (default 1280)")
+    p.add_argument("--height", type=int, default=720, help="output height in pixels (default 720)")
+    p.add_argument("--seed", type=int, default=1, help="island seed (default 1)")
+    p.add_argument("--time", default="17:00", help="local solar time HH:MM (default 17:00)")
+    p.add_argument("--latitude", type=float, default=12.0, help="degrees north (default 12)")
+    p.add_argument("--day", type=int, default=172, help="day of the year (default 172, midsummer)")
+    p.add_argument("--camera", default=None, help="camera preset: overview (default), beach, summit, sea")
+    p.add_argument("--eye", type=_triple, default=None, help="camera position X,Y,Z (with --look-at)")
+    p.add_argument("--look-at", type=_triple, default=None, help="point the camera looks at X,Y,Z")
+    p.add_argument("--disable", type=_names, default=(), help="passes to switch off, comma-separated")
+    p.add_argument("--exposure", type=float, default=1.0, help="exposure multiplier (default 1)")
+    p.add_argument("--adapter", default=None, choices=None,
+                   help="auto (default: a GPU, else lavapipe), gpu or cpu; also ATOLL_ADAPTER")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="atoll", description="The Crysis frame, re-created on WebGPU: a procedural island.")
+    parser.add_argument("--version", action="version", version=f"atoll {__import__('atoll').__version__}")
+    sub = parser.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
+    r = sub.add_parser("render", help="render the island to a PNG")
+    r.add_argument("--out", default="out/island.png", help="PNG to write (default out/island.png)")
+    _add_frame_options(r)
+    c = sub.add_parser("capture", help="render and write every resource of the frame, with frame.json")
+    c.add_argument("--out", required=True, help="directory to write")
+    _add_frame_options(c)
+    sub.add_parser("passes", help="list the frame's passes and what each reads and writes")
+    return parser
+
+
+def _settings(args):
+    from .api import Settings
+
+    if (args.eye is None) != (args.look_at is None):
+        raise UsageError("--eye and --look-at go together")
+    s = Settings(width=args.width, height=args.height, seed=args.seed, time=args.time, latitude=args.latitude,
+                 day_of_year=args.day, camera=args.camera, eye=args.eye, look_at=args.look_at,
+                 disable=args.disable, exposure=args.exposure)
+    s.validate()
+    from .frame.frame import pass_names
+    from .scene.scene import PRESET_ABOUT
+
+    if s.camera is not None and s.camera not in PRESET_ABOUT:
+        raise UsageError(f"unknown camera {s.camera!r} (presets: {', '.join(PRESET_ABOUT)})")
+    unknown = [n for n in s.disable if n not in pass_names()]
+    if unknown:
+        raise UsageError(f"--disable: unknown pass {unknown[0]!r} (passes: {', '.join(pass_names())})")
+    return s
+
+
+def _writable_file(path: str) -> Path:
+    p = Path(path)
+    if p.suffix.lower() != ".png":
+        raise UsageError(f"--out {path}: the output must be a .png file")
+    if p.is_dir():
+        raise UsageError(f"--out {path}: is a directory")
+    try:
+        p.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise UsageError(f"--out {path}: cannot create {p.parent}: {e.strerror}") from None
+    _probe_write(p.parent, path)
+    return p
+
+
+def _probe_write(folder: Path, shown: str) -> None:
+    """Write permission bits lie to root (and about /proc): create and remove a real file."""
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".atoll-probe-", dir=folder)
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as e:
+        raise UsageError(f"--out {shown}: not writable ({e.strerror})") from None
+
+
+def _writable_dir(path: str) -> Path:
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise UsageError(f"--out {path}: exists and is not a directory")
+    parent = p if p.exists() else next((q for q in p.parents if q.exists()), Path("."))
+    _probe_write(parent, path)
+    return p
+
+
+def _progress(msg: str) -> None:
+    print(f"atoll: {msg}", file=sys.stderr, flush=True)
+
+
+def cmd_render(args) -> int:
+    from .api import Renderer
+
+    settings = _settings(args)
+    out = _writable_file(args.out)
+    t0 = time.perf_counter()
+    renderer = Renderer(args.adapter)
+    frame = renderer.render(settings)
+    try:
+        frame.save(out)
+    except OSError as e:
+        raise AtollError(f"--out {args.out}: {e.strerror or e}") from None
+    tot = frame.totals()
+    gpu = f", GPU {tot['gpu_ms']:.1f} ms" if tot["gpu_ms"] is not None else ""
+    _progress(f"wrote {out} ({settings.width}x{settings.height}, {frame.adapter['device']}, "
+              f"frame {frame.wall_ms:.0f} ms{gpu}, total {time.perf_counter() - t0:.1f} s)")
+    return 0
+
+
+def cmd_capture(args) -> int:
+    from .api import Renderer, write_capture
+
+    settings = _settings(args)
+    out = _writable_dir(args.out)
+    renderer = Renderer(args.adapter)
+    frame = renderer.render(settings)
+    try:
+        files = write_capture(renderer, frame, out)
+    except OSError as e:
+        raise AtollError(f"--out {args.out}: {e.strerror or e}") from None
+    _progress(f"wrote {len(files)} files to {out} (frame.json, {len(files) // 2} resources)")
+    return 0
+
+
+def cmd_passes(args) -> int:
+    from .frame.frame import build_passes
+    from .graph import FrameGraph
+
+    graph = FrameGraph(build_passes())
+    for i, p in enumerate(graph.describe(), 1):
+        print(f"{i:2d}. {p['name']:<10} {p['purpose']}")
+        print(f"    reads:  {', '.join(p['reads']) or '-'}")
+        print(f"    writes: {', '.join(p['writes'])}")
+    print("\nresources:")
+    for name, t in graph.resources.items():
+        size = f"{t.fixed[0]}x{t.fixed[1]}" if t.fixed else f"{t.scale:g} x screen"
+        print(f"  {name:<13} {t.format:<14} {size:<11} {t.about}")
+    return 0
+
+
+COMMANDS = {"render": cmd_render, "capture": cmd_capture, "passes": cmd_passes}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        if not args.command:
+            parser.print_help()
+            return 2
+        return COMMANDS[args.command](args)
+    except AtollError as e:
+        print(f"atoll: error: {e}", file=sys.stderr)
+        return e.exit_code
+    except KeyboardInterrupt:
+        print("atoll: interrupted", file=sys.stderr)
+        return 130
+    except MemoryError:
+        print("atoll: error: out of memory (try a smaller --width/--height)", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,1 @@
+"""The frame: its passes in order (frame.py) and the per-frame uniforms (uniforms.py)."""

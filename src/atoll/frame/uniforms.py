@@ -1,0 +1,52 @@
+"""The Frame uniform block (mirrors shaders/frame.wgsl): packed with numpy, one write per frame."""
+
+from __future__ import annotations
+
+import numpy as np
+
+# (name, float32 count); every field is a mat4 or vec4, so WGSL's layout has no padding.
+FIELDS = (
+    ("view", 16), ("proj", 16), ("view_proj", 16), ("inv_view_proj", 16),
+    ("cam_pos", 4), ("cam", 4), ("far_corners", 16), ("screen", 4),
+    ("sun_dir", 4), ("sun_color", 4), ("ambient", 4), ("sky_zenith", 4), ("sky_horizon", 4),
+    ("post", 4),
+)
+SIZE = 4 * sum(n for _, n in FIELDS)
+
+
+def _mat(m: np.ndarray) -> np.ndarray:
+    return np.asarray(m, dtype=np.float64).T.ravel()  # WGSL matrices are column-major
+
+
+def _vec4(v, w: float = 0.0) -> np.ndarray:
+    v = np.asarray(v, dtype=np.float64).ravel()
+    return np.concatenate([v, np.full(4 - len(v), w)])
+
+
+def sky_colors(sun) -> tuple[np.ndarray, np.ndarray]:
+    """Placeholder sky: zenith and horizon colours from the sun's elevation (HDR)."""
+    s = float(np.clip(sun.direction()[2], -0.2, 1.0))
+    day = np.clip((s + 0.1) / 0.3, 0.0, 1.0)
+    zenith = day * np.array([0.16, 0.34, 0.85]) * (0.7 + 0.6 * max(s, 0)) + (1 - day) * np.array([0.004, 0.006, 0.015])
+    warm = np.clip(1.0 - s / 0.35, 0.0, 1.0)
+    horizon_day = np.array([0.70, 0.80, 0.95]) * (1 - warm) + np.array([1.10, 0.62, 0.36]) * warm
+    horizon = day * horizon_day * (0.8 + 0.4 * max(s, 0)) + (1 - day) * np.array([0.01, 0.012, 0.025])
+    return zenith, horizon
+
+
+def pack_frame(camera, sun, width: int, height: int, time_s: float = 0.0, exposure: float = 1.0) -> bytes:
+    view, proj = camera.view(), camera.proj()
+    vp = proj @ view
+    zenith, horizon = sky_colors(sun)
+    parts = {
+        "view": _mat(view), "proj": _mat(proj), "view_proj": _mat(vp), "inv_view_proj": _mat(np.linalg.inv(vp)),
+        "cam_pos": _vec4(camera.eye, 1.0),
+        "cam": _vec4([camera.near, camera.far, 1.0 / camera.far, time_s]),
+        "far_corners": np.concatenate([_vec4(c) for c in camera.far_corners()]),
+        "screen": _vec4([width, height, 1.0 / width, 1.0 / height]),
+        "sun_dir": _vec4(sun.direction()), "sun_color": _vec4(sun.color()), "ambient": _vec4(sun.ambient()),
+        "sky_zenith": _vec4(zenith), "sky_horizon": _vec4(horizon), "post": _vec4([exposure]),
+    }
+    data = np.concatenate([parts[name] for name, _ in FIELDS]).astype(np.float32)
+    assert data.nbytes == SIZE
+    return data.tobytes()

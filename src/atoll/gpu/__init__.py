@@ -1,0 +1,1 @@
+"""GPU plumbing: device and adapter, WGSL loading, readback, timestamp queries."""

@@ -1,0 +1,68 @@
+"""What a pass sees while it sets up and encodes: device, resources, frame uniforms, scene, stats."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..gpu.wgsl import compile_wgsl
+
+
+@dataclass
+class FrameContext:
+    gpu: object                      # gpu.device.Gpu
+    width: int = 0
+    height: int = 0
+    textures: dict = field(default_factory=dict)   # name -> GPUTexture
+    formats: dict = field(default_factory=dict)    # name -> format string
+    frame_buffer: object = None      # the Frame uniform buffer (shaders/frame.wgsl)
+    scene: object = None             # scene.scene.Scene (CPU data)
+    scene_gpu: object = None         # gpu buffers of the scene (api.SceneGpu)
+    terrain_draws: list = field(default_factory=list)  # this frame's (first_index, count) ranges
+    settings: object = None
+    timer: object = None             # gpu.timing.GpuTimer or None
+    current: str = ""                # the pass being encoded
+    draws: dict = field(default_factory=dict)      # pass -> draw calls this frame
+    triangles: dict = field(default_factory=dict)  # pass -> triangles this frame
+    _pipelines: dict = field(default_factory=dict)
+
+    @property
+    def device(self):
+        return self.gpu.device
+
+    def view(self, name: str):
+        return self.textures[name].create_view()
+
+    def size_of(self, name: str) -> tuple[int, int]:
+        t = self.textures[name]
+        return t.size[0], t.size[1]
+
+    def pipeline(self, key, factory):
+        """Cache pipelines (and other immutable objects) across graph re-allocations."""
+        if key not in self._pipelines:
+            self._pipelines[key] = factory()
+        return self._pipelines[key]
+
+    def shader(self, pass_file: str, wgsl: str, defines: dict | None = None):
+        """Compile `wgsl` from beside the pass module `pass_file`, cached, errors naming the pass."""
+        path = Path(pass_file).resolve().parent / wgsl
+        key = ("shader", str(path), tuple(sorted((defines or {}).items())))
+        return self.pipeline(key, lambda: compile_wgsl(self.device, path, label=self.current or wgsl, defines=defines))
+
+    def render_pass(self, encoder, **desc):
+        tw = self.timer.writes(self.current) if self.timer else None
+        if tw:
+            desc["timestamp_writes"] = tw
+        return encoder.begin_render_pass(label=self.current, **desc)
+
+    def compute_pass(self, encoder):
+        tw = self.timer.writes(self.current) if self.timer else None
+        return encoder.begin_compute_pass(label=self.current, **({"timestamp_writes": tw} if tw else {}))
+
+    def count(self, draws: int = 1, triangles: int = 0) -> None:
+        self.draws[self.current] = self.draws.get(self.current, 0) + draws
+        self.triangles[self.current] = self.triangles.get(self.current, 0) + triangles
+
+    @staticmethod
+    def groups(width: int, height: int, size: int = 8) -> tuple[int, int, int]:
+        return (width + size - 1) // size, (height + size - 1) // size, 1

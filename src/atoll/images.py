@@ -1,0 +1,39 @@
+"""Arrays to viewable 8-bit pictures: single channels in grey, HDR colour tone-mapped for display."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+
+def viewable(array: np.ndarray, fmt: str) -> np.ndarray:
+    """(H, W, C) texture data -> (H, W) grey or (H, W, 3) RGB uint8 for a PNG."""
+    a = np.asarray(array)
+    if a.dtype == np.uint8:
+        return a[..., 0] if a.shape[-1] == 1 else a[..., :3] if a.shape[-1] >= 3 else a[..., 0]
+    a = a.astype(np.float32)
+    if a.shape[-1] == 1 or a.shape[-1] == 2:
+        x = np.nan_to_num(a[..., 0], nan=0.0, posinf=1.0, neginf=0.0)
+        lo, hi = (0.0, 1.0) if (x.min() >= 0 and x.max() <= 1) else (float(x.min()), float(x.max()))
+        return np.round(np.clip((x - lo) / max(hi - lo, 1e-12), 0, 1) * 255).astype(np.uint8)
+    rgb = np.nan_to_num(a[..., :3], nan=0.0, posinf=64.0, neginf=0.0)
+    rgb = 1.0 - np.exp(-np.maximum(rgb, 0))      # display only: the same curve as the placeholder resolve
+    srgb = np.where(rgb <= 0.0031308, rgb * 12.92, 1.055 * np.power(rgb, 1 / 2.4) - 0.055)
+    return np.round(np.clip(srgb, 0, 1) * 255).astype(np.uint8)
+
+
+def write_png(path: str | Path, pixels: np.ndarray) -> None:
+    """Write atomically: a temporary file beside the target, renamed into place."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            Image.fromarray(pixels).save(f, format="PNG")
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

@@ -1,0 +1,39 @@
+"""Z-prepass: hardware depth + stencil and, in the same draw (MRT), linear depth d = z_view / far.
+
+Every later effect reads `linear_depth` (r32float, sky exactly 1.0); the main pass tests against
+`depth` with EQUAL and never writes it, so its expensive shading runs once per pixel.
+"""
+
+from __future__ import annotations
+
+from ...gpu.mesh import frame_bind_group, geometry_pipeline
+from ...graph import Pass, Tex
+from ...graph.pass_base import DEPTH_STENCIL
+
+
+class ZPrepass(Pass):
+    name = "zprepass"
+    purpose = "depth, stencil and camera-space linear depth (R32F) of all opaque geometry"
+    creates = (
+        Tex("depth", DEPTH_STENCIL, neutral=(1.0,), about="hardware depth + stencil (depth test only after this)"),
+        Tex("linear_depth", "r32float", neutral=(1.0, 0, 0, 0), about="z_view / far; sky = 1.0"),
+    )
+
+    def setup(self, ctx) -> None:
+        module = ctx.shader(__file__, "zprepass.wgsl")
+        self.pipeline = geometry_pipeline(ctx, module, self.name, "r32float", depth_write=True, depth_compare="less")
+        self.bind = frame_bind_group(ctx, self.pipeline)
+
+    def encode(self, ctx, encoder) -> None:
+        rp = ctx.render_pass(
+            encoder,
+            color_attachments=[{"view": ctx.view("linear_depth"), "clear_value": (1.0, 0, 0, 0),
+                                "load_op": "clear", "store_op": "store"}],
+            depth_stencil_attachment={"view": ctx.view("depth"), "depth_clear_value": 1.0,
+                                      "depth_load_op": "clear", "depth_store_op": "store",
+                                      "stencil_clear_value": 0, "stencil_load_op": "clear",
+                                      "stencil_store_op": "store"})
+        rp.set_pipeline(self.pipeline)
+        rp.set_bind_group(0, self.bind)
+        ctx.scene_gpu.draw(ctx, rp)
+        rp.end()

@@ -1,0 +1,1 @@
+"""Scene data and its CPU generation (numpy): camera, sun, terrain."""

@@ -1,0 +1,92 @@
+"""The camera: eye + look-at, a perspective projection for WebGPU's 0..1 clip z.
+
+World: metres, Z up, right-handed. View space: right-handed, looking down -Z, so the view-space
+distance along the forward axis is z_view = -(V p).z. Linear depth is d = z_view / far.
+Matrices are float64 numpy arrays for column vectors (clip = P @ V @ p).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def _normalize(v: np.ndarray) -> np.ndarray:
+    n = float(np.linalg.norm(v))
+    return v / n if n > 0 else v
+
+
+@dataclass
+class Camera:
+    eye: tuple[float, float, float]
+    target: tuple[float, float, float]
+    fov_y_deg: float = 60.0
+    near: float = 0.25
+    far: float = 8000.0
+    aspect: float = 16 / 9
+
+    def basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(right, up, forward) unit vectors in world space."""
+        eye = np.asarray(self.eye, dtype=np.float64)
+        fwd = _normalize(np.asarray(self.target, dtype=np.float64) - eye)
+        world_up = np.array([0.0, 0.0, 1.0])
+        if abs(float(fwd @ world_up)) > 0.999:  # looking straight up or down: pick north as "up"
+            world_up = np.array([0.0, 1.0, 0.0])
+        right = _normalize(np.cross(fwd, world_up))
+        up = np.cross(right, fwd)
+        return right, up, fwd
+
+    def view(self) -> np.ndarray:
+        r, u, f = self.basis()
+        eye = np.asarray(self.eye, dtype=np.float64)
+        m = np.eye(4)
+        m[0, :3], m[1, :3], m[2, :3] = r, u, -f
+        m[:3, 3] = -m[:3, :3] @ eye
+        return m
+
+    def proj(self) -> np.ndarray:
+        f = 1.0 / math.tan(math.radians(self.fov_y_deg) / 2)
+        n, fa = self.near, self.far
+        m = np.zeros((4, 4))
+        m[0, 0] = f / self.aspect
+        m[1, 1] = f
+        m[2, 2] = fa / (n - fa)
+        m[2, 3] = n * fa / (n - fa)
+        m[3, 2] = -1.0
+        return m
+
+    def view_proj(self) -> np.ndarray:
+        return self.proj() @ self.view()
+
+    def far_corners(self) -> np.ndarray:
+        """Vectors from the eye to the far-plane corners, rows: top-left, top-right, bottom-left,
+        bottom-right (texture origin top-left). P = eye + lerp(corners, uv) * d."""
+        r, u, f = self.basis()
+        th = math.tan(math.radians(self.fov_y_deg) / 2)
+        out = []
+        for sy in (1.0, -1.0):
+            for sx in (-1.0, 1.0):
+                out.append(self.far * (f + sx * th * self.aspect * r + sy * th * u))
+        return np.array(out)
+
+    def frustum_planes(self) -> np.ndarray:
+        """(6, 4) planes (a, b, c, d) with a*x + b*y + c*z + d >= 0 inside (Gribb-Hartmann, 0..1 z)."""
+        m = self.view_proj()
+        planes = np.array([m[3] + m[0], m[3] - m[0], m[3] + m[1], m[3] - m[1], m[2], m[3] - m[2]])
+        return planes / np.linalg.norm(planes[:, :3], axis=1, keepdims=True)
+
+    def to_dict(self) -> dict:
+        return {
+            "eye": list(map(float, self.eye)),
+            "target": list(map(float, self.target)),
+            "fov_y_deg": self.fov_y_deg,
+            "near": self.near,
+            "far": self.far,
+            "aspect": self.aspect,
+            "view": self.view().tolist(),
+            "proj": self.proj().tolist(),
+            "view_proj": self.view_proj().tolist(),
+            "far_corners": self.far_corners().tolist(),
+        }

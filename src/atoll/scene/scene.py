@@ -1,0 +1,98 @@
+"""The scene: the island's terrain, the sun, and the camera presets that frame it."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from ..errors import UsageError
+from .camera import Camera
+from .sun import Sun
+from .terrain import Terrain, generate_island
+
+SEA_LEVEL = 0.0
+SEA_EXTENT = 20000.0  # metres: the sea quad reaches past the far plane in every direction
+EYE_HEIGHT = 1.8
+
+PRESET_ABOUT = {
+    "overview": "aerial view of the whole island, sun from the side",
+    "beach": "standing on the beach, looking over the hills toward the sun",
+    "summit": "from the top of the island out over the sea",
+    "sea": "from a boat, looking at the cliff",
+}
+
+
+@lru_cache(maxsize=4)
+def island(seed: int) -> Terrain:
+    return generate_island(seed)
+
+
+@dataclass
+class Scene:
+    terrain: Terrain
+    sun: Sun
+    presets: dict[str, tuple[tuple, tuple]] = field(default_factory=dict)  # name -> (eye, target)
+
+    def camera(self, name: str | None = None, eye=None, target=None, aspect: float = 16 / 9) -> Camera:
+        if eye is not None or target is not None:
+            if eye is None or target is None:
+                raise UsageError("--eye and --look-at go together")
+            if np.allclose(eye, target):
+                raise UsageError("--eye and --look-at must differ")
+            return Camera(tuple(eye), tuple(target), aspect=aspect)
+        name = name or "overview"
+        if name not in self.presets:
+            raise UsageError(f"unknown camera {name!r} (presets: {', '.join(self.presets)})")
+        e, t = self.presets[name]
+        return Camera(e, t, aspect=aspect)
+
+
+def _ground(terrain: Terrain, x: float, y: float) -> float:
+    h = float(terrain.height_at(x, y))
+    return max(SEA_LEVEL, h if math.isfinite(h) else SEA_LEVEL)
+
+
+def _shore_along(terrain: Terrain, direction: np.ndarray) -> float:
+    """Distance from the island centre to the last dry ground along a horizontal direction."""
+    t = np.arange(0.0, terrain.size_m / 2, 1.0)
+    h = terrain.height_at(t * direction[0], t * direction[1])
+    dry = np.flatnonzero(np.nan_to_num(h, nan=-1.0) > 0.4)
+    return float(t[dry[-1]]) if len(dry) else 0.0
+
+
+def presets(terrain: Terrain, sun: Sun) -> dict[str, tuple[tuple, tuple]]:
+    s = sun.direction()
+    sun_xy = s[:2] / max(np.linalg.norm(s[:2]), 1e-6)
+    out = {}
+    # Overview: front-lit from the side, high enough to see the whole coastline.
+    a = math.atan2(sun_xy[1], sun_xy[0]) + math.radians(140)
+    out["overview"] = ((640 * math.cos(a), 640 * math.sin(a), 290.0), (0.0, 0.0, 10.0))
+    # Beach: at the water's edge opposite the sun, looking back over the island into the sun.
+    away = -sun_xy
+    r = _shore_along(terrain, away) + 6.0
+    bx, by = away * r
+    eye = (bx, by, _ground(terrain, bx, by) + EYE_HEIGHT)
+    out["beach"] = (eye, (bx + sun_xy[0] * 100, by + sun_xy[1] * 100, eye[2] + 14.0))
+    # Summit: from the highest point toward the sun-side sea.
+    sx, sy = terrain.landmarks.get("summit_xy", (0.0, 0.0))
+    j, i = np.unravel_index(np.argmax(terrain.heights), terrain.heights.shape)
+    sx, sy = terrain.origin[0] + i * terrain.spacing, terrain.origin[1] + j * terrain.spacing
+    eye = (sx, sy, _ground(terrain, sx, sy) + EYE_HEIGHT + 2.0)
+    out["summit"] = (eye, (sx + sun_xy[1] * 300, sy - sun_xy[0] * 300, eye[2] - 40.0))
+    # Sea: from a boat 380 m off the cliff.
+    ca = terrain.landmarks.get("cliff_angle", 0.0)
+    d = np.array([math.cos(ca), math.sin(ca)])
+    shore = _shore_along(terrain, d)
+    ex, ey = d * (shore + 380.0)
+    tx, ty = d * shore
+    out["sea"] = ((ex, ey, 6.0), (tx, ty, 20.0))
+    return out
+
+
+def build_scene(seed: int = 1, sun: Sun | None = None) -> Scene:
+    sun = sun or Sun()
+    terrain = island(seed)
+    return Scene(terrain=terrain, sun=sun, presets=presets(terrain, sun))

@@ -1,0 +1,19 @@
+// A full-screen triangle for the few full-screen passes that must rasterise (stencil tests):
+// it carries uv and the far-corner view vector per vertex, as CryEngine's extra vertex stream.
+#include "depth.wgsl"
+
+struct FullscreenOut {
+    @builtin(position) position: vec4f,
+    @location(0) uv: vec2f,
+    @location(1) view_vec: vec3f,
+}
+
+@vertex
+fn vs_fullscreen(@builtin(vertex_index) i: u32) -> FullscreenOut {
+    let uv = vec2f(f32((i << 1u) & 2u), f32(i & 2u));   // (0,0), (2,0), (0,2)
+    var out: FullscreenOut;
+    out.position = vec4f(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0, 1.0);
+    out.uv = uv;
+    out.view_vec = view_vector(uv);  // linear in uv, so extrapolation past the screen is exact
+    return out;
+}

@@ -1,0 +1,65 @@
+"""The frame graph's contract: reads need earlier writers, one creator per resource, passes
+switch off cleanly, timings and counts are recorded."""
+
+from __future__ import annotations
+
+import pytest
+
+from atoll.errors import UsageError
+from atoll.frame.frame import build_passes
+from atoll.graph import FrameGraph, GraphError, Pass, Tex
+
+
+class _P(Pass):
+    def __init__(self, name, reads=(), creates=(), modifies=()):
+        self.name, self.reads, self.creates, self.modifies = name, reads, creates, modifies
+
+
+def test_read_without_writer_is_refused():
+    with pytest.raises(GraphError, match="'b' reads 'x', which no earlier pass writes"):
+        FrameGraph([_P("a", creates=(Tex("y", "r32float"),)), _P("b", reads=("x",))])
+
+
+def test_read_before_its_writer_is_refused():
+    with pytest.raises(GraphError, match="no earlier pass"):
+        FrameGraph([_P("b", reads=("x",)), _P("a", creates=(Tex("x", "r32float"),))])
+
+
+def test_modify_needs_a_creator_and_creators_are_unique():
+    with pytest.raises(GraphError):
+        FrameGraph([_P("a", modifies=("x",))])
+    with pytest.raises(GraphError, match="already created"):
+        FrameGraph([_P("a", creates=(Tex("x", "r32float"),)), _P("b", creates=(Tex("x", "r32float"),))])
+
+
+def test_the_frame_is_consistent_and_in_order():
+    g = FrameGraph(build_passes())
+    names = [p["name"] for p in g.describe()]
+    assert names.index("zprepass") < names.index("main") < names.index("tonemap")
+    assert g.writers["hdr_color"] == ["sky", "main"]
+
+
+def test_unknown_or_required_pass_cannot_be_disabled():
+    with pytest.raises(UsageError, match="unknown pass"):
+        FrameGraph(build_passes(), {"nope"})
+    with pytest.raises(UsageError, match="cannot be disabled"):
+        FrameGraph(build_passes(), {"tonemap"})
+
+
+def test_every_pass_is_timed_and_counted(render):
+    frame, _ = render(camera="beach")
+    stats = {s.name: s for s in frame.stats}
+    assert all(s.cpu_ms >= 0 for s in stats.values())
+    if frame.adapter["features"] and "timestamp-query" in frame.adapter["features"]:
+        assert all(s.gpu_ms is not None and s.gpu_ms > 0 for s in stats.values())
+    assert stats["zprepass"].draws == stats["main"].draws > 1
+    assert stats["zprepass"].triangles == stats["main"].triangles > 1000
+
+
+def test_resources_have_declared_formats_and_sizes(renderer, render):
+    render()
+    res = renderer.resources()
+    assert res["linear_depth"]["format"] == "r32float"
+    assert res["hdr_color"]["format"] == "rgba16float"
+    assert res["depth"]["format"] in ("depth32float-stencil8", "depth24plus-stencil8")
+    assert all(r["size"] == [320, 180] for r in res.values())
