@@ -53,3 +53,15 @@ def test_reconstructed_positions_lie_on_the_terrain(render, camera):
     # Tighter than the issue asks: distant patches use coarser LOD steps, so a few metres there.
     assert np.median(err) < 0.05
     assert np.percentile(err, 99) < 3.0
+
+
+def test_hardware_depth_agrees_with_linear_depth(render):
+    frame, capture = render(camera="beach")
+    hw = capture("depth")[..., 0].astype(np.float64)
+    lin = capture("linear_depth")[..., 0].astype(np.float64)
+    n, f = frame.camera.near, frame.camera.far
+    z = lin * f
+    geometry = lin < 1.0
+    expected = (f / (n - f) * -z[geometry] + n * f / (n - f)) / z[geometry]  # WebGPU 0..1 projection
+    assert np.abs(hw[geometry] - expected).max() < 1e-4
+    assert (hw[~geometry] == 1.0).all()

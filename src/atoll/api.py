@@ -22,6 +22,7 @@ from .frame.uniforms import SIZE as FRAME_UNIFORM_SIZE, pack_frame
 from .gpu.device import Gpu, create_gpu
 from .gpu.mesh import SceneGpu, sea_mesh, upload_mesh
 from .graph import FrameContext, FrameGraph, PassStats
+from .graph.params import resolve as resolve_params
 from .images import viewable, write_png
 from .scene.scene import SEA_EXTENT, Scene, build_scene
 from .scene.sun import Sun, parse_time
@@ -43,6 +44,7 @@ class Settings:
     disable: tuple[str, ...] = ()
     exposure: float = 1.0
     seconds: float = 0.0                 # animation time (waves, wind, clouds)
+    params: dict = field(default_factory=dict)  # {pass: {parameter: value}} over the passes' defaults
 
     def validate(self, max_size: int = MAX_SIZE) -> None:
         for name in ("width", "height"):
@@ -120,6 +122,7 @@ class Renderer:
                                           upload_mesh(self.gpu.device, sv, si, "sea"))
             self._seed = s.seed
         self.ctx.scene = scene
+        self.ctx.params = resolve_params(self.graph.passes, s.params)
         if self._size != (s.width, s.height):
             self.graph.allocate(self.ctx, s.width, s.height)
             self._size = (s.width, s.height)
@@ -161,6 +164,7 @@ def frame_report(renderer: Renderer, frame: Frame) -> dict:
     passes = []
     for d in renderer.graph.describe():
         d.update(stats[d["name"]].to_dict())
+        d["params"] = renderer.ctx.params.get(d["name"], {})
         passes.append(d)
     return {
         "atoll": __import__("atoll").__version__,
@@ -195,6 +199,31 @@ def write_capture(renderer: Renderer, frame: Frame, out_dir: str | Path) -> list
     (out / "frame.json").write_text(json.dumps(report, indent=2))
     written.append(out / "frame.json")
     return written
+
+
+def run_passes(renderer: Renderer, passes: list, inputs: dict, settings: Settings | None = None,
+               camera=None) -> FrameGraph:
+    """Run some passes alone on crafted inputs ({name: (array, format)}), on the renderer's device.
+
+    The frame uniforms come from `settings` (and `camera`, else the settings' camera); returns the
+    graph, whose capture(name) reads any resource back. For pass tests: see graph/feed.py.
+    """
+    from .graph.feed import Feed
+
+    s = settings or Settings()
+    h, w = next(iter(inputs.values()))[0].shape[:2]
+    s = replace(s, width=w, height=h)
+    scene = build_scene(s.seed, s.sun())
+    camera = camera or scene.camera(s.camera, s.eye, s.look_at, aspect=w / h)
+    graph = FrameGraph([Feed(inputs)] + list(passes))
+    ctx = FrameContext(gpu=renderer.gpu, frame_buffer=renderer.ctx.frame_buffer, scene=scene,
+                       scene_gpu=renderer.ctx.scene_gpu, settings=s)
+    ctx.params = resolve_params(graph.passes, s.params)
+    renderer.gpu.device.queue.write_buffer(ctx.frame_buffer, 0,
+                                           pack_frame(camera, scene.sun, w, h, s.seconds, s.exposure))
+    graph.allocate(ctx, w, h)
+    graph.stats = graph.run(ctx)
+    return graph
 
 
 def render(settings: Settings | None = None, adapter: str | None = None, **kw) -> Frame:

@@ -46,6 +46,8 @@ def _add_frame_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--look-at", type=_triple, default=None, help="point the camera looks at X,Y,Z")
     p.add_argument("--disable", type=_names, default=(), help="passes to switch off, comma-separated")
     p.add_argument("--exposure", type=float, default=1.0, help="exposure multiplier (default 1)")
+    p.add_argument("--set", action="append", default=[], metavar="PASS.KEY=VALUE",
+                   help="override a pass parameter (repeatable; `atoll passes` lists them)")
     p.add_argument("--adapter", default=None, choices=None,
                    help="auto (default: a GPU, else lavapipe), gpu or cpu; also ATOLL_ADAPTER")
 
@@ -69,11 +71,19 @@ def _settings(args):
 
     if (args.eye is None) != (args.look_at is None):
         raise UsageError("--eye and --look-at go together")
+    from .graph.params import parse_assignment, resolve
+
+    params: dict = {}
+    for text in args.set:
+        pass_name, key, value = parse_assignment(text)
+        params.setdefault(pass_name, {})[key] = value
     s = Settings(width=args.width, height=args.height, seed=args.seed, time=args.time, latitude=args.latitude,
                  day_of_year=args.day, camera=args.camera, eye=args.eye, look_at=args.look_at,
-                 disable=args.disable, exposure=args.exposure)
+                 disable=args.disable, exposure=args.exposure, params=params)
     s.validate()
-    from .frame.frame import pass_names
+    from .frame.frame import build_passes, pass_names
+
+    resolve(build_passes(), s.params)
     from .scene.scene import PRESET_ABOUT
 
     if s.camera is not None and s.camera not in PRESET_ABOUT:
@@ -164,6 +174,9 @@ def cmd_passes(args) -> int:
         print(f"{i:2d}. {p['name']:<10} {p['purpose']}")
         print(f"    reads:  {', '.join(p['reads']) or '-'}")
         print(f"    writes: {', '.join(p['writes'])}")
+        params = getattr(graph.passes[i - 1], "params", None)
+        if params:
+            print(f"    params: {', '.join(f'{k}={v}' for k, v in params.items())}")
     print("\nresources:")
     for name, t in graph.resources.items():
         size = f"{t.fixed[0]}x{t.fixed[1]}" if t.fixed else f"{t.scale:g} x screen"

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 # format -> (numpy dtype, channels); depth-stencil formats are absent: wgpu-py 0.32 cannot copy
@@ -28,6 +30,40 @@ def is_depth(fmt: str) -> bool:
 
 def readable(fmt: str) -> bool:
     return fmt in READABLE
+
+
+_depth_copy: dict = {}
+_DEPTH_ASPECT = {"depth32float-stencil8": "depth32float", "depth24plus-stencil8": "depth24plus"}
+
+
+def read_depth(device, texture) -> np.ndarray:
+    """The depth aspect of a depth(-stencil) texture as (H, W, 1) float32, through a compute copy."""
+    import wgpu
+
+    from .wgsl import compile_wgsl
+
+    key = id(device)
+    if key not in _depth_copy:
+        module = compile_wgsl(device, Path(__file__).with_name("depth_copy.wgsl"), label="depth-readback")
+        _depth_copy[key] = device.create_compute_pipeline(layout="auto", compute={"module": module, "entry_point": "main"})
+    pipe = _depth_copy[key]
+    w, h = texture.size[0], texture.size[1]
+    tmp = device.create_texture(size=(w, h, 1), format="r32float",
+                                usage=wgpu.TextureUsage.STORAGE_BINDING | wgpu.TextureUsage.COPY_SRC)
+    bind = device.create_bind_group(layout=pipe.get_bind_group_layout(0), entries=[
+        {"binding": 0, "resource": texture.create_view(format=_DEPTH_ASPECT.get(str(texture.format), str(texture.format)),
+                                                       aspect="depth-only")},
+        {"binding": 1, "resource": tmp.create_view()}])
+    enc = device.create_command_encoder(label="depth-readback")
+    cp = enc.begin_compute_pass()
+    cp.set_pipeline(pipe)
+    cp.set_bind_group(0, bind)
+    cp.dispatch_workgroups((w + 7) // 8, (h + 7) // 8)
+    cp.end()
+    device.queue.submit([enc.finish()])
+    out = read_texture(device, tmp)
+    tmp.destroy()
+    return out
 
 
 def read_texture(device, texture, layer: int = 0) -> np.ndarray:

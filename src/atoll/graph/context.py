@@ -24,7 +24,9 @@ class FrameContext:
     current: str = ""                # the pass being encoded
     draws: dict = field(default_factory=dict)      # pass -> draw calls this frame
     triangles: dict = field(default_factory=dict)  # pass -> triangles this frame
+    params: dict = field(default_factory=dict)     # pass -> {parameter: value} in force
     _pipelines: dict = field(default_factory=dict)
+    _param_buffers: dict = field(default_factory=dict)
 
     @property
     def device(self):
@@ -48,6 +50,25 @@ class FrameContext:
         path = Path(pass_file).resolve().parent / wgsl
         key = ("shader", str(path), tuple(sorted((defines or {}).items())))
         return self.pipeline(key, lambda: compile_wgsl(self.device, path, label=self.current or wgsl, defines=defines))
+
+    def param(self, key: str, pass_name: str | None = None):
+        return self.params[pass_name or self.current][key]
+
+    def params_buffer(self, pass_name: str | None = None):
+        """A uniform buffer holding the pass's parameters (graph/params.py), refreshed each frame."""
+        import wgpu
+
+        from .params import pack
+
+        name = pass_name or self.current
+        data = pack(self.params.get(name, {}))
+        buf = self._param_buffers.get(name)
+        if buf is None or buf.size != len(data):
+            buf = self.device.create_buffer(label=f"{name}-params", size=len(data),
+                                            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+            self._param_buffers[name] = buf
+        self.device.queue.write_buffer(buf, 0, data)
+        return buf
 
     def render_pass(self, encoder, **desc):
         tw = self.timer.writes(self.current) if self.timer else None

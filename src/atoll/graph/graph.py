@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import wgpu
 
 from ..errors import AtollError, UsageError
-from ..gpu.textures import is_depth, read_texture, readable
+from ..gpu.textures import is_depth, read_depth, read_texture, readable
 from ..gpu.timing import GpuTimer
 from .context import FrameContext
 from .pass_base import DEPTH_STENCIL, Pass, Tex
@@ -78,7 +78,7 @@ class FrameGraph:
         ctx.textures, ctx.formats = {}, {}
         for t in self.resources.values():
             fmt = ctx.gpu.depth_format if t.format == DEPTH_STENCIL else t.format
-            usage = wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.RENDER_ATTACHMENT
+            usage = wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_DST
             if readable(fmt):
                 usage |= wgpu.TextureUsage.COPY_SRC
             if t.storage:
@@ -139,6 +139,8 @@ class FrameGraph:
         ctx = self.ctx
         if name not in ctx.textures:
             raise UsageError(f"no resource named {name!r} (resources: {', '.join(ctx.textures)})")
+        if is_depth(ctx.formats[name]):
+            return read_depth(ctx.device, ctx.textures[name])
         if not readable(ctx.formats[name]):
             raise UsageError(f"resource {name!r} ({ctx.formats[name]}) cannot be read back")
         return read_texture(ctx.device, ctx.textures[name])

@@ -38,6 +38,7 @@ class Pass:
     creates: tuple[Tex, ...] = ()
     modifies: tuple[str, ...] = ()
     required: bool = False  # the frame has no meaning without it (e.g. the final resolve)
+    params: dict = {}       # tunable parameters and their defaults (graph/params.py)
 
     def setup(self, ctx) -> None:  # pragma: no cover - default
         pass
