@@ -154,7 +154,7 @@ class Renderer:
         for name, tex in self.graph.resources.items():
             t = ctx.textures[name]
             out[name] = {"format": ctx.formats[name], "size": [t.size[0], t.size[1]],
-                         "writers": self.graph.writers[name], "about": tex.about}
+                         "writers": self.graph.writers[name], "about": tex.about, "display": tex.display}
         return out
 
 
@@ -193,7 +193,7 @@ def write_capture(renderer: Renderer, frame: Frame, out_dir: str | Path) -> list
             info["capture"] = f"not captured: {e}"
             continue
         np.save(out / f"{name}.npy", data)
-        write_png(out / f"{name}.png", viewable(data, info["format"]))
+        write_png(out / f"{name}.png", viewable(data, info["format"], info["display"]))
         info["files"] = [f"{name}.npy", f"{name}.png"]
         written += [out / f"{name}.npy", out / f"{name}.png"]
     (out / "frame.json").write_text(json.dumps(report, indent=2))

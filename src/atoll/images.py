@@ -10,9 +10,22 @@ import numpy as np
 from PIL import Image
 
 
-def viewable(array: np.ndarray, fmt: str) -> np.ndarray:
-    """(H, W, C) texture data -> (H, W) grey or (H, W, 3) RGB uint8 for a PNG."""
+def viewable(array: np.ndarray, fmt: str, display: str = "auto") -> np.ndarray:
+    """(H, W, C) texture data -> (H, W) grey or (H, W, 3) RGB uint8 for a PNG.
+
+    display: "depth" shows far-plane pixels (1.0) white and stretches the rest from near to its
+    farthest value, as depth buffers are shown in the report; "unit" shows 0..1 as is; "hdr" and
+    "auto" pick by channel count (grey normalised to its range, or colour tone-mapped)."""
     a = np.asarray(array)
+    if display == "depth":
+        x = a[..., 0].astype(np.float64)
+        far = x >= 1.0
+        top = float(x[~far].max()) if (~far).any() else 1.0
+        g = np.sqrt(np.clip(x / max(top, 1e-12), 0, 1))  # sqrt: more grey levels for the near field
+        return np.where(far, 255, np.round(g * 235)).astype(np.uint8)
+    if display == "unit":
+        x = np.nan_to_num(a[..., 0].astype(np.float64) / (255.0 if a.dtype == np.uint8 else 1.0))
+        return np.round(np.clip(x, 0, 1) * 255).astype(np.uint8)
     if a.dtype == np.uint8:
         return a[..., 0] if a.shape[-1] == 1 else a[..., :3] if a.shape[-1] >= 3 else a[..., 0]
     a = a.astype(np.float32)

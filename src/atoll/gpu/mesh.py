@@ -36,13 +36,23 @@ def upload_mesh(device, vertices: np.ndarray, indices: np.ndarray, label: str) -
     return Mesh(vb, ib, int(len(indices)))
 
 
-def sea_mesh(extent: float, level: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-    """A flat quad at sea level (the ocean issue replaces it with its own surface)."""
-    v = np.zeros(4, VERTEX_DTYPE)
-    v["position"] = [(-extent, -extent, level), (extent, -extent, level), (extent, extent, level), (-extent, extent, level)]
+def sea_mesh(extent: float, level: float = 0.0, n: int = 97) -> tuple[np.ndarray, np.ndarray]:
+    """A flat grid at sea level (the ocean issue replaces it with its own surface).
+
+    Cells grow quadratically away from the island (about 9 m at the centre, km at the rim): one
+    20 km triangle would cost the rasteriser depth precision near the camera."""
+    t = np.linspace(-1.0, 1.0, n)
+    c = np.sign(t) * t * t * extent
+    x, y = np.meshgrid(c, c)
+    v = np.zeros(n * n, VERTEX_DTYPE)
+    v["position"] = np.stack([x.ravel(), y.ravel(), np.full(n * n, level)], axis=1)
     v["normal"] = (0, 0, 1)
     v["material"] = (0, 0, 0, 255)
-    return v, np.array([0, 1, 2, 0, 2, 3], np.uint32)
+    jj, ii = np.mgrid[0:n - 1, 0:n - 1]
+    a = (jj * n + ii).ravel()
+    b, d = a + 1, a + n
+    idx = np.stack([a, b, d + 1, a, d + 1, d], axis=1).ravel().astype(np.uint32)
+    return v, idx
 
 
 @dataclass

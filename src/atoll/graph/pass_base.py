@@ -18,6 +18,7 @@ class Tex:
     neutral: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)  # its value when the creating pass is disabled
     storage: bool = False              # written by a compute shader
     about: str = ""                    # one line for `atoll passes` and the frame report
+    display: str = "auto"              # how captures show it: auto, unit (0..1 as is), depth, hdr
 
     def size(self, width: int, height: int) -> tuple[int, int]:
         if self.fixed:

@@ -19,7 +19,7 @@ EYE_HEIGHT = 1.8
 
 PRESET_ABOUT = {
     "overview": "aerial view of the whole island, sun from the side",
-    "beach": "standing on the beach, looking over the hills toward the sun",
+    "beach": "in the shallows off the beach, looking over the island toward the sun",
     "summit": "from the top of the island out over the sea",
     "sea": "from a boat, looking at the cliff",
 }
@@ -72,7 +72,7 @@ def presets(terrain: Terrain, sun: Sun) -> dict[str, tuple[tuple, tuple]]:
     out["overview"] = ((640 * math.cos(a), 640 * math.sin(a), 290.0), (0.0, 0.0, 10.0))
     # Beach: at the water's edge opposite the sun, looking back over the island into the sun.
     away = -sun_xy
-    r = _shore_along(terrain, away) + 6.0
+    r = _shore_along(terrain, away) + 45.0
     bx, by = away * r
     eye = (bx, by, _ground(terrain, bx, by) + EYE_HEIGHT)
     out["beach"] = (eye, (bx + sun_xy[0] * 100, by + sun_xy[1] * 100, eye[2] + 14.0))

@@ -15,8 +15,9 @@ class ZPrepass(Pass):
     name = "zprepass"
     purpose = "depth, stencil and camera-space linear depth (R32F) of all opaque geometry"
     creates = (
-        Tex("depth", DEPTH_STENCIL, neutral=(1.0,), about="hardware depth + stencil (depth test only after this)"),
-        Tex("linear_depth", "r32float", neutral=(1.0, 0, 0, 0), about="z_view / far; sky = 1.0"),
+        Tex("depth", DEPTH_STENCIL, neutral=(1.0,), display="depth",
+            about="hardware depth + stencil (depth test only after this)"),
+        Tex("linear_depth", "r32float", neutral=(1.0, 0, 0, 0), display="depth", about="z_view / far; sky = 1.0"),
     )
 
     def setup(self, ctx) -> None:
