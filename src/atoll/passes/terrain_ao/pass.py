@@ -1,0 +1,198 @@
+"""Terrain AO as the report describes it (crysis-techniques.md section 3), into the AO target's G.
+
+Per terrain patch the frame draws, in one render pass over the prepass depth-stencil (depth read
+only): its AABB, bottom at the patch's lowest point and stretched `box_height` m upward, twice with
+depth test on (less-equal), depth and colour writes off, stencil ALWAYS, KEEP except
+depth-fail = REPLACE: first culling front faces with reference 6 (marks every pixel whose surface
+is in front of the box's back faces), then culling back faces with reference 0 (clears the pixels
+whose surface is in front of its front faces: the weapon, objects before the box). Stencil 6 is
+left exactly where the visible surface lies inside the box. Then the box's screen rectangle with
+stencil EQUAL 6 writes G only, and its stencil pass op zeroes the marks, so the next patch's
+rectangle never sees them (one stencil reference per pass in WebGPU: set_stencil_reference between
+draws). The same rectangle draw writes 1 into `terrain_ao_mask`: the stencil mask made visible.
+
+The shader: P = camera + per-vertex view vector * d; patch UV = (P.xy - the patch's min corner) /
+patch size (the report's "corner nearest the world origin": Crysis's terrain starts at the origin;
+ours is centred on it, so the min corner is the one meant); TerrainInfo0/1
+(scene/terrain_info.py, baked with the terrain) give the static AO, terrain and vegetation height;
+darker the deeper under the canopy top, opened by static sky access, the ground itself taking the
+static AO, faded out with view depth (Crysis's cubic fade).
+
+Choices where the reference says "unconfirmed": depth compare less-equal; the static AO read
+from TerrainInfo0.A (R holds the same value); canopy_darkening 0.1 / m (TerrainAOInfo.g),
+strength 1 (TerrainAOInfo.r = 0), fade 1024 m (Crysis's constant); 65x65 texels per patch;
+box stretched 40 m (above any canopy the density rule grows) and grown 5 cm on the other faces
+(a surface exactly on the face two patches share otherwise falls in neither through rounding). Patches whose terrain lies wholly
+below -2 m are skipped: only the opaque sea plane can be in their boxes, and it reads 1 there
+(above the ground, no vegetation under water).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import wgpu
+
+from ...graph import Pass, Tex
+from ...scene.terrain_info import ATLAS, bake as bake_terrain_info
+
+_STENCIL_MARK = 6
+_SKIP_BELOW_M = -2.0
+
+
+def _unit_box() -> np.ndarray:
+    """36 vertices of the unit cube, triangles counter-clockwise seen from outside."""
+    tris = []
+    for axis in range(3):
+        for side in (0.0, 1.0):
+            u, v = (axis + 1) % 3, (axis + 2) % 3
+            quad = []
+            for a, b in ((0, 0), (1, 0), (1, 1), (0, 1)):
+                p = np.zeros(3)
+                p[axis], p[u], p[v] = side, a, b
+                quad.append(p)
+            q = [quad[0], quad[1], quad[2], quad[0], quad[2], quad[3]]
+            normal = np.zeros(3)
+            normal[axis] = 1.0 if side else -1.0
+            if np.cross(q[1] - q[0], q[2] - q[0]) @ normal < 0:   # wound inward: flip
+                q = [q[0], q[2], q[1], q[3], q[5], q[4]]
+            tris += q
+    return np.array(tris, np.float32)
+
+
+def _stencil(compare: str, depth_fail: str = "keep", pass_op: str = "keep") -> dict:
+    return {"compare": compare, "fail_op": "keep", "depth_fail_op": depth_fail, "pass_op": pass_op}
+
+
+class TerrainAoPass(Pass):
+    name = "terrain_ao"
+    purpose = "terrain AO into the AO target's G: per-patch stencil boxes, screen rectangle, TerrainInfo"
+    reads = ("depth", "linear_depth")
+    modifies = ("ao",)
+    creates = (
+        Tex("terrain_info0", "rgba8unorm", fixed=(ATLAS, ATLAS), neutral=(1.0, 1.0, 0.0, 1.0),
+            about="TerrainInfo0 atlas (65x65 texels a patch): R = A = static AO, G = terrain sky access, B = canopy"),
+        Tex("terrain_info1", "rgba16float", fixed=(ATLAS, ATLAS), display="unit",
+            about="TerrainInfo1 atlas: R = A = height in the patch's z range, G = vegetation height / 32 m"),
+        Tex("terrain_ao_mask", "r8unorm", display="unit",
+            about="the Terrain AO stencil mask (stencil == 6 inside the patch boxes), made visible"),
+    )
+    params = {"canopy_darkening": 0.1, "fade_distance": 1024.0, "strength": 1.0, "box_height": 40.0}
+
+    def setup(self, ctx) -> None:
+        dev = ctx.device
+        module = ctx.shader(__file__, "terrain_ao.wgsl")
+        depth_fmt = ctx.formats["depth"]
+        silent = [{"format": "rgba8unorm", "write_mask": 0}, {"format": "r8unorm", "write_mask": 0}]
+
+        def box(cull: str):
+            st = _stencil("always", depth_fail="replace")
+            return ctx.pipeline((self.name, "box", cull, depth_fmt), lambda: dev.create_render_pipeline(
+                label=f"{self.name}:box-cull-{cull}", layout=self.layout,
+                vertex={"module": module, "entry_point": "vs_box", "buffers": [
+                    {"array_stride": 12, "step_mode": "vertex",
+                     "attributes": [{"format": "float32x3", "offset": 0, "shader_location": 0}]}]},
+                primitive={"topology": "triangle-list", "cull_mode": cull, "front_face": "ccw"},
+                depth_stencil={"format": depth_fmt, "depth_write_enabled": False, "depth_compare": "less-equal",
+                               "stencil_front": st, "stencil_back": st,
+                               "stencil_read_mask": 0xFF, "stencil_write_mask": 0xFF},
+                fragment={"module": module, "entry_point": "fs_box", "targets": silent}))
+
+        self.bgl, self.layout = ctx.pipeline((self.name, "layout"), lambda: self._layout(dev))
+        self.box_back = box("front")    # rasterises the back faces: reference 6
+        self.box_front = box("back")    # rasterises the front faces: reference 0
+        st = _stencil("equal", pass_op="zero")
+        self.rect = ctx.pipeline((self.name, "rect", depth_fmt), lambda: dev.create_render_pipeline(
+            label=f"{self.name}:rect", layout=self.layout,
+            vertex={"module": module, "entry_point": "vs_rect"},
+            primitive={"topology": "triangle-list", "cull_mode": "none"},
+            depth_stencil={"format": depth_fmt, "depth_write_enabled": False, "depth_compare": "always",
+                           "stencil_front": st, "stencil_back": st,
+                           "stencil_read_mask": 0xFF, "stencil_write_mask": 0xFF},
+            fragment={"module": module, "entry_point": "fs_rect", "targets": [
+                {"format": "rgba8unorm", "write_mask": wgpu.ColorWrite.GREEN},
+                {"format": "r8unorm", "write_mask": wgpu.ColorWrite.RED}]}))
+        self.box_vb = ctx.pipeline(("terrain-ao-box", id(dev)), lambda: dev.create_buffer_with_data(
+            label="terrain-ao-box", data=_unit_box().tobytes(), usage=wgpu.BufferUsage.VERTEX))
+        self.sampler = ctx.pipeline(("terrain-ao-sampler", id(dev)), lambda: dev.create_sampler(
+            mag_filter="linear", min_filter="linear", address_mode_u="clamp-to-edge", address_mode_v="clamp-to-edge"))
+        self.params_buf = ctx.params_buffer(self.name)
+        self._terrain = None      # the terrain whose patches and TerrainInfo are on the GPU
+
+    def _layout(self, dev):
+        vis_vf = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
+        f = wgpu.ShaderStage.FRAGMENT
+        bgl = dev.create_bind_group_layout(entries=[
+            {"binding": 0, "visibility": vis_vf, "buffer": {"type": "uniform"}},
+            {"binding": 1, "visibility": vis_vf, "buffer": {"type": "uniform"}},
+            {"binding": 2, "visibility": vis_vf, "buffer": {"type": "read-only-storage"}},
+            {"binding": 3, "visibility": f, "texture": {"sample_type": "unfilterable-float"}},
+            {"binding": 4, "visibility": f, "texture": {"sample_type": "float"}},
+            {"binding": 5, "visibility": f, "texture": {"sample_type": "float"}},
+            {"binding": 6, "visibility": f, "sampler": {"type": "filtering"}},
+        ])
+        return bgl, dev.create_pipeline_layout(bind_group_layouts=[bgl])
+
+    def _upload_terrain(self, ctx, terrain) -> None:
+        """Patch records and the TerrainInfo atlases, once per terrain (and per allocation)."""
+        dev = ctx.device
+        if terrain.info is None:   # a terrain built without generate_island (crafted scenes)
+            terrain.info = bake_terrain_info(terrain)
+        info = terrain.info
+        rec = np.zeros((len(terrain.patches), 3, 4), np.float32)
+        for k, p in enumerate(terrain.patches):
+            size = p.aabb_max[0] - p.aabb_min[0]
+            rec[k, 0] = (p.aabb_min[0], p.aabb_min[1], p.aabb_min[2], 1.0 / size)
+            rec[k, 1] = (p.aabb_max[0], p.aabb_max[1], p.aabb_max[2], 0.0)
+            rec[k, 2, :2] = info.tiles[k]
+        self.patch_buf = dev.create_buffer_with_data(label="terrain-ao-patches", data=rec.tobytes(),
+                                                     usage=wgpu.BufferUsage.STORAGE)
+        # Which patch a terrain draw belongs to: its LOD ranges' first indices.
+        self.patch_of = {first: k for k, p in enumerate(terrain.patches) for first, _ in p.lod_ranges}
+        self.skip = {k for k, p in enumerate(terrain.patches) if p.aabb_max[2] < _SKIP_BELOW_M}
+        for name, data in (("terrain_info0", info.info0), ("terrain_info1", info.info1)):
+            dev.queue.write_texture({"texture": ctx.textures[name], "mip_level": 0, "origin": (0, 0, 0)},
+                                    data.tobytes(), {"offset": 0, "bytes_per_row": data.shape[1] * data.strides[1],
+                                                     "rows_per_image": data.shape[0]}, (data.shape[1], data.shape[0], 1))
+        self.bind = dev.create_bind_group(layout=self.bgl, entries=[
+            {"binding": 0, "resource": {"buffer": ctx.frame_buffer}},
+            {"binding": 1, "resource": {"buffer": self.params_buf}},
+            {"binding": 2, "resource": {"buffer": self.patch_buf}},
+            {"binding": 3, "resource": ctx.view("linear_depth")},
+            {"binding": 4, "resource": ctx.view("terrain_info0")},
+            {"binding": 5, "resource": ctx.view("terrain_info1")},
+            {"binding": 6, "resource": self.sampler}])
+        self._terrain = terrain
+
+    def patches_drawn(self, ctx) -> list[int]:
+        """Indices of the patches this frame draws (and whose terrain rises above -2 m)."""
+        ks = (self.patch_of.get(first) for first, _ in ctx.terrain_draws)
+        return [k for k in ks if k is not None and k not in self.skip]
+
+    def encode(self, ctx, encoder) -> None:
+        terrain = ctx.scene.terrain
+        if self._terrain is not terrain:
+            self._upload_terrain(ctx, terrain)
+        ctx.params_buffer(self.name)
+        rp = ctx.render_pass(
+            encoder,
+            color_attachments=[
+                {"view": ctx.view("ao"), "load_op": "load", "store_op": "store"},
+                {"view": ctx.view("terrain_ao_mask"), "clear_value": (0, 0, 0, 0), "load_op": "clear",
+                 "store_op": "store"}],
+            depth_stencil_attachment={"view": ctx.view("depth"), "depth_read_only": True,
+                                      "stencil_load_op": "load", "stencil_store_op": "store"})
+        rp.set_bind_group(0, self.bind)
+        rp.set_vertex_buffer(0, self.box_vb)
+        drawn = self.patches_drawn(ctx)
+        for k in drawn:
+            rp.set_pipeline(self.box_back)
+            rp.set_stencil_reference(_STENCIL_MARK)
+            rp.draw(36, 1, 0, k)
+            rp.set_pipeline(self.box_front)
+            rp.set_stencil_reference(0)
+            rp.draw(36, 1, 0, k)
+            rp.set_pipeline(self.rect)
+            rp.set_stencil_reference(_STENCIL_MARK)
+            rp.draw(6, 1, 0, k)
+        rp.end()
+        ctx.count(draws=3 * len(drawn), triangles=26 * len(drawn))

@@ -1,0 +1,114 @@
+// Terrain AO (crysis-techniques.md section 3), into the AO target's G channel.
+// vs_box/fs_box: a patch's stretched AABB, drawn twice for the stencil (no colour writes).
+// vs_rect/fs_rect: the patch's screen rectangle, stencil EQUAL 6, writing G and the mask.
+#include "depth.wgsl"
+
+struct Params {
+    canopy_darkening: f32,   // TerrainAOInfo.g: 1 / metres under the vegetation top to go dark
+    fade_distance: f32,      // metres (view depth) where the effect has faded out (Crysis: 1024)
+    strength: f32,           // 1 - TerrainAOInfo.r
+    box_height: f32,         // metres the AABB is stretched above the patch's highest point
+}
+
+struct Patch {
+    lo: vec4f,     // x0, y0, z_min, 1 / patch size
+    hi: vec4f,     // x1, y1, z_max
+    tile: vec4f,   // tile origin in the TerrainInfo atlases (texels)
+}
+
+@group(0) @binding(1) var<uniform> params: Params;
+@group(0) @binding(2) var<storage, read> patches: array<Patch>;
+@group(0) @binding(3) var linear_depth: texture_2d<f32>;
+@group(0) @binding(4) var info0: texture_2d<f32>;
+@group(0) @binding(5) var info1: texture_2d<f32>;
+@group(0) @binding(6) var bilinear: sampler;
+
+const TILE_INTERVALS = 64.0;   // texels per patch side - 1 (scene/terrain_info.py TILE)
+const VEG_UNIT_M = 32.0;       // TerrainInfo1.G * 32 m = vegetation height
+
+// Boxes grow by a few centimetres so that a surface lying exactly on a face shared by two patches
+// (their seams) is inside one of them despite rounding; overlaps are harmless, each patch's
+// rectangle consumes its own marks.
+const BOX_MARGIN_M = 0.05;
+
+fn box_corner(p: Patch, unit: vec3f) -> vec3f {
+    let lo = vec3f(p.lo.xy, p.lo.z) - BOX_MARGIN_M;                        // bottom at the lowest point
+    let hi = vec3f(p.hi.xy + BOX_MARGIN_M, p.hi.z + params.box_height);    // stretched upward
+    return mix(lo, hi, unit);
+}
+
+@vertex
+fn vs_box(@location(0) unit: vec3f, @builtin(instance_index) k: u32) -> @builtin(position) vec4f {
+    return frame.view_proj * vec4f(box_corner(patches[k], unit), 1.0);
+}
+
+struct Targets {
+    @location(0) ao: vec4f,
+    @location(1) mask: vec4f,
+}
+
+@fragment
+fn fs_box() -> Targets {
+    return Targets(vec4f(0.0), vec4f(0.0));   // write masks are 0: stencil only
+}
+
+struct RectOut {
+    @builtin(position) position: vec4f,
+    @location(0) view_vec: vec3f,
+    @interpolate(flat) @location(1) patch_index: u32,
+}
+
+// The screen rectangle of the projected box (a little wider than the box's pixels); the whole
+// screen when a corner is at or behind the eye plane, where projecting it means nothing.
+fn screen_rect(p: Patch) -> vec4f {
+    var lo = vec2f(1.0);
+    var hi = vec2f(-1.0);
+    for (var c = 0u; c < 8u; c++) {
+        let unit = vec3f(f32(c & 1u), f32((c >> 1u) & 1u), f32((c >> 2u) & 1u));
+        let clip = frame.view_proj * vec4f(box_corner(p, unit), 1.0);
+        if (clip.w <= frame.cam.x) { return vec4f(-1.0, -1.0, 1.0, 1.0); }
+        let ndc = clip.xy / clip.w;
+        lo = min(lo, ndc);
+        hi = max(hi, ndc);
+    }
+    let pad = 4.0 * frame.screen.zw;   // two pixels in NDC
+    return clamp(vec4f(lo - pad, hi + pad), vec4f(-1.0), vec4f(1.0));
+}
+
+@vertex
+fn vs_rect(@builtin(vertex_index) i: u32, @builtin(instance_index) k: u32) -> RectOut {
+    let r = screen_rect(patches[k]);
+    // Two triangles: corners (0,0) (1,0) (1,1) / (0,0) (1,1) (0,1) of the rectangle.
+    let cx = select(0.0, 1.0, i == 1u || i == 2u || i == 4u);
+    let cy = select(0.0, 1.0, i == 2u || i == 4u || i == 5u);
+    let ndc = mix(r.xy, r.zw, vec2f(cx, cy));
+    var out: RectOut;
+    out.position = vec4f(ndc, 0.0, 1.0);
+    // The per-vertex view vector (the report's extra vertex stream): linear across the screen.
+    out.view_vec = view_vector(vec2f(0.5 + 0.5 * ndc.x, 0.5 - 0.5 * ndc.y));
+    out.patch_index = k;
+    return out;
+}
+
+@fragment
+fn fs_rect(in: RectOut) -> Targets {
+    let d = textureLoad(linear_depth, vec2i(in.position.xy), 0).r;
+    let world = frame.cam_pos.xyz + in.view_vec * d;      // one MAD
+    let p = patches[in.patch_index];
+    // Patch UV from the corner nearest the origin, / patch size; into the patch's atlas tile.
+    let uv = saturate((world.xy - p.lo.xy) * p.lo.w);
+    let atlas = vec2f(textureDimensions(info0));
+    let tc = (p.tile.xy + 0.5 + uv * TILE_INTERVALS) / atlas;
+    let s0 = textureSampleLevel(info0, bilinear, tc, 0.0);
+    let s1 = textureSampleLevel(info1, bilinear, tc, 0.0);
+    let z_terrain = s1.a * (p.hi.z - p.lo.z) + p.lo.z;
+    let z_veg = z_terrain + VEG_UNIT_M * s1.g;
+
+    var a = saturate(1.0 - params.canopy_darkening * (z_veg - world.z));   // darker deeper under the canopy
+    let s = s0.a * saturate(1.0 - 0.025 * (z_terrain - world.z));         // static sky, gone 40 m underground
+    a = mix(a, 1.0, s);
+    a = mix(s, a, saturate(0.5 * (world.z - z_terrain)));                 // the ground itself: static AO
+    let f = saturate(pow(d * frame.cam.y / params.fade_distance, 3.0));   // distance fade
+    a = mix(1.0, a, params.strength * (1.0 - f));
+    return Targets(vec4f(0.0, a, 0.0, 0.0), vec4f(1.0));
+}
