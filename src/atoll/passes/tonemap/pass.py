@@ -1,17 +1,42 @@
-"""Tone-map resolve (placeholder): exposure, an exponential curve 1 - e^(-x), and the sRGB
-encoding, once, into the 8-bit output. The [hdr-post] issue replaces it with adaptation and bloom."""
+"""Tone-map resolve, HDR -> LDR (crysis-techniques.md section 21).
+
+    x = hdr * exposure + bloom_amount * bloom        (bloom is in exposed units already)
+    ldr = sRGB(filmic(bias * x, white))
+
+exposure = adapted_luminance.g (the luminance pass: clamp(k / L_a) with CryEngine's scene key
+k = 1.03 - 2 / (2 + log2(L_a + 1))) times the manual --exposure (frame.post.x). With the
+luminance pass disabled the automatic part is 1. The curve is Hable's filmic toe-and-shoulder
+(shaders/tonemap_curves.wgsl), normalised so `white` maps to 1; the sRGB encoding happens once,
+here, into `ldr_color` (rgba8unorm holding sRGB-encoded values). The sun-shaft composite then
+blends into that LDR image (passes/sun_shafts).
+
+Choices where the sources are silent (Crysis's operator is unconfirmed): the filmic curve rather
+than Reinhard or 1 - e^-x, for its toe and its soft shoulder that keeps a bright sky off the
+clip; bias 2 (the curve's linear segment has slope ~0.28 / f(white), so a key of 0.18 lands near
+mid-grey), white 11.2, bloom amount 0.6.
+"""
 
 from __future__ import annotations
 
-from ...graph import Tex
-from ...graph.compute import ComputePass
+from ...graph import Pass, Tex
+from ...graph.compute import Dispatch, linear_sampler
 
 
-class TonemapPass(ComputePass):
+class TonemapPass(Pass):
     name = "tonemap"
-    purpose = "HDR -> LDR: exposure, tone curve, sRGB encode"
-    reads = ("hdr_color",)
+    purpose = "HDR -> LDR: automatic exposure, bloom, filmic curve, sRGB encode"
+    reads = ("hdr_color", "bloom", "adapted_luminance")
     creates = (Tex("ldr_color", "rgba8unorm", storage=True, about="the final image, sRGB-encoded"),)
     required = True
-    wgsl = "tonemap.wgsl"
-    bindings = ("hdr_color", "ldr_color")
+    params = {"bloom": 0.4, "bias": 2.5, "white": 11.2}
+
+    def setup(self, ctx) -> None:
+        self.step = Dispatch(ctx, __file__, "tonemap.wgsl",
+                             [ctx.params_buffer(), "hdr_color", "bloom", "adapted_luminance", linear_sampler(ctx),
+                              "ldr_color"], "ldr_color")
+
+    def encode(self, ctx, encoder) -> None:
+        ctx.params_buffer()
+        cp = ctx.compute_pass(encoder)
+        self.step.run(cp)
+        cp.end()

@@ -1,0 +1,30 @@
+// One radial pass toward the sun: 8 bilinear taps along uv -> sun, i * step * (sun - uv), weights
+// 1 - i/8, out = 2 * sum / 8 (gain 1.125 on a constant mask), times the distance attenuation
+// saturate(1 - attenuation * |sun - uv| in screen heights)^2 where `atten_on` (the first pass).
+#include "frame.wgsl"
+
+struct Radial { sun_uv: vec2f, step: f32, attenuation: f32, aspect: f32, atten_on: f32, _a: f32, _b: f32 }
+
+@group(0) @binding(1) var<uniform> r: Radial;
+@group(0) @binding(2) var src: texture_2d<f32>;
+@group(0) @binding(3) var lin: sampler;
+@group(0) @binding(4) var dst: texture_storage_2d<rgba16float, write>;
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) id: vec3u) {
+    let size = textureDimensions(dst);
+    if (any(id.xy >= size)) { return; }
+    let uv = (vec2f(id.xy) + 0.5) / vec2f(size);
+    let to_sun = r.sun_uv - uv;
+    let dir = to_sun * r.step;
+    var acc = vec4f(0.0);
+    for (var i = 0; i < 8; i++) {
+        acc += textureSampleLevel(src, lin, uv + f32(i) * dir, 0.0) * (1.0 - f32(i) / 8.0);
+    }
+    var atten = 1.0;
+    if (r.atten_on > 0.5) {
+        let t = saturate(1.0 - r.attenuation * length(to_sun * vec2f(r.aspect, 1.0)));
+        atten = t * t;   // squared: no crease (a visible ring) where it reaches 0
+    }
+    textureStore(dst, id.xy, acc * (2.0 / 8.0) * atten);
+}
