@@ -24,14 +24,12 @@ def _vec4(v, w: float = 0.0) -> np.ndarray:
 
 
 def sky_colors(sun) -> tuple[np.ndarray, np.ndarray]:
-    """Placeholder sky: zenith and horizon colours from the sun's elevation (HDR)."""
-    s = float(np.clip(sun.direction()[2], -0.2, 1.0))
-    day = np.clip((s + 0.1) / 0.3, 0.0, 1.0)
-    zenith = day * np.array([0.16, 0.34, 0.85]) * (0.7 + 0.6 * max(s, 0)) + (1 - day) * np.array([0.004, 0.006, 0.015])
-    warm = np.clip(1.0 - s / 0.35, 0.0, 1.0)
-    horizon_day = np.array([0.70, 0.80, 0.95]) * (1 - warm) + np.array([1.10, 0.62, 0.36]) * warm
-    horizon = day * horizon_day * (0.8 + 0.4 * max(s, 0)) + (1 - day) * np.array([0.01, 0.012, 0.025])
-    return zenith, horizon
+    """sky_dome's inputs from the atmosphere model (scene/atmosphere.py): zenith rgb + the blend
+    exponent in w, horizon rgb + the Mie aureole's strength relative to sunlight in w."""
+    from ..scene.atmosphere import state_for
+
+    st = state_for(sun)
+    return np.append(st.zenith, st.dome_power), np.append(st.horizon, st.dome_mie)
 
 
 def pack_frame(camera, sun, width: int, height: int, time_s: float = 0.0, exposure: float = 1.0) -> bytes:

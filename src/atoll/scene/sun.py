@@ -3,9 +3,9 @@
 Direction: the standard solar-position formulas (declination from the day of the year, hour
 angle from local solar time). World axes: X east, Y north, Z up.
 
-Colour (placeholder until the sky issue's atmosphere model): sunlight attenuated by Rayleigh and
-aerosol extinction along the air mass of Kasten & Young (1989). Ambient: a sky tint scaled by the
-sun's elevation, with a faint night floor.
+Colour and ambient come from the atmosphere model (scene/atmosphere.py, Nishita single
+scattering): the sun's light times the transmittance of the air along its path, and the sky's
+irradiance on an upward surface (moonlight included at night), so they agree with the sky.
 """
 
 from __future__ import annotations
@@ -16,13 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import UsageError
+from . import atmosphere
 
-# Sea-level extinction per km for R, G, B (680, 550, 440 nm) and scale heights (km).
-_RAYLEIGH = np.array([5.8e-3, 13.5e-3, 33.1e-3])
-_RAYLEIGH_H = 8.0
-_AEROSOL = 21e-3
-_AEROSOL_H = 1.2
-SUN_ILLUMINANCE = 6.0  # HDR units of the unattenuated sun, in atoll's exposure scale
+SUN_ILLUMINANCE = atmosphere.SUN_INTENSITY  # the unattenuated sun, in atoll's HDR units
 
 
 def parse_time(text: str) -> float:
@@ -58,23 +54,16 @@ class Sun:
         return math.degrees(math.asin(float(self.direction()[2])))
 
     def color(self) -> np.ndarray:
-        """Sunlight reaching sea level (linear RGB, HDR units)."""
-        el = self.elevation_deg()
-        if el <= -1.0:
-            return np.zeros(3)
-        e = max(el, 0.0)
-        airmass = 1.0 / (math.sin(math.radians(e)) + 0.50572 * (e + 6.07995) ** -1.6364)
-        tau = (_RAYLEIGH * _RAYLEIGH_H + _AEROSOL * _AEROSOL_H) * airmass
-        fade = min(1.0, (el + 1.0) / 2.0)  # the disc sinks below the horizon
-        return SUN_ILLUMINANCE * np.exp(-tau) * fade
+        """Sunlight reaching sea level (linear RGB, HDR units): zero once the disc has set."""
+        return atmosphere.state_for(self).sun_light.copy()
 
     def ambient(self) -> np.ndarray:
-        """Light from the whole sky on an upward surface (linear RGB)."""
-        s = max(math.sin(math.radians(self.elevation_deg())), 0.0)
-        day = np.array([0.30, 0.45, 0.75]) * (0.15 + 0.85 * s**0.5) * 1.2
-        night = np.array([0.010, 0.014, 0.030])
-        t = min(1.0, max(0.0, (self.elevation_deg() + 6.0) / 8.0))  # civil twilight
-        return night + t * day
+        """Light from the whole sky on an upward surface (linear RGB), moonlight included."""
+        return atmosphere.state_for(self).ambient.copy()
+
+    def moon(self) -> tuple[np.ndarray, float]:
+        """(unit vector toward the moon, lit fraction of its disc)."""
+        return atmosphere.moon_position(self.hours, self.latitude_deg, self.day_of_year)
 
     def to_dict(self) -> dict:
         return {
@@ -86,4 +75,6 @@ class Sun:
             "elevation_deg": self.elevation_deg(),
             "color": self.color().tolist(),
             "ambient": self.ambient().tolist(),
+            "moon_direction": self.moon()[0].tolist(),
+            "moon_lit_fraction": self.moon()[1],
         }

@@ -1,20 +1,38 @@
-// Placeholder sky radiance: a zenith-to-horizon gradient with the sun's disc and halo.
-// The [sky] issue replaces this with single scattering; callers only see sky_radiance(dir).
+// Sky colour helpers for every pass that sees the sky: the normalised phase functions of the
+// atmosphere model (scene/atmosphere.py) and sky_dome(dir), the sky redrawn from the Frame
+// uniforms alone (reflections need no LUT binding). The sky pass itself applies the phases per
+// pixel to the model's LUT (passes/sky, shaders/atmosphere.wgsl); sky_dome follows it closely.
 #include "frame.wgsl"
 
-// The sky without the sun's disc (what a rough reflector such as the placeholder sea sees).
-fn sky_dome(dir: vec3f) -> vec3f {
-    // Below the horizon the haze over the far sea keeps the horizon's colour.
-    let up = clamp(dir.z, 0.0, 1.0);
-    let c = mix(frame.sky_horizon.rgb, frame.sky_zenith.rgb, pow(up, 0.45));
-    let mu = dot(dir, frame.sun_dir.xyz);
-    return c + frame.sun_color.rgb * pow(max(mu, 0.0), 8.0) * 0.04;
+const SKY_PI: f32 = 3.14159265;
+const SKY_MIE_G: f32 = 0.76;   // scene/atmosphere.py MIE_G
+
+// Both integrate to 1 over the sphere; c is the cosine between view and light directions.
+fn phase_rayleigh(c: f32) -> f32 {
+    return 3.0 / (16.0 * SKY_PI) * (1.0 + c * c);
 }
 
-fn sky_radiance(dir: vec3f) -> vec3f {
-    let c = sky_dome(dir);
+fn phase_mie(c: f32, g: f32) -> f32 {
+    let g2 = g * g;
+    return 3.0 / (8.0 * SKY_PI) * (1.0 - g2) * (1.0 + c * c)
+        / ((2.0 + g2) * pow(max(1.0 + g2 - 2.0 * g * c, 1e-6), 1.5));
+}
+
+// The sky without the sun's disc (what a rough reflector such as the sea sees): the model's
+// azimuth-mean zenith and horizon colours, blended with the exponent fitted at 15 degrees
+// (sky_zenith.w), plus the Mie aureole around the sun (strength in sky_horizon.w).
+fn sky_dome(dir: vec3f) -> vec3f {
+    // Below the horizon the haze over the far sea keeps the horizon's colour.
+    let up = clamp(dir.z, 1e-4, 1.0);
+    let c = mix(frame.sky_horizon.rgb, frame.sky_zenith.rgb, pow(up, frame.sky_zenith.w));
     let mu = dot(dir, frame.sun_dir.xyz);
-    let halo = pow(max(mu, 0.0), 48.0) * 0.25 + pow(max(mu, 0.0), 6.0) * 0.05;
-    let disc = smoothstep(0.99996, 0.99999, mu) * 400.0;   // angular radius about 0.27 deg
-    return c + frame.sun_color.rgb * (halo + disc);
+    let aureole = max(phase_mie(mu, SKY_MIE_G) - 1.0 / (4.0 * SKY_PI), 0.0) * frame.sky_horizon.w;
+    return c + frame.sun_color.rgb * aureole * (1.0 - 0.7 * up);
+}
+
+// sky_dome plus the sun's disc (angular radius 0.27 degrees), capped to stay in rgba16float.
+fn sky_radiance(dir: vec3f) -> vec3f {
+    let mu = dot(dir, frame.sun_dir.xyz);
+    let disc = smoothstep(0.999987, 0.999990, mu) * min(2.0e4, 1.0 / (0.00465 * 0.00465));
+    return sky_dome(dir) + frame.sun_color.rgb * disc;
 }

@@ -1,18 +1,110 @@
-// Sky at the far plane: where linear depth is 1, the view vector is the sky direction.
+// Sky at the far plane: where linear depth is 1 the view vector is the sky direction.
+// Radiance = LUT x phase (sun and moon) + sun disc + moon + corona + stars.
 #include "depth.wgsl"
-#include "sky_color.wgsl"
+#include "atmosphere.wgsl"
+
+struct Params {
+    mie_g: f32,
+    sun_size: f32,
+    moon_size: f32,
+    moon_glow: f32,
+    glow_inner: f32,
+    glow_outer: f32,
+    stars: f32,
+    earthshine: f32,
+    moon: f32,
+}
 
 @group(0) @binding(1) var linear_depth: texture_2d<f32>;
 @group(0) @binding(2) var hdr_out: texture_storage_2d<rgba16float, write>;
+@group(0) @binding(3) var sky_lut: texture_2d<f32>;
+@group(0) @binding(4) var moon_tex: texture_2d<f32>;
+@group(0) @binding(5) var lut_sampler: sampler;
+@group(0) @binding(6) var<uniform> sky: SkyState;
+@group(0) @binding(7) var<uniform> params: Params;
+
+fn hash33(p: vec3f) -> vec3f {
+    var q = fract(p * vec3f(0.1031, 0.1030, 0.0973));
+    q += dot(q, q.yxz + 33.33);
+    return fract((q.xxy + q.yxx) * q.zyx);
+}
+
+// Limb-darkened sun disc; `px` is the angular size of a pixel (anti-aliased edge).
+fn sun_disc(dir: vec3f, px: f32) -> vec3f {
+    let mu = dot(dir, sky.sun_dir.xyz);
+    let radius = acos(sky.sun_dir.w);
+    let a = acos(clamp(mu, -1.0, 1.0));
+    let edge = clamp((radius - a) / px + 0.5, 0.0, 1.0);
+    if (edge <= 0.0) { return vec3f(0.0); }
+    let r = min(a / radius, 1.0);
+    let limb = 1.0 - 0.6 * (1.0 - sqrt(1.0 - r * r));
+    return sky.sun_disc.rgb * limb * edge;
+}
+
+// The moon: its texture on a sphere facing us, lit by the sun (Lommel-Seeliger), and its corona.
+fn moon(dir: vec3f, px: f32, up_hint: vec3f) -> vec3f {
+    let m = sky.moon_dir.xyz;
+    let glow_m = 1.0 - dot(dir, m);
+    let corona = sky.moon_light.rgb * params.moon_glow
+        * (1.0 / (1.05 + glow_m * params.glow_inner) + 0.25 / (1.05 + glow_m * params.glow_outer));
+    var c = corona * smoothstep(-0.02, 0.02, m.z);
+    let cosd = dot(dir, m);
+    if (cosd <= 0.0) { return c; }
+    let right = normalize(cross(m, up_hint));
+    let up = cross(right, m);
+    let t = sky.moon_disc.w;
+    let p = vec2f(dot(dir, right), dot(dir, up)) / (cosd * t);   // -1..1 across the disc
+    let r2 = dot(p, p);
+    let edge = clamp((1.0 - sqrt(r2)) * t / px + 0.5, 0.0, 1.0);
+    if (edge <= 0.0) { return c; }
+    let z = sqrt(max(1.0 - r2, 0.0));
+    let n = p.x * right + p.y * up - z * m;                        // the surface normal, toward us
+    let cos_i = max(dot(n, sky.sun_dir.xyz), 0.0);
+    let cos_e = z;
+    let lit = 2.0 * cos_i / max(cos_i + cos_e, 1e-4);              // Lommel-Seeliger, 1 at full moon
+    let tex = textureSampleLevel(moon_tex, lut_sampler, vec2f(0.5 + 0.5 * p.x, 0.5 - 0.5 * p.y), 0.0);
+    let albedo = tex.rgb * 2.0;
+    c += sky.moon_disc.rgb * albedo * (lit + params.earthshine) * edge * tex.a * params.moon;
+    return c;
+}
+
+fn stars(dir: vec3f, px: f32, sky_lum: f32) -> vec3f {
+    let cel = vec3f(dot(sky.stars[0].xyz, dir), dot(sky.stars[1].xyz, dir), dot(sky.stars[2].xyz, dir));
+    let density = 180.0;
+    let cell = floor(cel * density);
+    let h = hash33(cell);
+    if (h.x < 0.985) { return vec3f(0.0); }
+    let centre = normalize((cell + 0.25 + 0.5 * hash33(cell + 17.0)) / density);
+    let a = length(cross(cel, centre));
+    let spot = exp(-(a * a) / (px * px * 0.6));
+    let mag = pow(h.y, 6.0) * 0.6 + 0.01;
+    let tint = mix(vec3f(0.75, 0.85, 1.0), vec3f(1.0, 0.85, 0.65), h.z);
+    let through = exp(-0.25 / max(dir.z, 0.03));                   // extinction toward the horizon
+    let fade = clamp(1.0 - sky_lum * 60.0, 0.0, 1.0);             // drowned by a bright sky
+    return tint * mag * spot * through * fade * params.stars;
+}
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3u) {
     let size = textureDimensions(hdr_out);
     if (any(id.xy >= size)) { return; }
     let d = textureLoad(linear_depth, id.xy, 0).r;
-    var c = vec4f(0.0);   // geometry pixels: the main pass shades them
-    if (is_sky(d)) {
-        c = vec4f(sky_radiance(normalize(view_vector(pixel_uv(id.xy, size)))), 0.0);
+    if (!is_sky(d)) {
+        textureStore(hdr_out, id.xy, vec4f(0.0));   // geometry pixels: the main pass shades them
+        return;
     }
-    textureStore(hdr_out, id.xy, c);
+    let dir = normalize(view_vector(pixel_uv(id.xy, size)));
+    // Angular size of a pixel: the far plane's width over its distance, per pixel.
+    let px = length(frame.far_corners[1].xyz - frame.far_corners[0].xyz) / (frame.cam.y * f32(size.x));
+    var c = sky_model(sky_lut, lut_sampler, sky, dir, params.mie_g);
+    let lum = luminance_sky(c);
+    let above = smoothstep(-0.01, 0.0, dir.z);    // the sea's haze hides what sets below the horizon
+    c += (sun_disc(dir, px) + stars(dir, px, lum)) * above;
+    let up_hint = select(vec3f(0.0, 0.0, 1.0), vec3f(0.0, 1.0, 0.0), abs(sky.moon_dir.z) > 0.999);
+    c += moon(dir, px, up_hint) * above;
+    textureStore(hdr_out, id.xy, vec4f(c, 0.0));
+}
+
+fn luminance_sky(c: vec3f) -> f32 {
+    return dot(c, vec3f(0.2126, 0.7152, 0.0722));
 }

@@ -1,0 +1,232 @@
+"""Sky, clouds and fog: the atmosphere model (numpy) and its passes on the real adapter."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from atoll.api import Settings, run_passes
+from atoll.frame.frame import _pass
+from atoll.scene import atmosphere as A
+from atoll.scene.sun import Sun
+from conftest import view_vectors
+
+W, H = 160, 90
+SKY_ONLY = np.ones((H, W, 1), np.float32)
+
+
+def _sphere(n=400):
+    """Midpoint quadrature over the sphere: cosines to a fixed axis and their solid angles."""
+    th = (np.arange(n) + 0.5) / n * math.pi
+    w = np.sin(th) * (math.pi / n) * 2 * math.pi
+    return np.cos(th), w
+
+
+@pytest.mark.parametrize("g", [0.0, 0.5, 0.76, 0.9])
+def test_phase_functions_are_normalised(g):
+    c, w = _sphere(4000)
+    assert (A.phase_mie(c, g) * w).sum() == pytest.approx(1.0, rel=2e-3)
+    assert (A.phase_rayleigh(c) * w).sum() == pytest.approx(1.0, rel=1e-5)
+    assert A.phase_mie(1.0, g) >= A.phase_mie(-1.0, g)       # forward peak toward the light
+
+
+def _sky(renderer, time, eye=(0.0, 0.0, 2.0), look=(1000.0, 0.0, 2.0), **params):
+    s = Settings(time=time, eye=eye, look_at=look, params={"sky": params} if params else {})
+    g = run_passes(renderer, [_pass("sky", "SkyPass")],
+                   {"linear_depth": (SKY_ONLY, "r32float")}, s)
+    cam = g.ctx.camera
+    return g.capture("hdr_color")[..., :3].astype(np.float64), cam, g
+
+
+def test_model_zenith_bluer_than_horizon_and_sunset_reddens():
+    # Noon at 45 N on the equinox: the sun 45 degrees up, clear of the zenith (at the default
+    # 12 N in June the noon sun is 11 degrees from the zenith, whose aureole whitens it).
+    noon = A.state_for(Sun(12.0, 45.0, 80))
+    up, flat = A.sky_radiance(noon, np.array([[0.0, 0.0, 1.0], [0.0, -1.0, 0.02]]))
+    assert up[2] / up[0] > 1.3 * flat[2] / flat[0]
+    ratios = []
+    for hours in (14.0, 16.0, 17.0, 17.75, 18.2):
+        sun = Sun(hours)
+        az = sun.direction()[:2] / np.linalg.norm(sun.direction()[:2])
+        horizon = A.sky_radiance(A.state_for(sun), np.array([az[0], az[1], 0.02]))
+        ratios.append(horizon[0] / horizon[2])
+    assert all(b > a for a, b in zip(ratios, ratios[1:])), ratios
+    # ... and the sun itself: the light reaching the ground reddens and dies after sunset.
+    lights = [Sun(h).color() for h in (12.0, 17.0, 18.2)]
+    assert lights[0][0] / lights[0][2] < lights[1][0] / lights[1][2] < lights[2][0] / lights[2][2]
+    assert (Sun(19.0).color() == 0).all()
+
+
+def test_gpu_sky_matches_the_model(renderer):
+    # Looking away from the sun: the per-pixel phases x LUT against the numpy model itself.
+    sun = Sun(12.0)
+    hdr, cam, _ = _sky(renderer, "12:00", look=(0.0, -1000.0, 300.0), stars=0.0)
+    dirs = view_vectors(cam, W, H)
+    dirs /= np.linalg.norm(dirs, axis=-1, keepdims=True)
+    pick = (slice(5, H, 20), slice(5, W, 30))
+    ref = A.sky_radiance(A.state_for(sun), dirs[pick])
+    got = hdr[pick]
+    assert np.abs(got - ref).max() / ref.max() < 0.06
+    # Zenith bluer than horizon in the rendered sky too.
+    top, low = hdr[2].mean(0), hdr[-3].mean(0)
+    assert top[2] / top[0] > low[2] / low[0]
+
+
+def test_midnight_is_far_darker_than_noon(renderer):
+    noon = _sky(renderer, "12:00", look=(0.0, 1000.0, 600.0))[0]
+    night = _sky(renderer, "23:00", look=(0.0, 1000.0, 600.0), moon=0.0)[0]
+    lum = lambda x: (x @ [0.2126, 0.7152, 0.0722]).mean()
+    assert lum(night) < 0.01 * lum(noon)
+    assert lum(night) > 0                          # the moonlit sky, not black
+
+
+def test_moon_shows_only_inside_its_disc(renderer):
+    md, _ = Sun(23.0).moon()
+    eye = np.array([0.0, 0.0, 2.0])
+    look = tuple(eye + md * 1000.0)
+    args = dict(eye=tuple(eye), look=look, stars=0.0, moon_glow=0.0, moon_size=8.0)
+    with_moon, cam, _ = _sky(renderer, "23:00", **args)
+    without, _, _ = _sky(renderer, "23:00", moon=0.0, **args)
+    diff = np.abs(with_moon - without).sum(-1)
+    dirs = view_vectors(cam, W, H)
+    ang = np.degrees(np.arccos(np.clip((dirs / np.linalg.norm(dirs, axis=-1, keepdims=True)) @ md, -1, 1)))
+    radius = math.degrees(A.MOON_RADIUS) * 8.0
+    px = 60.0 / H
+    assert diff[ang < radius - px].min() > 0.05, "the lit full moon fills its disc"
+    assert diff[ang > radius + px].max() == 0.0, "nothing of the moon outside its disc"
+
+
+# -- high clouds ------------------------------------------------------------------------------
+
+
+
+def _run_high(renderer, rho: int, time="12:00"):
+    hc = _pass("clouds", "HighCloudsPass")
+    size = 256
+    hc.density = np.full((size, size), rho, np.uint8)
+    s = Settings(time=time, eye=(0.0, 0.0, 2.0), look_at=(0.0, 1000.0, 900.0))
+    base = np.zeros((H, W, 4), np.float16)
+    base[..., :3] = 0.25
+    g = run_passes(renderer, [hc], {"linear_depth": (SKY_ONLY, "r32float"), "hdr_color": (base, "rgba16float")}, s)
+    return g.capture("hdr_color").astype(np.float64), g.ctx, hc
+
+
+def test_cloud_trace_zero_density_gives_no_cloud(renderer):
+    out, _, _ = _run_high(renderer, 0)
+    assert np.abs(out[..., :3] - 0.25).max() < 1e-3
+    assert (out[..., 3] == 0).all()                # alpha of the HDR target kept
+
+
+def test_cloud_trace_uniform_density_matches_the_closed_form(renderer):
+    rho_u8 = 153
+    out, ctx, hc = _run_high(renderer, rho_u8)
+    p = ctx.params["high_clouds"]
+    rho = rho_u8 / 255
+    st = A.state_for(ctx.scene.sun)
+    key_dir, key_high = st.key_light(p["height"])
+    c = 2.0 ** (-p["attenuation"] * 8 * rho)       # the 8-sample sum of a constant texture
+    colour = (1 - c) * p["sky_mul"] * st.sky_light(p["height"]) + c * p["sun_mul"] * key_high
+    dirs = view_vectors(ctx.camera, W, H)
+    dz = (dirs / np.linalg.norm(dirs, axis=-1, keepdims=True))[..., 2]
+    t = np.clip(dz / p["horizon_fade"], 0, 1)
+    alpha = rho ** p["alpha_saturation"] * t * t * (3 - 2 * t)
+    ref = colour * alpha[..., None] + 0.25 * (1 - alpha[..., None])
+    assert np.abs(out[..., :3] - ref).max() < 2e-3 * max(1.0, ref.max())
+
+
+# -- fog --------------------------------------------------------------------------------------
+
+def _fog(renderer, depth, eye, look, **params):
+    s = Settings(time="12:00", eye=eye, look_at=look, params={"fog": params})
+    hdr = np.ones(depth.shape[:2] + (4,), np.float16)
+    lut = np.zeros(depth.shape[:2] + (4,), np.float16)   # black fog colour: out = visibility
+    g = run_passes(renderer, [_pass("fog", "FogPass")],
+                   {"linear_depth": (depth, "r32float"), "hdr_color": (hdr, "rgba16float"),
+                    "sky_lut": (lut, "rgba16float")}, s)
+    return g.capture("hdr_color")[..., 0].astype(np.float64), g.capture("fog_visibility")[..., 0], g.ctx.camera
+
+
+def test_fog_constant_density_matches_closed_form_and_falls_with_distance(renderer):
+    depth = np.tile(np.linspace(0.001, 1.0, W, dtype=np.float32), (H, 1))[..., None]
+    out, vis, cam = _fog(renderer, depth, (0.0, 0.0, 50.0), (1000.0, 0.0, 50.0), density=4e-4, falloff_height=0.0)
+    L = np.linalg.norm(view_vectors(cam, W, H), axis=-1) * depth[..., 0]
+    ref = np.exp(-4e-4 * L)
+    assert np.abs(vis - ref).max() < 2e-3
+    assert np.abs(out - ref).max() < 2e-3
+    assert (np.diff(vis[H // 2]) <= 1e-4).all() and vis[H // 2, -1] < 0.1 < 0.9 < vis[H // 2, 0]
+
+
+def test_fog_thinner_air_above_gives_more_visibility(renderer):
+    depth = np.full((H, W, 1), 0.1, np.float32)      # 800 m, rows symmetric about the horizon
+    _, vis, cam = _fog(renderer, depth, (0.0, 0.0, 50.0), (1000.0, 0.0, 50.0), density=1e-3, falloff_height=150.0)
+    up, down = vis[5, W // 2], vis[H - 6, W // 2]
+    assert up > down + 0.05
+    v = view_vectors(cam, W, H)[[5, H - 6], W // 2] * 0.1
+    c = -1 / 150.0
+    tau = np.linalg.norm(v, axis=-1) * 1e-3 * math.exp(c * 50.0) * (np.exp(c * v[:, 2]) - 1) / (c * v[:, 2])
+    assert [up, down] == pytest.approx(np.exp(-tau), abs=2e-3)
+
+
+def test_frame_renders_at_noon_dusk_and_night(render):
+    means = {}
+    for t in ("12:00", "18:15", "23:00"):
+        frame, capture = render(camera="beach", time=t)
+        hdr = capture("hdr_color").astype(np.float32)
+        assert np.isfinite(hdr).all()
+        sky = capture("linear_depth")[..., 0] >= 1.0
+        means[t] = hdr[sky][:, :3].mean(0)
+        assert 0 <= capture("fog_visibility").min() and capture("fog_visibility").max() <= 1
+    assert means["18:15"][0] / means["18:15"][2] > means["12:00"][0] / means["12:00"][2]
+    assert means["23:00"].sum() < 0.05 * means["12:00"].sum()
+
+
+# -- low cloud impostors ----------------------------------------------------------------------
+
+def test_impostors_render_once_and_only_past_the_thresholds(renderer):
+    from atoll.passes.clouds.clusters import clusters
+
+    c = clusters(1)[0].centre
+    eye0 = np.array([0.0, 0.0, 40.0])
+
+    def orbit(deg):   # rotate the eye about the cluster: the eye-to-cluster direction turns by deg
+        a = math.radians(deg)
+        rel = eye0 - c
+        rot = np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]])
+        return tuple(c + rot @ rel)
+
+    def frame(eye, look=tuple(c)):
+        renderer.render(Settings(width=160, height=90, time="12:00", eye=tuple(eye), look_at=look))
+        low = next(p for p in renderer.graph.passes if p.name == "low_clouds")
+        return low, renderer.capture("cloud_impostors")
+
+    low, atlas = frame(tuple(eye0))
+    start = low.renders_by_cluster.get(0, 0)
+    assert 0 in low.last_rendered and atlas[:256, :256, 3].max() > 0.3, "the cluster's slot holds a cloud"
+    frame(tuple(eye0))
+    frame(tuple(eye0), look=tuple(c + np.array([60.0, 0.0, 0.0])))      # turning in place
+    assert low.renders_by_cluster[0] == start, "a still eye and sun re-render nothing"
+    frame(orbit(0.1))
+    assert low.renders_by_cluster[0] == start, "0.1 deg is below the 0.25 deg threshold"
+    frame(orbit(0.6))
+    assert low.renders_by_cluster[0] == start + 1, "0.6 deg re-renders"
+    renderer.render(Settings(width=160, height=90, time="12:40", eye=orbit(0.6), look_at=tuple(c)))
+    assert low.renders_by_cluster[0] == start + 2, "the sun moved by ~10 deg: re-render"
+
+
+def test_impostors_fade_into_geometry(renderer):
+    from atoll.passes.clouds.clusters import clusters
+
+    c = clusters(1)[0].centre
+    s = Settings(time="12:00", eye=(0.0, 0.0, 40.0), look_at=tuple(c))
+    base = np.zeros((H, W, 4), np.float16)
+
+    def run(depth_m):
+        g = run_passes(renderer, [_pass("clouds", "LowCloudsPass")],
+                       {"linear_depth": (np.full((H, W, 1), depth_m / 8000.0, np.float32), "r32float"),
+                        "hdr_color": (base, "rgba16float")}, s)
+        return g.capture("hdr_color")[..., :3].astype(np.float64).sum()
+
+    far, near = run(8000.0), run(50.0)
+    assert far > 1.0 and near == 0.0, "geometry in front hides the cloud; open sky shows it"
