@@ -1,0 +1,211 @@
+"""The viewer's panel (imgui-bundle through wgpu-py's ImguiRenderer): effects, time of day,
+quality and resolution scale, the buffer inspector, timings and shader errors.
+
+It lists whatever the renderer's frame graph holds at run time (its passes, resources, formats and
+array layers): a pass that lands in frame.py appears here without a change to the viewer.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from imgui_bundle import imgui
+from wgpu.utils.imgui import ImguiRenderer
+
+from ..gpu.textures import channel_count
+from .display import MODES
+
+CHANNELS = ["RGB", "R", "G", "B", "A"]
+RED = imgui.ImVec4(1.0, 0.45, 0.4, 1.0)
+
+
+def quality_presets() -> list[str] | None:
+    """Names of the quality presets, where frame/presets.py exists and Settings takes one (a
+    `quality` field); None otherwise, and the panel says so."""
+    from ..api import Settings
+
+    if "quality" not in getattr(Settings, "__dataclass_fields__", {}):
+        return None
+    try:
+        from ..frame import presets
+    except ImportError:
+        return None
+    names = getattr(presets, "PRESETS", None) or getattr(presets, "NAMES", None)
+    return list(names) if names else None
+
+
+def _wrapped(text: str, color=None) -> None:
+    if color is not None:
+        imgui.push_style_color(imgui.Col_.text, color)
+    imgui.text_wrapped(text)
+    if color is not None:
+        imgui.pop_style_color()
+
+
+class Panel:
+    def __init__(self, viewer):
+        self.v = viewer
+        self.imgui = ImguiRenderer(viewer.device, viewer.canvas, render_target_format=viewer.format)
+        self.imgui.set_gui(self.gui)
+        self.qualities = quality_presets()
+        imgui.get_io().set_ini_filename("")  # no imgui.ini next to wherever the viewer was started
+
+    def render(self) -> None:
+        self.imgui.render()
+
+    def gui(self) -> None:
+        v = self.v
+        imgui.set_next_window_pos((8, 8), imgui.Cond_.first_use_ever)
+        imgui.set_next_window_size((380, 0), imgui.Cond_.first_use_ever)
+        imgui.set_next_window_bg_alpha(0.82)
+        imgui.begin("atoll")
+        if v.frame is not None:
+            s = v.frame.settings
+            imgui.text(f"{s.width}x{s.height}  eye {v.cam.eye[0]:.0f}, {v.cam.eye[1]:.0f}, {v.cam.eye[2]:.1f} m")
+        if v.error:
+            _wrapped(v.error[:300], RED)
+        if v.message:
+            _wrapped(v.message[:200])
+        for name, err in v.watcher.errors.items():
+            _wrapped(f"shader {name} (last good pipeline running): {err}"[:400], RED)
+        if imgui.collapsing_header("Frame", imgui.TreeNodeFlags_.default_open):
+            self._frame()
+        if imgui.collapsing_header("Effects", imgui.TreeNodeFlags_.default_open):
+            self._effects()
+        if imgui.collapsing_header("Inspector", imgui.TreeNodeFlags_.default_open):
+            self._inspector()
+        imgui.end()
+        # timings in a second window at the top right, so both fit a 720p window
+        w = imgui.get_io().display_size.x
+        imgui.set_next_window_pos((max(8.0, w - 420), 8), imgui.Cond_.first_use_ever)
+        imgui.set_next_window_size((412, 0), imgui.Cond_.first_use_ever)
+        imgui.set_next_window_collapsed(w < 1000, imgui.Cond_.first_use_ever)  # small windows: folded
+        imgui.set_next_window_bg_alpha(0.82)
+        imgui.begin("timing")
+        self._timing()
+        imgui.end()
+
+    def _frame(self) -> None:
+        v = self.v
+        changed, hour = imgui.slider_float("time of day", v.hour, 0.0, 24.0, "%.2f h")
+        if changed:
+            v.hour = hour
+        changed, scale = imgui.slider_float("resolution scale", v.scale, 0.25, 1.0, "%.2f")
+        if changed:
+            v.scale = scale
+        changed, speed = imgui.slider_float("fly speed", v.cam.speed, 1.0, 200.0, "%.0f m/s")
+        if changed:
+            v.cam.speed = speed
+        if self.qualities:
+            cur = self.qualities.index(v.quality) if v.quality in self.qualities else 0
+            changed, i = imgui.combo("quality", cur, self.qualities)
+            if changed:
+                v.quality = self.qualities[i]
+        else:
+            imgui.text_disabled("quality presets: none in this build")
+        for i, name in enumerate(v.presets):
+            if i:
+                imgui.same_line()
+            if imgui.small_button(f"{i + 1} {name}"):
+                v.use_preset(name)
+        if imgui.button("screenshot (P)"):
+            v.screenshot()
+
+    def _effects(self) -> None:
+        v = self.v
+        graph = v.renderer.graph
+        if graph is None:
+            return
+        if not imgui.begin_table("effects", 2):  # two columns: a frame of twenty passes fits 720p
+            return
+        for p in graph.passes:
+            imgui.table_next_column()
+            on = p.name not in v.disabled
+            if p.required:
+                imgui.text_disabled(f"[x] {p.name}")
+            else:
+                changed, on = imgui.checkbox(p.name, on)
+                if changed:
+                    v.set_enabled(p.name, on)
+            if imgui.is_item_hovered() and p.purpose:
+                imgui.set_tooltip(p.purpose + (" (required)" if p.required else ""))
+        imgui.end_table()
+
+    def _inspector(self) -> None:
+        v = self.v
+        graph, ctx = v.renderer.graph, v.renderer.ctx
+        if graph is None or not ctx.textures:
+            return
+        names = list(ctx.textures)
+        cur = names.index(v.view.resource) if v.view.resource in names else 0
+        fmt = ctx.formats[names[cur]]
+        changed, i = imgui.combo("buffer", cur, names)
+        if changed:
+            v.inspect(names[i])
+        res = names[cur]
+        fmt = ctx.formats[res]
+        t = ctx.textures[res]
+        imgui.text_disabled(f"{fmt}  {t.size[0]}x{t.size[1]}" + (f"x{t.size[2]}" if t.size[2] > 1 else "")
+                            + f"  by {', '.join(graph.writers.get(res, []))}")
+        about = graph.resources[res].about if res in graph.resources else ""
+        if about:
+            imgui.text_wrapped(about)
+        chans = CHANNELS[: channel_count(fmt) + 1] if channel_count(fmt) > 1 else CHANNELS[1:2]
+        ci = v.view.channel + 1 if channel_count(fmt) > 1 else 0
+        changed, ci = imgui.combo("channel", min(ci, len(chans) - 1), chans)
+        if changed:
+            v.inspect(res, ci - 1 if channel_count(fmt) > 1 else 0, v.view.layer)
+        if t.size[2] > 1:
+            changed, layer = imgui.slider_int("layer", v.view.layer, 0, t.size[2] - 1)
+            if changed:
+                v.inspect(res, v.view.channel, layer)
+        modes = list(MODES)
+        changed, m = imgui.combo("display", modes.index(v.view.mode), modes)
+        if changed:
+            v.view.mode = modes[m]
+        _, v.view.lo = imgui.input_float("low", v.view.lo, 0.0, 0.0, "%.5g")
+        _, v.view.hi = imgui.input_float("high", v.view.hi, 0.0, 0.0, "%.5g")
+        if imgui.button("auto range"):
+            v.inspect(res, v.view.channel, v.view.layer)
+        if v.probe is not None:
+            x, y = v.probe["texel"]
+            vals = ", ".join(f"{a:.5g}" for a in v.probe["value"])
+            imgui.text(f"texel {x}, {y}: {vals}")
+        else:
+            imgui.text_disabled("value under the cursor: move over the image")
+
+    def _timing(self) -> None:
+        v = self.v
+        if v.frame is None:
+            return
+        flags = imgui.TableFlags_.row_bg | imgui.TableFlags_.borders_inner_v | imgui.TableFlags_.sizing_stretch_prop
+        if imgui.begin_table("passes", 5, flags):
+            for h in ("pass", "GPU ms", "CPU ms", "draws", "triangles"):
+                imgui.table_setup_column(h)
+            imgui.table_headers_row()
+            for st in v.frame.stats:
+                imgui.table_next_row()
+                imgui.table_next_column()
+                (imgui.text if st.enabled else imgui.text_disabled)(st.name)
+                imgui.table_next_column()
+                imgui.text("-" if st.gpu_ms is None else f"{st.gpu_ms:.2f}")
+                imgui.table_next_column()
+                imgui.text(f"{st.cpu_ms:.2f}")
+                imgui.table_next_column()
+                imgui.text(str(st.draws))
+                imgui.table_next_column()
+                imgui.text(f"{st.triangles:,}")
+            imgui.end_table()
+        tot = v.frame.totals()
+        gpu = "-" if tot["gpu_ms"] is None else f"{tot['gpu_ms']:.1f}"
+        imgui.text(f"frame: GPU {gpu} ms, CPU {tot['cpu_ms']:.1f} ms, "
+                   f"{tot['draw_calls']} draws, {tot['triangles']:,} triangles")
+        ft = np.asarray(v.times["frame"], np.float32)
+        if ft.size:
+            imgui.plot_lines("##frametime", ft, overlay_text=f"frame {np.median(ft):.1f} ms (median)",
+                             scale_min=0.0, scale_max=float(max(ft.max(), 1.0)), graph_size=(0, 60))
+        for k in ("render", "display", "panel"):
+            d = v.times[k]
+            if d:
+                imgui.same_line() if k != "render" else None
+                imgui.text(f"{k} {np.median(np.asarray(d)):.1f}")
+        imgui.text_disabled("ms per frame (median): render = frame graph + Python")

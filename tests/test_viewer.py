@@ -1,0 +1,274 @@
+"""The viewer: a real glfw window under Xvfb driven by synthetic events (tests/viewer_session.py),
+its exit without a display, the fly camera's maths, shader hot reload on a crafted pass, and
+atoll.show() for notebooks."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from atoll.api import Settings, run_passes
+from atoll.graph import Tex
+from atoll.graph.compute import ComputePass
+from atoll.images import viewable
+from atoll.viewer.fly import FlyCamera
+from atoll.viewer.hotreload import ShaderWatcher
+
+HERE = Path(__file__).resolve().parent
+
+
+def _env(**extra):
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env.update(extra)
+    return env
+
+
+@pytest.fixture(scope="module")
+def xdisplay():
+    """A private Xvfb server; its display number comes back through -displayfd."""
+    xvfb = shutil.which("Xvfb")
+    if not xvfb:
+        pytest.skip("Xvfb is not installed (Debian: apt-get install xvfb; .ci/run installs it)")
+    r, w = os.pipe()
+    proc = subprocess.Popen([xvfb, "-displayfd", str(w), "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
+                            pass_fds=(w,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    os.close(w)
+    with os.fdopen(r) as f:
+        number = f.readline().strip()
+    if not number:
+        proc.kill()
+        pytest.fail("Xvfb did not start")
+    yield f":{number}"
+    proc.terminate()
+    proc.wait(10)
+
+
+def test_viewer_in_a_window(xdisplay, tmp_path):
+    """Opens, renders, moves with W and the mouse, jumps to a preset with a number key, switches an
+    effect off (its outputs go neutral, the frame still renders) and on, shows linear depth as the
+    capture's numpy picture, reads the value under the cursor, takes screenshots, closes on Escape."""
+    out = tmp_path / "session.json"
+    shots = tmp_path / "shots"
+    r = subprocess.run([sys.executable, str(HERE / "viewer_session.py"), str(out), str(shots)],
+                       env=_env(DISPLAY=xdisplay), capture_output=True, text=True, timeout=240)
+    assert r.returncode == 0, r.stderr[-3000:]
+    rec = json.loads(out.read_text())
+    assert rec["closed"] and rec["frames"] == 18
+
+    # W moved the camera forward (horizontally, along its heading) and nowhere else
+    moved = np.subtract(rec["eye1"], rec["eye0"])
+    fwd = np.array(rec["forward0"][:2]) / np.linalg.norm(rec["forward0"][:2])
+    assert moved[:2] @ fwd > 1.0 and abs(moved[2]) < 1e-9
+    assert abs(moved[0] * fwd[1] - moved[1] * fwd[0]) < 1e-6 * np.linalg.norm(moved)
+    # dragging 60 px to the right turned it right by 60 x sensitivity
+    assert rec["yaw1"] == pytest.approx(rec["yaw0"] - 60 * rec["sensitivity"])
+    # key 2 = the second preset
+    assert rec["eye2"] == pytest.approx(rec["preset_eye"])
+
+    assert rec["switched"], "no pass could be switched off"
+    assert rec["disabled_in_graph"] and rec["error_while_off"] == "" and rec["enabled_again"]
+    assert max(rec["on_diff"].values()) > 1 / 255         # while on, the pass wrote something ...
+    assert max(rec["neutral_diff"].values()) <= 1 / 255 + 1e-6, rec["neutral_diff"]  # ... off: neutral
+
+    # the value under the cursor is the texel's stored depth
+    assert rec["probe"] and rec["probe"]["value"][0] == pytest.approx(rec["depth_at_probe"], rel=1e-6)
+    # the inspector's picture of linear depth is the numpy picture of the captured buffer
+    shot = np.asarray(Image.open(rec["shot_depth"]))
+    assert shot.shape == (270, 480, 3)
+    depth = np.load(shots / "depth.npy")
+    expected = viewable(depth, "r32float", "depth").astype(int)
+    assert rec["view"]["mode"] == "depth"
+    assert np.abs(shot[..., 0].astype(int) - expected).max() <= 1
+    assert (expected == 255).any() and (expected < 200).any()  # sky and terrain both in view
+    frame_png = Path(rec["shot_depth"].replace(".png", "-frame.png"))
+    assert Image.open(frame_png).size == (480, 270)
+
+    # with the panel back, the window screenshot shows it over the frame
+    panel = np.asarray(Image.open(rec["shot_panel"])).astype(int)
+    frame = np.asarray(Image.open(rec["shot_panel"].replace(".png", "-frame.png"))).astype(int)
+    covered = np.abs(panel - frame).max(axis=-1) > 8
+    assert 0.05 < covered.mean() < 0.95
+    assert set(rec["passes"]) >= {"zprepass", "main", "tonemap"}
+    assert rec["summary"]["panel"] is not None and rec["summary"]["render"] > 0
+
+
+def test_atoll_view_command_runs_and_reports_its_timings(xdisplay, tmp_path):
+    stats = tmp_path / "stats.json"
+    r = subprocess.run([sys.executable, "-m", "atoll", "view", "--frames", "3", "--width", "160", "--height", "90",
+                        "--scale", "0.5", "--camera", "sea", "--stats", str(stats)],
+                       env=_env(DISPLAY=xdisplay), capture_output=True, text=True, timeout=180, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    s = json.loads(stats.read_text())
+    assert s["frames"] == 3 and s["size"] == [80, 45]
+    assert s["frame_totals"]["draw_calls"] > 0 and s["render"] > 0
+
+
+def test_no_display_is_one_line_and_non_zero():
+    r = subprocess.run([sys.executable, "-m", "atoll", "view"], env=_env(), capture_output=True, text=True,
+                       timeout=60)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 3 and len(lines) == 1, r.stderr
+    assert lines[0].startswith("atoll: error: ") and "display" in lines[0]
+
+
+def test_unreachable_display_is_one_line_and_non_zero():
+    r = subprocess.run([sys.executable, "-m", "atoll", "view"], env=_env(DISPLAY=":4711"),
+                       capture_output=True, text=True, timeout=60)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 3 and len(lines) == 1 and "cannot open the display ':4711'" in lines[0], r.stderr
+
+
+def test_fly_camera_follows_its_heading():
+    cam = FlyCamera.looking((10.0, 20.0, 5.0), (10.0, 120.0, 5.0), speed=10.0)
+    assert cam.forward() == pytest.approx([0, 1, 0], abs=1e-12)
+    assert cam.move({"w"}, 0.5) and cam.eye == pytest.approx([10, 25, 5])
+    cam.move({"d"}, 1.0, fast=True)          # right of +Y is +X, Shift = 5x
+    assert cam.eye == pytest.approx([60, 25, 5])
+    cam.move({"e"}, 0.1)
+    assert cam.eye[2] == pytest.approx(6.0)
+    assert not cam.move(set(), 1.0)
+    cam.turn(0, -1e6)                          # looking up stops short of the pole
+    assert cam.pitch == pytest.approx(math.radians(89))
+    look = np.subtract(cam.look_at(), cam.eye)
+    assert look / np.linalg.norm(look) == pytest.approx(cam.forward())
+
+
+# -- hot reload: a crafted pass whose WGSL lives in tmp_path -----------------------------------
+
+SHADER = """#include "frame.wgsl"
+#include "value.wgsl"
+@group(0) @binding(1) var src: texture_2d<f32>;
+@group(0) @binding(2) var dst: texture_storage_2d<rgba16float, write>;
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) id: vec3u) {
+    if (any(id.xy >= textureDimensions(dst))) { return; }
+    _ = frame.cam;  // ComputePass binds the frame uniforms at 0: use them so the layout has them
+    textureStore(dst, id.xy, vec4f(textureLoad(src, id.xy, 0).r * SCALE, 0.0, 0.0, 1.0));
+}
+"""
+
+
+def _crafted_pass(folder: Path, pass_name: str):
+    class Crafted(ComputePass):
+        name = pass_name
+        purpose = "test pass for shader hot reload"
+        reads = ("linear_depth",)
+        creates = (Tex(f"{pass_name}_out", "rgba16float", storage=True),)
+        wgsl = f"{pass_name}.wgsl"
+        bindings = ("linear_depth", f"{pass_name}_out")
+
+        def _file(self) -> str:
+            return str(folder / "pass.py")
+
+    return Crafted()
+
+
+def _write(path: Path, text: str) -> None:
+    old = path.stat().st_mtime_ns if path.exists() else 0
+    path.write_text(text)
+    os.utime(path, ns=(old + 10**9, old + 10**9))  # a new mtime even within the clock's resolution
+
+
+def test_hot_reload_picks_up_changes_and_survives_a_broken_shader(renderer, tmp_path):
+    _write(tmp_path / "hot.wgsl", SHADER)
+    _write(tmp_path / "value.wgsl", "const SCALE: f32 = 2.0;\n")
+    _write(tmp_path / "cold.wgsl", SHADER.replace('#include "value.wgsl"', "const SCALE: f32 = 4.0;"))
+    depth = np.full((16, 24), 0.25, np.float32)
+    graph = run_passes(renderer, [_crafted_pass(tmp_path, "hot"), _crafted_pass(tmp_path, "cold")],
+                       {"linear_depth": (depth, "r32float")}, Settings())
+    assert graph.capture("hot_out")[..., 0] == pytest.approx(0.5)
+    assert graph.capture("cold_out")[..., 0] == pytest.approx(1.0)
+    cold_cache = {k: v for k, v in graph.ctx._pipelines.items() if graph.ctx._owners[k] == "cold"}
+    assert cold_cache
+
+    watcher = ShaderWatcher(lambda: graph, interval=0.0)
+    assert watcher.poll() == []                                      # first look: nothing changed
+    _write(tmp_path / "value.wgsl", "const SCALE: f32 = 3.0;\n")     # an included file
+    assert watcher.poll() == ["hot"] and not watcher.errors
+    graph.run(graph.ctx)
+    assert graph.capture("hot_out")[..., 0] == pytest.approx(0.75)
+
+    _write(tmp_path / "hot.wgsl", SHADER.replace("* SCALE", "* SCALE +"))  # a syntax error
+    assert watcher.poll() == ["hot"]
+    line = next(i for i, t in enumerate(SHADER.splitlines(), 1) if "* SCALE" in t)
+    assert f"hot.wgsl:{line}" in watcher.errors["hot"]               # file and line of the error
+    graph.run(graph.ctx)                                             # the last good pipeline runs on
+    assert graph.capture("hot_out")[..., 0] == pytest.approx(0.75)
+
+    _write(tmp_path / "hot.wgsl", SHADER.replace("* SCALE", "* SCALE * 2.0"))
+    assert watcher.poll() == ["hot"] and "hot" not in watcher.errors
+    graph.run(graph.ctx)
+    assert graph.capture("hot_out")[..., 0] == pytest.approx(1.5)
+    # the other pass's cached pipeline and shader were neither dropped nor rebuilt
+    for k, v in cold_cache.items():
+        assert graph.ctx._pipelines[k] is v
+    assert graph.capture("cold_out")[..., 0] == pytest.approx(1.0)
+
+
+def test_show_displays_the_frame_inline(renderer):
+    import io
+
+    import atoll
+    from atoll.viewer import notebook
+
+    notebook._renderer = renderer  # the session's device: no second island build
+    shown = atoll.show(width=96, height=54, camera="beach")
+    png = Image.open(io.BytesIO(shown._repr_png_()))
+    assert png.size == (96, 54)
+    assert np.array_equal(np.asarray(png), shown.frame.image[..., :3])
+    assert np.asarray(png).std() > 5
+
+
+def test_viewer_on_an_offscreen_canvas(renderer):
+    """The same viewer on rendercanvas's offscreen canvas (the path Jupyter's canvas takes): with
+    the panel hidden the window is exactly the output; one channel shows as grey; the panel
+    draws over the frame."""
+    from rendercanvas.offscreen import RenderCanvas
+
+    from atoll.viewer.app import Viewer
+
+    canvas = RenderCanvas(size=(160, 90))
+    v = Viewer(canvas, Settings(width=160, height=90, camera="beach"), renderer=renderer)
+    v.show_panel = False
+    shown = np.asarray(canvas.draw())[..., :3].astype(int)
+    out = renderer.capture("ldr_color")[..., :3].astype(int)
+    assert shown.shape == (90, 160, 3) and np.array_equal(shown, out)
+    v.inspect("ldr_color", channel=1)
+    shown = np.asarray(canvas.draw())[..., :3].astype(int)
+    green = renderer.capture("ldr_color")[..., 1].astype(int)
+    assert np.abs(shown - green[..., None]).max() <= 1
+    v.inspect("ldr_color")
+    v.scale, v.hour = 0.5, 6.5                 # resolution scale and time of day from the panel
+    shown = np.asarray(canvas.draw())[..., :3].astype(int)
+    assert (v.frame.settings.width, v.frame.settings.height, v.frame.settings.time) == (80, 45, "06:30")
+    half = renderer.capture("ldr_color")[..., :3].astype(int)
+    assert np.array_equal(shown, half.repeat(2, axis=0).repeat(2, axis=1))  # nearest texel upscale
+    v.scale = 1.0
+    v.show_panel = True
+    for _ in range(2):  # imgui lays its windows out on the first frame, draws them on the next
+        shown = np.asarray(canvas.draw())[..., :3].astype(int)
+    out = renderer.capture("ldr_color")[..., :3].astype(int)
+    assert (np.abs(shown - out).max(axis=-1) > 8).mean() > 0.3
+    canvas.close()
+
+
+def test_interactive_show_needs_jupyter_rfb(renderer):
+    import importlib.util
+
+    from atoll import AtollError, show
+    from atoll.viewer import notebook
+
+    if importlib.util.find_spec("jupyter_rfb") is not None:
+        pytest.skip("jupyter_rfb is installed: the interactive canvas needs a notebook front end")
+    notebook._renderer = renderer
+    with pytest.raises(AtollError, match="jupyter_rfb"):
+        show(width=64, height=36, interactive=True)
