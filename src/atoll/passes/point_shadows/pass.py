@@ -1,0 +1,103 @@
+"""Point-light shadows: each light's six cube faces unfolded into one regular 2D depth texture.
+
+The report: cube shadows stored in a regular 2D texture. The layout is unconfirmed; ours: per
+light a 3 x 2 block of square tiles (faces +X, -X, +Y, -Y, +Z, -Z; face k at column k % 3, row
+k // 3), lights stacked downwards. A tile is 256 texels of face plus a 4-texel border on every
+side, rendered with the face's frustum widened to cover the border, so filter taps near a face's
+edge read real depths of the neighbouring directions and never the next tile. Lookups pick the
+face by the largest component of (receiver - light) (shaders/shadow_sampling.wgsl cube_face).
+Depth is linear distance / radius, written by the fragment stage (CryEngine compares distances).
+
+Writes `point_shadow_atlas` (depth32float) and `point_shadow_lights` (rgba32float, 32 x 3: per
+light 6 face view-projections as 4 column texels each, then (position, radius), then (valid,
+face texels, border texels, tile texels)). Disabled: atlas at 1 and table at 0: lit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import wgpu
+
+from ...gpu.mesh import LIGHT_SLOT, light_view_bind_group, light_view_pipeline
+from ...graph import Pass, Tex
+from ...scene.light_space import ATLAS_COLUMNS, cube_face_matrix, frustum_planes
+from ...scene.lights import MAX_POINT_LIGHTS
+
+FACE = 256
+BORDER = 4
+TILE = FACE + 2 * BORDER
+NEAR = 0.05
+TABLE_WIDTH = 32
+
+
+def light_box_planes(position, radius: float) -> np.ndarray:
+    """The six planes of the cube around a light's sphere of influence (patch culling)."""
+    p = np.asarray(position, dtype=np.float64)
+    rows = []
+    for axis in range(3):
+        n = np.zeros(3)
+        n[axis] = 1.0
+        rows += [(*n, -(p[axis] - radius)), (*(-n), p[axis] + radius)]
+    return np.array(rows)
+
+
+class PointShadowPass(Pass):
+    name = "point_shadows"
+    purpose = "point-light cube shadows: six faces per light unfolded into one 2D atlas with borders"
+    creates = (
+        Tex("point_shadow_atlas", "depth32float", fixed=(ATLAS_COLUMNS * TILE, 2 * TILE * MAX_POINT_LIGHTS),
+            neutral=(1.0,), display="unit", about="cube faces 3 x 2 per light: distance / radius"),
+        Tex("point_shadow_lights", "rgba32float", fixed=(TABLE_WIDTH, MAX_POINT_LIGHTS),
+            about="per light: 6 face view-projections, (position, radius), (valid, face, border, tile)"),
+    )
+
+    def setup(self, ctx) -> None:
+        self.module = ctx.shader(__file__, "point_shadow.wgsl")
+        self.views = ctx.device.create_buffer(label="point-light-views", size=LIGHT_SLOT * 6 * MAX_POINT_LIGHTS,
+                                              usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+        self.bind = light_view_bind_group(ctx, self.views, 80)
+        self.faces = []
+
+    def encode(self, ctx, encoder) -> None:
+        lights = ctx.scene.lights[:MAX_POINT_LIGHTS]
+        widen = (FACE / 2 + BORDER) / (FACE / 2)   # tan of the widened half angle
+        slots = np.zeros((6 * MAX_POINT_LIGHTS, LIGHT_SLOT // 4), np.float32)
+        table = np.zeros((MAX_POINT_LIGHTS, TABLE_WIDTH, 4), np.float32)
+        self.faces = []
+        for i, light in enumerate(lights):
+            mats = [cube_face_matrix(light.position, f, NEAR, light.radius, widen) for f in range(6)]
+            self.faces.append(mats)
+            for f, m in enumerate(mats):
+                slots[6 * i + f, :16] = m.T.ravel()
+                slots[6 * i + f, 16:20] = (*light.position, light.radius)
+                table[i, 4 * f:4 * f + 4] = m.T
+            table[i, 24] = (*light.position, light.radius)
+            table[i, 25] = (1.0, FACE, BORDER, TILE)
+        ctx.device.queue.write_buffer(self.views, 0, slots.tobytes())
+        ctx.device.queue.write_texture(
+            {"texture": ctx.textures["point_shadow_lights"], "mip_level": 0, "origin": (0, 0, 0)}, table.tobytes(),
+            {"offset": 0, "bytes_per_row": TABLE_WIDTH * 16, "rows_per_image": MAX_POINT_LIGHTS},
+            (TABLE_WIDTH, MAX_POINT_LIGHTS, 1))
+        rp = ctx.render_pass(encoder, color_attachments=[], depth_stencil_attachment={
+            "view": ctx.view("point_shadow_atlas"), "depth_clear_value": 1.0,
+            "depth_load_op": "clear", "depth_store_op": "store"})
+        if lights:
+            rp.set_pipeline(light_view_pipeline(ctx, self.module, self.name, "depth32float",
+                                                cull_mode="front", fragment=True))
+        for i, light in enumerate(lights):
+            near_patches = ctx.scene.terrain.select_draws(ctx.camera.eye, light_box_planes(light.position, light.radius))
+            for f, m in enumerate(self.faces[i]):
+                x, y = (f % ATLAS_COLUMNS) * TILE, (2 * i + f // ATLAS_COLUMNS) * TILE
+                rp.set_viewport(x, y, TILE, TILE, 0.0, 1.0)
+                rp.set_bind_group(0, self.bind, [(6 * i + f) * LIGHT_SLOT])
+                # Patches in this face's frustum only: the light's box is cut by the face planes.
+                planes = frustum_planes(m)
+                draws = ctx.scene.terrain.select_draws(ctx.camera.eye, planes)
+                keep = set(near_patches)
+                ctx.scene_gpu.draw(ctx, rp, terrain_draws=[d for d in draws if d in keep], sea=False)
+        rp.end()
+
+    def report(self, ctx) -> dict:
+        return {"face_texels": FACE, "border_texels": BORDER, "tile_texels": TILE, "layout": "3x2 per light",
+                "lights": [{**light.to_dict(), "faces_view_proj": [m.tolist() for m in mats]}
+                           for light, mats in zip(ctx.scene.lights, self.faces)]}

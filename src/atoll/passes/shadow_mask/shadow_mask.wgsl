@@ -1,0 +1,207 @@
+// The deferred shadow mask: per pixel, the world position from linear depth, then one shadow
+// factor per light: R the sun (cascades with blended seams, darkened by the terrain VSM), G, B, A
+// the point lights (cube atlas). 1 = lit. Light tables arrive as copies of the shadow passes'
+// table textures in uniform buffers (256 bytes per table row = 16 vec4s; uniform loads measured
+// far cheaper than storage loads on lavapipe).
+#include "depth.wgsl"
+#include "shadow_sampling.wgsl"
+
+struct Params {
+    pcf_radius: f32,        // texels
+    receiver_bias: f32,     // sun: texels of depth
+    normal_offset: f32,     // texels along the surface normal (sun and lamps)
+    blend: f32,             // fraction of a cascade box over which it fades into the next
+    point_bias_m: f32,      // metres of distance
+    vsm_bias_m: f32,        // metres
+    vsm_bleed: f32,         // light-bleeding cut-off
+    show_cascade: f32,      // 1: alpha = (cascade + 1) / 8 instead of the third lamp
+    vsm_bias_per_m: f32,    // extra VSM bias per metre from the camera (coarser terrain LOD far away)
+    sun_bias_per_m: f32,    // the same for the cascades
+    far_cascade: f32,       // cascades from this index on take 4 PCF taps instead of 8
+    point_bias_per_m: f32,  // extra lamp bias per metre from the lamp (grazing rays, LOD seams)
+}
+
+@group(0) @binding(1) var linear_depth: texture_2d<f32>;
+@group(0) @binding(2) var sun_maps: texture_depth_2d_array;
+@group(0) @binding(3) var<uniform> sun_table: array<vec4f, 80>;      // 5 rows of 16
+@group(0) @binding(4) var point_atlas: texture_depth_2d;
+@group(0) @binding(5) var<uniform> point_table: array<vec4f, 96>;    // 3 rows of 32
+@group(0) @binding(6) var vsm: texture_2d<f32>;
+@group(0) @binding(7) var<uniform> vsm_table: array<vec4f, 16>;
+@group(0) @binding(8) var shadow_cmp: sampler_comparison;
+@group(0) @binding(9) var<uniform> params: Params;
+@group(0) @binding(10) var mask: texture_storage_2d<rgba8unorm, write>;
+
+const CASCADES: i32 = 5;
+const SUN_ROW: i32 = 16;     // vec4s per sun table row
+const POINT_ROW: i32 = 32;   // vec4s per point table row
+
+fn table_matrix(base: i32, which: u32) -> mat4x4f {
+    if (which == 0u) {
+        return mat4x4f(sun_table[base], sun_table[base + 1], sun_table[base + 2], sun_table[base + 3]);
+    }
+    if (which == 1u) {
+        return mat4x4f(point_table[base], point_table[base + 1], point_table[base + 2], point_table[base + 3]);
+    }
+    return mat4x4f(vsm_table[base], vsm_table[base + 1], vsm_table[base + 2], vsm_table[base + 3]);
+}
+
+// Cascade k's clip position of P (xyz) and how far out in its box it lies (w: 0 at the centre,
+// 1 at the kernel margin, above 1 outside the box or its depth range, or when k is unused).
+fn cascade_clip(k: i32, p: vec3f, n: vec3f) -> vec4f {
+    let info = sun_table[k * SUN_ROW + 4];
+    let res = f32(textureDimensions(sun_maps).x);
+    let c = table_matrix(k * SUN_ROW, 0u) * vec4f(p + n * (params.normal_offset * info.y), 1.0);
+    let margin = 2.0 * (params.pcf_radius + 1.5) / res;
+    var edge = max(abs(c.x), abs(c.y)) / (1.0 - margin);
+    if (info.x < 0.5 || c.z < 0.0 || c.z > 1.0) { edge = 2.0; }
+    return vec4f(c.xyz, edge);
+}
+
+// The sun through the cascades: the smallest cascade whose box contains P; across the outer
+// `blend` of that box the next cascade (after the last: lit) takes over for a growing share of
+// pixels, picked by a per-pixel threshold, so the seam dissolves into the PCF noise instead of a
+// line. One filtered lookup per pixel whatever the branch: lavapipe runs every branch's texture
+// taps, so taps are counted (0 when nothing is looked up) rather than branched around.
+// *which = the smallest containing cascade, or -1.
+fn sun_cascades(p: vec3f, n: vec3f, rot: vec2f, pixel: vec2u, which: ptr<function, i32>) -> f32 {
+    *which = -1;
+    var pick = -1;
+    var c = vec3f(0.0);
+    let threshold = fract(52.9829189 * fract(dot(vec2f(pixel) + vec2f(19.0, 47.0), vec2f(0.06711056, 0.00583715))));
+    for (var k = 0; k < CASCADES; k++) {
+        let ck = cascade_clip(k, p, n);
+        if (ck.w > 1.0) { continue; }
+        *which = k;
+        pick = k;
+        c = ck.xyz;
+        let t = clamp((ck.w - (1.0 - params.blend)) / max(params.blend, 1e-4), 0.0, 1.0);
+        if (t > threshold) {
+            pick = -1;           // past the last cascade: lit
+            if (k + 1 < CASCADES) {
+                let cn = cascade_clip(k + 1, p, n);
+                if (cn.w <= 1.0) {
+                    pick = k + 1;
+                    c = cn.xyz;
+                } else {
+                    pick = k;    // the next box does not reach here: stay
+                }
+            }
+        }
+        break;
+    }
+    let k = max(pick, 0);
+    let info = sun_table[k * SUN_ROW + 4];
+    let res = f32(textureDimensions(sun_maps).x);
+    let bias_m = params.receiver_bias * info.y + params.sun_bias_per_m * distance(p, frame.cam_pos.xyz);
+    // Far cascades cover few pixels per texel: half the taps there.
+    let taps = select(0, select(8, 4, f32(k) >= params.far_cascade), pick >= 0);
+    let lit = pcf_array(sun_maps, shadow_cmp, clip_to_uv(c.xy), k, c.z - bias_m / info.z,
+                        vec2f(params.pcf_radius / res), rot, taps);
+    return select(1.0, lit, pick >= 0);
+}
+
+fn vsm_moments_bilinear(uv: vec2f) -> vec2f {
+    let size = vec2i(textureDimensions(vsm));
+    let x = uv * vec2f(size) - 0.5;
+    let i = vec2i(floor(x));
+    let t = x - floor(x);
+    let a = textureLoad(vsm, clamp(i, vec2i(0), size - 1), 0).xy;
+    let b = textureLoad(vsm, clamp(i + vec2i(1, 0), vec2i(0), size - 1), 0).xy;
+    let c = textureLoad(vsm, clamp(i + vec2i(0, 1), vec2i(0), size - 1), 0).xy;
+    let d = textureLoad(vsm, clamp(i + vec2i(1, 1), vec2i(0), size - 1), 0).xy;
+    return mix(mix(a, b, t.x), mix(c, d, t.x), t.y);
+}
+
+fn terrain_vsm(p: vec3f) -> f32 {
+    let info = vsm_table[4];
+    if (info.x < 0.5) { return 1.0; }
+    let c = table_matrix(0, 2u) * vec4f(p, 1.0);
+    if (max(abs(c.x), abs(c.y)) >= 1.0 || c.z < 0.0 || c.z > 1.0) { return 1.0; }
+    let min_var = (info.w / info.z) * (info.w / info.z);
+    let bias = params.vsm_bias_m + params.vsm_bias_per_m * distance(p, frame.cam_pos.xyz);
+    let z = c.z - bias / info.z;
+    return vsm_visibility(vsm_moments_bilinear(clip_to_uv(c.xy)), z, min_var, params.vsm_bleed);
+}
+
+fn point_shadow(l: i32, p: vec3f, n: vec3f, rot: vec2f) -> f32 {
+    let base = l * POINT_ROW;
+    let info = point_table[base + 25];
+    let light = point_table[base + 24];
+    let to_p = p - light.xyz;
+    let dist = length(to_p);
+    let inside = info.x > 0.5 && dist < light.w && dist > 1e-4;
+    let face = cube_face(to_p);
+    let texel_m = 2.0 * dist / max(info.y, 1.0);     // a face texel's size at this distance
+    let q = p + n * (params.normal_offset * texel_m);
+    let lit = cube_atlas_shadow(point_atlas, shadow_cmp, table_matrix(base + 4 * i32(face), 1u), light,
+                                info.yw, l, face, q, params.point_bias_m + params.point_bias_per_m * dist,
+                                params.pcf_radius, rot,
+                                select(0, 8, inside));
+    return select(1.0, lit, inside);
+}
+
+// The receiver's geometric normal from the depth buffer: per axis the neighbour with the
+// smaller depth step, so an edge against the sky or a far wall does not tilt it.
+fn depth_normal(px: vec2i, p: vec3f, d: f32, size: vec2u) -> vec3f {
+    let s = vec2i(size) - 1;
+    let xl = clamp(px - vec2i(1, 0), vec2i(0), s);
+    let xr = clamp(px + vec2i(1, 0), vec2i(0), s);
+    let yu = clamp(px - vec2i(0, 1), vec2i(0), s);
+    let yd = clamp(px + vec2i(0, 1), vec2i(0), s);
+    let dl = textureLoad(linear_depth, xl, 0).x;
+    let dr = textureLoad(linear_depth, xr, 0).x;
+    let du = textureLoad(linear_depth, yu, 0).x;
+    let dd = textureLoad(linear_depth, yd, 0).x;
+    var dx: vec3f;
+    if (abs(dr - d) < abs(dl - d)) {
+        dx = world_position(pixel_uv(vec2u(xr), size), dr) - p;
+    } else {
+        dx = p - world_position(pixel_uv(vec2u(xl), size), dl);
+    }
+    var dy: vec3f;
+    if (abs(dd - d) < abs(du - d)) {
+        dy = world_position(pixel_uv(vec2u(yd), size), dd) - p;
+    } else {
+        dy = p - world_position(pixel_uv(vec2u(yu), size), du);
+    }
+    var n = cross(dy, dx);
+    let len = length(n);
+    if (len < 1e-12) { return vec3f(0.0, 0.0, 1.0); }
+    n = n / len;
+    // Face the camera.
+    return select(n, -n, dot(n, frame.cam_pos.xyz - p) < 0.0);
+}
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) id: vec3u) {
+    let size = textureDimensions(mask);
+    if (any(id.xy >= size)) { return; }
+    let d = textureLoad(linear_depth, id.xy, 0).x;
+    if (is_sky(d)) {
+        textureStore(mask, id.xy, vec4f(1.0));
+        return;
+    }
+    let p = world_position(pixel_uv(id.xy, size), d);
+    // The normal costs four more depth loads: only when a normal offset is asked for.
+    var n = vec3f(0.0, 0.0, 1.0);
+    if (params.normal_offset > 0.0) {
+        n = depth_normal(vec2i(id.xy), p, d, size);
+    }
+    let rot = pcf_rotation(id.xy);
+    var which = -1;
+    let sun = min(sun_cascades(p, n, rot, id.xy, &which), terrain_vsm(p));
+    // Lights in table order until the first unused row: the default island pays for one lamp.
+    var out = vec4f(sun, 1.0, 1.0, 1.0);
+    for (var l = 0; l < 3; l++) {
+        if (point_table[l * POINT_ROW + 25].x < 0.5) { break; }
+        let f = point_shadow(l, p, n, rot);
+        out = select(out, vec4f(out.x, f, out.z, out.w), l == 0);
+        out = select(out, vec4f(out.x, out.y, f, out.w), l == 1);
+        out = select(out, vec4f(out.x, out.y, out.z, f), l == 2);
+    }
+    if (params.show_cascade > 0.5) {
+        out.w = f32(which + 1) / 8.0;
+    }
+    textureStore(mask, id.xy, out);
+}
