@@ -37,18 +37,25 @@ def test_capture_writes_frame_json_and_every_resource(tmp_path):
     r = atoll("capture", "--out", str(tmp_path / "cap"), "--width", "320", "--height", "180", "--camera", "beach")
     assert r.returncode == 0, r.stderr
     meta = json.loads((tmp_path / "cap" / "frame.json").read_text())
-    assert [p["name"] for p in meta["passes"]] == ["zprepass", "sky", "main", "tonemap"]
+    from atoll.frame.frame import pass_names
+
+    assert [p["name"] for p in meta["passes"]] == pass_names()  # every pass of the frame, in its order
     for p in meta["passes"]:
         assert {"reads", "writes", "gpu_ms", "cpu_ms", "draw_calls", "triangles"} <= set(p)
     assert meta["seed"] == 1 and meta["adapter"]["device"]
     assert {"view", "proj", "near", "far", "eye"} <= set(meta["camera"])
     assert "direction" in meta["sun"]
+    for name in ("depth", "linear_depth", "hdr_color", "ldr_color"):
+        assert meta["resources"][name]["size"] == [320, 180]
     for name, res in meta["resources"].items():
-        assert res["format"] and res["size"] == [320, 180]
-        if "files" in res:
-            arr = np.load(tmp_path / "cap" / f"{name}.npy")
-            assert arr.shape[:2] == (180, 320)
-            assert Image.open(tmp_path / "cap" / f"{name}.png").size == (320, 180)
+        assert res["format"] and len(res["size"]) == 2
+        w, h = res["size"]
+        for f in res.get("files", []):
+            if f.endswith(".npy"):
+                assert np.load(tmp_path / "cap" / f).shape[-3:-1] == (h, w), f  # (layers,) H, W, C
+            else:
+                assert Image.open(tmp_path / "cap" / f).size == (w, h), f
+        assert "files" in res, f"{name} was not captured"
     depth = np.load(tmp_path / "cap" / "linear_depth.npy")
     assert depth.dtype == np.float32 and depth.max() == 1.0
 

@@ -36,7 +36,10 @@ def test_the_frame_is_consistent_and_in_order():
     g = FrameGraph(build_passes())
     names = [p["name"] for p in g.describe()]
     assert names.index("zprepass") < names.index("main") < names.index("tonemap")
-    assert g.writers["hdr_color"] == ["sky", "main"]
+    # The sky creates the HDR target; clouds blend over it, the main pass shades geometry, fog last.
+    assert g.writers["hdr_color"][0] == "sky" and "main" in g.writers["hdr_color"]
+    w = g.writers["hdr_color"]
+    assert w.index("high_clouds") < w.index("main") < w.index("low_clouds") < w.index("fog")
 
 
 def test_unknown_or_required_pass_cannot_be_disabled():
@@ -51,7 +54,9 @@ def test_every_pass_is_timed_and_counted(render):
     stats = {s.name: s for s in frame.stats}
     assert all(s.cpu_ms >= 0 for s in stats.values())
     if frame.adapter["features"] and "timestamp-query" in frame.adapter["features"]:
-        assert all(s.gpu_ms is not None and s.gpu_ms > 0 for s in stats.values())
+        # Passes may skip their GPU work on a frame (a cached table): >= 0, and > 0 for geometry.
+        assert all(s.gpu_ms is not None and s.gpu_ms >= 0 for s in stats.values())
+        assert stats["zprepass"].gpu_ms > 0 and stats["main"].gpu_ms > 0
     assert stats["zprepass"].draws == stats["main"].draws > 1
     assert stats["zprepass"].triangles == stats["main"].triangles > 1000
 
@@ -62,4 +67,30 @@ def test_resources_have_declared_formats_and_sizes(renderer, render):
     assert res["linear_depth"]["format"] == "r32float"
     assert res["hdr_color"]["format"] == "rgba16float"
     assert res["depth"]["format"] in ("depth32float-stencil8", "depth24plus-stencil8")
-    assert all(r["size"] == [320, 180] for r in res.values())
+    # each at its declared size: the screen's, a fraction of it (bloom, shafts) or fixed (1x1)
+    assert all(r["size"] == list(renderer.graph.resources[n].size(320, 180)) for n, r in res.items())
+    assert res["linear_depth"]["size"] == res["hdr_color"]["size"] == [320, 180]
+
+
+class _BrokenDraw(Pass):
+    """Dispatches a compute pass with no pipeline set: a GPU validation error inside encode()."""
+
+    name = "broken"
+    reads = ("linear_depth",)
+
+    def encode(self, ctx, encoder):
+        cp = ctx.compute_pass(encoder)
+        cp.dispatch_workgroups(1, 1, 1)
+        cp.end()
+
+
+def test_gpu_error_during_a_frame_names_the_pass(renderer):
+    import numpy as np
+
+    from atoll.api import run_passes
+    from atoll.graph import PassError
+
+    depth = np.ones((8, 8), np.float32)
+    with pytest.raises(PassError, match=r"^pass broken \(encode\): ") as e:
+        run_passes(renderer, [_BrokenDraw()], {"linear_depth": (depth, "r32float")})
+    assert "\n" not in str(e.value)

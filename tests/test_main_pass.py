@@ -25,7 +25,9 @@ def test_hdr_target_keeps_values_above_one(render):
 
 
 def test_disabling_passes_still_renders(render):
-    frame, capture = render(disable=("main",))
+    # bloom and sun shafts spread light onto neighbouring pixels: off, to see main's own pixels
+    # Fog (after the main pass) would haze the unshaded geometry: off too for this check.
+    frame, capture = render(disable=("main", "bloom", "sun_shafts", "fog"))
     img = frame.image[..., :3].astype(int)
     geometry = capture("linear_depth")[..., 0] < 1.0
     assert img[~geometry].mean() > 40, "the sky is still drawn"

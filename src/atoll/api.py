@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import UsageError
+from .frame import presets
 from .frame.frame import build_passes
 from .frame.uniforms import SIZE as FRAME_UNIFORM_SIZE, pack_frame
 from .gpu.device import Gpu, create_gpu
@@ -44,7 +45,18 @@ class Settings:
     disable: tuple[str, ...] = ()
     exposure: float = 1.0
     seconds: float = 0.0                 # animation time (waves, wind, clouds)
+    # Seconds since the previous frame of a sequence, for eye adaptation (passes/luminance): the
+    # adapted luminance moves toward this frame's average by 1 - exp(-speed dt). None: a single
+    # render, adapted at once to this frame.
+    dt: float | None = None
     params: dict = field(default_factory=dict)  # {pass: {parameter: value}} over the passes' defaults
+    quality: str | None = None           # frame/presets.py; None: medium on lavapipe, very_high on a GPU
+    # Camera effects (passes/motion_blur): last frame's eye (same orientation), or the camera's
+    # velocity in m/s over dt (else the motion-blur frame time). Sequences use the last camera.
+    camera_from: tuple[float, float, float] | None = None
+    camera_velocity: tuple[float, float, float] | None = None
+    snow: float = 0.0                    # snow amount 0..10 (shaders/snow.wgsl), frame-wide
+    frozen_sea: bool = False             # the sea as ice (shaders/snow.wgsl)
 
     def validate(self, max_size: int = MAX_SIZE) -> None:
         for name in ("width", "height"):
@@ -59,7 +71,13 @@ class Settings:
             raise UsageError(f"--day {self.day_of_year}: must be within 1..366")
         if not (self.exposure > 0 and np.isfinite(self.exposure)):
             raise UsageError(f"--exposure {self.exposure}: must be a positive number")
+        if self.dt is not None and not (self.dt >= 0 and np.isfinite(self.dt)):
+            raise UsageError(f"dt {self.dt}: must be a non-negative number of seconds (or None)")
+        if not (0 <= self.snow <= 10):
+            raise UsageError(f"--snow {self.snow}: must be within 0..10")
         parse_time(self.time)
+        if self.quality is not None:
+            presets.get(self.quality)
 
     def sun(self) -> Sun:
         return Sun(parse_time(self.time), self.latitude, self.day_of_year)
@@ -122,31 +140,53 @@ class Renderer:
                                           upload_mesh(self.gpu.device, sv, si, "sea"))
             self._seed = s.seed
         self.ctx.scene = scene
-        self.ctx.params = resolve_params(self.graph.passes, s.params)
-        if self._size != (s.width, s.height):
-            self.graph.allocate(self.ctx, s.width, s.height)
-            self._size = (s.width, s.height)
+        preset = presets.get(s.quality or presets.default_preset(self.gpu.is_software))
+        self.ctx.preset = preset
+        self.ctx.terrain_lod_m = preset.terrain_lod_m
+        self.ctx.params = resolve_params(self.graph.passes,
+                                         presets.merge(presets.params_for(preset, self.graph.passes), s.params))
+        if self._size != (s.width, s.height, preset.name):
+            self.graph.allocate(self.ctx, s.width, s.height, preset.resources)
+            self._size = (s.width, s.height, preset.name)
         return scene, camera
 
-    def render(self, settings: Settings | None = None) -> Frame:
+    def render(self, settings: Settings | None = None, *, readback: bool = True) -> Frame:
+        """Render one frame. readback=False leaves Frame.image None (the viewer shows the output
+        on the GPU and skips the copy back)."""
         s = settings or Settings()
         t0 = time.perf_counter()
         scene, camera = self._prepare(s)
         self.ctx.settings = s
-        self.ctx.terrain_draws = scene.terrain.select_draws(camera.eye, camera.frustum_planes())
+        self.ctx.camera = camera
+        self.ctx.terrain_draws = scene.terrain.select_draws(camera.eye, camera.frustum_planes(), self.ctx.terrain_lod_m)
         self.gpu.device.queue.write_buffer(
-            self.ctx.frame_buffer, 0, pack_frame(camera, scene.sun, s.width, s.height, s.seconds, s.exposure))
+            self.ctx.frame_buffer, 0, pack_frame(camera, scene.sun, s.width, s.height, s.seconds, s.exposure,
+                                                   s.snow, s.frozen_sea))
         stats = self.graph.run(self.ctx)
-        image = self.graph.capture("ldr_color")
+        image = self.graph.capture("ldr_color") if readback else None
         frame = Frame(image, stats, s, camera, scene, (time.perf_counter() - t0) * 1e3, self.gpu.info)
         self.last = frame
         return frame
 
-    def capture(self, name: str) -> np.ndarray:
-        """A resource of the last rendered frame as numpy, (H, W, C) in its own dtype."""
+    def prepare(self, settings: Settings) -> FrameGraph:
+        """Build (or keep) the frame graph for these settings without rendering: a caller can
+        set graph.snapshot_after before the frame it wants to take apart (the frame report)."""
+        self._prepare(settings)
+        return self.graph
+
+    def reload_pass(self, name: str) -> None:
+        """Recompile one pass from its WGSL files now (hot reload); on failure the last good
+        pipeline stays and the error (a ShaderError naming file and line) is raised."""
+        if self.graph is None:
+            raise UsageError("render a frame before reloading a pass")
+        self.graph.reload_pass(name)
+
+    def capture(self, name: str, layer: int = 0) -> np.ndarray:
+        """A resource of the last rendered frame as numpy, (H, W, C) in its own dtype (one array
+        layer of a layered resource)."""
         if self.graph is None or self.graph.ctx is None:
             raise UsageError("render a frame before capturing its resources")
-        return self.graph.capture(name)
+        return self.graph.capture(name, layer)
 
     def resources(self) -> dict[str, dict]:
         ctx = self.graph.ctx
@@ -155,6 +195,8 @@ class Renderer:
             t = ctx.textures[name]
             out[name] = {"format": ctx.formats[name], "size": [t.size[0], t.size[1]],
                          "writers": self.graph.writers[name], "about": tex.about, "display": tex.display}
+            if tex.layers > 1:
+                out[name]["layers"] = tex.layers
         return out
 
 
@@ -162,9 +204,11 @@ def frame_report(renderer: Renderer, frame: Frame) -> dict:
     """Everything frame.json holds about one frame."""
     stats = {s.name: s for s in frame.stats}
     passes = []
-    for d in renderer.graph.describe():
+    for d, p in zip(renderer.graph.describe(), renderer.graph.passes):
         d.update(stats[d["name"]].to_dict())
         d["params"] = renderer.ctx.params.get(d["name"], {})
+        if d["enabled"] and hasattr(p, "report"):  # a pass's own facts (e.g. cascade splits, light matrices)
+            d["info"] = p.report(renderer.ctx)
         passes.append(d)
     return {
         "atoll": __import__("atoll").__version__,
@@ -176,51 +220,61 @@ def frame_report(renderer: Renderer, frame: Frame) -> dict:
         "camera": frame.camera.to_dict(),
         "sun": frame.scene.sun.to_dict(),
         "seed": frame.settings.seed,
+        "preset": renderer.ctx.preset.name if renderer.ctx.preset else None,
         "terrain": frame.scene.terrain.to_dict(),
     }
 
 
 def write_capture(renderer: Renderer, frame: Frame, out_dir: str | Path) -> list[Path]:
-    """DIR/frame.json plus, per resource, NAME.npy (raw) and NAME.png (viewable)."""
+    """DIR/frame.json plus, per resource, NAME.npy (raw) and NAME.png (viewable); a layered
+    resource gives NAME.npy of shape (layers, H, W, C) and one NAME.layerK.png per layer."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     report = frame_report(renderer, frame)
     written = []
     for name, info in report["resources"].items():
+        layers = info.get("layers", 1)
         try:
-            data = renderer.capture(name)
+            data = [renderer.capture(name, k) for k in range(layers)]
         except UsageError as e:
             info["capture"] = f"not captured: {e}"
             continue
-        np.save(out / f"{name}.npy", data)
-        write_png(out / f"{name}.png", viewable(data, info["format"], info["display"]))
-        info["files"] = [f"{name}.npy", f"{name}.png"]
-        written += [out / f"{name}.npy", out / f"{name}.png"]
+        pngs = [f"{name}.png"] if layers == 1 else [f"{name}.layer{k}.png" for k in range(layers)]
+        np.save(out / f"{name}.npy", data[0] if layers == 1 else np.stack(data))
+        for png, layer in zip(pngs, data):
+            write_png(out / png, viewable(layer, info["format"], info["display"]))
+        info["files"] = [f"{name}.npy"] + pngs
+        written += [out / f for f in info["files"]]
     (out / "frame.json").write_text(json.dumps(report, indent=2))
     written.append(out / "frame.json")
     return written
 
 
 def run_passes(renderer: Renderer, passes: list, inputs: dict, settings: Settings | None = None,
-               camera=None) -> FrameGraph:
+               camera=None, scene: Scene | None = None, scene_gpu=None,
+               size: tuple[int, int] | None = None, disable: tuple[str, ...] = ()) -> FrameGraph:
     """Run some passes alone on crafted inputs ({name: (array, format)}), on the renderer's device.
 
     The frame uniforms come from `settings` (and `camera`, else the settings' camera); returns the
     graph, whose capture(name) reads any resource back. For pass tests: see graph/feed.py.
+    A crafted `scene` (with its `scene_gpu`) replaces the island for geometry passes; `size`
+    (width, height) stands in when no input gives it; `disable` names passes left at neutral.
     """
     from .graph.feed import Feed
 
     s = settings or Settings()
-    h, w = next(iter(inputs.values()))[0].shape[:2]
+    w, h = size if size else next(iter(inputs.values()))[0].shape[1::-1]
     s = replace(s, width=w, height=h)
-    scene = build_scene(s.seed, s.sun())
+    scene = scene or build_scene(s.seed, s.sun())
     camera = camera or scene.camera(s.camera, s.eye, s.look_at, aspect=w / h)
-    graph = FrameGraph([Feed(inputs)] + list(passes))
+    graph = FrameGraph([Feed(inputs)] + list(passes), frozenset(disable))
     ctx = FrameContext(gpu=renderer.gpu, frame_buffer=renderer.ctx.frame_buffer, scene=scene,
-                       scene_gpu=renderer.ctx.scene_gpu, settings=s)
+                       scene_gpu=scene_gpu or renderer.ctx.scene_gpu, settings=s, camera=camera)
+    ctx.terrain_draws = scene.terrain.select_draws(camera.eye, camera.frustum_planes())
     ctx.params = resolve_params(graph.passes, s.params)
     renderer.gpu.device.queue.write_buffer(ctx.frame_buffer, 0,
-                                           pack_frame(camera, scene.sun, w, h, s.seconds, s.exposure))
+                                           pack_frame(camera, scene.sun, w, h, s.seconds, s.exposure,
+                                                      s.snow, s.frozen_sea))
     graph.allocate(ctx, w, h)
     graph.stats = graph.run(ctx)
     return graph

@@ -46,6 +46,9 @@ def _add_frame_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--look-at", type=_triple, default=None, help="point the camera looks at X,Y,Z")
     p.add_argument("--disable", type=_names, default=(), help="passes to switch off, comma-separated")
     p.add_argument("--exposure", type=float, default=1.0, help="exposure multiplier (default 1)")
+    p.add_argument("--preset", default=None, metavar="QUALITY",
+                   help="quality preset: low, medium, high, very_high (default: medium on the software "
+                        "adapter, very_high on a GPU)")
     p.add_argument("--set", action="append", default=[], metavar="PASS.KEY=VALUE",
                    help="override a pass parameter (repeatable; `atoll passes` lists them)")
     p.add_argument("--adapter", default=None, choices=None,
@@ -61,8 +64,21 @@ def build_parser() -> argparse.ArgumentParser:
     _add_frame_options(r)
     c = sub.add_parser("capture", help="render and write every resource of the frame, with frame.json")
     c.add_argument("--out", required=True, help="directory to write")
+    c.add_argument("--report", action="store_true",
+                   help="also write DIR/index.html: the frame pass by pass, self-contained, opens offline")
     _add_frame_options(c)
+    v = sub.add_parser("view", help="open a window: fly over the island, switch effects, inspect buffers")
+    v.add_argument("--scale", type=float, default=1.0, help="render at this fraction of the window size (0.25..1)")
+    v.add_argument("--frames", type=int, default=None, help="close after N frames (for timing runs)")
+    v.add_argument("--screenshots", default="out", help="folder for screenshots, key P (default out)")
+    v.add_argument("--stats", default=None, metavar="PATH", help="on close, write the viewer's median timings as JSON")
+    _add_frame_options(v)
     sub.add_parser("passes", help="list the frame's passes and what each reads and writes")
+    b = sub.add_parser("bench", help="time the frame pass by pass over N frames")
+    b.add_argument("--frames", type=int, default=20, help="frames to time after the warm-up (default 20)")
+    b.add_argument("--warmup", type=int, default=2, help="frames before timing starts (default 2)")
+    b.add_argument("--json", default=None, metavar="PATH", help="also write the results as JSON")
+    _add_frame_options(b)
     return parser
 
 
@@ -79,7 +95,7 @@ def _settings(args):
         params.setdefault(pass_name, {})[key] = value
     s = Settings(width=args.width, height=args.height, seed=args.seed, time=args.time, latitude=args.latitude,
                  day_of_year=args.day, camera=args.camera, eye=args.eye, look_at=args.look_at,
-                 disable=args.disable, exposure=args.exposure, params=params)
+                 disable=args.disable, exposure=args.exposure, params=params, quality=args.preset)
     s.validate()
     from .frame.frame import build_passes, pass_names
 
@@ -94,28 +110,29 @@ def _settings(args):
     return s
 
 
-def _writable_file(path: str) -> Path:
+def _writable_file(path: str, option: str = "--out", suffix: str | None = ".png") -> Path:
+    """Check before any work that `path` can be written (its folder is created if needed)."""
     p = Path(path)
-    if p.suffix.lower() != ".png":
-        raise UsageError(f"--out {path}: the output must be a .png file")
+    if suffix and p.suffix.lower() != suffix:
+        raise UsageError(f"{option} {path}: the output must be a {suffix} file")
     if p.is_dir():
-        raise UsageError(f"--out {path}: is a directory")
+        raise UsageError(f"{option} {path}: is a directory")
     try:
         p.parent.mkdir(parents=True, exist_ok=True)
     except OSError as e:
-        raise UsageError(f"--out {path}: cannot create {p.parent}: {e.strerror}") from None
-    _probe_write(p.parent, path)
+        raise UsageError(f"{option} {path}: cannot create {p.parent}: {e.strerror}") from None
+    _probe_write(p.parent, f"{path}", option)
     return p
 
 
-def _probe_write(folder: Path, shown: str) -> None:
+def _probe_write(folder: Path, shown: str, option: str = "--out") -> None:
     """Write permission bits lie to root (and about /proc): create and remove a real file."""
     try:
         fd, tmp = tempfile.mkstemp(prefix=".atoll-probe-", dir=folder)
         os.close(fd)
         os.unlink(tmp)
     except OSError as e:
-        raise UsageError(f"--out {shown}: not writable ({e.strerror})") from None
+        raise UsageError(f"{option} {shown}: not writable ({e.strerror})") from None
 
 
 def _writable_dir(path: str) -> Path:
@@ -156,12 +173,42 @@ def cmd_capture(args) -> int:
     settings = _settings(args)
     out = _writable_dir(args.out)
     renderer = Renderer(args.adapter)
+    if args.report:  # the report shows resources between their writers: snapshot them in this frame
+        from .report import plan_snapshots
+
+        plan_snapshots(renderer.prepare(settings))
     frame = renderer.render(settings)
     try:
         files = write_capture(renderer, frame, out)
     except OSError as e:
         raise AtollError(f"--out {args.out}: {e.strerror or e}") from None
     _progress(f"wrote {len(files)} files to {out} (frame.json, {len(files) // 2} resources)")
+    if args.report:
+        from .report import write_report
+
+        try:
+            page = write_report(out, renderer, settings)
+        except OSError as e:
+            raise AtollError(f"--out {args.out}: {e.strerror or e}") from None
+        _progress(f"wrote {page}")
+    return 0
+
+
+def cmd_view(args) -> int:
+    from . import viewer
+
+    if not 0.25 <= args.scale <= 1.0:
+        raise UsageError(f"--scale {args.scale}: must be within 0.25..1")
+    if args.frames is not None and args.frames < 1:
+        raise UsageError(f"--frames {args.frames}: must be at least 1")
+    settings = _settings(args)
+    stats = _writable_file(args.stats, "--stats", ".json") if args.stats else None
+    v = viewer.run(settings, adapter=args.adapter, scale=args.scale, frames=args.frames,
+                   screenshot_dir=args.screenshots)
+    if stats:
+        import json
+
+        stats.write_text(json.dumps(v.summary(), indent=2))
     return 0
 
 
@@ -184,7 +231,22 @@ def cmd_passes(args) -> int:
     return 0
 
 
-COMMANDS = {"render": cmd_render, "capture": cmd_capture, "passes": cmd_passes}
+def cmd_bench(args) -> int:
+    from . import bench
+
+    settings = _settings(args)
+    if not 1 <= args.frames <= 100000 or not 0 <= args.warmup <= 1000:
+        raise UsageError("--frames must be 1..100000 and --warmup 0..1000")
+    out = _writable_file(args.json, "--json", ".json") if args.json else None
+    result = bench.run(settings, frames=args.frames, warmup=args.warmup, adapter=args.adapter)
+    print(bench.table(result))
+    if out:
+        bench.write_json(result, out)
+    return 0
+
+
+COMMANDS = {"render": cmd_render, "capture": cmd_capture, "passes": cmd_passes, "bench": cmd_bench}
+COMMANDS["view"] = cmd_view
 
 
 def main(argv: list[str] | None = None) -> int:

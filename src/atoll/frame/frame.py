@@ -17,10 +17,25 @@ def _pass(package: str, cls: str):
 
 def build_passes() -> list:
     return [
+        _pass("shadows", "SunShadowPass"),  # sun cascades: 5 texel-snapped boxes in a depth array
+        _pass("point_shadows", "PointShadowPass"),  # lamps' cube faces unfolded into a 2D atlas
+        _pass("terrain_vsm", "TerrainVsmPass"),  # terrain depth moments from the sun, blurred
         _pass("zprepass", "ZPrepass"),     # depth + stencil, R32F linear depth
-        _pass("sky", "SkyPass"),           # sky at the far plane (the HDR target's first writer)
+        _pass("ssao", "SsaoPass"),         # SSAO from depth alone (half-size depth taps) -> ssao_raw
+        _pass("ssao_blur", "SsaoBlurPass"),  # depth-aware 4x4 blur -> ao.R (ao = AO target, G/B/A = 1)
+        _pass("terrain_ao", "TerrainAoPass"),  # patch stencil boxes + screen rectangles -> ao.G
+        _pass("shadow_mask", "ShadowMaskPass"),  # per-pixel shadow factor per light: R sun, G/B/A lamps
+        _pass("sky", "SkyPass"),           # atmosphere LUT + sky at the far plane (the HDR target's first writer)
+        _pass("clouds", "HighCloudsPass"),  # high cloud plane over the sky, 8-tap trace toward the sun
         _pass("main", "MainPass"),         # HDR lighting, depth EQUAL, no depth writes
-        _pass("tonemap", "TonemapPass"),   # HDR -> LDR, sRGB
+        _pass("clouds", "LowCloudsPass"),  # low cloud clusters: reused impostors, soft against depth
+        _pass("fog", "FogPass"),           # height fog from linear depth, coloured by the atmosphere
+        # Luminance runs before bloom (the report lists bloom first): the bright pass thresholds
+        # the exposed scene, so it needs this frame's exposure.
+        _pass("luminance", "LuminancePass"),  # log-luminance -> 1x1 geometric mean, eye adaptation
+        _pass("bloom", "BloomPass"),       # bright pass at 1/4 size, Gaussians at 1/4 and 1/8 -> bloom
+        _pass("tonemap", "TonemapPass"),   # HDR -> LDR: exposure, bloom, filmic curve, sRGB
+        _pass("sun_shafts", "SunShaftsPass"),  # depth == 1 mask, 3 radial passes, soft light into LDR
     ]
 
 

@@ -60,18 +60,26 @@ class SceneGpu:
     terrain: Mesh
     sea: Mesh
 
-    def draw(self, ctx, rp) -> None:
-        """Draw terrain patches chosen for this frame, then the sea (pipeline already set)."""
+    def draw(self, ctx, rp, terrain_draws=None, sea: bool = False) -> None:
+        """Draw terrain patches chosen for this frame (pipeline already set); the old opaque sea
+        grid only when asked (sea=True): the water is drawn as water by passes/ocean after the
+        opaque main pass, so the sea floor shows through it.
+
+        Light views (shadow maps) pass their own patch selection (Terrain.select_draws with the
+        light's frustum planes) and leave out the sea, which receives shadows but casts none."""
+        draws = ctx.terrain_draws if terrain_draws is None else terrain_draws
         rp.set_vertex_buffer(0, self.terrain.vertices)
         rp.set_index_buffer(self.terrain.indices, wgpu.IndexFormat.uint32)
         tris = 0
-        for first, count in ctx.terrain_draws:
+        for first, count in draws:
             rp.draw_indexed(count, 1, first, 0, 0)
             tris += count // 3
-        rp.set_vertex_buffer(0, self.sea.vertices)
-        rp.set_index_buffer(self.sea.indices, wgpu.IndexFormat.uint32)
-        rp.draw_indexed(self.sea.index_count, 1, 0, 0, 0)
-        ctx.count(draws=len(ctx.terrain_draws) + 1, triangles=tris + self.sea.index_count // 3)
+        if sea:
+            rp.set_vertex_buffer(0, self.sea.vertices)
+            rp.set_index_buffer(self.sea.indices, wgpu.IndexFormat.uint32)
+            rp.draw_indexed(self.sea.index_count, 1, 0, 0, 0)
+            tris += self.sea.index_count // 3
+        ctx.count(draws=len(draws) + int(sea), triangles=tris)
 
 
 def geometry_pipeline(ctx, module, label: str, color_format: str, depth_write: bool, depth_compare: str):
@@ -84,6 +92,48 @@ def geometry_pipeline(ctx, module, label: str, color_format: str, depth_write: b
         depth_stencil={"format": depth_fmt, "depth_write_enabled": depth_write, "depth_compare": depth_compare},
         fragment={"module": module, "entry_point": "fs_main", "targets": [{"format": color_format}]},
     ))
+
+
+LIGHT_SLOT = 256  # bytes per light view in a light pass's uniform buffer (dynamic-offset alignment)
+
+
+def light_view_layout(ctx):
+    """Group 0 of light-view pipelines: binding 0 the Frame uniforms (vertex animation may read
+    them), binding 1 one light view (`LightView` in the pass's WGSL) at a dynamic offset."""
+    vis = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
+    return ctx.pipeline("light-view-layout", lambda: ctx.device.create_bind_group_layout(entries=[
+        {"binding": 0, "visibility": vis, "buffer": {"type": "uniform"}},
+        {"binding": 1, "visibility": vis, "buffer": {"type": "uniform", "has_dynamic_offset": True}}]))
+
+
+def light_view_bind_group(ctx, views_buffer, view_size: int):
+    return ctx.device.create_bind_group(layout=light_view_layout(ctx), entries=[
+        {"binding": 0, "resource": {"buffer": ctx.frame_buffer}},
+        {"binding": 1, "resource": {"buffer": views_buffer, "offset": 0, "size": view_size}}])
+
+
+def light_view_pipeline(ctx, module, label: str, depth_format: str, cull_mode: str = "back",
+                        depth_bias: int = 0, slope_bias: float = 0.0, color_format: str | None = None,
+                        fragment: bool = False):
+    """A pipeline that draws the scene from a light (shadow maps): the shared vertex stage
+    (vs_main over VERTEX_LAYOUT, so later vertex animation moves shadows too), rasteriser depth
+    and slope bias, and no fragment stage unless a colour target (e.g. VSM moments) or a
+    fragment-written depth (`fragment=True`) is asked for. Bind group: light_view_bind_group."""
+    key = (label, depth_format, cull_mode, depth_bias, slope_bias, color_format, fragment)
+    layout = ctx.pipeline("light-view-pipeline-layout", lambda: ctx.device.create_pipeline_layout(
+        bind_group_layouts=[light_view_layout(ctx)]))
+    desc = dict(
+        label=label, layout=layout,
+        vertex={"module": module, "entry_point": "vs_main", "buffers": [VERTEX_LAYOUT]},
+        primitive={"topology": "triangle-list", "cull_mode": cull_mode, "front_face": "ccw"},
+        depth_stencil={"format": depth_format, "depth_write_enabled": True, "depth_compare": "less",
+                       "depth_bias": int(depth_bias), "depth_bias_slope_scale": float(slope_bias),
+                       "depth_bias_clamp": 0.0},
+    )
+    if color_format or fragment:
+        targets = [{"format": color_format}] if color_format else []
+        desc["fragment"] = {"module": module, "entry_point": "fs_main", "targets": targets}
+    return ctx.pipeline(key, lambda: ctx.device.create_render_pipeline(**desc))
 
 
 def frame_bind_group(ctx, pipeline):

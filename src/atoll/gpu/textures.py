@@ -36,8 +36,9 @@ _depth_copy: dict = {}
 _DEPTH_ASPECT = {"depth32float-stencil8": "depth32float", "depth24plus-stencil8": "depth24plus"}
 
 
-def read_depth(device, texture) -> np.ndarray:
-    """The depth aspect of a depth(-stencil) texture as (H, W, 1) float32, through a compute copy."""
+def read_depth(device, texture, layer: int = 0) -> np.ndarray:
+    """The depth aspect of a depth(-stencil) texture (one array layer) as (H, W, 1) float32,
+    through a compute copy."""
     import wgpu
 
     from .wgsl import compile_wgsl
@@ -52,7 +53,8 @@ def read_depth(device, texture) -> np.ndarray:
                                 usage=wgpu.TextureUsage.STORAGE_BINDING | wgpu.TextureUsage.COPY_SRC)
     bind = device.create_bind_group(layout=pipe.get_bind_group_layout(0), entries=[
         {"binding": 0, "resource": texture.create_view(format=_DEPTH_ASPECT.get(str(texture.format), str(texture.format)),
-                                                       aspect="depth-only")},
+                                                       aspect="depth-only", dimension="2d",
+                                                       base_array_layer=layer, array_layer_count=1)},
         {"binding": 1, "resource": tmp.create_view()}])
     enc = device.create_command_encoder(label="depth-readback")
     cp = enc.begin_compute_pass()
@@ -80,3 +82,16 @@ def read_texture(device, texture, layer: int = 0) -> np.ndarray:
         (w, h, 1),
     )
     return np.frombuffer(data, dtype=dtype).reshape(h, w, channels).copy()
+
+
+def channel_count(fmt: str) -> int:
+    """Channels of a texture format: rgba16float 4, rg32float 2, rgb10a2unorm 4, rg11b10ufloat 3,
+    depth and stencil formats 1."""
+    if is_depth(fmt) or fmt.startswith("stencil"):
+        return 1
+    core = fmt.split("-")[0]
+    for suffix in ("unorm", "snorm", "uint", "sint", "ufloat", "float"):
+        if core.endswith(suffix):
+            core = core[: -len(suffix)]
+            break
+    return max(1, sum(core.count(c) for c in "rgba"))

@@ -96,3 +96,11 @@ def describe_wgsl_error(message: str, src: WgslSource) -> str:
     if m:
         return f"{src.where(int(m.group(1)))}:{m.group(2)}: {what}"
     return what
+
+
+def wgsl_files(path: str | Path) -> set[Path]:
+    """Every file a WGSL file pulls in (itself and its includes): what a hot reload watches."""
+    try:
+        return {f for f, _ in load_wgsl(path).lines} | {Path(path).resolve()}
+    except ShaderError:
+        return {Path(path).resolve()}

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..gpu.wgsl import compile_wgsl
+from ..gpu.wgsl import compile_wgsl, wgsl_files
 
 
 @dataclass
@@ -20,20 +20,32 @@ class FrameContext:
     scene_gpu: object = None         # gpu buffers of the scene (api.SceneGpu)
     terrain_draws: list = field(default_factory=list)  # this frame's (first_index, count) ranges
     settings: object = None
+    camera: object = None            # scene.camera.Camera of this frame (CPU side: cascades fit to it)
     timer: object = None             # gpu.timing.GpuTimer or None
     current: str = ""                # the pass being encoded
     draws: dict = field(default_factory=dict)      # pass -> draw calls this frame
     triangles: dict = field(default_factory=dict)  # pass -> triangles this frame
     params: dict = field(default_factory=dict)     # pass -> {parameter: value} in force
+    preset: object = None            # frame/presets.Preset in force
+    terrain_lod_m: float = 96.0      # full-detail terrain distance (the preset's)
+    shader_files: dict = field(default_factory=dict)  # pass -> WGSL files its shaders came from (hot reload)
     _pipelines: dict = field(default_factory=dict)
+    _owners: dict = field(default_factory=dict)    # pipeline cache key -> the pass that built it
+    _sources: dict = field(default_factory=dict)   # shader cache key -> the files it was read from
     _param_buffers: dict = field(default_factory=dict)
 
     @property
     def device(self):
         return self.gpu.device
 
-    def view(self, name: str):
-        return self.textures[name].create_view()
+    def view(self, name: str, layer: int | None = None):
+        """All of the texture (a layered one as 2d-array), or one array layer as a 2D view."""
+        t = self.textures[name]
+        if layer is not None:
+            return t.create_view(dimension="2d", base_array_layer=layer, array_layer_count=1)
+        if t.size[2] > 1:
+            return t.create_view(dimension="2d-array")
+        return t.create_view()
 
     def size_of(self, name: str) -> tuple[int, int]:
         t = self.textures[name]
@@ -43,13 +55,37 @@ class FrameContext:
         """Cache pipelines (and other immutable objects) across graph re-allocations."""
         if key not in self._pipelines:
             self._pipelines[key] = factory()
+            self._owners[key] = self.current
         return self._pipelines[key]
+
+    def forget(self, pass_name: str) -> dict:
+        """Drop the cached objects `pass_name` built, so its next setup() builds them anew (shader
+        hot reload); returns them for restore(). Other passes' cache entries are untouched."""
+        keys = [k for k, owner in self._owners.items() if owner == pass_name]
+        dropped = {k: self._pipelines.pop(k) for k in keys}
+        for k in keys:
+            del self._owners[k]
+            self._sources.pop(k, None)  # includes may have changed too
+        return dropped
+
+    def restore(self, dropped: dict, pass_name: str) -> None:
+        """Put back what forget() returned (the last good pipelines after a failed rebuild)."""
+        for k in [k for k, owner in self._owners.items() if owner == pass_name]:
+            self._pipelines.pop(k)
+            del self._owners[k]
+        self._pipelines.update(dropped)
+        self._owners.update(dict.fromkeys(dropped, pass_name))
 
     def shader(self, pass_file: str, wgsl: str, defines: dict | None = None):
         """Compile `wgsl` from beside the pass module `pass_file`, cached, errors naming the pass."""
         path = Path(pass_file).resolve().parent / wgsl
         key = ("shader", str(path), tuple(sorted((defines or {}).items())))
-        return self.pipeline(key, lambda: compile_wgsl(self.device, path, label=self.current or wgsl, defines=defines))
+        module = self.pipeline(key, lambda: compile_wgsl(self.device, path, label=self.current or wgsl, defines=defines))
+        if self.current:  # which files feed this pass (includes too), for the viewer's hot reload
+            if key not in self._sources:
+                self._sources[key] = wgsl_files(path)
+            self.shader_files.setdefault(self.current, set()).update(self._sources[key])
+        return module
 
     def param(self, key: str, pass_name: str | None = None):
         return self.params[pass_name or self.current][key]

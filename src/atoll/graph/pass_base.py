@@ -19,6 +19,7 @@ class Tex:
     storage: bool = False              # written by a compute shader
     about: str = ""                    # one line for `atoll passes` and the frame report
     display: str = "auto"              # how captures show it: auto, unit (0..1 as is), depth, hdr
+    layers: int = 1                    # array layers (e.g. shadow cascades); views of all layers bind as 2d-array
 
     def size(self, width: int, height: int) -> tuple[int, int]:
         if self.fixed:
@@ -31,6 +32,9 @@ class Pass:
 
     setup() runs once per graph allocation (a new size re-runs it): build pipelines through
     ctx.pipeline(), which caches them across allocations, and bind groups over ctx.view(name).
+    Shader hot reload (FrameGraph.reload_pass, the viewer) drops the cache entries the pass built
+    and calls setup() again, so setup() must be safe to re-run and take its shaders from
+    ctx.shader() (which records the WGSL files, includes too, that the viewer watches).
     """
 
     name: str = ""

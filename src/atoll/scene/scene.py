@@ -10,6 +10,7 @@ import numpy as np
 
 from ..errors import UsageError
 from .camera import Camera
+from .lights import PointLight, default_lights
 from .sun import Sun
 from .terrain import Terrain, generate_island
 
@@ -35,6 +36,7 @@ class Scene:
     terrain: Terrain
     sun: Sun
     presets: dict[str, tuple[tuple, tuple]] = field(default_factory=dict)  # name -> (eye, target)
+    lights: list[PointLight] = field(default_factory=list)  # point lights (scene/lights.py)
 
     def camera(self, name: str | None = None, eye=None, target=None, aspect: float = 16 / 9) -> Camera:
         if eye is not None or target is not None:
@@ -95,4 +97,4 @@ def presets(terrain: Terrain, sun: Sun) -> dict[str, tuple[tuple, tuple]]:
 def build_scene(seed: int = 1, sun: Sun | None = None) -> Scene:
     sun = sun or Sun()
     terrain = island(seed)
-    return Scene(terrain=terrain, sun=sun, presets=presets(terrain, sun))
+    return Scene(terrain=terrain, sun=sun, presets=presets(terrain, sun), lights=default_lights(terrain))

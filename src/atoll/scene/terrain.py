@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .noise import fbm, smoothstep, value_noise
+from .terrain_info import bake as bake_terrain_info
 
 BASE_PATCH = 64          # cells per side of the smallest patch
 LOD_STEPS = (1, 2, 4, 8, 16)
@@ -46,6 +47,7 @@ class Terrain:
     indices: np.ndarray      # uint32, every patch at every LOD
     landmarks: dict = field(default_factory=dict)
     generation_s: float = 0.0
+    info: object = None      # scene.terrain_info.TerrainInfo: TerrainInfo0/1 per patch (Terrain AO)
 
     @property
     def size_m(self) -> float:
@@ -251,5 +253,7 @@ def generate_island(seed: int = 1, size_m: float = 1024.0, spacing: float = 1.0)
             offset += len(idx)
         patches.append(p)
     indices = np.concatenate(chunks).astype(np.uint32)
-    return Terrain(seed, h, spacing, origin, normals, materials, patches, verts, indices,
-                   landmarks=marks, generation_s=time.perf_counter() - t0)
+    terrain = Terrain(seed, h, spacing, origin, normals, materials, patches, verts, indices, landmarks=marks)
+    terrain.info = bake_terrain_info(terrain)  # baked with the terrain: it needs the patches
+    terrain.generation_s = time.perf_counter() - t0
+    return terrain
