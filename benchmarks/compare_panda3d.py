@@ -1,0 +1,115 @@
+"""atoll next to Panda3D on the same island, same camera, same machine, in one run.
+
+    .venv/bin/python benchmarks/compare_panda3d.py --sizes 640x360,1280x720 --runs 3 --frames 20
+
+Panda3D 1.10 (its own venv in benchmarks/.panda-venv, made on first use) renders atoll's island
+heightmap as a GeoMipTerrain (64-cell blocks, like atoll's patches) with a 2048^2 shadow map and
+CommonFilters SSAO (16 samples), bloom and volumetric light (32 samples), on llvmpipe through
+OpenGL under Xvfb; atoll renders its whole frame (`atoll bench`) at presets medium and very_high.
+Each configuration runs in its own process, `--runs` times; the table gives medians of per-frame
+wall time (each frame read back, so it has finished) and atoll / Panda3D ratios.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+PANDA_VENV = HERE / ".panda-venv"
+
+
+def panda_python() -> str:
+    py = PANDA_VENV / "bin" / "python"
+    if not py.exists():
+        print("compare_panda3d: creating benchmarks/.panda-venv with panda3d 1.10.16", file=sys.stderr)
+        subprocess.run([sys.executable, "-m", "venv", str(PANDA_VENV)], check=True)
+        subprocess.run([str(py), "-m", "pip", "install", "-q", "panda3d==1.10.16"], check=True)
+    return str(py)
+
+
+def x_display() -> tuple[str, subprocess.Popen | None]:
+    if os.environ.get("DISPLAY"):
+        return os.environ["DISPLAY"], None
+    if not shutil.which("Xvfb"):
+        raise SystemExit("compare_panda3d: needs an X server for Panda3D's Cg filters: apt-get install xvfb")
+    disp = ":%d" % (90 + os.getpid() % 100)
+    proc = subprocess.Popen(["Xvfb", disp, "-screen", "0", "1920x1080x24"], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    time.sleep(1.0)
+    return disp, proc
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--sizes", default="640x360,1280x720")
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--frames", type=int, default=20)
+    ap.add_argument("--camera", default="beach")
+    ap.add_argument("--presets", default="medium,very_high")
+    ap.add_argument("--json", default=None)
+    a = ap.parse_args()
+
+    from PIL import Image
+    import numpy as np
+
+    from atoll.scene.scene import build_scene
+
+    scene = build_scene(1)
+    h = scene.terrain.heights
+    zmin, zmax = float(h.min()), float(h.max())
+    eye, target = scene.presets[a.camera]
+    sun = scene.sun.direction()
+    tmp = Path(tempfile.mkdtemp(prefix="atoll-peer-"))
+    hm = tmp / "island16.png"
+    Image.fromarray(np.round((h - zmin) / (zmax - zmin) * 65535).astype(np.uint16)[::-1]).save(hm)
+
+    py = panda_python()
+    disp, xvfb = x_display()
+    rows = []
+    try:
+        for size in a.sizes.split(","):
+            w, hh = map(int, size.split("x"))
+            panda, atoll = [], {p: [] for p in a.presets.split(",")}
+            for _ in range(a.runs):
+                out = subprocess.run(
+                    [py, str(HERE / "peer_panda3d.py"), "--heightmap", str(hm), "--zmin", str(zmin), "--zmax", str(zmax),
+                     "--eye", ",".join(map(str, eye)), "--target", ",".join(map(str, target)),
+                     "--sun", ",".join(map(str, sun)), "--width", str(w), "--height", str(hh),
+                     "--frames", str(a.frames), "--warmup", "5", "--effects", "shadows,ssao,bloom,shafts"],
+                    capture_output=True, text=True, env={**os.environ, "DISPLAY": disp}, check=True)
+                panda.append(json.loads(out.stdout.strip().splitlines()[-1])["median_ms"])
+                for preset in atoll:
+                    js = tmp / f"atoll-{size}-{preset}.json"
+                    subprocess.run([sys.executable, "-m", "atoll", "bench", "--width", str(w), "--height", str(hh),
+                                    "--camera", a.camera, "--preset", preset, "--frames", str(a.frames),
+                                    "--json", str(js)], capture_output=True, text=True, check=True)
+                    atoll[preset].append(json.loads(js.read_text())["frame"]["wall_ms"]["median"])
+            row = {"size": size, "panda3d_ms": statistics.median(panda)}
+            for preset, values in atoll.items():
+                row[f"atoll_{preset}_ms"] = statistics.median(values)
+                row[f"ratio_{preset}"] = row[f"atoll_{preset}_ms"] / row["panda3d_ms"]
+            rows.append(row)
+    finally:
+        if xvfb:
+            xvfb.terminate()
+    print(f"camera {a.camera}; medians of {a.runs} runs x {a.frames} frames; wall ms per frame")
+    for r in rows:
+        parts = [f"{r['size']:>10}  Panda3D {r['panda3d_ms']:7.1f}"]
+        for preset in atoll:
+            parts.append(f"atoll {preset} {r[f'atoll_{preset}_ms']:7.1f} (x{r[f'ratio_{preset}']:.2f})")
+        print("  ".join(parts))
+    if a.json:
+        Path(a.json).write_text(json.dumps(rows, indent=2))
+
+
+if __name__ == "__main__":
+    main()

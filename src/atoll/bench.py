@@ -1,0 +1,112 @@
+"""`atoll bench`: the frame's cost, pass by pass, over N frames after a warm-up.
+
+Reports medians and spreads (min..max) of GPU ms (timestamp queries, where offered) and CPU encode
+ms per pass, the frame's total, draw calls, triangles, peak GPU memory (textures + buffers that
+wgpu-py accounts for) and peak host memory (RSS), and the adapter. Numbers are for comparison
+within one run on one machine: these machines are noisy, so report ratios against a baseline.
+"""
+
+from __future__ import annotations
+
+import json
+import resource
+import statistics
+import sys
+import time
+from dataclasses import replace
+
+from .api import Renderer, Settings
+
+
+def _gpu_bytes() -> int:
+    import wgpu
+
+    return int(wgpu.diagnostics.object_counts.get_dict().get("total", {}).get("resource_mem", 0))
+
+
+def _progress(i: int, n: int, stream) -> None:
+    """A bar redrawn in place on a terminal; one closing line otherwise (logs, CI)."""
+    if not stream.isatty():
+        if i == n:
+            stream.write(f"atoll bench: {n} frames timed\n")
+        return
+    width = 30
+    done = int(width * i / max(n, 1))
+    stream.write(f"\ratoll bench: [{'#' * done}{'.' * (width - done)}] {i}/{n} frames")
+    if i == n:
+        stream.write("\n")
+    stream.flush()
+
+
+def run(settings: Settings, frames: int = 20, warmup: int = 2, adapter: str | None = None,
+        renderer: Renderer | None = None, progress=sys.stderr) -> dict:
+    r = renderer or Renderer(adapter)
+    for _ in range(warmup):
+        r.render(settings)
+    peak_gpu = _gpu_bytes()
+    results = []
+    t0 = time.perf_counter()
+    for i in range(frames):
+        if progress:
+            _progress(i, frames, progress)
+        results.append(r.render(replace(settings, seconds=settings.seconds + i / 30.0)))
+        peak_gpu = max(peak_gpu, _gpu_bytes())
+    if progress:
+        _progress(frames, frames, progress)
+    elapsed = time.perf_counter() - t0
+
+    def summary(values):
+        values = [v for v in values if v is not None]
+        if not values:
+            return None
+        return {"median": statistics.median(values), "min": min(values), "max": max(values)}
+
+    names = [s.name for s in results[0].stats]
+    passes = []
+    for k, name in enumerate(names):
+        st = [f.stats[k] for f in results]
+        passes.append({"name": name, "enabled": st[0].enabled, "gpu_ms": summary([s.gpu_ms for s in st]),
+                       "cpu_ms": summary([s.cpu_ms for s in st]),
+                       "draw_calls": st[-1].draws, "triangles": st[-1].triangles})
+    totals = [f.totals() for f in results]
+    return {
+        "settings": {"width": settings.width, "height": settings.height, "camera": settings.camera or "overview",
+                     "seed": settings.seed, "time": settings.time, "disable": list(settings.disable)},
+        "adapter": r.gpu.info,
+        "frames": frames,
+        "passes": passes,
+        "frame": {"gpu_ms": summary([t["gpu_ms"] for t in totals]), "cpu_ms": summary([t["cpu_ms"] for t in totals]),
+                  "wall_ms": summary([t["wall_ms"] for t in totals]),
+                  "draw_calls": totals[-1]["draw_calls"], "triangles": totals[-1]["triangles"]},
+        "fps_wall": frames / elapsed if elapsed > 0 else None,
+        "peak_gpu_mib": peak_gpu / 2**20,
+        "peak_host_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+    }
+
+
+def _fmt(s, key="median") -> str:
+    return f"{s[key]:8.2f}" if s else f"{'n/a':>8}"
+
+
+def table(result: dict) -> str:
+    a = result["adapter"]
+    st = result["settings"]
+    lines = [f"atoll bench: {st['width']}x{st['height']} camera {st['camera']}, {result['frames']} frames, "
+             f"{a['device']} ({a['backend_type']})",
+             f"{'pass':<16}{'GPU ms':>8}{'(min':>8}{'max)':>8}{'CPU ms':>8}{'draws':>7}{'triangles':>11}"]
+    for p in result["passes"]:
+        g = p["gpu_ms"]
+        lines.append(f"{p['name'] + ('' if p['enabled'] else ' (off)'):<16}{_fmt(g)}{_fmt(g, 'min')}{_fmt(g, 'max')}"
+                     f"{_fmt(p['cpu_ms'])}{p['draw_calls']:7d}{p['triangles']:11d}")
+    f = result["frame"]
+    lines.append(f"{'frame':<16}{_fmt(f['gpu_ms'])}{_fmt(f['gpu_ms'], 'min')}{_fmt(f['gpu_ms'], 'max')}"
+                 f"{_fmt(f['cpu_ms'])}{f['draw_calls']:7d}{f['triangles']:11d}")
+    lines.append(f"wall per frame {f['wall_ms']['median']:.1f} ms (median, incl. image readback); "
+                 f"peak GPU memory {result['peak_gpu_mib']:.0f} MiB; peak host memory {result['peak_host_mib']:.0f} MiB")
+    return "\n".join(lines)
+
+
+def write_json(result: dict, path) -> None:
+    from pathlib import Path
+
+    Path(path).write_text(json.dumps(result, indent=2))

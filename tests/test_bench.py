@@ -1,0 +1,27 @@
+"""`atoll bench` runs at a small size and writes valid JSON (timings are measured, not asserted)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+
+def test_bench_writes_json(tmp_path):
+    out = tmp_path / "bench.json"
+    r = subprocess.run([sys.executable, "-m", "atoll", "bench", "--frames", "3", "--width", "160", "--height", "90",
+                        "--json", str(out)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    data = json.loads(out.read_text())
+    names = [p["name"] for p in data["passes"]]
+    assert "zprepass" in names and "main" in names
+    assert data["frames"] == 3 and data["frame"]["draw_calls"] > 0 and data["frame"]["triangles"] > 0
+    assert data["peak_host_mib"] > 0 and data["peak_gpu_mib"] > 0
+    for p in data["passes"]:
+        assert p["cpu_ms"]["min"] <= p["cpu_ms"]["median"] <= p["cpu_ms"]["max"]
+    assert "frame" in r.stdout and "zprepass" in r.stdout
+
+
+def test_bench_rejects_bad_counts():
+    r = subprocess.run([sys.executable, "-m", "atoll", "bench", "--frames", "0"], capture_output=True, text=True)
+    assert r.returncode == 2 and r.stderr.startswith("atoll: error: --frames")

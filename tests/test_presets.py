@@ -1,0 +1,59 @@
+"""Quality presets parse and change what they say they change."""
+
+from __future__ import annotations
+
+import pytest
+
+from atoll.api import Settings
+from atoll.errors import UsageError
+from atoll.frame import presets
+from atoll.frame.frame import build_passes
+from atoll.graph import FrameGraph
+from atoll.graph.params import resolve
+
+
+@pytest.mark.parametrize("name", presets.NAMES)
+def test_preset_names_real_parameters_and_resources(name):
+    p = presets.get(name)
+    passes = build_passes()
+    resolve(passes, presets.params_for(p, passes))  # raises on an unknown pass or key
+    graph = FrameGraph(passes)
+    for res, over in p.resources.items():
+        assert res in graph.resources, f"{name}: no resource {res!r}"
+        assert set(over) <= {"scale", "fixed"}
+
+
+@pytest.mark.parametrize("name", presets.NAMES)
+def test_preset_takes_effect_in_the_frame(renderer, name):
+    s = Settings(width=160, height=96, camera="beach", quality=name)
+    frame = renderer.render(s)
+    p = presets.get(name)
+    for pass_name, values in presets.params_for(p, renderer.graph.passes).items():
+        for key, value in values.items():
+            assert renderer.ctx.params[pass_name][key] == value
+    for res, over in p.resources.items():
+        if "scale" in over:
+            assert renderer.ctx.size_of(res) == (max(1, round(160 * over["scale"])), max(1, round(96 * over["scale"])))
+        else:
+            assert renderer.ctx.size_of(res) == tuple(over["fixed"])
+    assert renderer.ctx.terrain_lod_m == p.terrain_lod_m
+    assert frame.image.std() > 5
+
+
+def test_finer_presets_draw_more_terrain(renderer):
+    tris = {}
+    for name in ("low", "very_high"):
+        frame = renderer.render(Settings(width=160, height=96, camera="beach", quality=name))
+        tris[name] = next(s.triangles for s in frame.stats if s.name == "zprepass")
+    assert tris["very_high"] > 1.5 * tris["low"]
+
+
+def test_default_preset_follows_the_adapter(renderer):
+    renderer.render(Settings(width=64, height=36))
+    expected = "medium" if renderer.gpu.is_software else "very_high"
+    assert renderer.ctx.preset.name == expected
+
+
+def test_unknown_preset_is_refused():
+    with pytest.raises(UsageError, match="unknown preset 'ultra'"):
+        Settings(quality="ultra").validate()
