@@ -32,7 +32,8 @@ def sky_colors(sun) -> tuple[np.ndarray, np.ndarray]:
     return np.append(st.zenith, st.dome_power), np.append(st.horizon, st.dome_mie)
 
 
-def pack_frame(camera, sun, width: int, height: int, time_s: float = 0.0, exposure: float = 1.0) -> bytes:
+def pack_frame(camera, sun, width: int, height: int, time_s: float = 0.0, exposure: float = 1.0,
+               snow: float = 0.0, frozen_sea: bool = False) -> bytes:
     view, proj = camera.view(), camera.proj()
     vp = proj @ view
     zenith, horizon = sky_colors(sun)
@@ -43,7 +44,7 @@ def pack_frame(camera, sun, width: int, height: int, time_s: float = 0.0, exposu
         "far_corners": np.concatenate([_vec4(c) for c in camera.far_corners()]),
         "screen": _vec4([width, height, 1.0 / width, 1.0 / height]),
         "sun_dir": _vec4(sun.direction()), "sun_color": _vec4(sun.color()), "ambient": _vec4(sun.ambient()),
-        "sky_zenith": _vec4(zenith), "sky_horizon": _vec4(horizon), "post": _vec4([exposure]),
+        "sky_zenith": _vec4(zenith), "sky_horizon": _vec4(horizon), "post": _vec4([exposure, snow, float(frozen_sea)]),
     }
     data = np.concatenate([parts[name] for name, _ in FIELDS]).astype(np.float32)
     assert data.nbytes == SIZE

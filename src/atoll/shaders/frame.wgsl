@@ -13,7 +13,7 @@ struct Frame {
     ambient: vec4f,        // rgb: sky light on an upward surface
     sky_zenith: vec4f,     // rgb: placeholder sky colours (replaced by the sky issue's model)
     sky_horizon: vec4f,
-    post: vec4f,           // x: exposure
+    post: vec4f,           // x: exposure, y: snow amount (0 none .. 10), z: frozen sea (1 on); shaders/snow.wgsl
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;
