@@ -1,0 +1,191 @@
+// The ocean surface: a projected grid on the water plane displaced by the FFT waves, shaded with
+// reflection, masked chromatic refraction, Fresnel, sun highlights, absorption and soft shores.
+// Writes the HDR colour, linear depth and hardware depth of the water surface.
+#include "depth.wgsl"
+#include "water.wgsl"
+#include "water_optics.wgsl"
+#include "snow.wgsl"
+
+struct Ocean {
+    under: f32,           // 1: the camera is below the water plane
+    grid_x: f32,          // grid vertices across and down the screen
+    grid_y: f32,
+    pad: f32,
+}
+struct Params {          // OceanPass.params, in declared order
+    waves: f32,
+    detail: f32,
+    refraction_bump: f32,
+    reflection_bump: f32,
+    gloss: f32,
+    soft_shore: f32,
+    specular: f32,
+    density: f32,
+    fade_distance: f32,
+    grid_x: f32,
+    grid_y: f32,
+    refraction_mask: f32,
+}
+@group(0) @binding(1) var<uniform> ocean: Ocean;
+@group(0) @binding(2) var<uniform> params: Params;
+@group(0) @binding(3) var wave_disp: texture_2d<f32>;    // dx, dy, dz, hxy
+@group(0) @binding(4) var wave_slope: texture_2d<f32>;   // dh/dx, dh/dy, hxx, hyy
+@group(0) @binding(5) var reflection: texture_2d<f32>;
+@group(0) @binding(6) var refraction: texture_2d<f32>;   // copy of the opaque scene
+@group(0) @binding(7) var scene_depth: texture_2d<f32>;  // its linear depth
+@group(0) @binding(8) var clamp_s: sampler;
+@group(0) @binding(9) var wrap_s: sampler;
+
+struct OceanOut {
+    @builtin(position) clip: vec4f,
+    @location(0) world: vec3f,
+    @location(1) view_z: f32,
+}
+
+struct WaterOut {
+    @location(0) color: vec4f,
+    @location(1) depth: vec4f,
+}
+
+// Projected grid (CE5's low-spec GetGridVertexPos): a screen-space grid vertex unprojected onto
+// the plane. P = eye + ray t has linear depth t (ray = eye -> far corner), so t = dz / ray.z.
+// Rays that miss (above the horizon) stay on the plane far out along their heading.
+fn plane_point(ndc: vec2f) -> vec3f {
+    let ray = view_vector(vec2f(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5));
+    let dz = WATER_LEVEL - frame.cam_pos.z;
+    let t = dz / select(ray.z, 1e-9, abs(ray.z) < 1e-9);
+    if (t > 0.0 && t < 0.9) {
+        return vec3f(frame.cam_pos.xy + ray.xy * t, WATER_LEVEL);
+    }
+    return vec3f(frame.cam_pos.xy + ray.xy * 0.9, WATER_LEVEL);
+}
+
+@vertex
+fn vs_main(@builtin(vertex_index) vi: u32) -> OceanOut {
+    let gx = u32(ocean.grid_x);
+    let cell = vec2f(f32(vi % gx), f32(vi / gx)) / vec2f(ocean.grid_x - 1.0, ocean.grid_y - 1.0);
+    // A margin beyond the screen edges: horizontal wave motion must not uncover them.
+    let ndc = vec2f(mix(-1.15, 1.15, cell.x), mix(1.15, -1.3, cell.y));
+    var p = plane_point(ndc);
+    let dist = length(p - frame.cam_pos.xyz);
+    // No displacement at the camera (CE5: a = saturate(0.5 |P - cam|), squared); none far away
+    // either, where the grid is too coarse to carry the waves.
+    let a = clamp(0.5 * dist, 0.0, 1.0);
+    let fade = clamp(1.0 - dist / params.fade_distance, 0.0, 1.0);
+    let d = textureSampleLevel(wave_disp, wrap_s, p.xy / OCEAN_TILE, 0.0).xyz;
+    p += d * (params.waves * a * a * fade);
+    var out: OceanOut;
+    out.clip = frame.view_proj * vec4f(p, 1.0);
+    out.world = p;
+    out.view_z = -(frame.view * vec4f(p, 1.0)).z;
+    return out;
+}
+
+fn wave_normal(world: vec2f, dist: f32) -> vec3f {
+    // The FFT tile and a finer copy rotated against it (breaks the tiling, adds detail);
+    // flattened with distance where the pixel covers many waves.
+    let s0 = textureSampleLevel(wave_slope, wrap_s, world / OCEAN_TILE, 0.0).xy;
+    let rot = mat2x2f(0.8, 0.6, -0.6, 0.8);
+    let s1 = transpose(rot) * textureSampleLevel(wave_slope, wrap_s, rot * world / (OCEAN_TILE * 0.23) + 0.37, 0.0).xy;
+    let fade = clamp(1.0 - dist / params.fade_distance, 0.0, 1.0);
+    let s = (s0 * params.waves + s1 * params.detail) * fade;
+    return normalize(vec3f(-s, 1.0));
+}
+
+fn scene_depth_at(uv: vec2f) -> f32 {
+    let size = vec2f(textureDimensions(scene_depth));
+    return textureLoad(scene_depth, vec2i(clamp(uv, vec2f(0.0), vec2f(0.9999)) * size), 0).r;
+}
+
+// What the water itself scatters toward the eye (deep water colour), lit by sun and sky.
+fn inscatter() -> vec3f {
+    return vec3f(0.012, 0.055, 0.065) * (frame.sun_color.rgb * max(frame.sun_dir.z, 0.0) + frame.ambient.rgb);
+}
+
+@fragment
+fn fs_main(in: OceanOut) -> WaterOut {
+    let uv = in.clip.xy * frame.screen.zw;
+    let eye = frame.cam_pos.xyz;
+    let to_eye = eye - in.world;
+    let dist = length(to_eye);
+    let v = to_eye / dist;
+    let under = ocean.under > 0.5;
+    var n = wave_normal(in.world.xy, dist);
+    let ray_len = length(view_vector(uv));
+    let d_water = in.view_z * frame.cam.z;
+    var out: WaterOut;
+    out.depth = vec4f(d_water, 0.0, 0.0, 1.0);
+
+    if (under) {
+        // Seen from below: the world above through the surface (Snell's window), total internal
+        // reflection outside it, then the water between the eye and the surface.
+        n = -n;
+        let c = max(dot(n, v), 0.0);
+        let k = 1.0 - 1.333 * 1.333 * (1.0 - c * c);
+        let above = textureSampleLevel(refraction, clamp_s, uv + n.xy * params.refraction_bump, 0.0).rgb;
+        var col = inscatter();
+        if (k > 0.0) {
+            col = mix(above, inscatter(), water_fresnel(sqrt(k), params.gloss));
+        }
+        let t = water_transmittance(dist, params.density);
+        out.color = vec4f(col * t + inscatter() * (1.0 - t), 1.0);
+        return out;
+    }
+
+    // Soft shore: the water fades in over its first metres of thickness along the view ray.
+    let d_behind = textureLoad(scene_depth, vec2i(in.clip.xy), 0).r;
+    let soft = clamp(params.soft_shore * (d_behind - d_water) * ray_len, 0.0, 1.0);
+    let depth_scale = clamp(1.0 - 0.15 * sqrt(in.view_z), 0.0, 1.0);
+    let offset = n.xy * params.refraction_bump * soft * depth_scale;
+    let uvs = refraction_uvs(uv, offset);
+    // Refraction mask: a tap whose scene point lies in front of the water (an object nearer
+    // than the surface) falls back to the undisplaced position, so it cannot bleed in.
+    var refr: vec3f;
+    var behind: f32 = d_behind;
+    for (var c = 0; c < 3; c++) {
+        var tuv = uvs[c];
+        let dz = scene_depth_at(tuv);
+        if (params.refraction_mask > 0.5) {
+            tuv = masked_tap(uv, tuv, dz, d_water);
+        }
+        if (c == 1 && dz >= d_water) {
+            behind = dz;
+        }
+        refr[c] = textureSampleLevel(refraction, clamp_s, tuv, 0.0)[c];
+    }
+    // Absorption and scattering along the view path through the water.
+    let thickness = max(behind - d_water, 0.0) * ray_len;
+    let t = water_transmittance(thickness, params.density);
+    refr = refr * t + inscatter() * (1.0 - t);
+
+    let refl = textureSampleLevel(reflection, clamp_s, uv + n.xy * params.reflection_bump, 0.0).rgb;
+    let f = water_fresnel(dot(n, v), params.gloss);
+    let l = frame.sun_dir.xyz;
+    let sun = frame.sun_color.rgb * sun_highlight(n, v, l, params.gloss) * params.specular * step(0.0, l.z);
+    var water = mix(refr, refl + sun, f * soft);
+    // --frozen-sea (shaders/snow.wgsl): an ice sheet lit by sun and sky instead of open water.
+    let ice_light = frame.sun_color.rgb * max(l.z, 0.0) + frame.ambient.rgb;
+    water = snow_frozen_sea(water, in.world, ice_light);
+    out.color = vec4f(water, 1.0);
+    return out;
+}
+
+// Camera under water: the opaque scene behind the water volume, dimmed by its distance (drawn
+// before the surface, which then covers what lies above the water).
+@vertex
+fn vs_under(@builtin(vertex_index) i: u32) -> @builtin(position) vec4f {
+    let xy = vec2f(f32((i << 1u) & 2u), f32(i & 2u)) * 2.0 - 1.0;
+    return vec4f(xy, 1.0, 1.0);
+}
+
+@fragment
+fn fs_under(@builtin(position) frag: vec4f) -> WaterOut {
+    let uv = frag.xy * frame.screen.zw;
+    let d = textureLoad(scene_depth, vec2i(frag.xy), 0).r;
+    let t = water_transmittance(d * length(view_vector(uv)), params.density);
+    let scene = textureLoad(refraction, vec2i(frag.xy), 0).rgb;
+    var out: WaterOut;
+    out.color = vec4f(scene * t + inscatter() * (1.0 - t), 1.0);
+    out.depth = vec4f(d, 0.0, 0.0, 1.0);
+    return out;
+}

@@ -1,0 +1,60 @@
+// Water reflection texture: the scene mirrored about the water plane with cheap shaders.
+// Terrain: base colour x (unshadowed sun + sky ambient); geometry below the plane is discarded
+// (it would stand above the plane in the mirror). Sky: sky_dome along the reflected view ray.
+#include "geometry.wgsl"
+#include "depth.wgsl"
+#include "sky_color.wgsl"
+#include "terrain_albedo.wgsl"
+#include "water.wgsl"
+
+struct Reflection {
+    view_proj: mat4x4f,   // camera view-projection x mirror about z = level
+    plane: vec4f,         // x: water level, zw: 1 / target size
+}
+@group(0) @binding(1) var<uniform> refl: Reflection;
+
+struct ReflOut {
+    @builtin(position) clip: vec4f,
+    @location(0) world: vec3f,
+    @location(1) normal: vec3f,
+    @location(2) material: vec4f,
+}
+
+@vertex
+fn vs_main(v: VertexIn) -> ReflOut {
+    var out: ReflOut;
+    let world = vertex_world(v);
+    out.clip = refl.view_proj * vec4f(world, 1.0);
+    out.world = world;
+    out.normal = v.normal;
+    out.material = v.material;
+    return out;
+}
+
+@fragment
+fn fs_main(in: ReflOut) -> @location(0) vec4f {
+    // Clip at the plane (a discard, not an oblique near plane: portable and exact per pixel).
+    if (in.world.z < refl.plane.x) {
+        discard;
+    }
+    let n = normalize(in.normal);
+    let albedo = terrain_albedo(in.material, in.world);
+    let light = frame.sun_color.rgb * max(dot(n, frame.sun_dir.xyz), 0.0)
+        + frame.ambient.rgb * (0.55 + 0.45 * n.z);
+    return vec4f(albedo * light, 1.0);
+}
+
+// Sky: one triangle at the far plane, drawn where no terrain was (depth test less-equal vs 1).
+@vertex
+fn vs_sky(@builtin(vertex_index) i: u32) -> @builtin(position) vec4f {
+    let xy = vec2f(f32((i << 1u) & 2u), f32(i & 2u)) * 2.0 - 1.0;
+    return vec4f(xy, 1.0, 1.0);
+}
+
+@fragment
+fn fs_sky(@builtin(position) frag: vec4f) -> @location(0) vec4f {
+    let v = normalize(view_vector(frag.xy * refl.plane.zw));
+    // The reflected ray; rays that look up (never seen in flat water) keep the sky above them.
+    let r = vec3f(v.xy, abs(v.z));
+    return vec4f(sky_dome(r), 1.0);
+}
