@@ -1,0 +1,30 @@
+// Vegetation in the z-prepass: depth + linear depth, alpha-tested, with the wind (foliage.wgsl).
+#include "foliage.wgsl"
+
+@vertex
+fn vs_mesh(v: PlantIn) -> FoliageOut {
+    return plant_vertex(v, frame.view_proj);
+}
+
+@vertex
+fn vs_impostor(@builtin(vertex_index) index: u32, inst: InstanceIn) -> FoliageOut {
+    return impostor_vertex(index, inst, frame.cam_pos.xyz - inst.pos_scale.xyz, frame.view_proj);
+}
+
+@fragment
+fn fs_mesh(in: FoliageOut) -> @location(0) vec4f {
+    let a = leaf_sample(in).a;
+    if (a < veg.detail.w || !mesh_kept(in)) {
+        discard;
+    }
+    return vec4f(in.view_z * frame.cam.z, 0.0, 0.0, 1.0);
+}
+
+@fragment
+fn fs_impostor(in: FoliageOut) -> @location(0) vec4f {
+    let a = impostor_sample(in).a;
+    if (a < veg.detail.w || !impostor_kept(in)) {
+        discard;
+    }
+    return vec4f(in.view_z * frame.cam.z, 0.0, 0.0, 1.0);
+}

@@ -1,0 +1,34 @@
+// Vegetation in the sun's shadow cascades: the same wind and alpha test as the camera passes;
+// impostors turn toward the sun so their silhouette is what the light sees.
+#include "foliage.wgsl"
+
+struct LightView {
+    view_proj: mat4x4f,
+    position_radius: vec4f,
+}
+
+@group(0) @binding(1) var<uniform> light: LightView;
+
+@vertex
+fn vs_mesh(v: PlantIn) -> FoliageOut {
+    return plant_vertex(v, light.view_proj);
+}
+
+@vertex
+fn vs_impostor(@builtin(vertex_index) index: u32, inst: InstanceIn) -> FoliageOut {
+    return impostor_vertex(index, inst, frame.sun_dir.xyz, light.view_proj);
+}
+
+@fragment
+fn fs_mesh(in: FoliageOut) {
+    if (leaf_sample(in).a < veg.detail.w || !mesh_kept(in)) {
+        discard;
+    }
+}
+
+@fragment
+fn fs_impostor(in: FoliageOut) {
+    if (impostor_sample(in).a < veg.detail.w || !impostor_kept(in)) {
+        discard;
+    }
+}

@@ -1,0 +1,164 @@
+// Vegetation shared by every pass that draws it (prepass, sun shadows, main): the per-instance
+// vertex maths with wind (wind.wgsl), the impostor quads, the near/far cross-fade, the alpha test
+// and the two-sided + translucent foliage lighting. Group 0 belongs to the calling pass (frame
+// uniforms at binding 0); group 1 is the vegetation's own data (gpu/vegetation.py).
+#include "frame.wgsl"
+#include "wind.wgsl"
+#include "foliage_light.wgsl"
+
+const SPECIES = 4u;
+
+struct Vegetation {
+    wind: vec4f,       // xy: unit wind direction, z: strength, w: detail frequency
+    detail: vec4f,     // x: leaf-edge amplitude (m), y: branch amplitude (m), z: cross-fade half band (m), w: alpha cut-off
+    size: array<vec4f, 4>,   // per species: x switch distance m, y max distance m, z impostor height m, w impostor half-width m
+    bend: array<vec4f, 4>,   // per species: x main bend scale (per m of plant height), y renormalise, z has impostor, w atlas row
+    atlas: vec4f,      // x: views per species, y: rows
+}
+
+@group(1) @binding(0) var<uniform> veg: Vegetation;
+@group(1) @binding(1) var leaf_tex: texture_2d_array<f32>;
+@group(1) @binding(2) var leaf_sampler: sampler;
+@group(1) @binding(3) var impostor_albedo: texture_2d<f32>;
+@group(1) @binding(4) var impostor_normal: texture_2d<f32>;
+
+struct PlantIn {
+    @location(0) position: vec3f,
+    @location(1) normal: vec3f,
+    @location(2) uv: vec3f,           // u, v, texture layer
+    @location(3) color: vec4f,        // r leaf-edge stiffness, g branch phase, b branch stiffness, a baked AO
+    @location(4) pos_scale: vec4f,    // instance: base xyz, scale
+    @location(5) yaw_phase: vec4f,    // instance: yaw, phase, species, tint
+}
+
+struct InstanceIn {
+    @location(4) pos_scale: vec4f,
+    @location(5) yaw_phase: vec4f,
+}
+
+struct FoliageOut {
+    @invariant @builtin(position) clip: vec4f,
+    @location(0) world: vec3f,
+    @location(1) normal: vec3f,
+    @location(2) uv: vec3f,           // mesh: leaf texture uv + layer; impostor: atlas uv, z = yaw
+    @location(3) color: vec4f,
+    @location(4) view_z: f32,
+    @location(5) @interpolate(flat) fade: vec2f,   // x: near->far switch (0 mesh, 1 impostor), y: fade-out
+    @location(6) @interpolate(flat) tint: f32,
+}
+
+fn species_of(yaw_phase: vec4f) -> u32 {
+    return min(u32(yaw_phase.z + 0.5), SPECIES - 1u);
+}
+
+// Cross-fade weights from the instance's distance to the camera (the same in every pass).
+fn instance_fade(base: vec3f, s: u32) -> vec2f {
+    let dist = distance(base, frame.cam_pos.xyz);
+    let band = veg.detail.z;
+    var t = 0.0;
+    if (veg.bend[s].z > 0.5) {
+        t = clamp((dist - (veg.size[s].x - band)) / (2.0 * band), 0.0, 1.0);
+    }
+    let out = clamp((dist - (veg.size[s].y - 2.0 * band)) / (2.0 * band), 0.0, 1.0);
+    return vec2f(t, out);
+}
+
+fn rotate_z(p: vec3f, c: f32, s: f32) -> vec3f {
+    return vec3f(c * p.x - s * p.y, s * p.x + c * p.y, p.z);
+}
+
+fn object_phase(base: vec3f, phase: f32) -> f32 {
+    return phase + dot(base, vec3f(0.13));
+}
+
+// World position of a plant vertex: scale and yaw, detail bending, then main bending.
+fn plant_world(position: vec3f, normal: vec3f, stiff: vec3f, pos_scale: vec4f, yaw_phase: vec4f) -> vec3f {
+    let s = species_of(yaw_phase);
+    let c = cos(yaw_phase.x);
+    let sn = sin(yaw_phase.x);
+    let scale = pos_scale.w;
+    var rel = rotate_z(position * scale, c, sn);
+    let n = rotate_z(normal, c, sn);
+    let t = frame.cam.w;
+    let strength = veg.wind.z;
+    let phase = object_phase(pos_scale.xyz, yaw_phase.y);
+    rel = wind_detail(rel, n, stiff, phase, t, strength, veg.wind.w, veg.detail.x * scale, veg.detail.y * scale);
+    let gust = wind_gust(veg.wind.xy, strength, t, yaw_phase.y);
+    rel = wind_main(rel, gust, veg.bend[s].x / scale, veg.bend[s].y);
+    return pos_scale.xyz + rel;
+}
+
+fn plant_vertex(v: PlantIn, view_proj: mat4x4f) -> FoliageOut {
+    var out: FoliageOut;
+    let world = plant_world(v.position, v.normal, v.color.rgb, v.pos_scale, v.yaw_phase);
+    let p = vec4f(world, 1.0);
+    out.clip = view_proj * p;
+    out.world = world;
+    out.normal = rotate_z(v.normal, cos(v.yaw_phase.x), sin(v.yaw_phase.x));
+    out.uv = v.uv;
+    out.color = v.color;
+    out.view_z = -(frame.view * p).z;
+    out.fade = instance_fade(v.pos_scale.xyz, species_of(v.yaw_phase));
+    out.tint = v.yaw_phase.w;
+    return out;
+}
+
+// Impostor: an upright quad turned toward `toward` (camera, or the sun in shadow maps), showing
+// the atlas view nearest to that direction in the plant's own frame; its top sways with the
+// same main bending as the mesh.
+fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x4f) -> FoliageOut {
+    var corners = array<vec2f, 6>(vec2f(-1.0, 0.0), vec2f(1.0, 0.0), vec2f(1.0, 1.0),
+                                  vec2f(-1.0, 0.0), vec2f(1.0, 1.0), vec2f(-1.0, 1.0));
+    let k = corners[index % 6u];
+    let s = species_of(inst.yaw_phase);
+    let base = inst.pos_scale.xyz;
+    let scale = inst.pos_scale.w;
+    var f = toward.xy;
+    if (dot(f, f) < 1e-8) {
+        f = vec2f(1.0, 0.0);
+    }
+    f = normalize(f);
+    let right = vec3f(-f.y, f.x, 0.0);
+    var rel = right * (k.x * veg.size[s].w * scale) + vec3f(0.0, 0.0, k.y * veg.size[s].z * scale);
+    let gust = wind_gust(veg.wind.xy, veg.wind.z, frame.cam.w, inst.yaw_phase.y);
+    rel = wind_main(rel, gust, veg.bend[s].x / scale, veg.bend[s].y);
+    let world = base + rel;
+    let views = veg.atlas.x;
+    let a = atan2(f.y, f.x) - inst.yaw_phase.x;
+    let view = (floor(a / 6.2831853 * views + 0.5) % views + views) % views;
+    var out: FoliageOut;
+    let p = vec4f(world, 1.0);
+    out.clip = view_proj * p;
+    out.world = world;
+    out.normal = vec3f(f, 0.0);
+    out.uv = vec3f((view + (k.x + 1.0) * 0.5) / views, (veg.bend[s].w + 1.0 - k.y) / veg.atlas.y, inst.yaw_phase.x);
+    out.color = vec4f(1.0);
+    out.view_z = -(frame.view * p).z;
+    out.fade = instance_fade(base, s);
+    out.tint = inst.yaw_phase.w;
+    return out;
+}
+
+// Ordered dither of the cross-fade: mesh and impostor keep complementary pixels, so the switch
+// is a stipple that moves with distance instead of a pop, and needs no blending (alpha test only).
+fn fade_dither(pixel: vec2f) -> f32 {
+    return fract(52.9829189 * fract(dot(floor(pixel), vec2f(0.06711056, 0.00583715))));
+}
+
+fn mesh_kept(in: FoliageOut) -> bool {
+    let d = fade_dither(in.clip.xy);
+    return in.fade.x < d && in.fade.y < fract(d + 0.5);
+}
+
+fn impostor_kept(in: FoliageOut) -> bool {
+    let d = fade_dither(in.clip.xy);
+    return in.fade.x >= d && in.fade.y < fract(d + 0.5);
+}
+
+fn leaf_sample(in: FoliageOut) -> vec4f {
+    return textureSample(leaf_tex, leaf_sampler, in.uv.xy, i32(in.uv.z + 0.5));
+}
+
+fn impostor_sample(in: FoliageOut) -> vec4f {
+    return textureSample(impostor_albedo, leaf_sampler, in.uv.xy);
+}
