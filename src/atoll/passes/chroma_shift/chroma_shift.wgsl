@@ -1,0 +1,25 @@
+// Chroma shift: R scaled out, B scaled in about the centre by s pixels at the screen's width.
+struct Params { amount: f32 }
+
+@group(0) @binding(1) var<uniform> params: Params;
+@group(0) @binding(2) var source: texture_2d<f32>;
+@group(0) @binding(3) var lin: sampler;
+
+struct VOut { @builtin(position) position: vec4f }
+
+@vertex
+fn vs_fullscreen(@builtin(vertex_index) i: u32) -> VOut {
+    let uv = vec2f(f32((i << 1u) & 2u), f32(i & 2u));
+    return VOut(vec4f(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0, 1.0));
+}
+
+@fragment
+fn fs_main(in: VOut) -> @location(0) vec4f {
+    let size = vec2f(textureDimensions(source));
+    let uv = in.position.xy / size;
+    let k = 2.0 * params.amount / size.x;
+    let c = textureLoad(source, vec2i(in.position.xy), 0);
+    let r = textureSampleLevel(source, lin, (uv - 0.5) * (1.0 + k) + 0.5, 0.0).r;
+    let b = textureSampleLevel(source, lin, (uv - 0.5) * (1.0 - k) + 0.5, 0.0).b;
+    return vec4f(r, c.g, b, c.a);
+}
