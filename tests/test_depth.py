@@ -9,12 +9,16 @@ import pytest
 from conftest import view_vectors
 
 OFFSHORE = (3000.0, 3000.0)  # open sea, far from the island: the sea plane is all there is
+# The ocean (passes/ocean) writes the water surface's linear depth after the opaque pass; with
+# its waves off the surface is the plane z = 0, which these tests reconstruct.
+FLAT = {"ocean_waves": {"height": 0.0}}
 
 
 @pytest.mark.parametrize("height", [7.5, 120.0, 900.0])
 def test_plane_at_known_distance(render, height):
     x, y = OFFSHORE
-    frame, capture = render(eye=(x, y, height), look_at=(x, y, 0.0))  # straight down at the sea
+    # Flat water (no waves): the ocean writes the plane's linear depth.
+    frame, capture = render(eye=(x, y, height), look_at=(x, y, 0.0), params=FLAT)  # straight down at the sea
     d = capture("linear_depth")[..., 0]
     far = frame.camera.far
     assert np.abs(d - height / far).max() < 1e-5
@@ -40,7 +44,8 @@ def test_sky_pixels_look_above_the_horizon(render):
 
 @pytest.mark.parametrize("camera", ["overview", "beach", "summit", "sea"])
 def test_reconstructed_positions_lie_on_the_terrain(render, camera):
-    frame, capture = render(camera=camera)
+    # the water surface flat (on z = 0), no plants standing on the terrain
+    frame, capture = render(camera=camera, params=FLAT, disable=("vegetation",))
     d = capture("linear_depth")[..., 0].astype(np.float64)
     v = view_vectors(frame.camera, d.shape[1], d.shape[0])
     hit = d < 1.0

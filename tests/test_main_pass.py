@@ -26,14 +26,15 @@ def test_hdr_target_keeps_values_above_one(render):
 
 def test_disabling_passes_still_renders(render):
     # bloom and sun shafts spread light onto neighbouring pixels: off, to see main's own pixels
-    # Fog (after the main pass) would haze the unshaded geometry: off too for this check.
-    frame, capture = render(disable=("main", "bloom", "sun_shafts", "fog"))
+    # Fog (after the main pass) would haze the unshaded geometry: off too for this check, and the
+    # particles (smoke, spray) drawn over it, and the water (ocean, caustics on the sea floor).
+    frame, capture = render(disable=("main", "bloom", "sun_shafts", "fog", "particles", "ocean", "caustics"))
     img = frame.image[..., :3].astype(int)
     geometry = capture("linear_depth")[..., 0] < 1.0
     assert img[~geometry].mean() > 40, "the sky is still drawn"
     assert (img[geometry] == 0).all(), "unshaded geometry stays at the neutral black"
 
-    frame, capture = render(disable=("zprepass",))
+    frame, capture = render(disable=("zprepass", "ocean"))  # the ocean would add the water's depth
     assert (capture("linear_depth") == 1.0).all(), "neutral linear depth is the far plane"
     assert frame.image[..., :3].mean() > 40, "an all-sky frame"
 

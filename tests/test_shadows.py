@@ -525,7 +525,8 @@ def _heightfield_sun(terrain, points, sun, step=0.5, reach=700.0):
 def test_island_mask_matches_a_heightfield_ray_march(render, camera, time, reach, min_dark):
     """Sun shadows on the island agree with a ray march over the heightmap: no acne on lit
     ground, no light leaking into the cliff's and hills' shadows."""
-    frame, capture = render(camera=camera, time=time)
+    # The ocean off: the mask is computed on the opaque scene, which the water would cover.
+    frame, capture = render(camera=camera, time=time, disable=("ocean", "vegetation"))  # the heightfield alone
     mask = capture("shadow_mask")[..., 0].astype(np.float64) / 255
     d = capture("linear_depth")[..., 0].astype(np.float64)
     cam = frame.camera
@@ -574,14 +575,17 @@ def test_capture_writes_cascade_layers_and_light_matrices(renderer, tmp_path):
 
 
 def test_main_pass_darkens_sunlight_by_the_mask(render):
-    frame, capture = render(camera="beach", time="16:30")
-    shadow = capture("shadow_mask")[..., 0].astype(np.float64) / 255
+    # The ocean off: the water drawn over the sea floor would hide the main pass's own pixels.
+    frame, capture = render(camera="beach", time="16:30", disable=("ocean", "vegetation"))
+    mask = capture("shadow_mask").astype(np.float64) / 255
+    shadow = mask[..., 0]
     lit_hdr = capture("hdr_color")[..., :3].astype(np.float64).sum(-1)
     d = capture("linear_depth")[..., 0]
-    frame2, capture2 = render(camera="beach", time="16:30", disable=("shadow_mask",))
+    frame2, capture2 = render(camera="beach", time="16:30", disable=("shadow_mask", "ocean", "vegetation"))
     plain = capture2("hdr_color")[..., :3].astype(np.float64).sum(-1)
     ground = d < 1
-    dark, lit = ground & (shadow < 0.05), ground & (shadow > 0.999)
+    # "lit": every channel 1 (the sun and the lamps, which the hut now shadows near the beach)
+    dark, lit = ground & (shadow < 0.05), ground & (mask.min(-1) > 0.999)
     assert dark.sum() > 500 and lit.sum() > 500
     brighter = plain[dark] > lit_hdr[dark] * 1.05   # sunward pixels lose their sun; others had none
     assert brighter.mean() > 0.3

@@ -21,11 +21,13 @@ from .frame import presets
 from .frame.frame import build_passes
 from .frame.uniforms import SIZE as FRAME_UNIFORM_SIZE, pack_frame
 from .gpu.device import Gpu, create_gpu
-from .gpu.mesh import SceneGpu, sea_mesh, upload_mesh
+from .gpu.mesh import SceneGpu, upload_mesh
+from .gpu.objects import ObjectsGpu
 from .graph import FrameContext, FrameGraph, PassStats
 from .graph.params import resolve as resolve_params
 from .images import viewable, write_png
-from .scene.scene import SEA_EXTENT, Scene, build_scene
+from .scene.objects import place_objects
+from .scene.scene import Scene, build_scene
 from .scene.sun import Sun, parse_time
 
 MAX_SIZE = 8192
@@ -51,12 +53,14 @@ class Settings:
     dt: float | None = None
     params: dict = field(default_factory=dict)  # {pass: {parameter: value}} over the passes' defaults
     quality: str | None = None           # frame/presets.py; None: medium on lavapipe, very_high on a GPU
-    # Camera effects (passes/motion_blur): last frame's eye (same orientation), or the camera's
-    # velocity in m/s over dt (else the motion-blur frame time). Sequences use the last camera.
+    # Camera effects (passes/motion_blur): last frame's eye (looking at the same point: a pan), or
+    # the camera's velocity in m/s over dt (else the motion-blur frame time; same orientation).
+    # Sequences (dt set) use the last camera the pass saw.
     camera_from: tuple[float, float, float] | None = None
     camera_velocity: tuple[float, float, float] | None = None
     snow: float = 0.0                    # snow amount 0..10 (shaders/snow.wgsl), frame-wide
     frozen_sea: bool = False             # the sea as ice (shaders/snow.wgsl)
+    weapon: bool = False                 # the first-person weapon (passes/weapon), --weapon on|off
 
     def validate(self, max_size: int = MAX_SIZE) -> None:
         for name in ("width", "height"):
@@ -135,9 +139,9 @@ class Renderer:
         camera = scene.camera(s.camera, s.eye, s.look_at, aspect=s.width / s.height)
         if self._seed != s.seed:
             t = scene.terrain
-            sv, si = sea_mesh(SEA_EXTENT)
-            self.ctx.scene_gpu = SceneGpu(upload_mesh(self.gpu.device, t.vertices, t.indices, "terrain"),
-                                          upload_mesh(self.gpu.device, sv, si, "sea"))
+            # No opaque sea: passes/ocean draws the water after the opaque pass.
+            self.ctx.scene_gpu = SceneGpu(upload_mesh(self.gpu.device, t.vertices, t.indices, "terrain"))
+            self.ctx.objects_gpu = ObjectsGpu(self.gpu, place_objects(t))  # hut, barrels, rocks (gpu/objects.py)
             self._seed = s.seed
         self.ctx.scene = scene
         preset = presets.get(s.quality or presets.default_preset(self.gpu.is_software))
@@ -150,9 +154,10 @@ class Renderer:
             self._size = (s.width, s.height, preset.name)
         return scene, camera
 
-    def render(self, settings: Settings | None = None, *, readback: bool = True) -> Frame:
+    def render(self, settings: Settings | None = None, *, readback: bool = True, sync: bool = False) -> Frame:
         """Render one frame. readback=False leaves Frame.image None (the viewer shows the output
-        on the GPU and skips the copy back)."""
+        on the GPU and skips the copy back). sync=True submits pass by pass and waits for each,
+        so every pass gets its own wall time (PassStats.sync_ms; see FrameGraph.run)."""
         s = settings or Settings()
         t0 = time.perf_counter()
         scene, camera = self._prepare(s)
@@ -162,7 +167,7 @@ class Renderer:
         self.gpu.device.queue.write_buffer(
             self.ctx.frame_buffer, 0, pack_frame(camera, scene.sun, s.width, s.height, s.seconds, s.exposure,
                                                    s.snow, s.frozen_sea))
-        stats = self.graph.run(self.ctx)
+        stats = self.graph.run(self.ctx, sync=sync)
         image = self.graph.capture("ldr_color") if readback else None
         frame = Frame(image, stats, s, camera, scene, (time.perf_counter() - t0) * 1e3, self.gpu.info)
         self.last = frame

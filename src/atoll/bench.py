@@ -39,17 +39,22 @@ def _progress(i: int, n: int, stream) -> None:
 
 
 def run(settings: Settings, frames: int = 20, warmup: int = 2, adapter: str | None = None,
-        renderer: Renderer | None = None, progress=sys.stderr) -> dict:
+        renderer: Renderer | None = None, progress=sys.stderr, sync: bool = False) -> dict:
+    """sync: also time every pass alone (submitted and waited for), in alternate frames, as
+    `sync_ms`; the plain frames keep the whole-frame wall time honest."""
     r = renderer or Renderer(adapter)
     for _ in range(warmup):
         r.render(settings)
     peak_gpu = _gpu_bytes()
-    results = []
+    results, synced = [], []
     t0 = time.perf_counter()
     for i in range(frames):
         if progress:
             _progress(i, frames, progress)
-        results.append(r.render(replace(settings, seconds=settings.seconds + i / 30.0)))
+        s_i = replace(settings, seconds=settings.seconds + i / 30.0)
+        results.append(r.render(s_i))
+        if sync:
+            synced.append(r.render(s_i, sync=True))
         peak_gpu = max(peak_gpu, _gpu_bytes())
     if progress:
         _progress(frames, frames, progress)
@@ -67,6 +72,7 @@ def run(settings: Settings, frames: int = 20, warmup: int = 2, adapter: str | No
         st = [f.stats[k] for f in results]
         passes.append({"name": name, "enabled": st[0].enabled, "gpu_ms": summary([s.gpu_ms for s in st]),
                        "cpu_ms": summary([s.cpu_ms for s in st]),
+                       "sync_ms": summary([f.stats[k].sync_ms for f in synced]) if synced else None,
                        "draw_calls": st[-1].draws, "triangles": st[-1].triangles})
     totals = [f.totals() for f in results]
     return {
@@ -93,14 +99,18 @@ def table(result: dict) -> str:
     st = result["settings"]
     lines = [f"atoll bench: {st['width']}x{st['height']} camera {st['camera']}, {result['frames']} frames, "
              f"{a['device']} ({a['backend_type']})",
-             f"{'pass':<16}{'GPU ms':>8}{'(min':>8}{'max)':>8}{'CPU ms':>8}{'draws':>7}{'triangles':>11}"]
+             f"{'pass':<16}{'GPU ms':>8}{'(min':>8}{'max)':>8}{'CPU ms':>8}{'sync ms':>9}{'draws':>7}{'triangles':>11}"]
     for p in result["passes"]:
         g = p["gpu_ms"]
+        sync = f"{p['sync_ms']['median']:9.2f}" if p.get("sync_ms") else f"{'-':>9}"
         lines.append(f"{p['name'] + ('' if p['enabled'] else ' (off)'):<16}{_fmt(g)}{_fmt(g, 'min')}{_fmt(g, 'max')}"
-                     f"{_fmt(p['cpu_ms'])}{p['draw_calls']:7d}{p['triangles']:11d}")
+                     f"{_fmt(p['cpu_ms'])}{sync}{p['draw_calls']:7d}{p['triangles']:11d}")
     f = result["frame"]
     lines.append(f"{'frame':<16}{_fmt(f['gpu_ms'])}{_fmt(f['gpu_ms'], 'min')}{_fmt(f['gpu_ms'], 'max')}"
-                 f"{_fmt(f['cpu_ms'])}{f['draw_calls']:7d}{f['triangles']:11d}")
+                 f"{_fmt(f['cpu_ms'])}{'':>9}{f['draw_calls']:7d}{f['triangles']:11d}")
+    if any(p.get("sync_ms") for p in result["passes"]):
+        lines.append("sync ms: each pass submitted alone and waited for (wall time; lavapipe's timestamps can "
+                     "charge a compute pass to a later pass)")
     lines.append(f"wall per frame {f['wall_ms']['median']:.1f} ms (median, incl. image readback); "
                  f"peak GPU memory {result['peak_gpu_mib']:.0f} MiB; peak host memory {result['peak_host_mib']:.0f} MiB")
     return "\n".join(lines)

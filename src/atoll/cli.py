@@ -46,11 +46,31 @@ def _add_frame_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--look-at", type=_triple, default=None, help="point the camera looks at X,Y,Z")
     p.add_argument("--disable", type=_names, default=(), help="passes to switch off, comma-separated")
     p.add_argument("--exposure", type=float, default=1.0, help="exposure multiplier (default 1)")
+    p.add_argument("--seconds", type=float, default=0.0,
+                   help="animation time in seconds (wind, waves, clouds; default 0)")
     p.add_argument("--preset", default=None, metavar="QUALITY",
                    help="quality preset: low, medium, high, very_high (default: medium on the software "
                         "adapter, very_high on a GPU)")
     p.add_argument("--set", action="append", default=[], metavar="PASS.KEY=VALUE",
                    help="override a pass parameter (repeatable; `atoll passes` lists them)")
+    fx = p.add_argument_group("camera effects, snow and the HUD")
+    fx.add_argument("--camera-velocity", type=_triple, default=None, metavar="VX,VY,VZ",
+                    help="camera velocity in m/s over the frame time: motion blur from the movement")
+    fx.add_argument("--camera-from", type=_triple, default=None, metavar="X,Y,Z",
+                    help="last frame's eye position, looking at the same point (a pan): motion blur")
+    fx.add_argument("--dof", type=float, default=None, metavar="AMOUNT",
+                    help="depth of field 0..1 (default 0: off), auto-focus on the centre (dof.focus=METRES)")
+    fx.add_argument("--chroma-shift", type=float, default=None, metavar="PIXELS", help="chroma shift (default 0)")
+    fx.add_argument("--radial-blur", type=float, default=None, metavar="AMOUNT",
+                    help="stun radial blur 0..1 toward radial_blur.center_x/y (default 0)")
+    fx.add_argument("--wet-screen", type=float, default=None, metavar="AMOUNT",
+                    help="droplets after leaving the water 0..1, fading over wet_screen.since (default 0)")
+    fx.add_argument("--snow", type=float, default=0.0, metavar="AMOUNT", help="snow cover 0..10 (default 0)")
+    fx.add_argument("--frozen-sea", action="store_true", help="the sea as ice (with --snow)")
+    fx.add_argument("--hud", action="store_true", help="draw the HUD (compass, bars, ammo, a line of text)")
+    fx.add_argument("--weapon", choices=("on", "off"), default="off",
+                    help="the first-person weapon (own depth range, weapon_mask for camera effects; default off)")
+    fx.add_argument("--timings", action="store_true", help="overlay each pass's GPU ms of the previous frame")
     p.add_argument("--adapter", default=None, choices=None,
                    help="auto (default: a GPU, else lavapipe), gpu or cpu; also ATOLL_ADAPTER")
 
@@ -78,6 +98,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--frames", type=int, default=20, help="frames to time after the warm-up (default 20)")
     b.add_argument("--warmup", type=int, default=2, help="frames before timing starts (default 2)")
     b.add_argument("--json", default=None, metavar="PATH", help="also write the results as JSON")
+    b.add_argument("--sync", action="store_true",
+                   help="also time each pass alone, submitted and waited for (per-pass wall time)")
     _add_frame_options(b)
     return parser
 
@@ -93,9 +115,21 @@ def _settings(args):
     for text in args.set:
         pass_name, key, value = parse_assignment(text)
         params.setdefault(pass_name, {})[key] = value
+    # effect switches are shorthands for their pass's parameter (an explicit --set wins)
+    switches = (("dof", "dof", "amount"), ("chroma_shift", "chroma_shift", "amount"),
+                ("radial_blur", "radial_blur", "amount"), ("wet_screen", "wet_screen", "amount"))
+    for option, pass_name, key in switches:
+        if getattr(args, option, None) is not None:
+            params.setdefault(pass_name, {}).setdefault(key, getattr(args, option))
+    for option in ("hud", "timings"):
+        if getattr(args, option, False):
+            params.setdefault("ui", {}).setdefault(option, 1)
     s = Settings(width=args.width, height=args.height, seed=args.seed, time=args.time, latitude=args.latitude,
                  day_of_year=args.day, camera=args.camera, eye=args.eye, look_at=args.look_at,
-                 disable=args.disable, exposure=args.exposure, params=params, quality=args.preset)
+                 disable=args.disable, exposure=args.exposure, params=params, quality=args.preset,
+                 seconds=args.seconds,
+                 camera_from=args.camera_from, camera_velocity=args.camera_velocity, snow=args.snow,
+                 frozen_sea=args.frozen_sea, weapon=args.weapon == "on")
     s.validate()
     from .frame.frame import build_passes, pass_names
 
@@ -238,7 +272,7 @@ def cmd_bench(args) -> int:
     if not 1 <= args.frames <= 100000 or not 0 <= args.warmup <= 1000:
         raise UsageError("--frames must be 1..100000 and --warmup 0..1000")
     out = _writable_file(args.json, "--json", ".json") if args.json else None
-    result = bench.run(settings, frames=args.frames, warmup=args.warmup, adapter=args.adapter)
+    result = bench.run(settings, frames=args.frames, warmup=args.warmup, adapter=args.adapter, sync=args.sync)
     print(bench.table(result))
     if out:
         bench.write_json(result, out)

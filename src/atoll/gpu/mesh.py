@@ -58,12 +58,13 @@ def sea_mesh(extent: float, level: float = 0.0, n: int = 97) -> tuple[np.ndarray
 @dataclass
 class SceneGpu:
     terrain: Mesh
-    sea: Mesh
+    sea: Mesh | None = None  # an extra opaque mesh (tests); the ocean is not opaque geometry
 
-    def draw(self, ctx, rp, terrain_draws=None, sea: bool = False) -> None:
-        """Draw terrain patches chosen for this frame (pipeline already set); the old opaque sea
-        grid only when asked (sea=True): the water is drawn as water by passes/ocean after the
-        opaque main pass, so the sea floor shows through it.
+    def draw(self, ctx, rp, terrain_draws=None, sea: bool = True) -> None:
+        """Draw terrain patches chosen for this frame, then the `sea` mesh if there is one
+        (pipeline already set). The renderer leaves it None: the water is drawn as water by
+        passes/ocean after the opaque pass, so the sea floor shows through (tests still put
+        extra opaque meshes in that slot).
 
         Light views (shadow maps) pass their own patch selection (Terrain.select_draws with the
         light's frustum planes) and leave out the sea, which receives shadows but casts none."""
@@ -74,6 +75,7 @@ class SceneGpu:
         for first, count in draws:
             rp.draw_indexed(count, 1, first, 0, 0)
             tris += count // 3
+        sea = sea and self.sea is not None
         if sea:
             rp.set_vertex_buffer(0, self.sea.vertices)
             rp.set_index_buffer(self.sea.indices, wgpu.IndexFormat.uint32)

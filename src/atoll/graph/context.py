@@ -18,6 +18,7 @@ class FrameContext:
     frame_buffer: object = None      # the Frame uniform buffer (shaders/frame.wgsl)
     scene: object = None             # scene.scene.Scene (CPU data)
     scene_gpu: object = None         # gpu buffers of the scene (api.SceneGpu)
+    objects_gpu: object = None       # placed objects on the GPU (gpu/objects.py ObjectsGpu), or None
     terrain_draws: list = field(default_factory=list)  # this frame's (first_index, count) ranges
     settings: object = None
     camera: object = None            # scene.camera.Camera of this frame (CPU side: cascades fit to it)

@@ -37,11 +37,15 @@ class PassStats:
     gpu_ms: float | None
     draws: int
     triangles: int
+    sync_ms: float | None = None   # wall ms of the pass submitted alone and waited for (sync runs)
 
     def to_dict(self) -> dict:
-        return {"enabled": self.enabled, "cpu_ms": round(self.cpu_ms, 4),
-                "gpu_ms": None if self.gpu_ms is None else round(self.gpu_ms, 4),
-                "draw_calls": self.draws, "triangles": self.triangles}
+        d = {"enabled": self.enabled, "cpu_ms": round(self.cpu_ms, 4),
+             "gpu_ms": None if self.gpu_ms is None else round(self.gpu_ms, 4),
+             "draw_calls": self.draws, "triangles": self.triangles}
+        if self.sync_ms is not None:
+            d["sync_ms"] = round(self.sync_ms, 4)
+        return d
 
 
 class FrameGraph:
@@ -157,13 +161,18 @@ class FrameGraph:
                 col = {"view": view, "clear_value": tuple(t.neutral), "load_op": "clear", "store_op": "store"}
                 ctx.render_pass(encoder, color_attachments=[col]).end()
 
-    def run(self, ctx: FrameContext) -> list[PassStats]:
-        """Encode and submit one frame; returns per-pass statistics (waits for the GPU)."""
+    def run(self, ctx: FrameContext, sync: bool = False) -> list[PassStats]:
+        """Encode and submit one frame; returns per-pass statistics (waits for the GPU).
+
+        sync=True submits every pass alone and waits for it: slower, but each pass's wall time
+        (sync_ms) is then its own. On lavapipe, timestamps of compute passes can land in a later
+        pass's window; sync_ms does not depend on them."""
         ctx.draws, ctx.triangles = {}, {}
         if ctx.timer:
             ctx.timer.reset()
+        wall: dict[str, float] = {}
         try:
-            buffers, cpu = self._encode(ctx, per_pass=False)
+            buffers, cpu = self._encode(ctx, per_pass=sync, wall=wall if sync else None)
         except PassError:
             raise
         except Exception:
@@ -178,9 +187,11 @@ class FrameGraph:
             raise
         ctx.device.queue.submit(buffers)
         gpu = ctx.timer.read_ms() if ctx.timer else {}  # reading back waits for the frame
+        ctx.last_gpu_ms = gpu  # the UI's timing overlay shows the previous frame's
         return [PassStats(p.name, p.name not in self.disabled, cpu[p.name],
                           gpu.get(p.name, 0.0) if ctx.timer else None,
-                          ctx.draws.get(p.name, 0), ctx.triangles.get(p.name, 0)) for p in self.passes]
+                          ctx.draws.get(p.name, 0), ctx.triangles.get(p.name, 0), wall.get(p.name))
+                for p in self.passes]
 
     def _snapshot(self, ctx: FrameContext, encoder, pass_name: str) -> None:
         for name in self.snapshot_after[pass_name]:
@@ -193,7 +204,13 @@ class FrameGraph:
                 self.snapshots[key] = dst
             encoder.copy_texture_to_texture({"texture": src}, {"texture": dst}, src.size)
 
-    def _encode(self, ctx: FrameContext, per_pass: bool):
+    def _wait(self, ctx: FrameContext) -> None:
+        """Block until the queue has finished everything submitted so far."""
+        if getattr(self, "_fence", None) is None:
+            self._fence = ctx.device.create_buffer(size=4, usage=wgpu.BufferUsage.COPY_SRC)
+        ctx.device.queue.read_buffer(self._fence, 0, 4)
+
+    def _encode(self, ctx: FrameContext, per_pass: bool, wall: dict | None = None):
         cpu: dict[str, float] = {}
         buffers = []
         encoder = None
@@ -212,6 +229,12 @@ class FrameGraph:
                 if per_pass:
                     buffers.append(encoder.finish())
                     encoder = None
+                if wall is not None:
+                    t1 = time.perf_counter()
+                    ctx.device.queue.submit(buffers)
+                    buffers = []
+                    self._wait(ctx)
+                    wall[p.name] = (time.perf_counter() - t1) * 1e3
             except AtollError:
                 raise
             except Exception as e:  # wgpu raises validation errors at the call or at finish()

@@ -12,6 +12,8 @@ from __future__ import annotations
 import wgpu
 
 from ...gpu.mesh import geometry_pipeline
+from ...gpu.objects import draw_objects
+from ...gpu.vegetation import draw as draw_vegetation
 from ...graph import Pass
 from ...scene.lights import pack_lights
 
@@ -46,4 +48,6 @@ class MainPass(Pass):
         ctx.device.queue.write_buffer(self.lights, 0, pack_lights(ctx.scene.lights))
         rp.set_bind_group(1, self.light_bind)
         ctx.scene_gpu.draw(ctx, rp)
+        draw_vegetation(ctx, rp, "main")
+        draw_objects(ctx, rp, "main")
         rp.end()

@@ -19,6 +19,7 @@ import numpy as np
 import wgpu
 
 from ...gpu.mesh import LIGHT_SLOT, light_view_bind_group, light_view_pipeline
+from ...gpu.objects import draw_objects
 from ...graph import Pass, Tex
 from ...scene.light_space import ATLAS_COLUMNS, cube_face_matrix, frustum_planes
 from ...scene.lights import MAX_POINT_LIGHTS
@@ -81,20 +82,20 @@ class PointShadowPass(Pass):
         rp = ctx.render_pass(encoder, color_attachments=[], depth_stencil_attachment={
             "view": ctx.view("point_shadow_atlas"), "depth_clear_value": 1.0,
             "depth_load_op": "clear", "depth_store_op": "store"})
-        if lights:
-            rp.set_pipeline(light_view_pipeline(ctx, self.module, self.name, "depth32float",
-                                                cull_mode="front", fragment=True))
+        terrain_pipe = light_view_pipeline(ctx, self.module, self.name, "depth32float", cull_mode="front", fragment=True)
         for i, light in enumerate(lights):
             near_patches = ctx.scene.terrain.select_draws(ctx.camera.eye, light_box_planes(light.position, light.radius))
             for f, m in enumerate(self.faces[i]):
                 x, y = (f % ATLAS_COLUMNS) * TILE, (2 * i + f // ATLAS_COLUMNS) * TILE
                 rp.set_viewport(x, y, TILE, TILE, 0.0, 1.0)
+                rp.set_pipeline(terrain_pipe)   # per face: the objects' draw below sets its own
                 rp.set_bind_group(0, self.bind, [(6 * i + f) * LIGHT_SLOT])
                 # Patches in this face's frustum only: the light's box is cut by the face planes.
                 planes = frustum_planes(m)
                 draws = ctx.scene.terrain.select_draws(ctx.camera.eye, planes)
                 keep = set(near_patches)
                 ctx.scene_gpu.draw(ctx, rp, terrain_draws=[d for d in draws if d in keep], sea=False)
+                draw_objects(ctx, rp, "point_shadow", light=(self.bind, [(6 * i + f) * LIGHT_SLOT]))
         rp.end()
 
     def report(self, ctx) -> dict:

@@ -27,6 +27,8 @@ import numpy as np
 import wgpu
 
 from ...gpu.mesh import LIGHT_SLOT, light_view_bind_group, light_view_pipeline
+from ...gpu.objects import draw_objects
+from ...gpu.vegetation import draw as draw_vegetation
 from ...graph import Pass, Tex
 from ...scene.light_space import columns, fit_cascades, frustum_planes, scene_bounds
 
@@ -94,6 +96,8 @@ class SunShadowPass(Pass):
                 rp.set_bind_group(0, self.bind, [k * LIGHT_SLOT])
                 draws = ctx.scene.terrain.select_draws(ctx.camera.eye, frustum_planes(c.view_proj))
                 ctx.scene_gpu.draw(ctx, rp, terrain_draws=draws, sea=False)
+                draw_vegetation(ctx, rp, "shadow", light=(self.bind, [k * LIGHT_SLOT], c.view_proj))
+                draw_objects(ctx, rp, "sun_shadow", light=(self.bind, [k * LIGHT_SLOT]))
             rp.end()
 
     def report(self, ctx) -> dict:

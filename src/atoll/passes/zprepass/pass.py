@@ -7,6 +7,8 @@ Every later effect reads `linear_depth` (r32float, sky exactly 1.0); the main pa
 from __future__ import annotations
 
 from ...gpu.mesh import frame_bind_group, geometry_pipeline
+from ...gpu.objects import draw_objects
+from ...gpu.vegetation import draw as draw_vegetation
 from ...graph import Pass, Tex
 from ...graph.pass_base import DEPTH_STENCIL
 
@@ -37,4 +39,6 @@ class ZPrepass(Pass):
         rp.set_pipeline(self.pipeline)
         rp.set_bind_group(0, self.bind)
         ctx.scene_gpu.draw(ctx, rp)
+        draw_vegetation(ctx, rp, "prepass")
+        draw_objects(ctx, rp, "prepass")
         rp.end()
