@@ -141,6 +141,11 @@ def island_heights(seed: int, n: int, spacing: float) -> tuple[np.ndarray, dict]
     # Keep the grid's border under water so the island floats in open sea.
     edge = smoothstep(0.96, 1.0, np.maximum(np.abs(x), np.abs(y)) / (size / 2))
     h = h * (1 - edge) + SEA_FLOOR * edge
+    # The shelf drops off toward the grid's border, so the square edge of the sea floor sinks
+    # out of sight under the water instead of showing as a turquoise square from above.
+    # Only ground already under water sinks, the deeper the more: beaches and shallows keep.
+    drop = smoothstep(0.80, 1.0, np.sqrt(x * x + y * y) / (size / 2))
+    h = h - 60.0 * drop * np.clip(-h / 10.0, 0.0, 1.0)
     marks = {"summit_xy": (px, py), "cliff_angle": float(cliff_a), "radius_m": radius}
     return h.astype(np.float32), marks
 
