@@ -162,6 +162,10 @@ class ObjectsGpu:
                            "depth_bias": bias, "depth_bias_slope_scale": slope, "depth_bias_clamp": 0.0})
         if kind == "point_shadow":
             desc["fragment"] = {"module": module, "entry_point": "fs_point", "targets": []}
+        if kind == "reflection":   # mirrored: the winding flips, so culling front keeps the near side
+            desc["vertex"]["entry_point"] = "vs_reflection"
+            desc["depth_stencil"].update(depth_bias=0, depth_bias_slope_scale=0.0)
+            desc["fragment"] = {"module": module, "entry_point": "fs_reflection", "targets": [{"format": "rgba16float"}]}
         return ctx.pipeline(("objects", kind, depth_format, bias, slope), lambda: ctx.device.create_render_pipeline(**desc))
 
     def _bind(self, ctx, pipeline, kind: str):
@@ -199,6 +203,8 @@ class ObjectsGpu:
                 ctx.device.queue.write_buffer(self.lights, 0, pack_lights(ctx.scene.lights))
         elif geometry_pass in ("sun_shadow", "point_shadow"):
             pipeline = self._light_pipeline(ctx, geometry_pass, "depth32float")
+        elif geometry_pass == "reflection":
+            pipeline = self._light_pipeline(ctx, geometry_pass, ctx.formats["reflection_depth"])
         else:
             raise ValueError(f"unknown geometry pass {geometry_pass!r}")
         rp.set_pipeline(pipeline)

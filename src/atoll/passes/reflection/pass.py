@@ -19,7 +19,8 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from ...gpu.mesh import VERTEX_LAYOUT
+from ...gpu.mesh import VERTEX_LAYOUT, light_view_bind_group
+from ...gpu.objects import draw_objects
 from ...graph import Pass, Tex
 from ...graph.compute import uniform_buffer
 from ...graph.pass_base import DEPTH_STENCIL
@@ -55,6 +56,11 @@ class ReflectionPass(Pass):
             "reflection-sky", "vs_sky", "fs_sky", [], "none", "less-equal"))
         self.size = ctx.size_of("reflection")
         self.uniform = uniform_buffer(ctx, "reflection", bytes(80))
+        # The objects draw the mirrored view through their light-view pipeline: a LightView
+        # (view_proj, position_radius.w = the water level) at dynamic offset 0.
+        self.object_view = ctx.pipeline(("reflection", "object-view"), lambda: ctx.device.create_buffer(
+            label="reflection-object-view", size=256, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST))
+        self.object_bind = light_view_bind_group(ctx, self.object_view, 80)
         self.binds = [ctx.device.create_bind_group(layout=p.get_bind_group_layout(0), entries=[
             {"binding": 0, "resource": {"buffer": ctx.frame_buffer}},
             {"binding": 1, "resource": {"buffer": self.uniform}}]) for p in (self.terrain, self.sky)]
@@ -65,9 +71,11 @@ class ReflectionPass(Pass):
     def encode(self, ctx, encoder) -> None:
         cam = ctx.camera
         w, h = self.size
-        data = np.concatenate([reflection_view_proj(cam, WATER_LEVEL).T.ravel(),
-                               [WATER_LEVEL, 0.0, 1.0 / w, 1.0 / h]]).astype(np.float32)
+        mirror_vp = reflection_view_proj(cam, WATER_LEVEL).T.ravel()
+        data = np.concatenate([mirror_vp, [WATER_LEVEL, 0.0, 1.0 / w, 1.0 / h]]).astype(np.float32)
         ctx.device.queue.write_buffer(self.uniform, 0, data.tobytes())
+        view = np.concatenate([mirror_vp, [0.0, 0.0, 0.0, WATER_LEVEL]]).astype(np.float32)
+        ctx.device.queue.write_buffer(self.object_view, 0, view.tobytes())
         terrain = ctx.scene.terrain
         draws = [d for d in terrain.select_draws(mirrored_eye(cam, WATER_LEVEL), reflection_frustum_planes(cam),
                                                  lod_distance=ctx.param("lod_distance"))
@@ -84,11 +92,13 @@ class ReflectionPass(Pass):
         rp.set_index_buffer(mesh.indices, wgpu.IndexFormat.uint32)
         for first, count in draws:
             rp.draw_indexed(count, 1, first, 0, 0)
+        ctx.count(draws=len(draws), triangles=sum(c for _, c in draws) // 3)
+        draw_objects(ctx, rp, "reflection", light=(self.object_bind, [0]))   # the large objects
         rp.set_pipeline(self.sky)
         rp.set_bind_group(0, self.binds[1])
         rp.draw(3)
         rp.end()
-        ctx.count(draws=len(draws) + 1, triangles=sum(c for _, c in draws) // 3 + 1)
+        ctx.count(draws=1, triangles=1)   # the sky
 
 
 def _depth_attachment(ctx) -> dict:
