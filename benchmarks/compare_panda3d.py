@@ -81,9 +81,10 @@ def main() -> None:
             panda, atoll = [], {p: [] for p in a.presets.split(",")}
             for _ in range(a.runs):
                 out = subprocess.run(
-                    [py, str(HERE / "peer_panda3d.py"), "--heightmap", str(hm), "--zmin", str(zmin), "--zmax", str(zmax),
-                     "--eye", ",".join(map(str, eye)), "--target", ",".join(map(str, target)),
-                     "--sun", ",".join(map(str, sun)), "--width", str(w), "--height", str(hh),
+                    [py, str(HERE / "peer_panda3d.py"), "--heightmap", str(hm), f"--zmin={zmin}", f"--zmax={zmax}",
+                     # "=": a value starting with "-" would read as an option
+                     "--eye=" + ",".join(map(str, eye)), "--target=" + ",".join(map(str, target)),
+                     "--sun=" + ",".join(map(str, sun)), "--width", str(w), "--height", str(hh),
                      "--frames", str(a.frames), "--warmup", "5", "--effects", "shadows,ssao,bloom,shafts"],
                     capture_output=True, text=True, env={**os.environ, "DISPLAY": disp}, check=True)
                 panda.append(json.loads(out.stdout.strip().splitlines()[-1])["median_ms"])
