@@ -2,16 +2,7 @@
 struct Params { amount: f32 }
 
 @group(0) @binding(1) var<uniform> params: Params;
-@group(0) @binding(2) var source: texture_2d<f32>;
-@group(0) @binding(3) var lin: sampler;
-
-struct VOut { @builtin(position) position: vec4f }
-
-@vertex
-fn vs_fullscreen(@builtin(vertex_index) i: u32) -> VOut {
-    let uv = vec2f(f32((i << 1u) & 2u), f32(i & 2u));
-    return VOut(vec4f(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0, 1.0));
-}
+#include "hdr_filter.wgsl"
 
 @fragment
 fn fs_main(in: VOut) -> @location(0) vec4f {

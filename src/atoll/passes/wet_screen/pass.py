@@ -20,6 +20,7 @@ import numpy as np
 
 from ...graph import Pass, Tex
 from ...graph.compute import uniform_buffer
+from ...graph.fullscreen import filter_in_place, fullscreen_pipeline
 from ...graph.params import pack
 from .droplets import droplet_normals
 
@@ -61,10 +62,7 @@ class WetScreenPass(Pass):
         import wgpu
 
         module = ctx.shader(__file__, "wet_screen.wgsl")
-        self.pipeline = ctx.pipeline(self.name, lambda: ctx.device.create_render_pipeline(
-            label=self.name, layout="auto", vertex={"module": module, "entry_point": "vs_fullscreen"},
-            primitive={"topology": "triangle-list"},
-            fragment={"module": module, "entry_point": "fs_main", "targets": [{"format": "rgba16float"}]}))
+        self.pipeline = fullscreen_pipeline(ctx, module, self.name)
 
         def upload():
             data = droplet_normals()
@@ -101,12 +99,4 @@ class WetScreenPass(Pass):
         self._uniform(ctx)
         if self.effective <= 0.0:
             return
-        size = ctx.textures["hdr_color"].size
-        encoder.copy_texture_to_texture({"texture": ctx.textures["hdr_color"]},
-                                        {"texture": ctx.textures["wet_source"]}, (size[0], size[1], 1))
-        rp = ctx.render_pass(encoder, color_attachments=[{"view": ctx.view("hdr_color"), "load_op": "load",
-                                                          "store_op": "store"}])
-        rp.set_pipeline(self.pipeline)
-        rp.set_bind_group(0, self.bind)
-        rp.draw(3)
-        rp.end()
+        filter_in_place(ctx, encoder, "hdr_color", "wet_source", self.pipeline, self.bind)
