@@ -25,6 +25,9 @@ def test_render_writes_a_png(tmp_path):
     assert r.returncode == 0, r.stderr
     img = np.asarray(Image.open(out))
     assert img.shape == (180, 320, 3) and img.std() > 10
+    umask = os.umask(0)
+    os.umask(umask)
+    assert out.stat().st_mode & 0o777 == 0o666 & ~umask, "written with the user's usual permissions"
 
 
 def test_render_defaults_to_out_island_png(tmp_path):
