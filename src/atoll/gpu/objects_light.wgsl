@@ -2,12 +2,7 @@
 // the camera passes; the point-light variant writes distance / radius as its depth.
 #include "objects_geometry.wgsl"
 
-struct LightView {
-    view_proj: mat4x4f,
-    position_radius: vec4f,
-}
-
-@group(0) @binding(1) var<uniform> light: LightView;
+#include "light_view.wgsl"
 
 struct LightOut {
     @builtin(position) clip: vec4f,

@@ -1,13 +1,7 @@
 // Terrain VSM, step 1: the terrain from the sun over the whole island, writing the depth moments
 // (z, z^2) of the nearest surface; z is the light box's clip depth (0 toward the sun, 1 away).
 #include "geometry.wgsl"
-
-struct LightView {
-    view_proj: mat4x4f,
-    position_radius: vec4f,   // unused by the sun
-}
-
-@group(0) @binding(1) var<uniform> light: LightView;
+#include "light_view.wgsl"
 
 struct LightOut {
     @builtin(position) clip: vec4f,
