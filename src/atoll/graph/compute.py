@@ -79,10 +79,10 @@ class Dispatch:
         cp.dispatch_workgroups(*self.grid)
 
 
-def linear_sampler(ctx):
-    """A bilinear, clamp-to-edge sampler shared by the passes (cached on the context)."""
-    return ctx.pipeline(("sampler", "linear-clamp"), lambda: ctx.device.create_sampler(
-        mag_filter="linear", min_filter="linear", address_mode_u="clamp-to-edge", address_mode_v="clamp-to-edge"))
+def linear_sampler(ctx, u: str = "clamp-to-edge", v: str = "clamp-to-edge"):
+    """A bilinear sampler with the given address modes, shared by the passes (cached on the context)."""
+    return ctx.pipeline(("sampler", "linear", u, v), lambda: ctx.device.create_sampler(
+        mag_filter="linear", min_filter="linear", address_mode_u=u, address_mode_v=v))
 
 
 def uniform_buffer(ctx, label: str, data: bytes):

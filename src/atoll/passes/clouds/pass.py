@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...graph import Pass, Tex
-from ...graph.compute import uniform_buffer
+from ...graph.compute import linear_sampler, uniform_buffer
 from ...scene import atmosphere
 from .texture import cirrus_density
 
@@ -74,8 +74,7 @@ class HighCloudsPass(Pass):
             self._uploaded = tex
         state = atmosphere.state_for(ctx.scene.sun)
         sky = uniform_buffer(ctx, "high-clouds-sky-state", atmosphere.pack_sky_state(state))
-        sampler = ctx.pipeline(("sampler", "wrap"), lambda: ctx.device.create_sampler(
-            mag_filter="linear", min_filter="linear", address_mode_u="repeat", address_mode_v="repeat"))
+        sampler = linear_sampler(ctx, "repeat", "repeat")
         bind = ctx.device.create_bind_group(layout=self.pipeline.get_bind_group_layout(0), entries=[
             {"binding": 0, "resource": {"buffer": ctx.frame_buffer}},
             {"binding": 1, "resource": ctx.view("linear_depth")},

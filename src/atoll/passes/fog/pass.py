@@ -25,7 +25,7 @@ ramp off by default (influence 0).
 from __future__ import annotations
 
 from ...graph import Pass, Tex
-from ...graph.compute import uniform_buffer
+from ...graph.compute import linear_sampler, uniform_buffer
 from ...scene import atmosphere
 
 
@@ -62,8 +62,7 @@ class FogPass(Pass):
     def encode(self, ctx, encoder) -> None:
         state = atmosphere.state_for(ctx.scene.sun)
         sky = uniform_buffer(ctx, "fog-sky-state", atmosphere.pack_sky_state(state))
-        sampler = ctx.pipeline(("sampler", "sky-lut"), lambda: ctx.device.create_sampler(
-            mag_filter="linear", min_filter="linear", address_mode_u="repeat", address_mode_v="clamp-to-edge"))
+        sampler = linear_sampler(ctx, "repeat", "clamp-to-edge")   # the sky LUT's addressing
         bind = ctx.device.create_bind_group(layout=self.pipeline.get_bind_group_layout(0), entries=[
             {"binding": 0, "resource": {"buffer": ctx.frame_buffer}},
             {"binding": 1, "resource": ctx.view("linear_depth")},

@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...graph import Pass, Tex
-from ...graph.compute import uniform_buffer
+from ...graph.compute import linear_sampler, uniform_buffer
 from ...scene import atmosphere
 from .moon import moon_texture
 
@@ -34,8 +34,7 @@ MOON_SIZE = 256
 
 def lut_sampler(ctx):
     """Bilinear, azimuth repeating, elevation clamped: the LUT's own addressing."""
-    return ctx.pipeline(("sampler", "sky-lut"), lambda: ctx.device.create_sampler(
-        mag_filter="linear", min_filter="linear", address_mode_u="repeat", address_mode_v="clamp-to-edge"))
+    return linear_sampler(ctx, "repeat", "clamp-to-edge")
 
 
 def _upload(ctx, name: str, array: np.ndarray) -> None:
