@@ -57,3 +57,28 @@ def test_default_preset_follows_the_adapter(renderer):
 def test_unknown_preset_is_refused():
     with pytest.raises(UsageError, match="unknown preset 'ultra'"):
         Settings(quality="ultra").validate()
+
+
+def test_presets_set_cascade_count_and_map_size(renderer):
+    """low fits 3 cascades into 512^2 maps: the table marks the rest unused, the maps are that
+    size and the cascade texel is twice as coarse as at 1024 for the same slice."""
+    texel = {}
+    for name, count, size in (("low", 3, 512), ("medium", 5, 1024)):
+        renderer.render(Settings(width=160, height=96, camera="beach", quality=name))
+        table = renderer.capture("sun_cascades")           # (5, 8, 4): row k = cascade k
+        assert (table[:count, 4, 0] == 1.0).all() and (table[count:, 4, 0] == 0.0).all()
+        assert renderer.ctx.size_of("sun_shadow_maps") == (size, size)
+        shadows = next(p for p in renderer.graph.passes if p.name == "sun_shadows")
+        assert shadows.report(renderer.ctx)["resolution"] == size and len(shadows.cascades) == count
+        texel[name] = table[0, 4, 1]
+    assert abs(texel["low"] / texel["medium"] - 2.0) < 0.1
+
+
+def test_presets_set_ocean_tessellation(renderer):
+    tris = {}
+    for name in ("low", "very_high"):
+        frame = renderer.render(Settings(width=160, height=96, camera="sea", quality=name))
+        tris[name] = next(s.triangles for s in frame.stats if s.name == "ocean")
+    p = {n: presets.get(n).params["ocean"] for n in tris}
+    expected = {n: 2 * p[n]["grid_x"] * p[n]["grid_y"] for n in tris}
+    assert tris["very_high"] / tris["low"] == pytest.approx(expected["very_high"] / expected["low"], rel=0.05)

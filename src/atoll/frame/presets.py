@@ -1,5 +1,5 @@
-"""Quality presets: plain data that set the reduced passes' resolutions, tap counts, shadow-map
-sizes and terrain detail. `medium` keeps the software adapter usable; `very_high` (the report's
+"""Quality presets: plain data that set the reduced passes' resolutions, tap counts, shadow
+cascades (count and map size), ocean tessellation and terrain detail. `medium` keeps the software adapter usable; `very_high` (the report's
 "Ultra High") is what a real GPU gets by default.
 
 Each preset holds
@@ -26,24 +26,49 @@ class Preset:
     terrain_lod_m: float = 96.0
 
 
+def _shafts(scale: float) -> dict:
+    return {k: {"scale": scale} for k in ("shafts_mask", "shafts_1", "shafts_2", "shafts")}
+
+
+def _bloom(scale: float) -> dict:
+    """The bloom chain at `scale` (near blur) and half that (far blur); the default is 1/4, 1/8."""
+    return {**{k: {"scale": scale} for k in ("bloom_bright", "bloom_tmp", "bloom")},
+            **{k: {"scale": scale / 2} for k in ("bloom_far", "bloom_far_tmp")}}
+
+
+def _shadow_maps(size: int) -> dict:
+    return {"sun_shadow_maps": {"fixed": (size, size)}}
+
+
+# What each preset sets, pass by pass (the defaults of the passes are medium's):
+#   SSAO taps and the size of its depth input; sun cascades (count, map size); the reflection,
+#   bloom and sun-shaft resolutions; the ocean's projected-grid tessellation (grid_x x grid_y
+#   cells); vegetation quality; terrain detail (terrain_lod_m).
 PRESETS: dict[str, Preset] = {p.name: p for p in (
-    Preset("low", "software adapter, small windows: quarter-size AO taps, 8 taps, coarse terrain",
-           params={"ssao": {"taps": 8}, "vegetation": {"quality": 0}},
-           resources={"ao_depth": {"scale": 0.25}, "shafts_mask": {"scale": 0.125},
-                      "shafts_1": {"scale": 0.125}, "shafts_2": {"scale": 0.125}, "shafts": {"scale": 0.125}},
+    Preset("low", "software adapter, small windows: quarter-size AO taps, 8 taps, 3 cascades of 512, "
+                  "quarter-size reflection, 1/8 bloom, coarse ocean grid and terrain",
+           params={"ssao": {"taps": 8}, "vegetation": {"quality": 0}, "sun_shadows": {"cascades": 3},
+                   "ocean": {"grid_x": 96.0, "grid_y": 64.0}},
+           resources={"ao_depth": {"scale": 0.25}, **_shafts(0.125), **_shadow_maps(512),
+                      "reflection": {"scale": 0.25}, "reflection_depth": {"scale": 0.25}, **_bloom(0.125)},
            terrain_lod_m=48.0),
-    Preset("medium", "the software adapter's default: half-size AO taps, 16 taps",
-           params={"ssao": {"taps": 16}, "vegetation": {"quality": 1}},
-           resources={"ao_depth": {"scale": 0.5}},
+    Preset("medium", "the software adapter's default: half-size AO taps, 16 taps, 5 cascades of 1024, "
+                     "half-size reflection, 1/4 bloom",
+           params={"ssao": {"taps": 16}, "vegetation": {"quality": 1}, "sun_shadows": {"cascades": 5},
+                   "ocean": {"grid_x": 192.0, "grid_y": 128.0}},
+           resources={"ao_depth": {"scale": 0.5}, **_shadow_maps(1024)},
            terrain_lod_m=96.0),
-    Preset("high", "a modest GPU: half-size AO taps, finer terrain",
-           params={"ssao": {"taps": 16}, "vegetation": {"quality": 2}},
-           resources={"ao_depth": {"scale": 0.5}},
+    Preset("high", "a modest GPU: half-size AO taps, 5 cascades of 2048, finer ocean grid and terrain",
+           params={"ssao": {"taps": 16}, "vegetation": {"quality": 2}, "sun_shadows": {"cascades": 5},
+                   "ocean": {"grid_x": 256.0, "grid_y": 160.0}},
+           resources={"ao_depth": {"scale": 0.5}, **_shadow_maps(2048)},
            terrain_lod_m=160.0),
-    Preset("very_high", "the report's Ultra High, a real GPU's default: full-size AO taps, fine terrain",
-           params={"ssao": {"taps": 16}, "vegetation": {"quality": 3}},
-           resources={"ao_depth": {"scale": 1.0}, "shafts_mask": {"scale": 0.5},
-                      "shafts_1": {"scale": 0.5}, "shafts_2": {"scale": 0.5}, "shafts": {"scale": 0.5}},
+    Preset("very_high", "the report's Ultra High, a real GPU's default: full-size AO taps, 5 cascades of 2048, "
+                        "full-size reflection, half-size shafts, fine ocean grid and terrain",
+           params={"ssao": {"taps": 16}, "vegetation": {"quality": 3}, "sun_shadows": {"cascades": 5},
+                   "ocean": {"grid_x": 384.0, "grid_y": 256.0}},
+           resources={"ao_depth": {"scale": 1.0}, **_shafts(0.5), **_shadow_maps(2048),
+                      "reflection": {"scale": 1.0}, "reflection_depth": {"scale": 1.0}},
            terrain_lod_m=256.0),
 )}
 NAMES = tuple(PRESETS)

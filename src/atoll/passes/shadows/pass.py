@@ -15,7 +15,11 @@ those lie behind the lit surface, which then cannot shadow itself: no acne); a s
 depth + slope bias covers the terminator, where front and back faces meet. The shadow mask adds
 a receiver bias of a fraction of a texel.
 
-Writes `sun_shadow_maps` (depth32float, 1024^2, one layer per cascade) and `sun_cascades`
+Quality presets (frame/presets.py) choose the cascade count (`cascades`, 1-5: fewer cascades end
+the sun's shadows nearer, as CryEngine's lower specs do) and the map size (a `fixed` override of
+sun_shadow_maps); the layers past the count are cleared and marked invalid in the table.
+
+Writes `sun_shadow_maps` (depth32float, 1024^2 by default, one layer per cascade) and `sun_cascades`
 (rgba32float, 8 x 5: per cascade its view-projection as 4 column texels, then (valid, metres per
 texel, depth range in metres, slice far end), then the slice sphere (centre, radius)); the shadow
 mask reads both. A disabled pass leaves the maps at depth 1 and the table at 0 = no cascade: lit.
@@ -52,6 +56,7 @@ class SunShadowPass(Pass):
         "depth_bias": 40,      # rasteriser constant bias (depth32float units of 2^-23 scaled)
         "slope_bias": 1.5,     # rasteriser slope-scaled bias
         "snap": 1,             # 1: snap boxes to whole texels (0 shows the shimmer it prevents)
+        "cascades": CASCADES,  # how many of the array's layers are fitted and drawn (1..5)
     }
 
     def __init__(self, focus=None):
@@ -67,8 +72,13 @@ class SunShadowPass(Pass):
     def _fit(self, ctx) -> list:
         camera = self.focus or ctx.camera
         p = ctx.params[self.name]
-        return fit_cascades(camera, ctx.scene.sun.direction(), scene_bounds(ctx.scene), RESOLUTION,
-                            p["first_split"], p["split_ratio"], CASCADES, snap=bool(p["snap"]))
+        count = int(min(max(p["cascades"], 1), CASCADES))
+        return fit_cascades(camera, ctx.scene.sun.direction(), scene_bounds(ctx.scene), self.resolution(ctx),
+                            p["first_split"], p["split_ratio"], count, snap=bool(p["snap"]))
+
+    @staticmethod
+    def resolution(ctx) -> int:
+        return ctx.textures["sun_shadow_maps"].size[0]
 
     def encode(self, ctx, encoder) -> None:
         p = ctx.params[self.name]
@@ -87,6 +97,10 @@ class SunShadowPass(Pass):
                                        table.tobytes(), {"offset": 0, "bytes_per_row": TABLE_WIDTH * 16,
                                                          "rows_per_image": CASCADES}, (TABLE_WIDTH, CASCADES, 1))
         sun_up = ctx.scene.sun.direction()[2] > -0.05
+        for k in range(len(self.cascades), CASCADES):   # past the preset's count: cleared, unused
+            ctx.render_pass(encoder, color_attachments=[], depth_stencil_attachment={
+                "view": ctx.view("sun_shadow_maps", k), "depth_clear_value": 1.0,
+                "depth_load_op": "clear", "depth_store_op": "store"}).end()
         for k, c in enumerate(self.cascades):
             rp = ctx.render_pass(encoder, color_attachments=[], depth_stencil_attachment={
                 "view": ctx.view("sun_shadow_maps", k), "depth_clear_value": 1.0,
@@ -97,11 +111,11 @@ class SunShadowPass(Pass):
                 draws = ctx.scene.terrain.select_draws(ctx.camera.eye, frustum_planes(c.view_proj))
                 ctx.scene_gpu.draw(ctx, rp, terrain_draws=draws, sea=False)
                 draw_vegetation(ctx, rp, "shadow", light=(self.bind, [k * LIGHT_SLOT], c.view_proj))
-                draw_objects(ctx, rp, "sun_shadow", light=(self.bind, [k * LIGHT_SLOT]))
+                draw_objects(ctx, rp, "sun_shadow", light=(self.bind, [k * LIGHT_SLOT], c.view_proj))
             rp.end()
 
     def report(self, ctx) -> dict:
         p = ctx.params[self.name]
-        return {"resolution": RESOLUTION, "splits_m": [self.cascades[0].near] + [c.far for c in self.cascades]
+        return {"resolution": self.resolution(ctx), "count": len(self.cascades), "splits_m": [self.cascades[0].near] + [c.far for c in self.cascades]
                 if self.cascades else [], "cascades": [c.to_dict() for c in self.cascades],
                 "split_ratio": p["split_ratio"]}
