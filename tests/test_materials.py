@@ -321,14 +321,16 @@ def test_weapon_never_clipped_by_terrain_and_casts_no_shadow(render):
 
 
 def test_objects_are_instanced_and_drawn(render, renderer):
-    """One draw per mesh kind whatever the number of objects, and the hut where the lamp hangs."""
+    """Objects in view are drawn, repeated meshes as instanced runs (fewer draws than objects),
+    and the hut stands where the lamp hangs."""
     from atoll.scene.objects import place_objects
 
     frame, cap = render(eye=(351.1, -120.7, 3.8), look_at=(338.6, -122.3, 2.8), time="12:00")
     objects = renderer.ctx.objects_gpu
     placed = place_objects(frame.scene.terrain)
-    assert placed.count() > 50 and len(objects.draws) <= 7
-    assert {s.name: s.draws for s in frame.stats}["zprepass"] >= len(objects.draws)
+    draws, drawn, _ = objects.drawn["zprepass"]
+    assert placed.count() > 50 and 0 < draws < drawn
+    assert objects.drawn["main"] == objects.drawn["zprepass"]
     # The hut's centre projects onto a pixel whose depth is the hut's front wall.
     x, y, z, facing = placed.hut
     cam = frame.camera

@@ -26,6 +26,7 @@ from .gpu.objects import ObjectsGpu
 from .graph import FrameContext, FrameGraph, PassStats
 from .graph.params import resolve as resolve_params
 from .images import viewable, write_png
+from .scene.clutter import MAX_CLUTTER, scatter
 from .scene.objects import place_objects
 from .scene.scene import Scene, build_scene
 from .scene.sun import Sun, parse_time
@@ -61,6 +62,7 @@ class Settings:
     snow: float = 0.0                    # snow amount 0..10 (shaders/snow.wgsl), frame-wide
     frozen_sea: bool = False             # the sea as ice (shaders/snow.wgsl)
     weapon: bool = False                 # the first-person weapon (passes/weapon), --weapon on|off
+    clutter: int = 0                     # distinct boulders scattered over the island (scene/clutter.py)
 
     def validate(self, max_size: int = MAX_SIZE) -> None:
         for name in ("width", "height"):
@@ -77,6 +79,8 @@ class Settings:
             raise UsageError(f"--exposure {self.exposure}: must be a positive number")
         if self.dt is not None and not (self.dt >= 0 and np.isfinite(self.dt)):
             raise UsageError(f"dt {self.dt}: must be a non-negative number of seconds (or None)")
+        if not isinstance(self.clutter, int) or not 0 <= self.clutter <= MAX_CLUTTER:
+            raise UsageError(f"--clutter {self.clutter}: must be a whole number of objects from 0 to {MAX_CLUTTER}")
         if not (0 <= self.snow <= 10):
             raise UsageError(f"--snow {self.snow}: must be within 0..10")
         parse_time(self.time)
@@ -122,6 +126,7 @@ class Renderer:
             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
         self.graph: FrameGraph | None = None
         self._seed: int | None = None
+        self._clutter: int | None = None
         self._size: tuple[int, int] | None = None
         self.last: Frame | None = None
 
@@ -137,12 +142,14 @@ class Renderer:
             self._size = None
         scene = build_scene(s.seed, s.sun())
         camera = scene.camera(s.camera, s.eye, s.look_at, aspect=s.width / s.height)
+        t = scene.terrain
         if self._seed != s.seed:
-            t = scene.terrain
             # No opaque sea: passes/ocean draws the water after the opaque pass.
             self.ctx.scene_gpu = SceneGpu(upload_mesh(self.gpu.device, t.vertices, t.indices, "terrain"))
-            self.ctx.objects_gpu = ObjectsGpu(self.gpu, place_objects(t))  # hut, barrels, rocks (gpu/objects.py)
-            self._seed = s.seed
+        if self._seed != s.seed or self._clutter != s.clutter:
+            # hut, barrels, rocks, and the clutter (gpu/objects.py)
+            self.ctx.objects_gpu = ObjectsGpu(self.gpu, place_objects(t), scatter(t, s.clutter) if s.clutter else None)
+            self._seed, self._clutter = s.seed, s.clutter
         self.ctx.scene = scene
         preset = presets.get(s.quality or presets.default_preset(self.gpu.is_software))
         self.ctx.preset = preset
@@ -164,6 +171,7 @@ class Renderer:
         self.ctx.settings = s
         self.ctx.camera = camera
         self.ctx.terrain_draws = scene.terrain.select_draws(camera.eye, camera.frustum_planes(), self.ctx.terrain_lod_m)
+        self.ctx.objects_gpu.encode_ms, self.ctx.objects_gpu.drawn = {}, {}
         self.gpu.device.queue.write_buffer(
             self.ctx.frame_buffer, 0, pack_frame(camera, scene.sun, s.width, s.height, s.seconds, s.exposure,
                                                    s.snow, s.frozen_sea))
@@ -227,6 +235,8 @@ def frame_report(renderer: Renderer, frame: Frame) -> dict:
         "seed": frame.settings.seed,
         "preset": renderer.ctx.preset.name if renderer.ctx.preset else None,
         "terrain": frame.scene.terrain.to_dict(),
+        # objects and clutter: counts, per pass draws/objects/triangles and Python encode ms
+        "objects": renderer.ctx.objects_gpu.report() if renderer.ctx.objects_gpu is not None else None,
     }
 
 

@@ -71,6 +71,9 @@ def _add_frame_options(p: argparse.ArgumentParser) -> None:
     fx.add_argument("--weapon", choices=("on", "off"), default="off",
                     help="the first-person weapon (own depth range, weapon_mask for camera effects; default off)")
     fx.add_argument("--timings", action="store_true", help="overlay each pass's GPU ms of the previous frame")
+    p.add_argument("--clutter", type=int, default=0, metavar="N",
+                   help="scatter N distinct boulders (~1000 triangles each) over the island: the report's "
+                        "scale is --clutter 2000 (default 0)")
     p.add_argument("--adapter", default=None, choices=None,
                    help="auto (default: a GPU, else lavapipe), gpu or cpu; also ATOLL_ADAPTER")
 
@@ -129,7 +132,7 @@ def _settings(args):
                  disable=args.disable, exposure=args.exposure, params=params, quality=args.preset,
                  seconds=args.seconds,
                  camera_from=args.camera_from, camera_velocity=args.camera_velocity, snow=args.snow,
-                 frozen_sea=args.frozen_sea, weapon=args.weapon == "on")
+                 frozen_sea=args.frozen_sea, weapon=args.weapon == "on", clutter=args.clutter)
     s.validate()
     from .frame.frame import build_passes, pass_names
 

@@ -1,14 +1,19 @@
-"""The objects on the GPU: one vertex and one index buffer for every mesh kind, every placed
-object's model matrix and tint in one storage buffer, the material texture arrays (BC on GPUs,
-decoded rgba8 on the software adapter) and the Cook-Torrance lookup textures.
+"""The objects on the GPU: one vertex and one index buffer for every mesh (the placed kinds and
+the --clutter boulders), every object's model matrix and tint in one storage buffer uploaded once,
+the material texture arrays (BC on GPUs, decoded rgba8 on the software adapter) and the
+Cook-Torrance lookup textures.
 
 `ObjectsGpu.draw(ctx, rp, geometry_pass)` is the one line each geometry pass adds: it sets its
-own pipeline (the pass re-sets nothing afterwards, so call it last) and draws each mesh kind ONCE,
-instanced (`first_instance` picks the kind's rows of the storage buffer): the Python cost is one
-draw per kind and pass, whatever the number of objects. Geometry passes:
+own pipeline (the pass re-sets nothing afterwards, so call it last), culls every object's bounding
+sphere against the pass's view in numpy, writes the survivors' draw records (consecutive objects
+of one mesh merged into one instanced draw; `first_instance` picks their rows of the storage
+buffer) into the pass's slot of an indirect buffer, and issues ONE multi-draw-indirect: Python's
+cost per pass does not grow with the number of objects beyond the vectorised cull. Geometry passes:
 - "prepass": depth + linear depth (zprepass), "main": materials (main pass, depth EQUAL),
-- "sun_shadow": depth from a sun cascade, "point_shadow": distance / radius into a cube face.
-Light views pass their group 0 (Frame + LightView at a dynamic offset) as light=(bind, offsets).
+- "sun_shadow": depth from a sun cascade, "point_shadow": distance / radius into a cube face,
+- "reflection": the mirrored camera (passes/reflection).
+Light views pass their group 0 (Frame + LightView at a dynamic offset) and their view-projection
+as light=(bind, offsets, view_proj).
 """
 
 from __future__ import annotations
@@ -18,9 +23,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import wgpu
+from wgpu.backends.wgpu_native.extras import multi_draw_indexed_indirect
 
 from ..scene import brdf
 from ..scene.lights import pack_lights
+from ..scene.clutter import Clutter
+from ..scene.light_space import frustum_planes
 from ..scene.objects import OBJECT_VERTEX, Placement
 from ..scene.textures import MATERIALS, METAL, build_textures, upload
 from .mesh import light_view_layout
@@ -37,6 +45,7 @@ OBJECT_VERTEX_LAYOUT = {
     ],
 }
 INSTANCE_FLOATS = 20   # mat4 + tint
+RECORD_BYTES = 20      # one indexed indirect draw: 5 x u32
 
 
 def material_defines(instance_group: int, instance_binding: int) -> dict:
@@ -90,58 +99,152 @@ def material_entries(mt: MaterialTextures) -> list:
             {"binding": 7, "resource": mt.lut_sampler}]
 
 
-def instance_data(placement: Placement) -> tuple[np.ndarray, list]:
-    """(rows, draws): all instances as float32 rows (model column-major, tint), and per kind
-    (first_index, index_count, base_vertex, first_instance, instance_count)."""
-    rows, draws, first = [], [], 0
-    for kind, mats in placement.instances.items():
-        if not len(mats):
+def instance_data(placement: Placement, clutter: Clutter | None = None, index_base: int = 0,
+                  vertex_base: int = 0) -> DrawTable:
+    """Every placed object as one storage-buffer row (model column-major, tint) and one indexed
+    draw record of its own, with its world bounding sphere for culling. The clutter's objects
+    follow the placement's, their vertices from `vertex_base` and their shared index template
+    from `index_base` in the merged buffers."""
+    mats, tints, recs, local_r = [], [], [], []
+    meshes = placement.meshes
+    for kind, m in placement.instances.items():
+        if not len(m):
             continue
-        r = np.zeros((len(mats), INSTANCE_FLOATS), np.float32)
-        r[:, :16] = mats.transpose(0, 2, 1).reshape(len(mats), 16)   # WGSL mat4x4f is column-major
-        r[:, 16:] = placement.tints[kind]
-        rows.append(r)
-        fi, ic, bv = placement.meshes.kinds[kind]
-        draws.append((fi, ic, bv, first, len(mats)))
-        first += len(mats)
-    return np.concatenate(rows), draws
+        fi, ic, bv = meshes.kinds[kind]
+        used = np.unique(meshes.indices[fi:fi + ic]) + bv
+        mats.append(m)
+        tints.append(placement.tints[kind])
+        recs.append(np.tile(np.array([ic, 1, fi, bv], np.int64), (len(m), 1)))
+        local_r.append(np.full(len(m), np.linalg.norm(meshes.vertices["position"][used], axis=1).max()))
+    if clutter is not None and clutter.count:
+        mats.append(clutter.matrices)
+        tints.append(clutter.tints)
+        bv = vertex_base + clutter.vertex_count * np.arange(clutter.count)
+        recs.append(np.column_stack([np.full(clutter.count, len(clutter.indices)), np.ones(clutter.count),
+                                     np.full(clutter.count, index_base), bv]))
+        local_r.append(clutter.radii)
+    mats = np.concatenate(mats).astype(np.float32)
+    n = len(mats)
+    rows = np.zeros((n, INSTANCE_FLOATS), np.float32)
+    rows[:, :16] = mats.transpose(0, 2, 1).reshape(n, 16)   # WGSL mat4x4f is column-major
+    rows[:, 16:] = np.concatenate(tints)
+    rec = np.concatenate(recs)
+    records = np.column_stack([rec, np.arange(n)]).astype(np.uint32)   # first_instance = the object's row
+    scale = np.linalg.norm(mats[:, :3, :3], axis=1).max(axis=1)       # the largest column: max axis scale
+    spheres = np.column_stack([mats[:, :3, 3], np.concatenate(local_r) * scale]).astype(np.float64)
+    return DrawTable(rows, records, spheres)
+
+
+@dataclass
+class DrawTable:
+    """Per object: its row of the instance buffer, its draw record (index_count, instance_count,
+    first_index, base_vertex, first_instance: the layout of an indexed indirect draw) and its
+    world bounding sphere (x, y, z, r)."""
+    rows: np.ndarray
+    records: np.ndarray
+    spheres: np.ndarray
+
+    def __post_init__(self):
+        # Planes x centres as a (6, N) product: about 35 us for 2000 objects (row-major (N, 3) @
+        # (3, 6) and an axis-1 reduction take 4x longer).
+        self._centres = np.ascontiguousarray(self.spheres[:, :3].T)
+        self._radii = np.ascontiguousarray(self.spheres[:, 3])
+
+    def visible(self, planes: np.ndarray) -> np.ndarray:
+        """The draw records of the objects whose spheres touch the frustum (planes: (6, 4), inside
+        >= 0), with runs of consecutive rows of one mesh merged into one instanced draw."""
+        d = planes[:, :3] @ self._centres
+        d += planes[:, 3:4]
+        d += self._radii
+        rec = self.records[(d >= 0).all(axis=0)]
+        if len(rec) < 2:
+            return rec
+        # A run continues while the mesh (first_index, base_vertex) stays and the rows follow on.
+        same = (rec[1:, 2] == rec[:-1, 2]) & (rec[1:, 3] == rec[:-1, 3]) & (rec[1:, 4] == rec[:-1, 4] + 1)
+        start = np.flatnonzero(np.concatenate([[True], ~same]))
+        out = rec[start].copy()
+        out[:, 1] = np.diff(np.append(start, len(rec)))
+        return out
 
 
 class ObjectsGpu:
-    def __init__(self, gpu, placement: Placement):
+    """The placed objects (and the clutter, if any) in merged buffers. Each geometry pass culls the
+    objects against its own view in numpy and draws the survivors with ONE multi-draw-indirect
+    call: Python's cost per pass is a cull, a small upload into that pass's slot of the indirect
+    buffer and one call, whatever the number of objects."""
+
+    SLOTS = 32   # views per frame (camera passes, 5 cascades, cube faces, reflection); grows if needed
+
+    def __init__(self, gpu, placement: Placement, clutter: Clutter | None = None):
         device = gpu.device
         self.placement = placement
+        self.clutter = clutter
         m = placement.meshes
-        self.vertices = device.create_buffer_with_data(label="objects-vertices", data=m.vertices.tobytes(),
+        vertices, indices = m.vertices, m.indices
+        if clutter is not None and clutter.count:
+            vertices = np.concatenate([vertices, clutter.vertices])
+            indices = np.concatenate([indices, clutter.indices])
+        self.table = instance_data(placement, clutter, len(m.indices), len(m.vertices))
+        self.vertices = device.create_buffer_with_data(label="objects-vertices", data=vertices.tobytes(),
                                                        usage=wgpu.BufferUsage.VERTEX)
-        self.indices = device.create_buffer_with_data(label="objects-indices", data=m.indices.tobytes(),
+        self.indices = device.create_buffer_with_data(label="objects-indices", data=indices.tobytes(),
                                                       usage=wgpu.BufferUsage.INDEX)
-        rows, self.draws = instance_data(placement)
-        self.instances = device.create_buffer_with_data(label="objects-instances", data=rows.tobytes(),
+        self.instances = device.create_buffer_with_data(label="objects-instances", data=self.table.rows.tobytes(),
                                                         usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST)
         self.materials = material_textures(gpu)
         self.lights = device.create_buffer(label="objects-point-lights", size=len(pack_lights([])),
                                            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
         self._binds: dict = {}
+        self.indirect_first_instance = gpu.has("indirect-first-instance")
+        self._camera_planes = (None, None)
+        self._slots: dict = {}
+        self._slot_bytes = len(self.table.records) * RECORD_BYTES
+        self._indirect = None
+        self._grow(device, self.SLOTS)
+        self.encode_ms: dict[str, float] = {}   # Python time in draw() per pass, since the last reset
+        self.drawn: dict[str, tuple] = {}       # per pass: (draws, objects, triangles), since the last reset
+
+    @property
+    def count(self) -> int:
+        return len(self.table.records)
+
+    def _grow(self, device, slots: int) -> None:
+        # An older buffer may still be referenced by commands being recorded: keep it alive.
+        self._retired = [self._indirect] if self._indirect is not None else []
+        self._capacity = slots
+        self._indirect = device.create_buffer(label="objects-indirect", size=max(RECORD_BYTES, slots * self._slot_bytes),
+                                              usage=wgpu.BufferUsage.INDIRECT | wgpu.BufferUsage.COPY_DST)
+        self._slots = {}
+
+    def _slot(self, device, key) -> int:
+        if key not in self._slots:
+            if len(self._slots) == self._capacity:
+                self._grow(device, 2 * self._capacity)
+            self._slots[key] = len(self._slots)
+        return self._slots[key]
 
     # ------------------------------------------------------------ pipelines (cached in ctx)
     def _module(self, ctx, name: str, group: int, binding: int):
         return ctx.shader(__file__, name, defines=material_defines(group, binding))
 
+    # Modules are compiled inside the factories: a cached pipeline costs one dict lookup per draw.
     def _camera_pipeline(self, ctx, kind: str):
         depth_fmt = ctx.formats["depth"]
-        if kind == "prepass":
-            module = self._module(ctx, "objects_prepass.wgsl", 0, 1)
-            target, write, compare = "r32float", True, "less"
-        else:
-            module = self._module(ctx, "objects_main.wgsl", 2, 0)
-            target, write, compare = "rgba16float", False, "equal"
-        return ctx.pipeline(("objects", kind, depth_fmt), lambda: ctx.device.create_render_pipeline(
-            label=f"objects-{kind}", layout="auto",
-            vertex={"module": module, "entry_point": "vs_main", "buffers": [OBJECT_VERTEX_LAYOUT]},
-            primitive={"topology": "triangle-list", "cull_mode": "back", "front_face": "ccw"},
-            depth_stencil={"format": depth_fmt, "depth_write_enabled": write, "depth_compare": compare},
-            fragment={"module": module, "entry_point": "fs_main", "targets": [{"format": target}]}))
+
+        def create():
+            if kind == "prepass":
+                module = self._module(ctx, "objects_prepass.wgsl", 0, 1)
+                target, write, compare = "r32float", True, "less"
+            else:
+                module = self._module(ctx, "objects_main.wgsl", 2, 0)
+                target, write, compare = "rgba16float", False, "equal"
+            return ctx.device.create_render_pipeline(
+                label=f"objects-{kind}", layout="auto",
+                vertex={"module": module, "entry_point": "vs_main", "buffers": [OBJECT_VERTEX_LAYOUT]},
+                primitive={"topology": "triangle-list", "cull_mode": "back", "front_face": "ccw"},
+                depth_stencil={"format": depth_fmt, "depth_write_enabled": write, "depth_compare": compare},
+                fragment={"module": module, "entry_point": "fs_main", "targets": [{"format": target}]})
+        return ctx.pipeline(("objects", kind, depth_fmt), create)
 
     def _instance_layout(self, ctx):
         return ctx.pipeline("objects-instance-layout", lambda: ctx.device.create_bind_group_layout(entries=[
@@ -150,23 +253,27 @@ class ObjectsGpu:
     def _light_pipeline(self, ctx, kind: str, depth_format: str):
         p = ctx.params.get(ctx.current, {})
         bias, slope = int(p.get("depth_bias", 0)), float(p.get("slope_bias", 0.0))
-        module = self._module(ctx, "objects_light.wgsl", 1, 0)
-        layout = ctx.pipeline("objects-light-layout", lambda: ctx.device.create_pipeline_layout(
-            bind_group_layouts=[light_view_layout(ctx), self._instance_layout(ctx)]))
-        desc = dict(
-            label=f"objects-{kind}", layout=layout,
-            vertex={"module": module, "entry_point": "vs_main", "buffers": [OBJECT_VERTEX_LAYOUT]},
-            # Closed meshes: like the terrain, store the faces turned away from the light (no acne).
-            primitive={"topology": "triangle-list", "cull_mode": "front", "front_face": "ccw"},
-            depth_stencil={"format": depth_format, "depth_write_enabled": True, "depth_compare": "less",
-                           "depth_bias": bias, "depth_bias_slope_scale": slope, "depth_bias_clamp": 0.0})
-        if kind == "point_shadow":
-            desc["fragment"] = {"module": module, "entry_point": "fs_point", "targets": []}
-        if kind == "reflection":   # mirrored: the winding flips, so culling front keeps the near side
-            desc["vertex"]["entry_point"] = "vs_reflection"
-            desc["depth_stencil"].update(depth_bias=0, depth_bias_slope_scale=0.0)
-            desc["fragment"] = {"module": module, "entry_point": "fs_reflection", "targets": [{"format": "rgba16float"}]}
-        return ctx.pipeline(("objects", kind, depth_format, bias, slope), lambda: ctx.device.create_render_pipeline(**desc))
+
+        def create():
+            module = self._module(ctx, "objects_light.wgsl", 1, 0)
+            layout = ctx.pipeline("objects-light-layout", lambda: ctx.device.create_pipeline_layout(
+                bind_group_layouts=[light_view_layout(ctx), self._instance_layout(ctx)]))
+            desc = dict(
+                label=f"objects-{kind}", layout=layout,
+                vertex={"module": module, "entry_point": "vs_main", "buffers": [OBJECT_VERTEX_LAYOUT]},
+                # Closed meshes: like the terrain, store the faces turned away from the light (no acne).
+                primitive={"topology": "triangle-list", "cull_mode": "front", "front_face": "ccw"},
+                depth_stencil={"format": depth_format, "depth_write_enabled": True, "depth_compare": "less",
+                               "depth_bias": bias, "depth_bias_slope_scale": slope, "depth_bias_clamp": 0.0})
+            if kind == "point_shadow":
+                desc["fragment"] = {"module": module, "entry_point": "fs_point", "targets": []}
+            if kind == "reflection":   # mirrored: the winding flips, so culling front keeps the near side
+                desc["vertex"]["entry_point"] = "vs_reflection"
+                desc["depth_stencil"].update(depth_bias=0, depth_bias_slope_scale=0.0)
+                desc["fragment"] = {"module": module, "entry_point": "fs_reflection",
+                                    "targets": [{"format": "rgba16float"}]}
+            return ctx.device.create_render_pipeline(**desc)
+        return ctx.pipeline(("objects", kind, depth_format, bias, slope), create)
 
     def _bind(self, ctx, pipeline, kind: str):
         """Bind groups per pipeline, rebuilt when the frame's textures are re-allocated."""
@@ -197,6 +304,9 @@ class ObjectsGpu:
 
     # ------------------------------------------------------------ the draw every geometry pass calls
     def draw(self, ctx, rp, geometry_pass: str, light=None) -> None:
+        """light: (group 0 bind group, dynamic offsets, view_proj) of a light view; None for the
+        frame's camera. The view_proj culls; it is the camera's when light has only two items."""
+        t0 = time.perf_counter()
         if geometry_pass in ("prepass", "main"):
             pipeline = self._camera_pipeline(ctx, geometry_pass)
             if geometry_pass == "main":
@@ -207,22 +317,40 @@ class ObjectsGpu:
             pipeline = self._light_pipeline(ctx, geometry_pass, ctx.formats["reflection_depth"])
         else:
             raise ValueError(f"unknown geometry pass {geometry_pass!r}")
-        rp.set_pipeline(pipeline)
-        for g, bg in enumerate(self._bind(ctx, pipeline, geometry_pass)):
-            if bg is not None:
-                rp.set_bind_group(g, bg)
-        if light is not None:   # the light pass's group 0 (Frame + LightView) at its dynamic offsets
-            rp.set_bind_group(0, light[0], list(light[1]))
-        rp.set_vertex_buffer(0, self.vertices)
-        rp.set_index_buffer(self.indices, wgpu.IndexFormat.uint32)
-        tris = 0
-        for first_index, count, base_vertex, first_instance, n in self.draws:
-            rp.draw_indexed(count, n, first_index, base_vertex, first_instance)
-            tris += n * count // 3
-        ctx.count(draws=len(self.draws), triangles=tris)
+        if light is not None and len(light) > 2:
+            planes = frustum_planes(light[2])
+        else:   # the camera passes share one cull per frame
+            if self._camera_planes[0] is not ctx.camera:
+                self._camera_planes = (ctx.camera, ctx.camera.frustum_planes())
+            planes = self._camera_planes[1]
+        records = self.table.visible(planes)
+        if len(records):
+            rp.set_pipeline(pipeline)
+            for g, bg in enumerate(self._bind(ctx, pipeline, geometry_pass)):
+                if bg is not None:
+                    rp.set_bind_group(g, bg)
+            if light is not None:   # the light pass's group 0 (Frame + LightView) at its dynamic offsets
+                rp.set_bind_group(0, light[0], list(light[1]))
+            rp.set_vertex_buffer(0, self.vertices)
+            rp.set_index_buffer(self.indices, wgpu.IndexFormat.uint32)
+            if self.indirect_first_instance:
+                key = (ctx.current, geometry_pass, tuple(light[1]) if light is not None else ())
+                offset = self._slot(ctx.device, key) * self._slot_bytes
+                ctx.device.queue.write_buffer(self._indirect, offset, records.tobytes())
+                multi_draw_indexed_indirect(rp, self._indirect, offset=offset, count=len(records))
+            else:   # an adapter without the feature ignores first_instance in indirect draws
+                for count, n, first, base, row in records.tolist():
+                    rp.draw_indexed(count, n, first, base, row)
+        tris = int(records[:, 0].astype(np.int64) @ records[:, 1]) // 3
+        ctx.count(draws=len(records), triangles=tris)
+        d, n, t = self.drawn.get(ctx.current, (0, 0, 0))
+        self.drawn[ctx.current] = (d + len(records), n + int(records[:, 1].sum()), t + tris)
+        self.encode_ms[ctx.current] = self.encode_ms.get(ctx.current, 0.0) + (time.perf_counter() - t0) * 1e3
 
     def report(self) -> dict:
-        return {"instances": int(sum(d[4] for d in self.draws)), "kinds": len(self.draws),
+        return {"objects": self.count, "clutter": self.clutter.count if self.clutter is not None else 0,
+                "kinds": len(self.placement.instances), "python_encode_ms": dict(self.encode_ms),
+                "drawn": {k: dict(zip(("draws", "objects", "triangles"), v)) for k, v in self.drawn.items()},
                 "textures": self.materials.stats}
 
 

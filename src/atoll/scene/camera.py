@@ -73,9 +73,9 @@ class Camera:
 
     def frustum_planes(self) -> np.ndarray:
         """(6, 4) planes (a, b, c, d) with a*x + b*y + c*z + d >= 0 inside (Gribb-Hartmann, 0..1 z)."""
-        m = self.view_proj()
-        planes = np.array([m[3] + m[0], m[3] - m[0], m[3] + m[1], m[3] - m[1], m[2], m[3] - m[2]])
-        return planes / np.linalg.norm(planes[:, :3], axis=1, keepdims=True)
+        from .light_space import frustum_planes
+
+        return frustum_planes(self.view_proj())
 
     def to_dict(self) -> dict:
         return {

@@ -71,7 +71,8 @@ class ReflectionPass(Pass):
     def encode(self, ctx, encoder) -> None:
         cam = ctx.camera
         w, h = self.size
-        mirror_vp = reflection_view_proj(cam, WATER_LEVEL).T.ravel()
+        mirror = reflection_view_proj(cam, WATER_LEVEL)
+        mirror_vp = mirror.T.ravel()
         data = np.concatenate([mirror_vp, [WATER_LEVEL, 0.0, 1.0 / w, 1.0 / h]]).astype(np.float32)
         ctx.device.queue.write_buffer(self.uniform, 0, data.tobytes())
         view = np.concatenate([mirror_vp, [0.0, 0.0, 0.0, WATER_LEVEL]]).astype(np.float32)
@@ -93,7 +94,7 @@ class ReflectionPass(Pass):
         for first, count in draws:
             rp.draw_indexed(count, 1, first, 0, 0)
         ctx.count(draws=len(draws), triangles=sum(c for _, c in draws) // 3)
-        draw_objects(ctx, rp, "reflection", light=(self.object_bind, [0]))   # the large objects
+        draw_objects(ctx, rp, "reflection", light=(self.object_bind, [0], mirror))   # the large objects
         rp.set_pipeline(self.sky)
         rp.set_bind_group(0, self.binds[1])
         rp.draw(3)
