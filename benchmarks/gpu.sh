@@ -5,7 +5,7 @@
 #   benchmarks/gpu.sh --fetch-wheels   # on a networked machine of the same platform
 #   benchmarks/gpu.sh                  # on the GPU machine (the run tool carries the wheels folder)
 #
-# Writes out/gpu/bench-<size>.json and prints each table; a run takes a few minutes.
+# Writes out/gpu/bench-<size>.json (and a --clutter 2000 run) and prints each table; a run takes a few minutes.
 # Environment: WHEELS (default benchmarks/wheels), OUT (default out/gpu), ADAPTER (default gpu),
 # SIZES (default "1920x1080:very_high 3840x2160:very_high"), FRAMES (default 30).
 set -euo pipefail
@@ -44,4 +44,9 @@ for spec in $SIZES; do
     "$VENV/bin/atoll" bench --adapter "$ADAPTER" --width "$w" --height "$h" --preset "$preset" \
         --camera beach --frames "$FRAMES" --json "$OUT/bench-${size}-${preset}.json"
 done
+# The report's scale: 2000 distinct objects more (--clutter), and the Python cost of drawing them.
+echo "== atoll bench 1920x1080 very_high --clutter 2000 (${ADAPTER})"
+"$VENV/bin/atoll" bench --adapter "$ADAPTER" --width 1920 --height 1080 --preset very_high --clutter 2000 \
+    --camera overview --frames "$FRAMES" --json "$OUT/bench-1920x1080-very_high-clutter2000.json"
+ATOLL_ADAPTER="$ADAPTER" "$VENV/bin/python" benchmarks/scale_scene.py --frames 10 --preset very_high
 echo "gpu.sh: results in $OUT"
