@@ -26,8 +26,9 @@ from .gpu.objects import ObjectsGpu
 from .graph import FrameContext, FrameGraph, PassStats
 from .graph.params import resolve as resolve_params
 from .images import viewable, write_png
-from .scene.objects import place_objects
 from .scene.scene import Scene, build_scene
+from .scene.scene_file import load as load_scene_file
+from .scene.spec import SceneSpec
 from .scene.sun import Sun, parse_time
 
 MAX_SIZE = 8192
@@ -61,6 +62,17 @@ class Settings:
     snow: float = 0.0                    # snow amount 0..10 (shaders/snow.wgsl), frame-wide
     frozen_sea: bool = False             # the sea as ice (shaders/snow.wgsl)
     weapon: bool = False                 # the first-person weapon (passes/weapon), --weapon on|off
+    # The scene (scene/spec.py, read from a scene file by scene/scene_file.py); None: the built-in
+    # island with `seed`. Settings.from_scene applies the file's own settings under explicit ones.
+    scene: SceneSpec | None = None
+
+    @classmethod
+    def from_scene(cls, scene: "str | Path | SceneSpec", **overrides) -> "Settings":
+        """Settings for a scene file (or spec): its values over the defaults, `overrides` over
+        its values; its pass parameters under overrides["params"]."""
+        spec = scene if isinstance(scene, SceneSpec) else load_scene_file(scene)
+        params = presets.merge(spec.params_dict(), overrides.pop("params", {}))
+        return cls(**{**spec.settings_dict(), **overrides, "params": params, "scene": spec})
 
     def validate(self, max_size: int = MAX_SIZE) -> None:
         for name in ("width", "height"):
@@ -121,7 +133,7 @@ class Renderer:
             label="frame-uniforms", size=FRAME_UNIFORM_SIZE,
             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
         self.graph: FrameGraph | None = None
-        self._seed: int | None = None
+        self._world: tuple | None = None   # (seed, scene spec's world_key) the GPU geometry is of
         self._size: tuple[int, int] | None = None
         self.last: Frame | None = None
 
@@ -135,14 +147,15 @@ class Renderer:
         if self.graph is None or self.graph.disabled != disabled:
             self.graph = FrameGraph(build_passes(), disabled)
             self._size = None
-        scene = build_scene(s.seed, s.sun())
+        scene = build_scene(s.seed, s.sun(), s.scene)
         camera = scene.camera(s.camera, s.eye, s.look_at, aspect=s.width / s.height)
-        if self._seed != s.seed:
+        world = (s.seed, scene.spec.world_key())
+        if self._world != world:   # a new seed or scene: new terrain and objects on the GPU
             t = scene.terrain
             # No opaque sea: passes/ocean draws the water after the opaque pass.
             self.ctx.scene_gpu = SceneGpu(upload_mesh(self.gpu.device, t.vertices, t.indices, "terrain"))
-            self.ctx.objects_gpu = ObjectsGpu(self.gpu, place_objects(t))  # hut, barrels, rocks (gpu/objects.py)
-            self._seed = s.seed
+            self.ctx.objects_gpu = ObjectsGpu(self.gpu, scene.placement)  # hut, barrels, rocks, glTF (gpu/objects.py)
+            self._world = world
         self.ctx.scene = scene
         preset = presets.get(s.quality or presets.default_preset(self.gpu.is_software))
         self.ctx.preset = preset
@@ -217,7 +230,8 @@ def frame_report(renderer: Renderer, frame: Frame) -> dict:
         passes.append(d)
     return {
         "atoll": __import__("atoll").__version__,
-        "settings": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(frame.settings).items()},
+        "settings": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(frame.settings).items()
+                     if k != "scene"} | {"scene": frame.settings.scene.path if frame.settings.scene else None},
         "adapter": frame.adapter,
         "passes": passes,
         "totals": frame.totals(),
@@ -270,7 +284,7 @@ def run_passes(renderer: Renderer, passes: list, inputs: dict, settings: Setting
     s = settings or Settings()
     w, h = size if size else next(iter(inputs.values()))[0].shape[1::-1]
     s = replace(s, width=w, height=h)
-    scene = scene or build_scene(s.seed, s.sun())
+    scene = scene or build_scene(s.seed, s.sun(), s.scene)
     camera = camera or scene.camera(s.camera, s.eye, s.look_at, aspect=w / h)
     graph = FrameGraph([Feed(inputs)] + list(passes), frozenset(disable))
     ctx = FrameContext(gpu=renderer.gpu, frame_buffer=renderer.ctx.frame_buffer, scene=scene,

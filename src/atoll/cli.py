@@ -35,6 +35,9 @@ def _names(text: str) -> tuple[str, ...]:
 
 
 def _add_frame_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--scene", default=None, metavar="FILE.toml",
+                   help="a scene file (terrain, objects, lights, sun, weather, cameras); options given "
+                        "here win over its values")
     p.add_argument("--width", type=int, default=1280, help="output width in pixels (default 1280)")
     p.add_argument("--height", type=int, default=720, help="output height in pixels (default 720)")
     p.add_argument("--seed", type=int, default=1, help="island seed (default 1)")
@@ -104,6 +107,24 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+# argparse dest -> Settings field, for the options a scene file can also set
+_SETTING_OF = {"width": "width", "height": "height", "seed": "seed", "time": "time", "latitude": "latitude",
+               "day": "day_of_year", "camera": "camera", "eye": "eye", "look_at": "look_at", "disable": "disable",
+               "exposure": "exposure", "preset": "quality", "seconds": "seconds", "camera_from": "camera_from",
+               "camera_velocity": "camera_velocity", "snow": "snow", "frozen_sea": "frozen_sea", "weapon": "weapon"}
+_DEST_OF = {v: k for k, v in _SETTING_OF.items()}
+
+
+def _given(args) -> set[str]:
+    """The options written on the command line (not left at their defaults): the same words
+    parsed again with every default suppressed."""
+    parser = build_parser()
+    for sub in parser._subparsers._group_actions[0].choices.values():
+        for action in sub._actions:
+            action.default = argparse.SUPPRESS
+    return set(vars(parser.parse_args(args.argv)))
+
+
 def _settings(args):
     from .api import Settings
 
@@ -124,20 +145,23 @@ def _settings(args):
     for option in ("hud", "timings"):
         if getattr(args, option, False):
             params.setdefault("ui", {}).setdefault(option, 1)
-    s = Settings(width=args.width, height=args.height, seed=args.seed, time=args.time, latitude=args.latitude,
-                 day_of_year=args.day, camera=args.camera, eye=args.eye, look_at=args.look_at,
-                 disable=args.disable, exposure=args.exposure, params=params, quality=args.preset,
-                 seconds=args.seconds,
-                 camera_from=args.camera_from, camera_velocity=args.camera_velocity, snow=args.snow,
-                 frozen_sea=args.frozen_sea, weapon=args.weapon == "on")
+    values = {field: getattr(args, dest) for dest, field in _SETTING_OF.items()}
+    values["weapon"] = args.weapon == "on"
+    if args.scene:   # the file's values over the defaults, the options given here over the file's
+        given = _given(args)
+        s = Settings.from_scene(args.scene, params=params,
+                                **{f: v for f, v in values.items() if _DEST_OF[f] in given})
+    else:
+        s = Settings(params=params, **values)
     s.validate()
     from .frame.frame import build_passes, pass_names
 
     resolve(build_passes(), s.params)
     from .scene.scene import PRESET_ABOUT
 
-    if s.camera is not None and s.camera not in PRESET_ABOUT:
-        raise UsageError(f"unknown camera {s.camera!r} (presets: {', '.join(PRESET_ABOUT)})")
+    cameras = list(PRESET_ABOUT) + [c[0] for c in (s.scene.cameras if s.scene else ()) if c[0] not in PRESET_ABOUT]
+    if s.camera is not None and s.camera not in cameras:
+        raise UsageError(f"unknown camera {s.camera!r} (presets: {', '.join(cameras)})")
     unknown = [n for n in s.disable if n not in pass_names()]
     if unknown:
         raise UsageError(f"--disable: unknown pass {unknown[0]!r} (passes: {', '.join(pass_names())})")
@@ -287,6 +311,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
+        args.argv = sys.argv[1:] if argv is None else list(argv)   # _given() reads them again
         if not args.command:
             parser.print_help()
             return 2

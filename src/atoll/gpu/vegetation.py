@@ -102,8 +102,9 @@ def _in_planes(centre: np.ndarray, radius: np.ndarray, planes: np.ndarray) -> np
 class VegetationGpu:
     """GPU data of one island's vegetation at one density."""
 
-    def __init__(self, device, terrain, seed: int, density: float):
+    def __init__(self, device, terrain, seed: int, density: float, species_scale: dict | None = None):
         self.device, self.seed, self.density = device, seed, density
+        self.terrain, self.species_scale = terrain, species_scale
         meshes = veg_cpu.species_meshes(seed)
         self.meshes = meshes
         verts = np.concatenate([m.vertices for m in meshes])
@@ -122,7 +123,7 @@ class VegetationGpu:
         self.sampler = device.create_sampler(label="foliage", mag_filter="linear", min_filter="linear",
                                              mipmap_filter="linear", address_mode_u="repeat",
                                              address_mode_v="repeat")
-        self.instances = veg_cpu.place(terrain, density)
+        self.instances = veg_cpu.place(terrain, density, species_scale)
         self.species = self.instances["yaw_phase"][:, 2].astype(np.int64)
         self.pos = self.instances["pos_scale"][:, :3].astype(np.float64)
         self.scale = self.instances["pos_scale"][:, 3].astype(np.float64)
@@ -448,9 +449,12 @@ def vegetation_for(ctx, params: dict) -> VegetationGpu:
     """The island's vegetation at the density the params ask for (rebuilt when either changes)."""
     density, _, _ = preset(params)
     seed = ctx.settings.seed if ctx.settings is not None else ctx.scene.terrain.seed
+    spec = getattr(ctx.scene, "spec", None)
+    species = spec.vegetation_scale() if spec is not None else None   # a scene file's density per species
     v = getattr(ctx, "vegetation", None)
-    if v is None or v.seed != seed or v.density != density:
-        v = VegetationGpu(ctx.device, ctx.scene.terrain, seed, density)
+    if (v is None or v.seed != seed or v.density != density or v.terrain is not ctx.scene.terrain
+            or v.species_scale != species):
+        v = VegetationGpu(ctx.device, ctx.scene.terrain, seed, density, species)
         ctx.vegetation = v
     return v
 

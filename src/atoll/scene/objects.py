@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
+
 import numpy as np
 
 from .lights import hut_site
@@ -130,6 +132,38 @@ def rock(seed: int, material: int = MAT["rock"], rings: int = 8, segments: int =
     return _verts(flat, n, t, uv, material), idx
 
 
+def smooth_normals(pos: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """Area-weighted vertex normals of an indexed triangle list."""
+    tri = idx.reshape(-1, 3)
+    fn = np.cross(pos[tri[:, 1]] - pos[tri[:, 0]], pos[tri[:, 2]] - pos[tri[:, 0]])
+    acc = np.zeros((len(pos), 3))
+    for k in range(3):
+        np.add.at(acc, tri[:, k], fn)
+    return acc / np.maximum(np.linalg.norm(acc, axis=1, keepdims=True), 1e-12)
+
+
+def uv_tangents(pos: np.ndarray, nrm: np.ndarray, uv: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """(n, 4) tangents along +u (w: bitangent sign) from the UVs, Gram-Schmidt against the
+    normals; vertices without a usable UV gradient get any tangent perpendicular to the normal."""
+    tri = idx.reshape(-1, 3)
+    e1, e2 = pos[tri[:, 1]] - pos[tri[:, 0]], pos[tri[:, 2]] - pos[tri[:, 0]]
+    d1, d2 = uv[tri[:, 1]] - uv[tri[:, 0]], uv[tri[:, 2]] - uv[tri[:, 0]]
+    det = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
+    r = np.where(np.abs(det) > 1e-12, 1.0 / np.where(det == 0, 1, det), 0.0)[:, None]
+    t_f = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * r
+    b_f = (e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * r
+    t, b = np.zeros((len(pos), 3)), np.zeros((len(pos), 3))
+    for k in range(3):
+        np.add.at(t, tri[:, k], t_f)
+        np.add.at(b, tri[:, k], b_f)
+    t -= nrm * np.sum(t * nrm, axis=1, keepdims=True)
+    fallback = np.cross(nrm, np.where(np.abs(nrm[:, 2:3]) < 0.9, [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]))
+    length = np.linalg.norm(t, axis=1, keepdims=True)
+    t = np.where(length > 1e-9, t / np.maximum(length, 1e-12), fallback / np.linalg.norm(fallback, axis=1, keepdims=True))
+    w = np.where(np.sum(np.cross(nrm, t) * b, axis=1) < 0, -1.0, 1.0)
+    return np.column_stack([t, w])
+
+
 def merge(parts):
     vs, ids, base = [], [], 0
     for v, i in parts:
@@ -206,9 +240,18 @@ class Placement:
         return sum(len(m) for m in self.instances.values())
 
 
-def build_meshes() -> ObjectMeshes:
-    parts = {"hut": hut_mesh(), "barrel": barrel_mesh(), "container": container_mesh(), "crate": crate_mesh(),
-             "rock": rock(3), "rock_b": rock(5), "weapon": weapon_mesh()}
+BUILTIN_KINDS = ("hut", "barrel", "container", "crate", "rock", "rock_b")   # placeable (not the weapon)
+
+
+@lru_cache(maxsize=1)
+def builtin_parts() -> dict:
+    return {"hut": hut_mesh(), "barrel": barrel_mesh(), "container": container_mesh(), "crate": crate_mesh(),
+            "rock": rock(3), "rock_b": rock(5), "weapon": weapon_mesh()}
+
+
+def build_meshes(extra: dict | None = None) -> ObjectMeshes:
+    """The built-in kinds, then `extra` ({kind: (vertices, indices)}, e.g. glTF primitives)."""
+    parts = builtin_parts() | (extra or {})
     vs, ids, kinds, vbase, ibase = [], [], {}, 0, 0
     for name, (v, i) in parts.items():
         kinds[name] = (ibase, len(i), vbase)
@@ -258,20 +301,20 @@ def place_objects(terrain) -> Placement:
     return _PLACED[key][1]
 
 
-def _place(terrain) -> Placement:
+def _place(terrain, meshes: ObjectMeshes | None = None) -> Placement:
     """Everything placed on `terrain`, deterministic: the hut on scene/lights.hut_site (the lamp
     hangs 0.5 m in front of its sea-facing wall, under the roof's overhang), barrels and a crate by
     its side, the container and a second crate farther along the beach, a campfire ring of stones
     seaward, rocks on the beach and across the island."""
     rng = np.random.default_rng(17)
-    meshes = build_meshes()
+    meshes = meshes or build_meshes()
     x, y, _, facing = hut_site(terrain)
     f = np.array([math.cos(facing), math.sin(facing)])   # toward the sea
     s = np.array([-f[1], f[0]])
     d, w, _ = HUT_SIZE
     corners = np.array([(x, y) + a * f * d / 2 + b * s * w / 2 for a in (-1, 1) for b in (-1, 1)])
     hut_z = float(_ground(terrain, corners[:, 0], corners[:, 1]).min())   # sunk into the sand, never floating
-    inst: dict[str, list] = {k: [] for k in meshes.kinds if k != "weapon"}
+    inst: dict[str, list] = {k: [] for k in BUILTIN_KINDS}
     tint: dict[str, list] = {k: [] for k in inst}
 
     def put(kind, xy, yaw, scale=1.0, sink=0.0, colour=(1.0, 1.0, 1.0)):

@@ -11,8 +11,9 @@ import numpy as np
 from ..errors import UsageError
 from .camera import Camera
 from .lights import PointLight, default_lights
+from .spec import DEFAULT, SceneSpec, TerrainSpec
 from .sun import Sun
-from .terrain import Terrain, generate_island
+from .terrain import Terrain, build_terrain, generate_island, island_heights
 
 SEA_LEVEL = 0.0
 SEA_EXTENT = 20000.0  # metres: the sea quad reaches past the far plane in every direction
@@ -31,12 +32,29 @@ def island(seed: int) -> Terrain:
     return generate_island(seed)
 
 
+@lru_cache(maxsize=4)
+def terrain_for(spec: TerrainSpec, seed: int, sea_level: float = 0.0) -> Terrain:
+    """The terrain a scene file describes, shifted so its sea level is the renderer's z = 0."""
+    if spec.heightmap is None:
+        if spec.size_m == TerrainSpec.size_m and sea_level == 0.0:
+            return island(seed)   # the built-in island: one cache for --seed and scene files
+        h, marks = island_heights(seed, int(spec.size_m) + 1, 1.0)
+        return build_terrain(h - np.float32(sea_level), 1.0, seed, marks)
+    from .heightmap import heightmap_grid, read_values
+
+    values = read_values(spec.heightmap, spec.raw_width, spec.raw_height, spec.raw_dtype)
+    h, spacing = heightmap_grid(values, spec.size_m, *spec.height_range)
+    return build_terrain(h - np.float32(sea_level), spacing, seed)
+
+
 @dataclass
 class Scene:
     terrain: Terrain
     sun: Sun
     presets: dict[str, tuple[tuple, tuple]] = field(default_factory=dict)  # name -> (eye, target)
     lights: list[PointLight] = field(default_factory=list)  # point lights (scene/lights.py)
+    spec: SceneSpec = DEFAULT                               # what it was built from (scene/spec.py)
+    placement: object = None                                # scene/objects.Placement: the objects
 
     def camera(self, name: str | None = None, eye=None, target=None, aspect: float = 16 / 9) -> Camera:
         if eye is not None or target is not None:
@@ -94,7 +112,19 @@ def presets(terrain: Terrain, sun: Sun) -> dict[str, tuple[tuple, tuple]]:
     return out
 
 
-def build_scene(seed: int = 1, sun: Sun | None = None) -> Scene:
+def build_scene(seed: int = 1, sun: Sun | None = None, spec: SceneSpec | None = None) -> Scene:
+    """The scene of a spec (default: the built-in island) with this terrain seed and sun."""
+    from .scene_objects import scene_placement
+
     sun = sun or Sun()
-    terrain = island(seed)
-    return Scene(terrain=terrain, sun=sun, presets=presets(terrain, sun), lights=default_lights(terrain))
+    spec = spec or DEFAULT
+    terrain = terrain_for(spec.terrain, seed, spec.sea_level)
+    cams = presets(terrain, sun)
+    shift = np.array([0.0, 0.0, spec.sea_level])
+    cams.update({name: (tuple(np.subtract(eye, shift)), tuple(np.subtract(at, shift)))
+                 for name, eye, at in spec.cameras})
+    lights = default_lights(terrain) if spec.island_lights else []
+    lights += [PointLight(tuple(np.subtract(li.position, shift)), li.color, li.intensity, li.radius, li.name)
+               for li in spec.lights]
+    return Scene(terrain=terrain, sun=sun, presets=cams, lights=lights, spec=spec,
+                 placement=scene_placement(terrain, spec))

@@ -223,8 +223,23 @@ def generate_island(seed: int = 1, size_m: float = 1024.0, spacing: float = 1.0)
     cells = int(round(size_m / spacing))
     if cells % (BASE_PATCH * 4):
         raise ValueError(f"terrain size {size_m} m / {spacing} m must be a multiple of {BASE_PATCH * 4} cells")
-    n = cells + 1
-    h, marks = island_heights(seed, n, spacing)
+    h, marks = island_heights(seed, cells + 1, spacing)
+    return build_terrain(h, spacing, seed, marks, t0)
+
+
+def build_terrain(h: np.ndarray, spacing: float, seed: int, marks: dict | None = None,
+                  t0: float | None = None) -> Terrain:
+    """The renderer's terrain (normals, materials, patches, LOD indices, skirts, Terrain AO info)
+    from an (N, N) height grid, N - 1 a multiple of 4 patches: the procedural island and
+    heightmaps (scene/heightmap.py) both come through here."""
+    t0 = time.perf_counter() if t0 is None else t0
+    n = h.shape[0]
+    cells = n - 1
+    if h.shape != (n, n) or cells % (BASE_PATCH * 4):
+        raise ValueError(f"terrain grid {h.shape}: must be square with N - 1 a multiple of {BASE_PATCH * 4}")
+    h = np.ascontiguousarray(h, np.float32)
+    size_m = cells * spacing
+    marks = dict(marks or {})
     normals = _normals(h, spacing)
     materials = _materials(seed, h, normals)
     origin = (-size_m / 2, -size_m / 2)

@@ -248,12 +248,13 @@ def mip_chain(img: np.ndarray, levels: int) -> list[np.ndarray]:
 
 # -- placement ----------------------------------------------------------------------------------
 
-def place(terrain, density_scale: float = 1.0) -> np.ndarray:
+def place(terrain, density_scale: float = 1.0, species_scale: dict | None = None) -> np.ndarray:
     """INSTANCE_DTYPE array over the island from the density rule (vegetation_density.py).
 
     Per terrain vertex and species a Poisson count with mean density x RATE x cell area x scale,
     each instance jittered within its vertex's cell, so the rule evaluated at the nearest vertex
-    holds for every instance (no palm under the sea or on a cliff). Sorted by species."""
+    holds for every instance (no palm under the sea or on a cliff). Sorted by species.
+    species_scale multiplies one species' density ({"palm": 0.5}; the rest keep 1)."""
     h = terrain.heights.astype(np.float64)
     n = h.shape[0]
     slope = 1.0 - terrain.normals[..., 2].astype(np.float64)
@@ -265,7 +266,8 @@ def place(terrain, density_scale: float = 1.0) -> np.ndarray:
         d = dens[..., SPECIES_KIND[name]]
         if name in ("bush", "fern"):
             d = d * (FERN_SHARE if name == "fern" else 1 - FERN_SHARE)
-        counts = rng.poisson(d * RATE[name] * cell * density_scale)
+        scale = density_scale * (species_scale or {}).get(name, 1.0)   # a scene file's [vegetation]
+        counts = rng.poisson(d * RATE[name] * cell * scale)
         jj, ii = np.nonzero(counts)
         reps = counts[jj, ii]
         jj, ii = np.repeat(jj, reps), np.repeat(ii, reps)

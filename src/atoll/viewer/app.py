@@ -54,7 +54,7 @@ class Viewer:
         self.quality = getattr(self.base, "quality", None)
         from ..scene.scene import build_scene
 
-        scene = build_scene(self.base.seed, self.base.sun())
+        scene = build_scene(self.base.seed, self.base.sun(), self.base.scene)
         self.presets = list(scene.presets)
         cam = scene.camera(self.base.camera, self.base.eye, self.base.look_at)
         self.cam = FlyCamera.looking(cam.eye, cam.target)
@@ -110,7 +110,7 @@ class Viewer:
     def use_preset(self, name: str) -> None:
         from ..scene.scene import build_scene
 
-        scene = build_scene(self.base.seed, replace(self.base, time=_hhmm(self.hour)).sun())
+        scene = build_scene(self.base.seed, replace(self.base, time=_hhmm(self.hour)).sun(), self.base.scene)
         cam = scene.camera(name)
         self.cam = FlyCamera.looking(cam.eye, cam.target, speed=self.cam.speed)
         self.message = f"camera: {name}"

@@ -58,10 +58,10 @@ class SoftParticlesPass(Pass):
         if self.particles is not None:
             return np.asarray(self.particles(ctx), np.float32).reshape(-1, PARTICLE_FLOATS)
         p = ctx.params[self.name]
-        placed = place_objects(ctx.scene.terrain)
+        placed = getattr(ctx.scene, "placement", None) or place_objects(ctx.scene.terrain)
         t = float(ctx.settings.seconds) if ctx.settings else 0.0
-        rows = np.concatenate([smoke(placed.campfire, t, int(p["smoke_count"])),
-                               spray(placed.shore_points, t, int(p["spray_count"]))])
+        fire = [] if placed.campfire is None else [smoke(placed.campfire, t, int(p["smoke_count"]))]  # none: no island objects
+        rows = np.concatenate(fire + [spray(placed.shore_points, t, int(p["spray_count"]))])
         return rows
 
     def encode(self, ctx, encoder) -> None:

@@ -1,0 +1,326 @@
+"""glTF 2.0 models (.gltf with its buffers, or .glb) -> atoll object meshes and instances.
+
+Read with pygltflib; the vertex data comes out of the accessors with numpy (no per-vertex Python).
+- Every triangle primitive becomes one object kind (scene/objects.py: an index range of the one
+  vertex array): positions, normals (computed smooth when absent), TEXCOORD_0, tangents (computed
+  from the UVs when absent), indices (or none). Points and lines are left out.
+- Node transforms (matrix, or translation / rotation / scale) compose down the hierarchy of the
+  default scene; a mesh used by several nodes gives several instances of the same kinds.
+- glTF is Y-up, atoll Z-up: the model is turned +90 degrees about X ((x, y, z) -> (x, -z, y)).
+- Materials: atoll shades objects with its own procedural materials (scene/textures.py), so a
+  glTF PBR metal-rough material picks the nearest one by (metallic, roughness) (MATERIAL_PBR) and
+  its baseColorFactor becomes the instance tint. A baseColorTexture is not sampled: its mean
+  linear colour multiplies the tint (a documented simplification; the albedo array holds only the
+  procedural layers, and the draw path is shared by every object).
+Malformed, truncated or unsupported files raise UsageError with one line naming the file.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import UsageError
+from .textures import MATERIALS
+
+# (metallic, roughness) that each atoll material reads as (its specular / gloss layers)
+MATERIAL_PBR = {"roof_metal": (1.0, 0.45), "wood": (0.0, 0.8), "barrel_paint": (0.5, 0.5),
+                "container_paint": (0.5, 0.6), "rock": (0.0, 0.95), "gun_metal": (1.0, 0.3)}
+Y_UP_TO_Z_UP = np.array([[1, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]], np.float64)
+
+_COMPONENT = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16, 5125: np.uint32, 5126: np.float32}
+_WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
+
+
+@dataclass
+class Primitive:
+    vertices: np.ndarray          # scene/objects.OBJECT_VERTEX
+    indices: np.ndarray           # uint32
+    tint: tuple                   # (r, g, b, a) linear
+    material: str                 # the atoll material it maps to
+
+
+@dataclass
+class GltfModel:
+    path: str
+    primitives: list[Primitive] = field(default_factory=list)
+    instances: list[np.ndarray] = field(default_factory=list)   # per primitive: (N, 4, 4) float64, Z-up
+    skipped: int = 0              # non-triangle primitives left out
+    load_s: float = 0.0
+
+    def triangles(self) -> int:
+        return sum(len(p.indices) // 3 * len(m) for p, m in zip(self.primitives, self.instances))
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(min, max) corners of every instance's vertices (model space, Z up)."""
+        pts = [(np.c_[p.vertices["position"], np.ones(len(p.vertices))] @ m.transpose(0, 2, 1))[..., :3].reshape(-1, 3)
+               for p, m in zip(self.primitives, self.instances) if len(m)]
+        allp = np.concatenate(pts)
+        return allp.min(0), allp.max(0)
+
+
+class _Bad(Exception):
+    pass
+
+
+def load_gltf(path: str | Path) -> GltfModel:
+    """The model at `path` (cached per file and modification time)."""
+    p = Path(path)
+    try:
+        st = p.stat()
+    except OSError:
+        raise UsageError(f"glTF {path}: no such file") from None
+    return _load(str(p.resolve()), st.st_mtime_ns, st.st_size)
+
+
+@lru_cache(maxsize=8)
+def _load(path: str, mtime_ns: int, size: int) -> GltfModel:
+    import time
+
+    t0 = time.perf_counter()
+    try:
+        model = _read(Path(path))
+    except _Bad as e:
+        raise UsageError(f"glTF {path}: {e}") from None
+    except UsageError:
+        raise
+    except Exception as e:   # pygltflib raises whatever its parser hit on a broken file
+        raise UsageError(f"glTF {path}: malformed or truncated ({type(e).__name__}: {e})") from None
+    model.load_s = time.perf_counter() - t0
+    return model
+
+
+def _read(path: Path) -> GltfModel:
+    import warnings
+
+    import pygltflib
+
+    data = path.read_bytes()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        if data[:4] == b"glTF":
+            if len(data) < 12 or int.from_bytes(data[8:12], "little") > len(data):
+                raise _Bad(f"truncated .glb ({len(data)} bytes, the header says "
+                           f"{int.from_bytes(data[8:12], 'little') if len(data) >= 12 else '?'})")
+            g = pygltflib.GLTF2.load_from_bytes(data)
+        elif path.suffix.lower() == ".glb":
+            raise _Bad("not a .glb file (no glTF header)")
+        else:
+            g = pygltflib.GLTF2.from_json(data.decode("utf-8"))
+    if g is None:
+        raise _Bad("no JSON chunk")
+    if not str(getattr(g.asset, "version", "2.0") or "2.0").startswith("2"):
+        raise _Bad(f"glTF version {g.asset.version}: only 2.0 is supported")
+    buffers = [_buffer(g, b, path) for b in g.buffers]
+    reader = _Accessors(g, buffers)
+
+    model = GltfModel(str(path))
+    kinds: dict[int, list[int]] = {}   # mesh index -> its primitives' indices in model.primitives
+    for mi, mesh in enumerate(g.meshes):
+        kinds[mi] = []
+        for prim in mesh.primitives:
+            if prim.mode not in (None, 4):
+                model.skipped += 1
+                continue
+            kinds[mi].append(len(model.primitives))
+            model.primitives.append(_primitive(g, reader, prim, path))
+            model.instances.append(np.zeros((0, 4, 4)))
+    if not model.primitives:
+        raise _Bad("no triangle meshes")
+    for mi, world in _mesh_nodes(g):
+        for k in kinds.get(mi, []):
+            model.instances[k] = np.concatenate([model.instances[k], (Y_UP_TO_Z_UP @ world)[None]])
+    if not any(len(m) for m in model.instances):
+        raise _Bad("the scene's nodes place no mesh")
+    return model
+
+
+def _buffer(g, b, path: Path) -> bytes:
+    if b.uri is None:
+        blob = g.binary_blob()
+        if blob is None:
+            raise _Bad("a buffer refers to the .glb's binary chunk, which is missing")
+        return bytes(blob)
+    if b.uri.startswith("data:"):
+        try:
+            return base64.b64decode(b.uri.split(",", 1)[1], validate=True)
+        except (IndexError, ValueError):
+            raise _Bad("a buffer's data URI is not base64") from None
+    f = path.parent / b.uri
+    if not f.is_file():
+        raise _Bad(f"buffer file {b.uri!r} not found beside it")
+    return f.read_bytes()
+
+
+class _Accessors:
+    def __init__(self, g, buffers):
+        self.g, self.buffers = g, buffers
+
+    def view_bytes(self, index: int) -> tuple[bytes, int, int]:
+        if index is None or not 0 <= index < len(self.g.bufferViews):
+            raise _Bad(f"bufferView {index} does not exist")
+        v = self.g.bufferViews[index]
+        if not 0 <= v.buffer < len(self.buffers):
+            raise _Bad(f"bufferView {index} names buffer {v.buffer}, which does not exist")
+        buf = self.buffers[v.buffer]
+        start = v.byteOffset or 0
+        if start + v.byteLength > len(buf):
+            raise _Bad(f"bufferView {index} runs past the end of its buffer (truncated file?)")
+        return buf, start, v.byteStride or 0
+
+    def read(self, index: int) -> np.ndarray:
+        """(count, width) array of an accessor, normalised integers scaled to 0..1 / -1..1."""
+        if index is None or not 0 <= index < len(self.g.accessors):
+            raise _Bad(f"accessor {index} does not exist")
+        a = self.g.accessors[index]
+        if a.sparse is not None:
+            raise _Bad(f"accessor {index} is sparse (not supported)")
+        if a.componentType not in _COMPONENT or a.type not in _WIDTH:
+            raise _Bad(f"accessor {index}: unsupported component type {a.componentType} / {a.type}")
+        dt, width = np.dtype(_COMPONENT[a.componentType]).newbyteorder("<"), _WIDTH[a.type]
+        if a.bufferView is None:
+            return np.zeros((a.count, width), np.float32)
+        buf, start, stride = self.view_bytes(a.bufferView)
+        start += a.byteOffset or 0
+        elem = dt.itemsize * width
+        stride = stride or elem
+        end = start + stride * (a.count - 1) + elem if a.count else start
+        if end > len(buf):
+            raise _Bad(f"accessor {index} runs past the end of its buffer (truncated file?)")
+        raw = np.frombuffer(buf, np.uint8, end - start, start)
+        if stride == elem:
+            out = raw.view(dt).reshape(a.count, width)
+        else:   # interleaved: take each element's bytes out of its stride
+            rows = np.lib.stride_tricks.as_strided(raw, (a.count, elem), (stride, 1))
+            out = np.ascontiguousarray(rows).view(dt).reshape(a.count, width)
+        if a.normalized and dt.kind in "iu":
+            out = np.maximum(out / float(np.iinfo(dt).max), -1.0)
+        return out
+
+
+def _attribute(reader, prim, name: str, width: int, count: int | None = None):
+    index = getattr(prim.attributes, name, None)
+    if index is None:
+        return None
+    a = reader.read(index)
+    if a.shape[1] != width or (count is not None and len(a) != count):
+        raise _Bad(f"attribute {name} has shape {a.shape}, expected ({count}, {width})")
+    out = a.astype(np.float64)
+    if not np.all(np.isfinite(out)):
+        raise _Bad(f"attribute {name} holds NaN or infinite values")
+    return out
+
+
+def _primitive(g, reader, prim, path: Path) -> Primitive:
+    from .objects import OBJECT_VERTEX, MAT, smooth_normals, uv_tangents
+
+    pos = _attribute(reader, prim, "POSITION", 3)
+    if pos is None:
+        raise _Bad("a primitive has no POSITION")
+    n = len(pos)
+    if prim.indices is not None:
+        idx = reader.read(prim.indices).reshape(-1)
+        if idx.dtype.kind not in "u":
+            raise _Bad("indices must be unsigned integers")
+        idx = idx.astype(np.uint32)
+    else:
+        idx = np.arange(n, dtype=np.uint32)
+    idx = idx[: len(idx) // 3 * 3]
+    if len(idx) and int(idx.max()) >= n:
+        raise _Bad(f"an index ({int(idx.max())}) points past the {n} vertices")
+    nrm = _attribute(reader, prim, "NORMAL", 3, n)
+    if nrm is None:
+        nrm = smooth_normals(pos, idx)
+    nrm = nrm / np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-12)
+    uv = _attribute(reader, prim, "TEXCOORD_0", 2, n)
+    uv = np.zeros((n, 2)) if uv is None else uv
+    tan = _attribute(reader, prim, "TANGENT", 4, n)
+    if tan is None:
+        tan = uv_tangents(pos, nrm, uv, idx)
+    material, tint = _material(g, prim.material, path)
+    v = np.zeros(n, OBJECT_VERTEX)
+    v["position"], v["normal"], v["uv"], v["tangent"] = pos, nrm, uv, tan
+    v["material"] = MAT[material]
+    return Primitive(v, idx, tint, material)
+
+
+def _material(g, index, path: Path) -> tuple[str, tuple]:
+    if index is None:
+        return "container_paint", (1.0, 1.0, 1.0, 1.0)   # glTF's default: white, metallic 1, rough 1
+    if not 0 <= index < len(g.materials):
+        raise _Bad(f"material {index} does not exist")
+    pbr = g.materials[index].pbrMetallicRoughness
+    metal = 1.0 if pbr is None or pbr.metallicFactor is None else float(pbr.metallicFactor)
+    rough = 1.0 if pbr is None or pbr.roughnessFactor is None else float(pbr.roughnessFactor)
+    tint = np.array(pbr.baseColorFactor if pbr is not None and pbr.baseColorFactor else (1, 1, 1, 1), np.float64)
+    if pbr is not None and pbr.baseColorTexture is not None:
+        tint[:3] *= _texture_mean(g, pbr.baseColorTexture.index, path)
+    name = min(MATERIALS, key=lambda m: math.dist(MATERIAL_PBR[m], (metal, rough)))
+    return name, tuple(float(x) for x in tint)
+
+
+def _texture_mean(g, tex_index, path: Path) -> np.ndarray:
+    """The mean linear RGB of a base-colour texture (sRGB decoded)."""
+    from PIL import Image
+
+    try:
+        img = g.images[g.textures[tex_index].source]
+    except (IndexError, TypeError):
+        raise _Bad(f"texture {tex_index} or its image does not exist") from None
+    if img.bufferView is not None:
+        buf, start, _ = _Accessors(g, [_buffer(g, b, path) for b in g.buffers]).view_bytes(img.bufferView)
+        raw = buf[start:start + g.bufferViews[img.bufferView].byteLength]
+    elif img.uri and img.uri.startswith("data:"):
+        raw = base64.b64decode(img.uri.split(",", 1)[1])
+    elif img.uri and (path.parent / img.uri).is_file():
+        raw = (path.parent / img.uri).read_bytes()
+    else:
+        raise _Bad(f"image {img.uri!r} not found")
+    try:
+        with Image.open(io.BytesIO(raw)) as im:
+            rgb = np.asarray(im.convert("RGB"), np.float64) / 255.0
+    except Exception as e:
+        raise _Bad(f"image of texture {tex_index} is unreadable ({e})") from None
+    lin = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)
+    return lin.reshape(-1, 3).mean(0)
+
+
+def _local(node) -> np.ndarray:
+    if node.matrix is not None and len(node.matrix) == 16:
+        return np.asarray(node.matrix, np.float64).reshape(4, 4).T   # column-major in the file
+    m = np.eye(4)
+    x, y, z, w = node.rotation if node.rotation else (0.0, 0.0, 0.0, 1.0)
+    r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    m[:3, :3] = r * np.asarray(node.scale if node.scale else (1.0, 1.0, 1.0))[None, :]
+    m[:3, 3] = node.translation if node.translation else (0.0, 0.0, 0.0)
+    return m
+
+
+def _mesh_nodes(g):
+    """(mesh index, world matrix) for every node with a mesh under the default scene's roots."""
+    if g.scenes:
+        s = g.scenes[g.scene if g.scene is not None and 0 <= g.scene < len(g.scenes) else 0]
+        roots = list(s.nodes or [])
+    else:   # no scenes: every node that is nobody's child
+        children = {c for nd in g.nodes for c in (nd.children or [])}
+        roots = [i for i in range(len(g.nodes)) if i not in children]
+    stack = [(r, np.eye(4), 0) for r in roots]
+    while stack:   # the node graph (a handful of nodes), not per vertex
+        i, parent, depth = stack.pop()
+        if not 0 <= i < len(g.nodes) or depth > 64:
+            raise _Bad(f"node {i} does not exist (or the hierarchy loops)")
+        nd = g.nodes[i]
+        world = parent @ _local(nd)
+        if nd.mesh is not None:
+            if not 0 <= nd.mesh < len(g.meshes):
+                raise _Bad(f"node {i} names mesh {nd.mesh}, which does not exist")
+            yield nd.mesh, world
+        stack.extend((c, world, depth + 1) for c in (nd.children or []))

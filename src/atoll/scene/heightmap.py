@@ -1,0 +1,114 @@
+"""Heightmaps from files: 16-bit PNG, .npy, or .raw, resampled onto the renderer's terrain grid.
+
+Heights are `low + value / max * (high - low)` metres, where max is the format's full scale
+(65535 for 16-bit PNGs and integer arrays; for float arrays the values are taken as 0..1).
+The image's first row is the north edge (+Y): images are read the way they are viewed, with
+north up and east to the right. The map covers size_m x size_m centred on the origin; a map that
+is not square is stretched to the square. The grid (scene/terrain.py) has N - 1 cells per side,
+a multiple of 256 up to 1024 (so the patches fit Terrain AO's atlas), at least the map's own
+resolution when it is smaller; heights are bilinear between the map's samples.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import UsageError
+
+RAW_DTYPES = ("uint8", "uint16", "float32")
+GRID_STEP = 256       # cells: one 4x4 block of 64-cell patches
+MAX_CELLS = 1024      # 16 x 16 patches: Terrain AO's atlas (scene/terrain_info.ATLAS_TILES)
+
+
+def _fail(path, why: str):
+    raise UsageError(f"heightmap {path}: {why}")
+
+
+def read_values(path: str | Path, width: int | None = None, height: int | None = None,
+                dtype: str | None = None) -> np.ndarray:
+    """The map as float64 in 0..1, (rows, columns), row 0 north. Bad files raise UsageError."""
+    p = Path(path)
+    if not p.is_file():
+        _fail(path, "no such file")
+    ext = p.suffix.lower()
+    if ext == ".png":
+        from PIL import Image, UnidentifiedImageError
+
+        try:
+            with Image.open(p) as im:
+                mode = im.mode
+                if mode not in ("I;16", "I;16B", "I;16L", "I"):
+                    _fail(path, f"not a 16-bit greyscale PNG (mode {mode})")
+                a = np.asarray(im).astype(np.float64)
+        except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as e:
+            _fail(path, f"not a readable PNG ({e})")
+        if mode == "I" and (a.min() < 0 or a.max() > 65535):
+            _fail(path, "not a 16-bit greyscale PNG (values outside 0..65535)")
+        v = a / 65535.0
+    elif ext == ".npy":
+        try:
+            a = np.load(p, allow_pickle=False)
+        except (ValueError, OSError, EOFError) as e:
+            _fail(path, f"not a readable .npy array ({e})")
+        v = _scaled(path, a)
+    elif ext == ".raw":
+        if width is None or height is None:
+            _fail(path, "a .raw heightmap needs width and height in the scene file")
+        dt = np.dtype(dtype or "uint16")
+        expect = width * height * dt.itemsize
+        size = p.stat().st_size
+        if size != expect:
+            _fail(path, f"{size} bytes, expected {width} x {height} x {dt.itemsize} = {expect} ({dt.name})")
+        v = _scaled(path, np.fromfile(p, dtype=dt.newbyteorder("<")).reshape(height, width))
+    else:
+        _fail(path, f"unknown format {ext or '(no extension)'!r} (expected .png, .npy or .raw)")
+    if v.ndim != 2 or min(v.shape) < 2:
+        _fail(path, f"shape {v.shape}: expected a 2D map of at least 2 x 2 samples")
+    return v
+
+
+def _scaled(path, a: np.ndarray) -> np.ndarray:
+    if a.ndim != 2:
+        _fail(path, f"shape {a.shape}: expected a 2D array")
+    if a.dtype.kind in "ui":
+        return a.astype(np.float64) / (255.0 if a.dtype.itemsize == 1 else 65535.0 if a.dtype.itemsize == 2
+                                       else float(np.iinfo(a.dtype).max))
+    if a.dtype.kind != "f":
+        _fail(path, f"dtype {a.dtype}: expected integers or floats")
+    a = a.astype(np.float64)
+    if not np.all(np.isfinite(a)):
+        _fail(path, f"{int(np.count_nonzero(~np.isfinite(a)))} values are NaN or infinite")
+    if a.min() < 0 or a.max() > 1:
+        _fail(path, f"float values must be within 0..1 (found {a.min():g}..{a.max():g})")
+    return a
+
+
+def grid_cells(shape: tuple[int, int]) -> int:
+    """Cells per side of the terrain grid for a map of this many samples."""
+    need = max(shape) - 1
+    return int(min(MAX_CELLS, max(GRID_STEP, GRID_STEP * math.ceil(need / GRID_STEP))))
+
+
+def resample(values: np.ndarray, n: int) -> np.ndarray:
+    """Bilinear resampling of a (rows, cols) map (row 0 north) onto an (n, n) grid indexed [j, i]
+    with j along +Y (so row 0 lands at j = n - 1)."""
+    rows, cols = values.shape
+    v = values[::-1]                           # row 0 (north) becomes the last j
+    y = np.linspace(0.0, rows - 1, n)
+    x = np.linspace(0.0, cols - 1, n)
+    j0 = np.clip(np.floor(y).astype(np.int64), 0, rows - 2)
+    i0 = np.clip(np.floor(x).astype(np.int64), 0, cols - 2)
+    ty, tx = (y - j0)[:, None], (x - i0)[None, :]
+    a, b = v[j0][:, i0], v[j0][:, i0 + 1]
+    c, d = v[j0 + 1][:, i0], v[j0 + 1][:, i0 + 1]
+    return (a * (1 - tx) + b * tx) * (1 - ty) + (c * (1 - tx) + d * tx) * ty
+
+
+def heightmap_grid(values: np.ndarray, size_m: float, low: float, high: float) -> tuple[np.ndarray, float]:
+    """(heights (N, N) float32 in metres, spacing m) of the map over size_m."""
+    cells = grid_cells(values.shape)
+    h = low + resample(values, cells + 1) * (high - low)
+    return h.astype(np.float32), size_m / cells
