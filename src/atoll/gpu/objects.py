@@ -104,7 +104,8 @@ def instance_data(placement: Placement) -> tuple[np.ndarray, list]:
         fi, ic, bv = placement.meshes.kinds[kind]
         draws.append((fi, ic, bv, first, len(mats)))
         first += len(mats)
-    return np.concatenate(rows), draws
+    # a scene without objects still binds one (unused) row: storage buffers cannot be empty
+    return (np.concatenate(rows) if rows else np.zeros((1, INSTANCE_FLOATS), np.float32)), draws
 
 
 class ObjectsGpu:

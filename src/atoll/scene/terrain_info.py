@@ -57,6 +57,8 @@ def sky_access(h: np.ndarray, spacing: float) -> np.ndarray:
         for r in HORIZON_RADII_M:
             dx, dy = int(round(r * np.cos(a) / spacing)), int(round(r * np.sin(a) / spacing))
             dist = np.hypot(dx, dy) * spacing
+            if dist == 0:   # a radius under half a sample (coarse grids): no horizon there
+                continue
             best = np.maximum(best, (_shift(h, dx, dy) - h) / dist)
         vis += 1.0 / (1.0 + best * best)
     return vis / HORIZON_DIRECTIONS

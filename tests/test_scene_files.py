@@ -1,0 +1,221 @@
+"""Scene files (scene/scene_file.py): the shipped island renders as the built-in default, heightmaps
+render with the heights they hold, glTF models stand where and as big as placed, and bad files
+give one line naming file, key and line."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from atoll.api import Settings
+from atoll.errors import UsageError
+from atoll.scene.scene_file import ISLAND, load, locate, parse
+
+from conftest import view_vectors
+from gltf_cube import write_cube
+
+SIZE = dict(width=160, height=90)
+FLAT = {"ocean_waves": {"height": 0.0}}      # the water exactly on z = 0
+BARE = "island_objects = false\nisland_lights = false\n"
+
+
+def _scene(tmp_path: Path, text: str) -> Path:
+    p = tmp_path / "scene.toml"
+    p.write_text(text)
+    return p
+
+
+def _positions(frame, capture):
+    d = capture("linear_depth")[..., 0].astype(np.float64)
+    v = view_vectors(frame.camera, d.shape[1], d.shape[0])
+    hit = d < 1.0
+    return np.asarray(frame.camera.eye) + v * d[..., None], hit
+
+
+# ---------------------------------------------------------------- the shipped island
+
+def test_shipped_island_file_renders_the_builtin_default(renderer):
+    default = renderer.render(Settings(**SIZE)).image
+    from_file = renderer.render(Settings.from_scene(ISLAND, **SIZE)).image
+    assert np.array_equal(default, from_file)
+
+
+def test_command_line_wins_over_the_file_and_the_file_over_defaults(tmp_path):
+    from atoll.cli import _settings, build_parser
+
+    path = _scene(tmp_path, 'camera = "beach"\n[sun]\ntime = "09:30"\nlatitude = -20.0\n'
+                            '[weather]\nfog = 0.001\n')
+    for argv, want in ((["render", "--scene", str(path)], ("09:30", "beach", -20.0, 0.001)),
+                       (["render", "--scene", str(path), "--time", "17:00", "--camera=sea",
+                         "--set", "fog.density=0.002"], ("17:00", "sea", -20.0, 0.002))):
+        args = build_parser().parse_args(argv)
+        args.argv = argv
+        s = _settings(args)
+        assert (s.time, s.camera, s.latitude, s.params["fog"]["density"]) == want
+        assert s.width == 1280 and s.day_of_year == 172     # neither gives these: the defaults
+
+
+# ---------------------------------------------------------------- heightmaps
+
+CONE_PX, CONE_R = 129, 60.0          # samples per side, cone radius in samples
+CONE_SIZE, LOW, HIGH, SEA = 512.0, 0.0, 100.0, 10.0
+
+
+def _cone_values() -> np.ndarray:
+    r = np.hypot(*np.meshgrid(np.arange(CONE_PX) - 64.0, np.arange(CONE_PX) - 64.0))
+    return np.clip(1.0 - r / CONE_R, 0.0, 1.0)
+
+
+def _cone_height(x, y):
+    """The world height (water at 0) the cone file holds at (x, y), from its formula: row 0 is north."""
+    col = (x + CONE_SIZE / 2) / CONE_SIZE * (CONE_PX - 1)
+    row = (CONE_SIZE / 2 - y) / CONE_SIZE * (CONE_PX - 1)
+    v = np.clip(1.0 - np.hypot(col - 64.0, row - 64.0) / CONE_R, 0.0, 1.0)
+    return LOW + v * (HIGH - LOW) - SEA
+
+
+def test_cone_heightmap_renders_with_its_heights(renderer, tmp_path):
+    png = tmp_path / "cone.png"
+    Image.fromarray(np.round(_cone_values() * 65535).astype(np.uint16)).save(png)   # 16-bit greyscale
+    path = _scene(tmp_path, f'{BARE}sea_level = {SEA}\n[terrain]\nheightmap = "cone.png"\n'
+                            f'size_m = {CONE_SIZE}\nheight_range = [{LOW}, {HIGH}]\n')
+    frame = renderer.render(Settings.from_scene(path, eye=(230.0, -210.0, 120.0), look_at=(0.0, 0.0, 25.0),
+                                                params=FLAT, disable=("vegetation",), **SIZE))
+    p, hit = _positions(frame, renderer.capture)
+    p = p[hit]
+    want = np.maximum(_cone_height(p[:, 0], p[:, 1]), 0.0)    # the sea covers what lies below 0
+    err = np.abs(p[:, 2] - want)
+    above = want > 1.0
+    assert above.sum() > 2000, "the cone fills much of the view"
+    assert p[above, 2].max() > HIGH - SEA - 15, "the summit is in view at its height"
+    assert np.median(err) < 0.1 and np.percentile(err, 95) < 1.0
+    # the sea level moved the terrain, not the water: the shore is where the cone crosses SEA
+    assert np.abs(frame.scene.terrain.height_at(0.0, 0.0) - (HIGH - SEA)) < 0.5
+
+
+@pytest.mark.parametrize("fmt", ["npy", "raw"])
+def test_plane_heightmap_formats(renderer, tmp_path, fmt):
+    values = np.full((33, 65), 0.25, np.float32)          # not square: stretched over the square
+    if fmt == "npy":
+        np.save(tmp_path / "plane.npy", values)
+        extra = ""
+    else:
+        (np.full(values.shape, 16384, "<u2")).tofile(tmp_path / "plane.raw")
+        extra = "raw_width = 65\nraw_height = 33\nraw_dtype = \"uint16\"\n"
+    path = _scene(tmp_path, f'{BARE}[terrain]\nheightmap = "plane.{fmt}"\nsize_m = 256\n'
+                            f'height_range = [-4.0, 28.0]\n{extra}')
+    frame = renderer.render(Settings.from_scene(path, eye=(60.0, -90.0, 40.0), look_at=(0.0, 0.0, 0.0),
+                                                params=FLAT, disable=("vegetation",), **SIZE))
+    p, hit = _positions(frame, renderer.capture)
+    level = -4.0 + (0.25 if fmt == "npy" else 16384 / 65535) * 32.0     # low + value / max * (high - low)
+    on = hit & (np.abs(p[..., 0]) < 120) & (np.abs(p[..., 1]) < 120)
+    assert on.mean() > 0.3
+    assert np.abs(p[on][:, 2] - level).max() < 0.05
+
+
+@pytest.mark.parametrize("make, key, why", [
+    (lambda d: None, "missing.png", "no such file"),
+    (lambda d: Image.fromarray(np.zeros((8, 8), np.uint8)).save(d / "m.png"), "m.png", "not a 16-bit"),
+    (lambda d: np.save(d / "m.npy", np.array([[0.0, np.nan], [0.5, 1.0]])), "m.npy", "NaN"),
+    (lambda d: np.zeros(10, "<u2").tofile(d / "m.raw"), "m.raw", "20 bytes, expected 4 x 4 x 2 = 32"),
+])
+def test_bad_heightmaps_give_one_line(tmp_path, make, key, why):
+    make(tmp_path)
+    text = f'[terrain]\nheightmap = "{key}"\nheight_range = [0, 10]\nraw_width = 4\nraw_height = 4\n'
+    with pytest.raises(UsageError) as e:
+        parse(text, tmp_path / "s.toml")
+    msg = str(e.value)
+    assert "\n" not in msg and f"s.toml:2: terrain.heightmap:" in msg and why in msg
+
+
+# ---------------------------------------------------------------- scene-file errors
+
+def test_locate_finds_keys_in_tables_arrays_and_inline_tables():
+    text = ('camera = "sea"\n[terrain]\nseed = 3\n[[objects]]\nkind = "crate"\n[[objects]]\n'
+            'kind = "rock"\nposition = [1, 2]\n[cameras]\ncove = { eye = [1, 2, 3], look_at = [0, 0, 0] }\n')
+    lines = locate(text)
+    assert lines[("camera",)] == 1 and lines[("terrain", "seed")] == 3
+    assert lines[("objects", 0, "kind")] == 5 and lines[("objects", 1, "position")] == 8
+    assert lines[("cameras", "cove", "look_at")] == 10
+
+
+@pytest.mark.parametrize("text, want", [
+    ('[terrain]\nseed = 1\nsead = 2\n', "s.toml:3: terrain.sead: unknown key (expected one of: seed,"),
+    ('[[objects]]\nkind = "crate"\n\n[[objects]]\nkind = "boat"\n',
+     's.toml:5: objects[1].kind: expected a built-in kind (hut, barrel'),
+    ('[sun]\ntime = 17\n', 's.toml:2: sun.time: expected a time "HH:MM", got an integer 17'),
+    ('[cameras]\ncove = { eye = [1, 2, 3], look_at = "up" }\n', "s.toml:2: cameras.cove.look_at: expected [x, y, z]"),
+    ('[passes.bloom]\nthreshhold = 1\n', "s.toml:2: passes.bloom.threshhold: unknown parameter"),
+    ('[weather]\nfog = true\n', "s.toml:2: weather.fog: expected a fog density per metre 0..1, got a boolean"),
+    ('[sun\ntime = "10:00"\n', "s.toml: invalid TOML: Expected ']' at the end of a table declaration (at line 1, column 5)"),
+])
+def test_scene_file_errors_name_file_line_and_key(tmp_path, text, want):
+    with pytest.raises(UsageError) as e:
+        parse(text, tmp_path / "s.toml")
+    assert want in str(e.value) and "\n" not in str(e.value)
+
+
+def test_the_shipped_island_file_loads_as_the_default():
+    spec = load(ISLAND)
+    assert spec.world_key() == type(spec)().world_key()
+
+
+# ---------------------------------------------------------------- glTF models
+
+def test_gltf_cube_renders_where_and_as_big_as_placed(renderer, tmp_path):
+    # a 1 m cube under a parent node (glTF Y up: +1 along Y is up, the child scaled 2x): 2 m wide,
+    # its base on the node's origin; placed at (10, 5, 1) on a flat sea floor, scaled 3 -> 6 m box
+    write_cube(tmp_path / "cube.glb", nodes=[{"children": [1], "translation": [0.0, 1.0, 0.0]},
+                                              {"mesh": 0, "scale": [2.0, 2.0, 2.0]}])
+    np.save(tmp_path / "flat.npy", np.full((9, 9), 0.5))
+    base = f'{BARE}[terrain]\nheightmap = "flat.npy"\nsize_m = 256\nheight_range = [-2.0, 0.0]\n'
+    obj = '[[objects]]\ngltf = "cube.glb"\nposition = [10.0, 5.0, 1.0]\nscale = 3.0\nrotation = 0\n'
+    view = dict(eye=(26.0, -12.0, 13.0), look_at=(10.0, 5.0, 3.5), params=FLAT, disable=("vegetation",), **SIZE)
+    frame = renderer.render(Settings.from_scene(_scene(tmp_path, base + obj), **view))
+    p, _ = _positions(frame, renderer.capture)
+    empty = renderer.render(Settings.from_scene(_scene(tmp_path, base), **view))
+    p0, _ = _positions(empty, renderer.capture)
+    mask = np.linalg.norm(p - p0, axis=-1) > 0.05          # pixels the cube changed
+    lo, hi = np.array([7.0, 2.0, 1.0]), np.array([13.0, 8.0, 7.0])
+    inside = np.all((p[mask] > lo - 0.1) & (p[mask] < hi + 0.1), axis=1)
+    assert mask.sum() > 200 and inside.mean() > 0.99
+    # its footprint on screen is the numpy projection of the box's corners
+    corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    clip = corners @ frame.camera.view_proj().T
+    ndc = clip[:, :2] / clip[:, 3:4]
+    px = (ndc[:, 0] + 1) / 2 * SIZE["width"]
+    py = (1 - ndc[:, 1]) / 2 * SIZE["height"]
+    ys, xs = np.nonzero(mask)
+    assert abs(xs.min() - px.min()) < 1.5 and abs(xs.max() + 1 - px.max()) < 1.5
+    assert abs(ys.min() - py.min()) < 1.5 and abs(ys.max() + 1 - py.max()) < 1.5
+    # the material: rough, non-metal -> atoll's rock, tinted by the texture's mean colour
+    kinds = [k for k in frame.scene.placement.instances if k.startswith("gltf:")]
+    assert kinds == ["gltf:cube.glb#0"]
+    colour = frame.image[mask][:, :3].astype(float).mean(0)
+    assert colour[0] > colour[2] * 1.2, "the orange-red texture tints it"
+
+
+def _run(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "atoll", *args], capture_output=True, text=True, cwd=cwd,
+                          timeout=120)
+
+
+def test_cli_corrupt_glb_and_unknown_key_give_one_line(tmp_path):
+    glb = write_cube(tmp_path / "cube.glb").read_bytes()
+    (tmp_path / "broken.glb").write_bytes(glb[: len(glb) // 2])
+    bad_glb = _scene(tmp_path, '[[objects]]\ngltf = "broken.glb"\nposition = [0, 0]\n')
+    unknown = tmp_path / "unknown.toml"
+    unknown.write_text('[terrain]\nseed = 2\n\n[weather]\nfgo = 0.1\n')
+    for scene, want in ((bad_glb, "scene.toml:2: objects[0].gltf: glTF "), (unknown, "unknown.toml:5: weather.fgo:")):
+        out = tmp_path / "out.png"
+        r = _run("render", "--scene", str(scene), "--width", "64", "--height", "36", "--out", str(out), cwd=tmp_path)
+        assert r.returncode == 2, r.stderr
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("atoll: error: ") and want in lines[0], r.stderr
+        assert "truncated" in lines[0] or scene == unknown
+        assert not out.exists()
