@@ -44,7 +44,9 @@ def write_mesh_gltf(path: Path, pos, nrm, uv, idx, *, nodes=None, texture=True,
                     base_colour=(1.0, 1.0, 1.0, 1.0), metallic=0.0, roughness=0.9) -> Path:
     """A .glb or .gltf (by suffix) of one mesh; nodes: list of dicts (translation, scale,
     rotation, children, mesh) else one node with the mesh."""
-    blobs = [pos.tobytes(), nrm.tobytes(), uv.tobytes(), idx.tobytes()]
+    arrays = {"POSITION": (pos, "VEC3"), "NORMAL": (nrm, "VEC3"), "TEXCOORD_0": (uv, "VEC2")}
+    arrays = {k: v for k, v in arrays.items() if v[0] is not None}   # nrm=None: no normals
+    blobs = [a.tobytes() for a, _ in arrays.values()] + [idx.tobytes()]
     if texture:
         blobs.append(_png((200, 60, 30)))
     views, offset = [], 0
@@ -52,23 +54,23 @@ def write_mesh_gltf(path: Path, pos, nrm, uv, idx, *, nodes=None, texture=True,
         views.append(pygltflib.BufferView(buffer=0, byteOffset=offset, byteLength=len(b)))
         offset += (len(b) + 3) // 4 * 4
     data = b"".join(b + b"\0" * ((4 - len(b) % 4) % 4) for b in blobs)
-    acc = [
-        pygltflib.Accessor(bufferView=0, componentType=pygltflib.FLOAT, count=len(pos), type="VEC3",
-                           min=pos.min(0).tolist(), max=pos.max(0).tolist()),
-        pygltflib.Accessor(bufferView=1, componentType=pygltflib.FLOAT, count=len(nrm), type="VEC3"),
-        pygltflib.Accessor(bufferView=2, componentType=pygltflib.FLOAT, count=len(uv), type="VEC2"),
-        pygltflib.Accessor(bufferView=3, componentType=pygltflib.UNSIGNED_SHORT if idx.dtype == np.uint16
-                           else pygltflib.UNSIGNED_INT, count=len(idx), type="SCALAR"),
-    ]
+    acc = [pygltflib.Accessor(bufferView=k, componentType=pygltflib.FLOAT, count=len(a), type=t,
+                              min=a.min(0).tolist() if name == "POSITION" else None,
+                              max=a.max(0).tolist() if name == "POSITION" else None)
+           for k, (name, (a, t)) in enumerate(arrays.items())]
+    acc.append(pygltflib.Accessor(bufferView=len(arrays), count=len(idx), type="SCALAR",
+                                  componentType=pygltflib.UNSIGNED_SHORT if idx.dtype == np.uint16
+                                  else pygltflib.UNSIGNED_INT))
     pbr = pygltflib.PbrMetallicRoughness(baseColorFactor=list(base_colour), metallicFactor=metallic,
                                          roughnessFactor=roughness)
     g = pygltflib.GLTF2(
         asset=pygltflib.Asset(version="2.0"), scene=0, accessors=acc, bufferViews=views,
         meshes=[pygltflib.Mesh(primitives=[pygltflib.Primitive(
-            attributes=pygltflib.Attributes(POSITION=0, NORMAL=1, TEXCOORD_0=2), indices=3, material=0)])],
+            attributes=pygltflib.Attributes(**{name: k for k, name in enumerate(arrays)}), indices=len(arrays),
+            material=0)])],
         materials=[pygltflib.Material(pbrMetallicRoughness=pbr)])
     if texture:
-        g.images = [pygltflib.Image(bufferView=4, mimeType="image/png")]
+        g.images = [pygltflib.Image(bufferView=len(arrays) + 1, mimeType="image/png")]
         g.textures = [pygltflib.Texture(source=0)]
         pbr.baseColorTexture = pygltflib.TextureInfo(index=0)
     nodes = nodes or [{"mesh": 0}]

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from atoll.api import Settings
+from atoll.api import Renderer, Settings
 from atoll.errors import UsageError
 from atoll.scene.scene_file import ISLAND, load, locate, parse
 
@@ -84,6 +84,7 @@ def test_cone_heightmap_renders_with_its_heights(renderer, tmp_path):
     Image.fromarray(np.round(_cone_values() * 65535).astype(np.uint16)).save(png)   # 16-bit greyscale
     path = _scene(tmp_path, f'{BARE}sea_level = {SEA}\n[terrain]\nheightmap = "cone.png"\n'
                             f'size_m = {CONE_SIZE}\nheight_range = [{LOW}, {HIGH}]\n')
+    renderer.render(Settings(disable=("vegetation",), **SIZE))   # another scene first, the same passes
     frame = renderer.render(Settings.from_scene(path, eye=(230.0, -210.0, 120.0), look_at=(0.0, 0.0, 25.0),
                                                 params=FLAT, disable=("vegetation",), **SIZE))
     p, hit = _positions(frame, renderer.capture)
@@ -96,6 +97,10 @@ def test_cone_heightmap_renders_with_its_heights(renderer, tmp_path):
     assert np.median(err) < 0.1 and np.percentile(err, 95) < 1.0
     # the sea level moved the terrain, not the water: the shore is where the cone crosses SEA
     assert np.abs(frame.scene.terrain.height_at(0.0, 0.0) - (HIGH - SEA)) < 0.5
+    # a renderer that drew another scene before draws the same frame as a fresh one (no pass
+    # keeps the last terrain's state: reflection and caustics pick patches in their setup)
+    fresh = Renderer(gpu=renderer.gpu).render(frame.settings)
+    assert np.array_equal(fresh.image, frame.image)
 
 
 @pytest.mark.parametrize("fmt", ["npy", "raw"])
@@ -152,6 +157,10 @@ def test_locate_finds_keys_in_tables_arrays_and_inline_tables():
     ('[cameras]\ncove = { eye = [1, 2, 3], look_at = "up" }\n', "s.toml:2: cameras.cove.look_at: expected [x, y, z]"),
     ('[passes.bloom]\nthreshhold = 1\n', "s.toml:2: passes.bloom.threshhold: unknown parameter"),
     ('[weather]\nfog = true\n', "s.toml:2: weather.fog: expected a fog density per metre 0..1, got a boolean"),
+    ('camera = "cove"\n[cameras.bay]\neye = [1, 2, 3]\nlook_at = [0, 0, 0]\n',
+     "s.toml:1: camera: expected a camera preset (overview, beach, summit, sea, bay), got 'cove'"),
+    ('[[objects]]\nkind = "crate"\nscale = [1, 2]\n', "s.toml:3: objects[0].scale: expected a scale, or [x, y, z]"),
+    ('\n[[objects]]\nkind = "crate"\n', "s.toml:2: objects[0]: needs a position"),
     ('[sun\ntime = "10:00"\n', "s.toml: invalid TOML: Expected ']' at the end of a table declaration (at line 1, column 5)"),
 ])
 def test_scene_file_errors_name_file_line_and_key(tmp_path, text, want):
@@ -219,3 +228,49 @@ def test_cli_corrupt_glb_and_unknown_key_give_one_line(tmp_path):
         assert len(lines) == 1 and lines[0].startswith("atoll: error: ") and want in lines[0], r.stderr
         assert "truncated" in lines[0] or scene == unknown
         assert not out.exists()
+
+
+def test_gltf_nodes_compose_and_repeated_meshes_are_instances(tmp_path):
+    from atoll.scene.gltf import load_gltf
+    from atoll.scene.heightmap import heightmap_grid
+    from atoll.scene.scene_objects import scene_placement
+    from atoll.scene.terrain import build_terrain
+
+    # one mesh under two nodes: a parent moved +2 along glTF X and turned 90 degrees about glTF Y
+    # (quaternion), with two children at +1 / -1 along its X; metallic and smooth -> a metal
+    q = [0.0, np.sin(np.pi / 4), 0.0, np.cos(np.pi / 4)]
+    nodes = [{"translation": [2.0, 0.0, 0.0], "rotation": q, "children": [1, 2]},
+             {"mesh": 0, "translation": [1.0, 0.0, 0.0]}, {"mesh": 0, "translation": [-1.0, 0.0, 0.0]}]
+    path = write_cube(tmp_path / "pair.gltf", nodes=nodes, texture=False, metallic=1.0, roughness=0.3,
+                      base_colour=(0.2, 0.4, 0.6, 1.0))
+    m = load_gltf(path)
+    assert len(m.primitives) == 1 and len(m.instances[0]) == 2
+    assert m.primitives[0].material == "gun_metal" and m.primitives[0].tint == (0.2, 0.4, 0.6, 1.0)
+    # glTF (x, y, z) -> atoll (x, -z, y); the turn about +Y takes the children's X onto -Z
+    centres = sorted(tuple(np.round(i[:3, 3], 6)) for i in m.instances[0])
+    assert centres == [(2.0, -1.0, 0.0), (2.0, 1.0, 0.0)]
+    # two scene objects of the model: one kind, four instances, tints multiplied
+    spec = parse(f'{BARE}[[objects]]\ngltf = "pair.gltf"\nposition = [0, 0, 5]\n'
+                 f'[[objects]]\ngltf = "pair.gltf"\nposition = [10, 0, 5]\ntint = [0.5, 1, 1]\n', tmp_path / "s.toml")
+    h, spacing = heightmap_grid(np.zeros((3, 3)), 256.0, -1.0, 0.0)
+    placed = scene_placement(build_terrain(h, spacing, 1), spec)
+    assert list(placed.instances) == ["gltf:pair.gltf#0"]
+    assert len(placed.instances["gltf:pair.gltf#0"]) == 4
+    assert np.allclose(placed.tints["gltf:pair.gltf#0"][2], (0.1, 0.4, 0.6, 1.0))
+    assert np.allclose(placed.instances["gltf:pair.gltf#0"][2][:3, 3], (12.0, -1.0, 5.0))
+
+
+def test_gltf_without_normals_or_tangents_gets_computed_ones(tmp_path):
+    from atoll.scene.gltf import load_gltf
+
+    from gltf_cube import cube_arrays, write_mesh_gltf
+
+    pos, nrm, uv, idx = cube_arrays()
+    path = write_mesh_gltf(tmp_path / "c.glb", pos, None, uv, idx, texture=False)
+    v = load_gltf(path).primitives[0].vertices
+    # computed normals: the faces' own (each face has its 4 vertices)
+    assert np.allclose(v["normal"], nrm, atol=1e-6)
+    # computed tangents: unit, perpendicular to the normal, along +u of the face
+    t = v["tangent"][:, :3]
+    assert np.allclose(np.linalg.norm(t, axis=1), 1, atol=1e-5) and np.allclose((t * v["normal"]).sum(1), 0, atol=1e-5)
+    assert np.all(np.abs(v["tangent"][:, 3]) == 1)

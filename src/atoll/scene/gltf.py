@@ -117,6 +117,8 @@ def _read(path: Path) -> GltfModel:
         raise _Bad("no JSON chunk")
     if not str(getattr(g.asset, "version", "2.0") or "2.0").startswith("2"):
         raise _Bad(f"glTF version {g.asset.version}: only 2.0 is supported")
+    if g.extensionsRequired:   # e.g. Draco or meshopt compression: the accessors cannot be read
+        raise _Bad(f"needs glTF extensions {', '.join(g.extensionsRequired)} (not supported)")
     buffers = [_buffer(g, b, path) for b in g.buffers]
     reader = _Accessors(g, buffers)
 
@@ -129,7 +131,7 @@ def _read(path: Path) -> GltfModel:
                 model.skipped += 1
                 continue
             kinds[mi].append(len(model.primitives))
-            model.primitives.append(_primitive(g, reader, prim, path))
+            model.primitives.append(_primitive(reader, prim, path))
             model.instances.append(np.zeros((0, 4, 4)))
     if not model.primitives:
         raise _Bad("no triangle meshes")
@@ -217,7 +219,7 @@ def _attribute(reader, prim, name: str, width: int, count: int | None = None):
     return out
 
 
-def _primitive(g, reader, prim, path: Path) -> Primitive:
+def _primitive(reader, prim, path: Path) -> Primitive:
     from .objects import OBJECT_VERTEX, MAT, smooth_normals, uv_tangents
 
     pos = _attribute(reader, prim, "POSITION", 3)
@@ -243,14 +245,15 @@ def _primitive(g, reader, prim, path: Path) -> Primitive:
     tan = _attribute(reader, prim, "TANGENT", 4, n)
     if tan is None:
         tan = uv_tangents(pos, nrm, uv, idx)
-    material, tint = _material(g, prim.material, path)
+    material, tint = _material(reader, prim.material, path)
     v = np.zeros(n, OBJECT_VERTEX)
     v["position"], v["normal"], v["uv"], v["tangent"] = pos, nrm, uv, tan
     v["material"] = MAT[material]
     return Primitive(v, idx, tint, material)
 
 
-def _material(g, index, path: Path) -> tuple[str, tuple]:
+def _material(reader, index, path: Path) -> tuple[str, tuple]:
+    g = reader.g
     if index is None:
         return "container_paint", (1.0, 1.0, 1.0, 1.0)   # glTF's default: white, metallic 1, rough 1
     if not 0 <= index < len(g.materials):
@@ -260,21 +263,22 @@ def _material(g, index, path: Path) -> tuple[str, tuple]:
     rough = 1.0 if pbr is None or pbr.roughnessFactor is None else float(pbr.roughnessFactor)
     tint = np.array(pbr.baseColorFactor if pbr is not None and pbr.baseColorFactor else (1, 1, 1, 1), np.float64)
     if pbr is not None and pbr.baseColorTexture is not None:
-        tint[:3] *= _texture_mean(g, pbr.baseColorTexture.index, path)
+        tint[:3] *= _texture_mean(reader, pbr.baseColorTexture.index, path)
     name = min(MATERIALS, key=lambda m: math.dist(MATERIAL_PBR[m], (metal, rough)))
     return name, tuple(float(x) for x in tint)
 
 
-def _texture_mean(g, tex_index, path: Path) -> np.ndarray:
+def _texture_mean(reader, tex_index, path: Path) -> np.ndarray:
     """The mean linear RGB of a base-colour texture (sRGB decoded)."""
     from PIL import Image
 
+    g = reader.g
     try:
         img = g.images[g.textures[tex_index].source]
     except (IndexError, TypeError):
         raise _Bad(f"texture {tex_index} or its image does not exist") from None
     if img.bufferView is not None:
-        buf, start, _ = _Accessors(g, [_buffer(g, b, path) for b in g.buffers]).view_bytes(img.bufferView)
+        buf, start, _ = reader.view_bytes(img.bufferView)
         raw = buf[start:start + g.bufferViews[img.bufferView].byteLength]
     elif img.uri and img.uri.startswith("data:"):
         raw = base64.b64decode(img.uri.split(",", 1)[1])

@@ -119,13 +119,13 @@ def _vec(n, what=None, lo=-1e7, hi=1e7, allow=()):
     return check
 
 
-def _vec3_or_number(what):
+def _vec3_or_number(what, spread):
+    """[x, y, z], or one number that `spread` turns into three (a uniform scale, a yaw)."""
     vec = _vec(3, what)
 
     def check(v):
         if isinstance(v, (int, float)) and not isinstance(v, bool):
-            x = _number(v, what=what)
-            return (x, x, x) if "scale" in what else (0.0, 0.0, x)
+            return spread(_number(v, what=what))
         return vec(v)
     return check
 
@@ -184,8 +184,8 @@ SCHEMA = {
         "kind": _str(f"a built-in kind ({', '.join(S.OBJECT_KINDS)})", S.OBJECT_KINDS),
         "gltf": _str("a .gltf or .glb file name"),
         "position": _vec(3, "[x, y] (on the ground) or [x, y, z] in metres", allow=(2,)),
-        "rotation": _vec3_or_number("degrees about Z, or [x, y, z] degrees"),
-        "scale": _vec3_or_number("a scale, or [x, y, z] scales"),
+        "rotation": _vec3_or_number("degrees about Z, or [x, y, z] degrees", lambda a: (0.0, 0.0, a)),
+        "scale": _vec3_or_number("a scale, or [x, y, z] scales", lambda k: (k, k, k)),
         "tint": COLOUR,
     }],
     "lights": [{
@@ -287,6 +287,8 @@ def parse(text: str, path: Path) -> S.SceneSpec:
     for i, o in enumerate(d.get("objects", [])):
         if ("kind" in o) == ("gltf" in o):
             r.fail(("objects", i), "needs exactly one of kind = \"...\" or gltf = \"...\"")
+        if "position" not in o:
+            r.fail(("objects", i), "needs a position = [x, y] (on the ground) or [x, y, z]")
         if "gltf" in o:
             o["gltf"] = r.file(o["gltf"], ("objects", i, "gltf"))
             from .gltf import load_gltf
@@ -309,6 +311,11 @@ def parse(text: str, path: Path) -> S.SceneSpec:
             r.fail(("cameras", name, "look_at"), "must differ from eye")
         cameras.append((name, c["eye"], c["look_at"]))
 
+    from .scene import PRESET_ABOUT
+
+    names = list(PRESET_ABOUT) + [c[0] for c in cameras]
+    if d.get("camera", "overview") not in names:
+        r.fail(("camera",), f"expected a camera preset ({', '.join(names)}), got {d['camera']!r}")
     settings = {SUN_SETTINGS[k]: v for k, v in d.get("sun", {}).items()}
     settings.update({k: d[k] for k in ("camera", "quality", "exposure") if k in d})
     if "seed" in t:
