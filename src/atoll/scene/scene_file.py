@@ -268,6 +268,8 @@ def parse(text: str, path: Path) -> S.SceneSpec:
     t = d.get("terrain", {})
     if "heightmap" in t:
         t["heightmap"] = r.file(t["heightmap"], ("terrain", "heightmap"))
+        st = Path(t["heightmap"]).stat()
+        t["stamp"] = (st.st_mtime_ns, st.st_size)
     elif any(k in t for k in ("height_range", "raw_width", "raw_height", "raw_dtype")):
         r.fail(("terrain", next(k for k in t if k.startswith(("height_", "raw_")))), "only with a heightmap")
     if "height_range" in t and not t["height_range"][0] < t["height_range"][1]:

@@ -2,12 +2,12 @@
 island_objects = false) plus the file's [[objects]], built-in kinds or glTF models, as instances
 in one Placement. Each glTF primitive is a kind of its own (`gltf:FILE#K`), however many objects
 use the model; a file object's matrix is translate x rotate (X, then Y, then Z) x scale, and a
-model's node matrices come after it.
+model's node matrices come after it. Objects are grouped by kind in numpy: no Python loop per
+object.
 """
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
@@ -18,22 +18,27 @@ from .spec import ObjectSpec, SceneSpec
 _CACHE: dict = {}
 
 
-def object_matrix(o: ObjectSpec, terrain, sea_level: float) -> np.ndarray:
-    """The model matrix of a scene-file object in world space (water at z = 0). A 2D position
-    stands the object on the terrain (the sea floor under water)."""
-    x, y = o.position[:2]
-    if len(o.position) == 3:
-        z = o.position[2] - sea_level
-    else:
-        z = float(np.nan_to_num(terrain.height_at(x, y), nan=0.0))
-    rx, ry, rz = (math.radians(a) for a in o.rotation)
-    cx, sx, cy, sy, cz, sz = math.cos(rx), math.sin(rx), math.cos(ry), math.sin(ry), math.cos(rz), math.sin(rz)
-    rot_x = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
-    rot_y = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
-    rot_z = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
-    m = np.eye(4)
-    m[:3, :3] = rot_z @ rot_y @ rot_x @ np.diag(o.scale)
-    m[:3, 3] = (x, y, z)
+def object_matrices(objects, terrain, sea_level: float) -> np.ndarray:
+    """(N, 4, 4) world matrices (water at z = 0) of scene-file objects. A 2D position stands the
+    object on the terrain (the sea floor under water)."""
+    pos = np.array([tuple(o.position[:2]) + (o.position[2] - sea_level if len(o.position) == 3 else np.nan,)
+                    for o in objects], np.float64).reshape(-1, 3)
+    ground = np.nan_to_num(terrain.height_at(pos[:, 0], pos[:, 1]), nan=0.0)
+    pos[:, 2] = np.where(np.isnan(pos[:, 2]), ground, pos[:, 2])
+    rx, ry, rz = np.radians(np.array([o.rotation for o in objects], np.float64).reshape(-1, 3)).T
+    one = np.ones_like(rx)
+
+    def rot(c, s, axes):   # rotation matrices about one axis, (N, 3, 3)
+        m = np.zeros((len(c), 3, 3))
+        (i, j), k = axes, 3 - sum(axes)
+        m[:, i, i], m[:, i, j], m[:, j, i], m[:, j, j], m[:, k, k] = c, -s, s, c, one
+        return m
+
+    r = (rot(np.cos(rz), np.sin(rz), (0, 1)) @ rot(np.cos(ry), -np.sin(ry), (0, 2))
+         @ rot(np.cos(rx), np.sin(rx), (1, 2)))
+    m = np.zeros((len(pos), 4, 4))
+    m[:, :3, :3] = r * np.array([o.scale for o in objects], np.float64).reshape(-1, 1, 3)
+    m[:, :3, 3], m[:, 3, 3] = pos, 1.0
     return m
 
 
@@ -66,18 +71,23 @@ def _build(terrain, spec: SceneSpec) -> Placement:
         placed = Placement(meshes, campfire=None)
     inst = {k: [m] if len(m) else [] for k, m in placed.instances.items()}
     tint = {k: [t] if len(t) else [] for k, t in placed.tints.items()}
-    for o in spec.objects:
-        world = object_matrix(o, terrain, spec.sea_level)
-        colour = np.array([*o.tint, 1.0])
-        if o.kind:
-            parts = [(o.kind, world[None], colour[None])]
-        else:
-            m = models[o.gltf]
-            parts = [(gltf_kind(o.gltf, k), world @ m.instances[k], colour * p.tint)
+    objs = spec.objects
+    world = object_matrices(objs, terrain, spec.sea_level) if objs else np.zeros((0, 4, 4))
+    colour = np.array([(*o.tint, 1.0) for o in objs], np.float64).reshape(-1, 4)
+    # per kind (built-in or glTF primitive), not per object: every object of it at once
+    source = np.array([o.kind or o.gltf for o in objs], object)
+    for name in dict.fromkeys(source):
+        sel = source == name
+        if name in models:
+            m = models[name]
+            parts = [(gltf_kind(name, k), world[sel][:, None] @ m.instances[k][None], colour[sel][:, None] * p.tint)
                      for k, p in enumerate(m.primitives) if len(m.instances[k])]
+        else:
+            parts = [(name, world[sel], colour[sel])]
         for kind, mats, colours in parts:
             inst.setdefault(kind, []).append(np.asarray(mats, np.float32).reshape(-1, 4, 4))
-            tint.setdefault(kind, []).append(np.broadcast_to(np.asarray(colours, np.float32), (len(mats), 4)))
+            colours = np.broadcast_to(colours, mats.shape[:-2] + (4,))   # one tint per instance
+            tint.setdefault(kind, []).append(np.asarray(colours, np.float32).reshape(-1, 4))
     placed.instances = {k: np.concatenate(v) if v else np.zeros((0, 4, 4), np.float32) for k, v in inst.items()}
     placed.tints = {k: np.concatenate(v) if v else np.zeros((0, 4), np.float32) for k, v in tint.items()}
     return placed
