@@ -202,11 +202,25 @@ def test_gltf_cube_renders_where_and_as_big_as_placed(renderer, tmp_path):
     ys, xs = np.nonzero(mask)
     assert abs(xs.min() - px.min()) < 1.5 and abs(xs.max() + 1 - px.max()) < 1.5
     assert abs(ys.min() - py.min()) < 1.5 and abs(ys.max() + 1 - py.max()) < 1.5
-    # the material: rough, non-metal -> atoll's rock, tinted by the texture's mean colour
+    # the material: rough, non-metal -> atoll's rock; its base-colour texture (an orange-red
+    # checker with white texels) is an extra albedo layer: the same cube untextured shows neither
     kinds = [k for k in frame.scene.placement.instances if k.startswith("gltf:")]
-    assert kinds == ["gltf:cube.glb#0"]
-    colour = frame.image[mask][:, :3].astype(float).mean(0)
-    assert colour[0] > colour[2] * 1.2, "the orange-red texture tints it"
+    assert kinds == ["gltf:cube.glb#0"] and len(frame.scene.placement.albedo_layers) == 1
+    write_cube(tmp_path / "plain.glb", texture=False, nodes=[{"children": [1], "translation": [0.0, 1.0, 0.0]},
+                                                             {"mesh": 0, "scale": [2.0, 2.0, 2.0]}])
+    plain = renderer.render(Settings.from_scene(_scene(tmp_path, base + obj.replace("cube.glb", "plain.glb")), **view))
+    textured = frame.image[mask][:, :3].astype(float)
+    assert textured[:, 0].mean() > 1.3 * textured[:, 2].mean(), "orange-red"
+    assert _local_contrast(frame.image, mask) > 2.0 * _local_contrast(plain.image, mask), "the checker's texels show"
+
+
+def _local_contrast(image, mask) -> float:
+    """Mean blue-channel difference between neighbouring pixels inside the mask (white texels
+    on orange differ most in blue; face-to-face lighting changes only at a few edges)."""
+    b = image[..., 2].astype(float)
+    pairs = [(np.abs(b[:, 1:] - b[:, :-1]), mask[:, 1:] & mask[:, :-1]),
+             (np.abs(b[1:] - b[:-1]), mask[1:] & mask[:-1])]
+    return float(np.concatenate([d[m] for d, m in pairs]).mean())
 
 
 def _run(*args, cwd):

@@ -22,7 +22,7 @@ import wgpu
 from ..scene import brdf
 from ..scene.lights import pack_lights
 from ..scene.objects import OBJECT_VERTEX, Placement
-from ..scene.textures import MATERIALS, METAL, build_textures, upload
+from ..scene.textures import MATERIALS, METAL, add_albedo_layers, build_textures, upload
 from .mesh import light_view_layout
 
 OBJECT_VERTEX_LAYOUT = {
@@ -59,14 +59,16 @@ class MaterialTextures:
     stats: dict = field(default_factory=dict)
 
 
-def material_textures(gpu) -> MaterialTextures:
+def material_textures(gpu, albedo_layers=()) -> MaterialTextures:
     """Encode (cached per process) and upload: BC blocks where the adapter has BC and is a real
-    GPU, else the decoded texels (lavapipe samples BC 3.6-4.5x slower than rgba8)."""
+    GPU, else the decoded texels (lavapipe samples BC 3.6-4.5x slower than rgba8). albedo_layers:
+    the scene's extra albedo images (glTF base-colour textures) after the materials' layers."""
     device = gpu.device
     ts = build_textures()
     use_bc = gpu.has("texture-compression-bc") and not gpu.is_software
     t0 = time.perf_counter()
-    tex = {k: upload(device, v, use_bc, f"objects-{k}") for k, v in ts.textures.items()}
+    encoded = dict(ts.textures, albedo=add_albedo_layers(ts.textures["albedo"], list(albedo_layers)))
+    tex = {k: upload(device, v, use_bc, f"objects-{k}") for k, v in encoded.items()}
     d, f = brdf.upload_luts(device)
     sampler = device.create_sampler(label="objects-material", address_mode_u="repeat", address_mode_v="repeat",
                                     mag_filter="linear", min_filter="linear", mipmap_filter="linear",
@@ -120,7 +122,7 @@ class ObjectsGpu:
         rows, self.draws = instance_data(placement)
         self.instances = device.create_buffer_with_data(label="objects-instances", data=rows.tobytes(),
                                                         usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST)
-        self.materials = material_textures(gpu)
+        self.materials = material_textures(gpu, placement.albedo_layers)
         self.lights = device.create_buffer(label="objects-point-lights", size=len(pack_lights([])),
                                            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
         self._binds: dict = {}

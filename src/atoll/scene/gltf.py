@@ -9,9 +9,10 @@ Read with pygltflib; the vertex data comes out of the accessors with numpy (no p
 - glTF is Y-up, atoll Z-up: the model is turned +90 degrees about X ((x, y, z) -> (x, -z, y)).
 - Materials: atoll shades objects with its own procedural materials (scene/textures.py), so a
   glTF PBR metal-rough material picks the nearest one by (metallic, roughness) (MATERIAL_PBR) and
-  its baseColorFactor becomes the instance tint. A baseColorTexture is not sampled: its mean
-  linear colour multiplies the tint (a documented simplification; the albedo array holds only the
-  procedural layers, and the draw path is shared by every object).
+  its baseColorFactor becomes the instance tint. A baseColorTexture replaces that material's
+  albedo: it becomes an extra layer of the objects' albedo array (scene/textures.py
+  add_albedo_layers, resized to the array's 256 x 256, mipped, BC1), sampled at TEXCOORD_0;
+  specular, gloss and normal map stay the atoll material's.
 Malformed, truncated or unsupported files raise UsageError with one line naming the file.
 """
 
@@ -42,8 +43,10 @@ _WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
 class Primitive:
     vertices: np.ndarray          # scene/objects.OBJECT_VERTEX
     indices: np.ndarray           # uint32
-    tint: tuple                   # (r, g, b, a) linear
+    tint: tuple                   # (r, g, b, a) linear: baseColorFactor
     material: str                 # the atoll material it maps to
+    texture: np.ndarray | None = None   # baseColorTexture (h, w, 3) uint8 sRGB
+    texture_id: int | None = None       # its image index in the file (primitives may share one)
 
 
 @dataclass
@@ -245,36 +248,39 @@ def _primitive(reader, prim, path: Path) -> Primitive:
     tan = _attribute(reader, prim, "TANGENT", 4, n)
     if tan is None:
         tan = uv_tangents(pos, nrm, uv, idx)
-    material, tint = _material(reader, prim.material, path)
+    material, tint, image = _material(reader, prim.material, path)
     v = np.zeros(n, OBJECT_VERTEX)
     v["position"], v["normal"], v["uv"], v["tangent"] = pos, nrm, uv, tan
     v["material"] = MAT[material]
-    return Primitive(v, idx, tint, material)
+    return Primitive(v, idx, tint, material, *(image or (None, None)))
 
 
-def _material(reader, index, path: Path) -> tuple[str, tuple]:
+def _material(reader, index, path: Path) -> tuple[str, tuple, tuple | None]:
+    """(nearest atoll material, tint, (base-colour texture, image index) or None)."""
     g = reader.g
-    if index is None:
-        return "container_paint", (1.0, 1.0, 1.0, 1.0)   # glTF's default: white, metallic 1, rough 1
+    if index is None:   # glTF's default material: white, metallic 1, rough 1
+        return min(MATERIALS, key=lambda m: math.dist(MATERIAL_PBR[m], (1.0, 1.0))), (1.0, 1.0, 1.0, 1.0), None
     if not 0 <= index < len(g.materials):
         raise _Bad(f"material {index} does not exist")
     pbr = g.materials[index].pbrMetallicRoughness
     metal = 1.0 if pbr is None or pbr.metallicFactor is None else float(pbr.metallicFactor)
     rough = 1.0 if pbr is None or pbr.roughnessFactor is None else float(pbr.roughnessFactor)
     tint = np.array(pbr.baseColorFactor if pbr is not None and pbr.baseColorFactor else (1, 1, 1, 1), np.float64)
+    image = None
     if pbr is not None and pbr.baseColorTexture is not None:
-        tint[:3] *= _texture_mean(reader, pbr.baseColorTexture.index, path)
+        image = _texture(reader, pbr.baseColorTexture.index, path)
     name = min(MATERIALS, key=lambda m: math.dist(MATERIAL_PBR[m], (metal, rough)))
-    return name, tuple(float(x) for x in tint)
+    return name, tuple(float(x) for x in tint), image
 
 
-def _texture_mean(reader, tex_index, path: Path) -> np.ndarray:
-    """The mean linear RGB of a base-colour texture (sRGB decoded)."""
+def _texture(reader, tex_index, path: Path) -> tuple[np.ndarray, int]:
+    """(the base-colour texture's RGB as uint8, its image index)."""
     from PIL import Image
 
     g = reader.g
     try:
-        img = g.images[g.textures[tex_index].source]
+        source = g.textures[tex_index].source
+        img = g.images[source]
     except (IndexError, TypeError):
         raise _Bad(f"texture {tex_index} or its image does not exist") from None
     if img.bufferView is not None:
@@ -288,11 +294,10 @@ def _texture_mean(reader, tex_index, path: Path) -> np.ndarray:
         raise _Bad(f"image {img.uri!r} not found")
     try:
         with Image.open(io.BytesIO(raw)) as im:
-            rgb = np.asarray(im.convert("RGB"), np.float64) / 255.0
+            rgb = np.asarray(im.convert("RGB"), np.uint8)
     except Exception as e:
         raise _Bad(f"image of texture {tex_index} is unreadable ({e})") from None
-    lin = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)
-    return lin.reshape(-1, 3).mean(0)
+    return rgb, source
 
 
 def _local(node) -> np.ndarray:

@@ -235,6 +235,7 @@ class Placement:
     campfire: tuple = (0.0, 0.0, 0.0)
     shore_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     hut: tuple = (0.0, 0.0, 0.0, 0.0)
+    albedo_layers: list = field(default_factory=list)   # extra albedo images (glTF textures), by slot - 1
 
     def count(self) -> int:
         return sum(len(m) for m in self.instances.values())

@@ -13,7 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from .objects import Placement, _place, build_meshes, place_objects
-from .spec import ObjectSpec, SceneSpec
+from .spec import SceneSpec
+from .textures import MATERIALS
 
 _CACHE: dict = {}
 
@@ -42,6 +43,16 @@ def object_matrices(objects, terrain, sea_level: float) -> np.ndarray:
     return m
 
 
+def _with_slot(vertices: np.ndarray, slot: int) -> np.ndarray:
+    """Vertices whose material also names an albedo slot: layer + len(MATERIALS) x slot (the
+    objects shader, shaders/objects_shading.wgsl, splits it again)."""
+    if not slot:
+        return vertices
+    v = vertices.copy()
+    v["material"] += len(MATERIALS) * slot
+    return v
+
+
 def gltf_kind(path: str, k: int) -> str:
     return f"gltf:{Path(path).name}#{k}"
 
@@ -62,13 +73,18 @@ def _build(terrain, spec: SceneSpec) -> Placement:
     if spec.island_objects and not spec.objects:
         return place_objects(terrain)   # the island's own, shared with the particles pass
     models = {o.gltf: load_gltf(o.gltf) for o in spec.objects if o.gltf}
-    extra = {gltf_kind(path, k): (p.vertices, p.indices)
+    # base-colour textures: one extra albedo layer per image, its slot in the vertex material
+    textured = {(path, p.texture_id): p.texture for path, m in models.items() for p in m.primitives
+                if p.texture is not None}
+    layers = {key: slot for slot, key in enumerate(textured, 1)}
+    extra = {gltf_kind(path, k): (_with_slot(p.vertices, layers.get((path, p.texture_id), 0)), p.indices)
              for path, m in models.items() for k, p in enumerate(m.primitives)}
     meshes = build_meshes(extra)
     if spec.island_objects:
         placed = _place(terrain, meshes)
     else:
         placed = Placement(meshes, campfire=None)
+    placed.albedo_layers = list(textured.values())
     inst = {k: [m] if len(m) else [] for k, m in placed.instances.items()}
     tint = {k: [t] if len(t) else [] for k, t in placed.tints.items()}
     objs = spec.objects

@@ -309,6 +309,24 @@ def build_textures(size: int = SIZE, seed: int = 7) -> TextureSet:
     return out
 
 
+def add_albedo_layers(tex: EncodedTexture, images: list[np.ndarray]) -> EncodedTexture:
+    """The albedo array with more layers after the materials' own: (h, w, 3 or 4) uint8 sRGB
+    images (glTF base-colour textures), resized to the array's size, mipped and BC1-encoded like
+    the procedural layers. The objects shader picks them by the vertex material's albedo slot."""
+    from PIL import Image
+
+    if not images:
+        return tex
+    base = np.stack([np.asarray(Image.fromarray(np.ascontiguousarray(im[..., :3])).convert("RGB")
+                                .resize((tex.size, tex.size), Image.Resampling.LANCZOS), np.float64) / 255.0
+                     for im in images])
+    base = np.concatenate([base, np.ones(base.shape[:-1] + (1,))], -1)
+    extra = _encode_levels(mip_chain(base), tex.kind)
+    return EncodedTexture(tex.kind, tex.size, tex.layers + extra.layers,
+                          [a + b for a, b in zip(tex.levels, extra.levels)],
+                          [np.concatenate([a, b]) for a, b in zip(tex.sources, extra.sources)])
+
+
 def upload(device, tex: EncodedTexture, use_bc: bool, label: str):
     """A 2D-array texture with all mip levels: BC blocks as they are, or decoded rgba8 / rg8."""
     import wgpu

@@ -34,8 +34,12 @@ fn specular_term(metal: bool, n: vec3f, v: vec3f, l: vec3f, m: f32, f0: vec3f, g
 // Radiance leaving a surface point toward the camera. shadow: R sun, G/B/A lamps (1 = lit).
 fn shade_object(world: vec3f, geo_n: vec3f, tangent: vec4f, uv: vec2f, material: u32, tint: vec3f,
                 shadow: vec4f, occlusion: f32, lights: PointLights) -> vec3f {
-    let layer = i32(material);
-    let base_albedo = textureSample(albedo_tex, material_sampler, uv, layer).rgb * tint;
+    // material = layer + MATERIAL_COUNT x albedo slot: slot k > 0 takes its albedo from the extra
+    // layer MATERIAL_COUNT + k - 1 (a glTF base-colour texture); specular, normal, METAL by layer
+    let slot = i32(material / {{MATERIAL_COUNT}}u);
+    let layer = i32(material % {{MATERIAL_COUNT}}u);
+    let albedo_layer = select(layer, {{MATERIAL_COUNT}} + slot - 1, slot > 0);
+    let base_albedo = textureSample(albedo_tex, material_sampler, uv, albedo_layer).rgb * tint;
     let spec = textureSample(specular_tex, material_sampler, uv, layer);
     let nxy = textureSample(normal_tex, material_sampler, uv, layer).rg * 2.0 - 1.0;
     let nz = sqrt(clamp(1.0 - dot(nxy, nxy), 0.0, 1.0));
