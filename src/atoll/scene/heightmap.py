@@ -35,7 +35,7 @@ def read_values(path: str | Path, width: int | None = None, height: int | None =
         _fail(path, "no such file")
     ext = p.suffix.lower()
     if ext == ".png":
-        from PIL import Image, UnidentifiedImageError
+        from PIL import Image
 
         try:
             with Image.open(p) as im:
@@ -43,7 +43,9 @@ def read_values(path: str | Path, width: int | None = None, height: int | None =
                 if mode not in ("I;16", "I;16B", "I;16L", "I"):
                     _fail(path, f"not a 16-bit greyscale PNG (mode {mode})")
                 a = np.asarray(im).astype(np.float64)
-        except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as e:
+        except UsageError:
+            raise
+        except Exception as e:   # PIL's errors for broken or huge files (UnidentifiedImageError, DecompressionBombError, ...)
             _fail(path, f"not a readable PNG ({e})")
         if mode == "I" and (a.min() < 0 or a.max() > 65535):
             _fail(path, "not a 16-bit greyscale PNG (values outside 0..65535)")
@@ -73,6 +75,8 @@ def read_values(path: str | Path, width: int | None = None, height: int | None =
 def _scaled(path, a: np.ndarray) -> np.ndarray:
     if a.ndim != 2:
         _fail(path, f"shape {a.shape}: expected a 2D array")
+    if a.dtype.kind == "i" and a.size and a.min() < 0:
+        _fail(path, f"negative values ({a.min()}): expected 0 (low) up to the dtype's maximum (high)")
     if a.dtype.kind in "ui":
         return a.astype(np.float64) / (255.0 if a.dtype.itemsize == 1 else 65535.0 if a.dtype.itemsize == 2
                                        else float(np.iinfo(a.dtype).max))
