@@ -98,7 +98,7 @@ def test_cone_heightmap_renders_with_its_heights(renderer, tmp_path):
     # the sea level moved the terrain, not the water: the shore is where the cone crosses SEA
     assert np.abs(frame.scene.terrain.height_at(0.0, 0.0) - (HIGH - SEA)) < 0.5
     # a renderer that drew another scene before draws the same frame as a fresh one (no pass
-    # keeps the last terrain's state: reflection and caustics pick patches in their setup)
+    # keeps the last terrain's state: reflection and caustics pick their patches per terrain)
     fresh = Renderer(gpu=renderer.gpu).render(frame.settings)
     assert np.array_equal(fresh.image, frame.image)
 

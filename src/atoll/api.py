@@ -156,7 +156,6 @@ class Renderer:
             self.ctx.scene_gpu = SceneGpu(upload_mesh(self.gpu.device, t.vertices, t.indices, "terrain"))
             self.ctx.objects_gpu = ObjectsGpu(self.gpu, scene.placement)  # hut, barrels, rocks, glTF (gpu/objects.py)
             self._world = world
-            self._size = None   # passes keep per-terrain state from setup (reflection, caustics): set up again
         self.ctx.scene = scene
         preset = presets.get(s.quality or presets.default_preset(self.gpu.is_software))
         self.ctx.preset = preset

@@ -60,8 +60,15 @@ class CausticsPass(Pass):
             {"binding": 3, "resource": ctx.view("wave_displacement")},
             {"binding": 4, "resource": ctx.view("wave_slope")},
             {"binding": 5, "resource": sampler}])
-        low = [p for p in ctx.scene.terrain.patches if p.aabb_min[2] < WATER_LEVEL + MAX_HEIGHT]
-        self.wet = {tuple(r): (np.asarray(p.aabb_min), np.asarray(p.aabb_max)) for p in low for r in p.lod_ranges}
+        self._terrain = None   # the patches near the water: picked per terrain in encode
+
+    def _wet(self, terrain) -> dict:
+        """{LOD range: AABB} of the patches reaching below the highest waves, once per terrain."""
+        if self._terrain is not terrain:
+            low = [p for p in terrain.patches if p.aabb_min[2] < WATER_LEVEL + MAX_HEIGHT]
+            self.wet = {tuple(r): (np.asarray(p.aabb_min), np.asarray(p.aabb_max)) for p in low for r in p.lod_ranges}
+            self._terrain = terrain
+        return self.wet
 
     def encode(self, ctx, encoder) -> None:
         ctx.params_buffer()
@@ -71,8 +78,9 @@ class CausticsPass(Pass):
         farthest = float(np.sqrt(ctx.param("distance_k") / (0.075 * 0.02)))
         eye = np.asarray(ctx.camera.eye, dtype=np.float64)
         draws = []
+        wet = self._wet(ctx.scene.terrain)
         for d in ctx.terrain_draws:
-            box = self.wet.get(tuple(d))
+            box = wet.get(tuple(d))
             if box is not None and box[1][2] > deepest and \
                     np.linalg.norm(np.maximum(np.maximum(box[0] - eye, 0), eye - box[1])) < farthest:
                 draws.append(d)

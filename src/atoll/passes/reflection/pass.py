@@ -64,9 +64,15 @@ class ReflectionPass(Pass):
         self.binds = [ctx.device.create_bind_group(layout=p.get_bind_group_layout(0), entries=[
             {"binding": 0, "resource": {"buffer": ctx.frame_buffer}},
             {"binding": 1, "resource": {"buffer": self.uniform}}]) for p in (self.terrain, self.sky)]
-        terrain = ctx.scene.terrain
-        # LOD ranges of patches that rise above the water: the rest is clipped away entirely.
-        self.above = {tuple(r) for p in terrain.patches if p.aabb_max[2] > WATER_LEVEL for r in p.lod_ranges}
+        self._terrain = None   # the patches above the water: picked per terrain in encode
+
+    def _above(self, terrain) -> set:
+        """LOD ranges of patches that rise above the water (the rest is clipped away entirely),
+        once per terrain (a Renderer switches terrains with the seed or the scene)."""
+        if self._terrain is not terrain:
+            self.above = {tuple(r) for p in terrain.patches if p.aabb_max[2] > WATER_LEVEL for r in p.lod_ranges}
+            self._terrain = terrain
+        return self.above
 
     def encode(self, ctx, encoder) -> None:
         cam = ctx.camera
@@ -79,7 +85,7 @@ class ReflectionPass(Pass):
         terrain = ctx.scene.terrain
         draws = [d for d in terrain.select_draws(mirrored_eye(cam, WATER_LEVEL), reflection_frustum_planes(cam),
                                                  lod_distance=ctx.param("lod_distance"))
-                 if tuple(d) in self.above]
+                 if tuple(d) in self._above(terrain)]
         rp = ctx.render_pass(
             encoder,
             color_attachments=[{"view": ctx.view("reflection"), "clear_value": (0, 0, 0, 1),
