@@ -60,13 +60,6 @@ class GltfModel:
     def triangles(self) -> int:
         return sum(len(p.indices) // 3 * len(m) for p, m in zip(self.primitives, self.instances))
 
-    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """(min, max) corners of every instance's vertices (model space, Z up)."""
-        pts = [(np.c_[p.vertices["position"], np.ones(len(p.vertices))] @ m.transpose(0, 2, 1))[..., :3].reshape(-1, 3)
-               for p, m in zip(self.primitives, self.instances) if len(m)]
-        allp = np.concatenate(pts)
-        return allp.min(0), allp.max(0)
-
 
 class _Bad(Exception):
     pass
