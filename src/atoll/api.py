@@ -27,8 +27,9 @@ from .graph import FrameContext, FrameGraph, PassStats
 from .graph.params import resolve as resolve_params
 from .images import viewable, write_png
 from .scene.clutter import MAX_CLUTTER, scatter
-from .scene.objects import place_objects
 from .scene.scene import Scene, build_scene
+from .scene.scene_file import load as load_scene_file
+from .scene.spec import SceneSpec
 from .scene.sun import Sun, parse_time
 
 MAX_SIZE = 8192
@@ -63,6 +64,17 @@ class Settings:
     frozen_sea: bool = False             # the sea as ice (shaders/snow.wgsl)
     weapon: bool = False                 # the first-person weapon (passes/weapon), --weapon on|off
     clutter: int = 0                     # distinct boulders scattered over the island (scene/clutter.py)
+    # The scene (scene/spec.py, read from a scene file by scene/scene_file.py); None: the built-in
+    # island with `seed`. Settings.from_scene applies the file's own settings under explicit ones.
+    scene: SceneSpec | None = None
+
+    @classmethod
+    def from_scene(cls, scene: "str | Path | SceneSpec", **overrides) -> "Settings":
+        """Settings for a scene file (or spec): its values over the defaults, `overrides` over
+        its values; its pass parameters under overrides["params"]."""
+        spec = scene if isinstance(scene, SceneSpec) else load_scene_file(scene)
+        params = presets.merge(spec.params_dict(), overrides.pop("params", {}))
+        return cls(**{**spec.settings_dict(), **overrides, "params": params, "scene": spec})
 
     def validate(self, max_size: int = MAX_SIZE) -> None:
         for name in ("width", "height"):
@@ -125,7 +137,7 @@ class Renderer:
             label="frame-uniforms", size=FRAME_UNIFORM_SIZE,
             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
         self.graph: FrameGraph | None = None
-        self._seed: int | None = None
+        self._world: tuple | None = None   # (seed, scene spec's world_key) the GPU geometry is of
         self._clutter: int | None = None
         self._size: tuple[int, int] | None = None
         self.last: Frame | None = None
@@ -140,16 +152,17 @@ class Renderer:
         if self.graph is None or self.graph.disabled != disabled:
             self.graph = FrameGraph(build_passes(), disabled)
             self._size = None
-        scene = build_scene(s.seed, s.sun())
+        scene = build_scene(s.seed, s.sun(), s.scene)
         camera = scene.camera(s.camera, s.eye, s.look_at, aspect=s.width / s.height)
+        world = (s.seed, scene.spec.world_key())
         t = scene.terrain
-        if self._seed != s.seed:
+        if self._world != world:   # a new seed or scene: new terrain on the GPU
             # No opaque sea: passes/ocean draws the water after the opaque pass.
             self.ctx.scene_gpu = SceneGpu(upload_mesh(self.gpu.device, t.vertices, t.indices, "terrain"))
-        if self._seed != s.seed or self._clutter != s.clutter:
-            # hut, barrels, rocks, and the clutter (gpu/objects.py)
-            self.ctx.objects_gpu = ObjectsGpu(self.gpu, place_objects(t), scatter(t, s.clutter) if s.clutter else None)
-            self._seed, self._clutter = s.seed, s.clutter
+        if self._world != world or self._clutter != s.clutter:
+            # hut, barrels, rocks, glTF, and the clutter (gpu/objects.py)
+            self.ctx.objects_gpu = ObjectsGpu(self.gpu, scene.placement, scatter(t, s.clutter) if s.clutter else None)
+            self._world, self._clutter = world, s.clutter
         self.ctx.scene = scene
         preset = presets.get(s.quality or presets.default_preset(self.gpu.is_software))
         self.ctx.preset = preset
@@ -225,7 +238,8 @@ def frame_report(renderer: Renderer, frame: Frame) -> dict:
         passes.append(d)
     return {
         "atoll": __import__("atoll").__version__,
-        "settings": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(frame.settings).items()},
+        "settings": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(frame.settings).items()
+                     if k != "scene"} | {"scene": frame.settings.scene.path if frame.settings.scene else None},
         "adapter": frame.adapter,
         "passes": passes,
         "totals": frame.totals(),
@@ -280,7 +294,7 @@ def run_passes(renderer: Renderer, passes: list, inputs: dict, settings: Setting
     s = settings or Settings()
     w, h = size if size else next(iter(inputs.values()))[0].shape[1::-1]
     s = replace(s, width=w, height=h)
-    scene = scene or build_scene(s.seed, s.sun())
+    scene = scene or build_scene(s.seed, s.sun(), s.scene)
     camera = camera or scene.camera(s.camera, s.eye, s.look_at, aspect=w / h)
     graph = FrameGraph([Feed(inputs)] + list(passes), frozenset(disable))
     ctx = FrameContext(gpu=renderer.gpu, frame_buffer=renderer.ctx.frame_buffer, scene=scene,

@@ -30,7 +30,7 @@ from ..scene.lights import pack_lights
 from ..scene.clutter import Clutter
 from ..scene.light_space import frustum_planes
 from ..scene.objects import OBJECT_VERTEX, Placement
-from ..scene.textures import MATERIALS, METAL, build_textures, upload
+from ..scene.textures import MATERIALS, METAL, add_albedo_layers, build_textures, upload
 from .mesh import light_view_layout
 
 OBJECT_VERTEX_LAYOUT = {
@@ -68,14 +68,16 @@ class MaterialTextures:
     stats: dict = field(default_factory=dict)
 
 
-def material_textures(gpu) -> MaterialTextures:
+def material_textures(gpu, albedo_layers=()) -> MaterialTextures:
     """Encode (cached per process) and upload: BC blocks where the adapter has BC and is a real
-    GPU, else the decoded texels (lavapipe samples BC 3.6-4.5x slower than rgba8)."""
+    GPU, else the decoded texels (lavapipe samples BC 3.6-4.5x slower than rgba8). albedo_layers:
+    the scene's extra albedo images (glTF base-colour textures) after the materials' layers."""
     device = gpu.device
     ts = build_textures()
     use_bc = gpu.has("texture-compression-bc") and not gpu.is_software
     t0 = time.perf_counter()
-    tex = {k: upload(device, v, use_bc, f"objects-{k}") for k, v in ts.textures.items()}
+    encoded = dict(ts.textures, albedo=add_albedo_layers(ts.textures["albedo"], list(albedo_layers)))
+    tex = {k: upload(device, v, use_bc, f"objects-{k}") for k, v in encoded.items()}
     d, f = brdf.upload_luts(device)
     sampler = device.create_sampler(label="objects-material", address_mode_u="repeat", address_mode_v="repeat",
                                     mag_filter="linear", min_filter="linear", mipmap_filter="linear",
@@ -123,6 +125,8 @@ def instance_data(placement: Placement, clutter: Clutter | None = None, index_ba
         recs.append(np.column_stack([np.full(clutter.count, len(clutter.indices)), np.ones(clutter.count),
                                      np.full(clutter.count, index_base), bv]))
         local_r.append(clutter.radii)
+    if not mats:   # a scene without objects still binds one (unused) row: storage buffers cannot be empty
+        return DrawTable(np.zeros((1, INSTANCE_FLOATS), np.float32), np.zeros((0, 5), np.uint32), np.zeros((0, 4)))
     mats = np.concatenate(mats).astype(np.float32)
     n = len(mats)
     rows = np.zeros((n, INSTANCE_FLOATS), np.float32)
@@ -191,7 +195,7 @@ class ObjectsGpu:
                                                       usage=wgpu.BufferUsage.INDEX)
         self.instances = device.create_buffer_with_data(label="objects-instances", data=self.table.rows.tobytes(),
                                                         usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST)
-        self.materials = material_textures(gpu)
+        self.materials = material_textures(gpu, placement.albedo_layers)
         self.lights = device.create_buffer(label="objects-point-lights", size=len(pack_lights([])),
                                            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
         self._binds: dict = {}
