@@ -61,6 +61,7 @@ class Settings:
     snow: float = 0.0                    # snow amount 0..10 (shaders/snow.wgsl), frame-wide
     frozen_sea: bool = False             # the sea as ice (shaders/snow.wgsl)
     weapon: bool = False                 # the first-person weapon (passes/weapon), --weapon on|off
+    fov: float | None = None             # vertical field of view in degrees (None: the camera's 60)
 
     def validate(self, max_size: int = MAX_SIZE) -> None:
         for name in ("width", "height"):
@@ -77,6 +78,8 @@ class Settings:
             raise UsageError(f"--exposure {self.exposure}: must be a positive number")
         if self.dt is not None and not (self.dt >= 0 and np.isfinite(self.dt)):
             raise UsageError(f"dt {self.dt}: must be a non-negative number of seconds (or None)")
+        if self.fov is not None and not 1 <= self.fov <= 170:
+            raise UsageError(f"fov {self.fov}: must be within 1..170 degrees")
         if not (0 <= self.snow <= 10):
             raise UsageError(f"--snow {self.snow}: must be within 0..10")
         parse_time(self.time)
@@ -137,6 +140,8 @@ class Renderer:
             self._size = None
         scene = build_scene(s.seed, s.sun())
         camera = scene.camera(s.camera, s.eye, s.look_at, aspect=s.width / s.height)
+        if s.fov is not None:
+            camera = replace(camera, fov_y_deg=s.fov)
         if self._seed != s.seed:
             t = scene.terrain
             # No opaque sea: passes/ocean draws the water after the opaque pass.
@@ -172,6 +177,12 @@ class Renderer:
         frame = Frame(image, stats, s, camera, scene, (time.perf_counter() - t0) * 1e3, self.gpu.info)
         self.last = frame
         return frame
+
+    def reset_history(self) -> None:
+        """Forget what passes carry from frame to frame (eye adaptation, the motion-blur camera,
+        reused cloud impostors, the water-exit tracking): the next frame renders exactly as a fresh
+        Renderer's first. Rebuilds the frame graph; sequences start each chunk so (sequence/plan.py)."""
+        self.graph = None
 
     def prepare(self, settings: Settings) -> FrameGraph:
         """Build (or keep) the frame graph for these settings without rendering: a caller can

@@ -1,4 +1,4 @@
-"""The `atoll` command: render | capture | passes. Thin: parses, checks, calls the API.
+"""The `atoll` command: render | capture | passes | bench | view | sequence. Thin: parses, checks, calls the API.
 
 Every failure the user can fix prints one line, `atoll: error: ...`, and exits non-zero.
 """
@@ -101,6 +101,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--sync", action="store_true",
                    help="also time each pass alone, submitted and waited for (per-pass wall time)")
     _add_frame_options(b)
+    from .sequence import command as sequence_command
+
+    sequence_command.add_parser(sub, _add_frame_options)
     return parser
 
 
@@ -279,7 +282,14 @@ def cmd_bench(args) -> int:
     return 0
 
 
-COMMANDS = {"render": cmd_render, "capture": cmd_capture, "passes": cmd_passes, "bench": cmd_bench}
+def cmd_sequence(args) -> int:
+    from .sequence import command as sequence_command
+
+    return sequence_command.run(args, _settings(args), _writable_file)
+
+
+COMMANDS = {"render": cmd_render, "capture": cmd_capture, "passes": cmd_passes, "bench": cmd_bench,
+            "sequence": cmd_sequence}
 COMMANDS["view"] = cmd_view
 
 

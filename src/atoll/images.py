@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -39,17 +40,25 @@ def viewable(array: np.ndarray, fmt: str, display: str = "auto") -> np.ndarray:
     return np.round(np.clip(srgb, 0, 1) * 255).astype(np.uint8)
 
 
-def write_png(path: str | Path, pixels: np.ndarray) -> None:
-    """Write atomically: a temporary file beside the target, renamed into place."""
+@contextmanager
+def atomic_output(path: str | Path):
+    """Yield a temporary path beside `path`; when the block ends without an error it is renamed
+    into place (readable as any new file), else removed: a crash never leaves a partial output."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
     try:
-        with os.fdopen(fd, "wb") as f:
-            Image.fromarray(pixels).save(f, format="PNG")
+        yield Path(tmp)
         umask = os.umask(0)
         os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)   # mkstemp makes 0600; a picture is as readable as any file
+        os.chmod(tmp, 0o666 & ~umask)   # mkstemp makes 0600; an output is as readable as any file
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def write_png(path: str | Path, pixels: np.ndarray) -> None:
+    """Write atomically: a temporary file beside the target, renamed into place."""
+    with atomic_output(path) as tmp:
+        Image.fromarray(pixels).save(tmp, format="PNG")

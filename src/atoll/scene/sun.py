@@ -22,15 +22,26 @@ SUN_ILLUMINANCE = atmosphere.SUN_INTENSITY  # the unattenuated sun, in atoll's H
 
 
 def parse_time(text: str) -> float:
-    """'HH:MM' -> hours as a float."""
+    """'HH:MM' (or 'HH:MM:SS.s', which camera paths use for a smooth time-lapse) -> hours as a float."""
     try:
-        hh, mm = text.strip().split(":")
+        hh, mm, *rest = text.strip().split(":")
         h, m = int(hh), int(mm)
+        sec = float(rest[0]) if len(rest) == 1 else 0.0
+        if len(rest) > 1 or (rest and not rest[0][:1].isdigit()):
+            raise ValueError
     except ValueError:
         raise UsageError(f"--time {text!r}: expected HH:MM, e.g. 16:30") from None
-    if not (0 <= h <= 24 and 0 <= m < 60) or (h == 24 and m):
+    if not (0 <= h <= 24 and 0 <= m < 60 and 0 <= sec < 60) or (h == 24 and (m or sec)):
         raise UsageError(f"--time {text!r}: hours 0-24 and minutes 0-59")
-    return h + m / 60
+    return h + m / 60 + sec / 3600
+
+
+def format_time(hours: float) -> str:
+    """Hours -> 'HH:MM:SS.ssss' that parse_time reads back (to 0.1 ms)."""
+    ms = int(round(hours * 3600 * 10000))
+    h, rem = divmod(ms, 3600 * 10000)
+    m, rem = divmod(rem, 60 * 10000)
+    return f"{h:02d}:{m:02d}:{rem / 10000:07.4f}"
 
 
 @dataclass

@@ -1,0 +1,65 @@
+"""The `atoll sequence` subcommand: its options and the checks before any rendering."""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+from ..errors import AtollError, UsageError
+from .plan import CHUNK, WARMUP
+
+
+def add_parser(sub, add_frame_options) -> None:
+    p = sub.add_parser("sequence", help="render a camera path to numbered PNGs (and a video), resumable, on Ray")
+    p.add_argument("--path", required=True, metavar="FILE", help="camera path file (TOML [[keyframe]] tables)")
+    p.add_argument("--out", required=True, metavar="DIR", help="folder for frame_00000.png ... (existing frames are kept)")
+    p.add_argument("--frames", default="0:", metavar="A:B",
+                   help="frames A to B-1 at times frame / fps (default 0: to the path's end)")
+    p.add_argument("--fps", type=float, default=24.0, help="frames per second (default 24)")
+    p.add_argument("--video", default=None, metavar="OUT.mp4", help="also encode the frames into an H.264 mp4")
+    p.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",
+                   help="render on Ray: a local cluster (ray.init()), or the cluster at ADDRESS")
+    p.add_argument("--workers", type=int, default=None,
+                   help="Ray workers (default: one per GPU of the cluster, else one per CPU)")
+    p.add_argument("--chunk", type=int, default=CHUNK,
+                   help=f"frames per chunk of the fixed grid each started with its own warm-up (default {CHUNK})")
+    p.add_argument("--warmup", type=int, default=WARMUP,
+                   help=f"frames rendered, not written, before each chunk for eye adaptation (default {WARMUP})")
+    add_frame_options(p)
+
+
+def run(args, settings, writable_file) -> int:
+    from .path import load_path
+    from .plan import parse_frames
+    from .run import Job, run_sequence
+
+    if args.camera is not None or args.eye is not None:
+        raise UsageError("--camera/--eye/--look-at: the path gives the camera")
+    if not (math.isfinite(args.fps) and 0 < args.fps <= 1000):
+        raise UsageError(f"--fps {args.fps:g}: must be above 0 and at most 1000")
+    if not 1 <= args.chunk <= 100000 or not 0 <= args.warmup <= 10000:
+        raise UsageError("--chunk must be 1..100000 and --warmup 0..10000")
+    if args.workers is not None and not 1 <= args.workers <= 1024:
+        raise UsageError(f"--workers {args.workers}: must be 1..1024")
+    if args.workers is not None and args.ray is None:
+        raise UsageError("--workers goes with --ray")
+    path = load_path(args.path)
+    frames = parse_frames(args.frames, args.fps, path)
+    video = writable_file(args.video, "--video", ".mp4") if args.video else None
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {args.out}: exists and is not a directory")
+    job = Job(path, Path(args.path).read_text(encoding="utf-8"), args.fps, frames, out, settings,
+              args.chunk, args.warmup)
+    report = run_sequence(job, adapter=args.adapter, ray_address=args.ray, workers=args.workers)
+    print(f"atoll: {report.line(job)}", file=sys.stderr, flush=True)
+    if video:
+        from .video import encode_video
+
+        try:
+            encode_video([job.file(n) for n in frames], video, args.fps)
+        except OSError as e:
+            raise AtollError(f"--video {args.video}: {e.strerror or e}") from None
+        print(f"atoll: wrote {video} ({len(frames)} frames at {args.fps:g} fps)", file=sys.stderr, flush=True)
+    return 0

@@ -1,0 +1,136 @@
+"""Frame-parallel sequences on Ray: runs (plan.py) spread over actors, each with its own Renderer.
+
+Each actor owns a device: one GPU (num_gpus=1) when the cluster has GPUs, else the software
+adapter (lavapipe) on one CPU. The driver hands each idle actor the next run with its Settings,
+gets the frames back as arrays and writes them itself (the workers need no shared filesystem).
+A run that fails (an exception, or the actor dying) is sent again to another actor; a run that
+failed on every live actor stops the sequence with an error. Because every run starts from its
+own warm-up (plan.py), where a run is rendered never changes its pixels (given the same kind of
+adapter on every worker: a GPU and lavapipe round differently).
+
+Failure injection for the retry test: with ATOLL_RAY_FAIL_FRAME=N in the environment, worker 0
+(only) raises each time it is about to render frame N. Read by the worker alone; the driver just
+forwards the variable into the workers' environment.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import time
+from collections import deque
+
+from ..errors import AtollError, UsageError
+
+FAIL_VAR = "ATOLL_RAY_FAIL_FRAME"
+
+
+class SequenceWorker:
+    """One Ray actor: a Renderer kept across the runs it is given."""
+
+    def __init__(self, index: int, adapter: str | None):
+        from ..api import Renderer
+
+        self.index = index
+        self.renderer = Renderer(adapter)
+        fail = os.environ.get(FAIL_VAR, "")
+        self.fail_frame = int(fail) if index == 0 and fail.strip().isdigit() else None
+
+    def device(self) -> str:
+        return self.renderer.gpu.info.get("device", "?")
+
+    def render(self, settings: list, run) -> list:
+        from .plan import render_run
+
+        return list(render_run(self.renderer, settings, run, self._check))
+
+    def _check(self, n: int) -> None:
+        if n == self.fail_frame:
+            raise RuntimeError(f"{FAIL_VAR}={n}: injected failure on worker {self.index}")
+
+
+def _start(address: str, workers: int | None, adapter: str | None):
+    try:
+        import ray
+    except ImportError:
+        raise AtollError("--ray needs Ray: pip install 'atoll[ray]'") from None
+
+    env = {FAIL_VAR: os.environ[FAIL_VAR]} if FAIL_VAR in os.environ else {}
+    try:
+        ray.init(address=None if address == "local" else address, include_dashboard=False,
+                 logging_level=logging.ERROR, log_to_driver=False,
+                 runtime_env={"env_vars": env} if env else None)
+    except (ConnectionError, RuntimeError, ValueError) as e:
+        raise AtollError(f"--ray {address}: cannot connect ({str(e).splitlines()[0] if str(e) else e})") from None
+    res = ray.cluster_resources()
+    gpus, cpus = int(res.get("GPU", 0)), int(res.get("CPU", 1))
+    cap = gpus if gpus else max(1, cpus)
+    n = workers or cap
+    if n > cap:  # more actors than the cluster can place would wait for ever
+        ray.shutdown()
+        raise UsageError(f"--workers {n}: the Ray cluster has room for {cap} ({gpus} GPUs, {cpus} CPUs)")
+    opts = {"num_gpus": 1} if gpus else {"num_cpus": 1}
+    actor = ray.remote(**opts)(SequenceWorker)
+    return ray, [actor.remote(i, adapter) for i in range(n)]
+
+
+def render_on_ray(job, runs, save, report, adapter=None, address="local", workers=None, started=None) -> None:
+    t0 = time.perf_counter()
+    # the driver's adapter choice (--adapter or ATOLL_ADAPTER) goes to every worker
+    ray, actors = _start(address, workers, adapter or os.environ.get("ATOLL_ADAPTER"))
+    try:
+        try:
+            ray.get([a.device.remote() for a in actors])  # every device up before the clock starts
+        except ray.exceptions.RayError as e:
+            raise AtollError(f"--ray: a worker could not start its renderer: {_reason(e)}") from None
+        report.workers = len(actors)
+        report.startup_s = time.perf_counter() - t0
+        if started:
+            started()
+        _schedule(ray, actors, job, runs, save, report)
+    finally:
+        ray.shutdown()
+
+
+def _schedule(ray, actors, job, runs, save, report) -> None:
+    pending = deque((run, frozenset()) for run in runs)        # (run, indices of actors it failed on)
+    alive = dict(enumerate(actors))
+    idle = deque(alive)
+    inflight = {}                                               # ref -> (actor index, run, failed_on)
+    while pending or inflight:
+        for _ in range(len(idle)):
+            i = idle.popleft()
+            pick = next((k for k, (_, failed) in enumerate(pending) if i not in failed), None)
+            if pick is None:
+                idle.append(i)
+                continue
+            run, failed = pending[pick]
+            del pending[pick]
+            inflight[alive[i].render.remote(job.settings(run), run)] = (i, run, failed)
+        if not inflight:
+            raise AtollError(f"--ray: frames {pending[0][0].write[0]}..{pending[0][0].last} could not be "
+                             "scheduled: every live worker has failed them")
+        done, _ = ray.wait(list(inflight), num_returns=1)
+        i, run, failed = inflight.pop(done[0])
+        try:
+            frames = ray.get(done[0])
+        except ray.exceptions.RayError as e:
+            failed = failed | {i}
+            if isinstance(e, ray.exceptions.RayActorError):
+                del alive[i]                                    # that worker is gone
+            else:
+                idle.append(i)
+            if not alive or all(k in failed for k in alive):
+                raise AtollError(f"--ray: frames {run.write[0]}..{run.last} failed on every worker: {_reason(e)}") from None
+            report.retries += 1
+            pending.appendleft((run, failed))
+            continue
+        idle.append(i)
+        for n, image in frames:
+            save(n, image)
+
+
+def _reason(e: Exception) -> str:
+    cause = getattr(e, "cause", None)
+    text = str(cause if cause is not None else e).strip().splitlines()
+    return text[-1] if text else type(e).__name__
