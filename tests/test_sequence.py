@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,22 +18,7 @@ from atoll.errors import UsageError
 from atoll.sequence.path import catmull_rom, parse_path
 from atoll.sequence.plan import Run, frame_settings, plan_runs, render_run
 
-PATH = """
-[[keyframe]]
-time = 0.0
-position = [390.0, -160.0, 4.0]
-look_at = [288.0, -110.0, 15.0]
-
-[[keyframe]]
-time = 1.0
-position = [380.0, -140.0, 6.0]
-look_at = [288.0, -110.0, 15.0]
-
-[[keyframe]]
-time = 2.0
-position = [385.0, -110.0, 5.0]
-look_at = [280.0, -90.0, 20.0]
-"""
+PATH = (Path(__file__).parents[1] / "examples" / "beach_path.toml").read_text()  # 2 s, 3 keys
 FRAME = ["--width", "160", "--height", "90", "--preset", "low", "--fps", "3", "--chunk", "3", "--warmup", "1"]
 
 
@@ -182,6 +168,8 @@ def test_sequence_frames_video_resume_and_ray(tmp_path):
     (PATH, ["--frames", "zero"], "expected A:B"),
     (PATH, ["--fps", "0"], "--fps 0"),
     (PATH, ["--camera", "beach"], "the path gives the camera"),
+    (PATH, ["--workers", "2"], "--workers goes with --ray"),
+    (PATH, ["--ray", "127.0.0.1:1"], "cannot reach the Ray head"),
     ("[[keyframe]]\ntime = 0\nposition = [1, 2]\nlook_at = [0, 0, 0]\n", [], "keyframe 1: position"),
     ("[[keyframe]\n", [], "not valid TOML"),
 ])

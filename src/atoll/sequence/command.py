@@ -44,6 +44,10 @@ def run(args, settings, writable_file) -> int:
         raise UsageError(f"--workers {args.workers}: must be 1..1024")
     if args.workers is not None and args.ray is None:
         raise UsageError("--workers goes with --ray")
+    if args.ray is not None:
+        from .ray_pool import check_reachable  # a socket probe: Ray itself is imported later
+
+        check_reachable(args.ray)
     path = load_path(args.path)
     frames = parse_frames(args.frames, args.fps, path)
     video = writable_file(args.video, "--video", ".mp4") if args.video else None
@@ -52,7 +56,10 @@ def run(args, settings, writable_file) -> int:
         raise UsageError(f"--out {args.out}: exists and is not a directory")
     job = Job(path, Path(args.path).read_text(encoding="utf-8"), args.fps, frames, out, settings,
               args.chunk, args.warmup)
-    report = run_sequence(job, adapter=args.adapter, ray_address=args.ray, workers=args.workers)
+    try:
+        report = run_sequence(job, adapter=args.adapter, ray_address=args.ray, workers=args.workers)
+    except OSError as e:  # a full disk, a folder made read-only meanwhile: the frames so far stay
+        raise AtollError(f"--out {args.out}: {e.strerror or e}") from None
     print(f"atoll: {report.line(job)}", file=sys.stderr, flush=True)
     if video:
         from .video import encode_video

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import logging
 import os
+import re
+import socket
 import time
 from collections import deque
 
@@ -72,6 +74,17 @@ def _start(address: str, workers: int | None, adapter: str | None):
     opts = {"num_gpus": 1} if gpus else {"num_cpus": 1}
     actor = ray.remote(**opts)(SequenceWorker)
     return ray, [actor.remote(i, adapter) for i in range(n)]
+
+
+def check_reachable(address: str, timeout: float = 5.0) -> None:
+    """Ray waits minutes on a head that is not there: try its port first (HOST:PORT, ray://HOST:PORT)."""
+    m = re.fullmatch(r"(?:ray://)?\[?([^\]/]+?)\]?:(\d+)", address)
+    if not m:
+        return  # "local", "auto" and other forms Ray resolves itself
+    try:
+        socket.create_connection((m.group(1), int(m.group(2))), timeout=timeout).close()
+    except OSError as e:
+        raise UsageError(f"--ray {address}: cannot reach the Ray head ({e.strerror or e})") from None
 
 
 def render_on_ray(job, runs, save, report, adapter=None, address="local", workers=None, started=None) -> None:
