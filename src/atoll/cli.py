@@ -1,4 +1,4 @@
-"""The `atoll` command: render | capture | passes | bench | view | sequence. Thin: parses, checks, calls the API.
+"""The `atoll` command: render | capture | passes. Thin: parses, checks, calls the API.
 
 Every failure the user can fix prints one line, `atoll: error: ...`, and exits non-zero.
 """
