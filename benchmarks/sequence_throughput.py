@@ -7,8 +7,10 @@ Each mode runs the real command in a fresh process on the same path and chunk ru
 folder. `start-up` is until the device (Ray: the cluster and every worker's device) is ready, as
 the command reports it; frames/min counts the written frames over the wall time after it (the
 first frame's scene set-up, textures and impostors, is inside, in every mode and every worker).
-Ray's overhead per frame = (1 worker's time after start-up - one process's) / frames: the
-scheduling, the Settings sent and the image sent back. On a machine with few cores, workers
+Ray's overhead per frame: with 1 worker, the time after start-up not spent rendering (the
+workers time their renders) minus the same in one process (where it is the PNG writing), per
+frame: the scheduling, the Settings sent and the image sent back; the wall-time difference is
+printed too (noisy on a shared machine). On a machine with few cores, workers
 compete for them (and lavapipe itself renders on several threads): 2 workers on 2 cores cannot
 double the throughput.
 """
@@ -42,9 +44,10 @@ def run(args, extra: list[str], tmp: Path, name: str) -> dict:
     line = r.stderr.strip().splitlines()[-1]
     startup = float(re.search(r"after ([\d.]+) s start-up", line).group(1))
     rendered = int(re.search(r"rendered (\d+)", line).group(1))
+    busy = float(re.search(r"rendering ([\d.]+) s", line).group(1))
     work = wall - startup
     return {"mode": name, "wall_s": wall, "startup_s": startup, "after_s": work, "rendered": rendered,
-            "fpm": args.frames / work * 60, "line": line}
+            "busy_s": busy, "fpm": args.frames / work * 60, "line": line}
 
 
 def main() -> None:
@@ -69,16 +72,19 @@ def main() -> None:
             rows.append(run(args, ["--ray", "--workers", str(w)], tmp, f"ray x{w}"))
     print(f"{args.frames} frames at {args.width}x{args.height}, chunk {args.chunk} + {args.warmup} warm-up, "
           f"preset {args.preset or 'default'}, {os.cpu_count()} CPUs")
-    print(f"{'mode':<9} {'wall s':>7} {'start-up s':>10} {'after s':>8} {'rendered':>8} {'frames/min':>10}")
+    print(f"{'mode':<9} {'wall s':>7} {'start-up s':>10} {'after s':>8} {'rendering s':>11} {'rendered':>8} {'frames/min':>10}")
     for r in rows:
-        print(f"{r['mode']:<9} {r['wall_s']:7.1f} {r['startup_s']:10.1f} {r['after_s']:8.1f} {r['rendered']:8d} {r['fpm']:10.1f}")
+        print(f"{r['mode']:<9} {r['wall_s']:7.1f} {r['startup_s']:10.1f} {r['after_s']:8.1f} {r['busy_s']:11.1f} "
+              f"{r['rendered']:8d} {r['fpm']:10.1f}")
     single = rows[0]
+    outside = lambda r: (r["after_s"] - r["busy_s"]) / args.frames * 1e3  # ms per frame not spent rendering
+    print(f"one process: {outside(single):.0f} ms per frame outside rendering (PNG writing, the loop)")
     for r in rows[1:]:
         if r["mode"] == "ray x1":
-            print(f"Ray overhead per frame (1 worker vs one process, after start-up): "
-                  f"{(r['after_s'] - single['after_s']) / args.frames * 1e3:.0f} ms; "
-                  f"Ray start-up {r['startup_s'] - single['startup_s']:.1f} s more")
-
+            print(f"Ray, 1 worker: {outside(r):.0f} ms per frame outside rendering, i.e. Ray adds "
+                  f"{outside(r) - outside(single):.0f} ms per frame (Settings out, the image back, scheduling); "
+                  f"{(r['after_s'] - single['after_s']) / args.frames * 1e3:.0f} ms per frame by wall time; "
+                  f"start-up {r['startup_s'] - single['startup_s']:.1f} s more")
 
 if __name__ == "__main__":
     main()

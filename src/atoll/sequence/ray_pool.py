@@ -9,8 +9,9 @@ own warm-up (plan.py), where a run is rendered never changes its pixels (given t
 adapter on every worker: a GPU and lavapipe round differently).
 
 Failure injection for the retry test: with ATOLL_RAY_FAIL_FRAME=N in the environment, worker 0
-(only) raises each time it is about to render frame N. Read by the worker alone; the driver just
-forwards the variable into the workers' environment.
+(only) raises each time it is about to render frame N; with N:exit its process exits there
+instead (a crash). Read by the worker alone; the driver just forwards the variable into the
+workers' environment.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from collections import deque
 from ..errors import AtollError, UsageError
 
 FAIL_VAR = "ATOLL_RAY_FAIL_FRAME"
+IN_FLIGHT = 2
 
 
 class SequenceWorker:
@@ -35,19 +37,25 @@ class SequenceWorker:
 
         self.index = index
         self.renderer = Renderer(adapter)
-        fail = os.environ.get(FAIL_VAR, "")
-        self.fail_frame = int(fail) if index == 0 and fail.strip().isdigit() else None
+        frame, _, how = os.environ.get(FAIL_VAR, "").strip().partition(":")
+        self.fail_frame = int(frame) if index == 0 and frame.isdigit() else None
+        self.fail_exit = how == "exit"
 
     def device(self) -> str:
         return self.renderer.gpu.info.get("device", "?")
 
-    def render(self, settings: list, run) -> list:
+    def render(self, settings: list, run) -> tuple[list, float]:
+        """The run's written frames, and the seconds this worker spent rendering them."""
         from .plan import render_run
 
-        return list(render_run(self.renderer, settings, run, self._check))
+        t0 = time.perf_counter()
+        frames = list(render_run(self.renderer, settings, run, self._check))
+        return frames, time.perf_counter() - t0
 
     def _check(self, n: int) -> None:
         if n == self.fail_frame:
+            if self.fail_exit:  # the worker process dies, as on a crash or a lost node
+                os._exit(3)
             raise RuntimeError(f"{FAIL_VAR}={n}: injected failure on worker {self.index}")
 
 
@@ -106,13 +114,18 @@ def render_on_ray(job, runs, save, report, adapter=None, address="local", worker
 
 
 def _schedule(ray, actors, job, runs, save, report) -> None:
+    """Two runs in flight per actor (an actor runs its tasks one after the other): it renders the
+    next while the driver writes the last one's PNGs."""
     pending = deque((run, frozenset()) for run in runs)        # (run, indices of actors it failed on)
     alive = dict(enumerate(actors))
-    idle = deque(alive)
+    idle = deque(list(alive) * IN_FLIGHT)                      # free slots, by actor index
     inflight = {}                                               # ref -> (actor index, run, failed_on)
+    lost = []                                                   # (run, why): failed on every worker
     while pending or inflight:
         for _ in range(len(idle)):
             i = idle.popleft()
+            if i not in alive:
+                continue
             pick = next((k for k, (_, failed) in enumerate(pending) if i not in failed), None)
             if pick is None:
                 idle.append(i)
@@ -120,27 +133,34 @@ def _schedule(ray, actors, job, runs, save, report) -> None:
             run, failed = pending[pick]
             del pending[pick]
             inflight[alive[i].render.remote(job.settings(run), run)] = (i, run, failed)
-        if not inflight:
-            raise AtollError(f"--ray: frames {pending[0][0].write[0]}..{pending[0][0].last} could not be "
-                             "scheduled: every live worker has failed them")
+        if not inflight:   # what is left has failed on every live worker
+            lost += [(run, "no worker left to try") for run, _ in pending]
+            break
         done, _ = ray.wait(list(inflight), num_returns=1)
         i, run, failed = inflight.pop(done[0])
         try:
-            frames = ray.get(done[0])
+            frames, busy = ray.get(done[0])
         except ray.exceptions.RayError as e:
             failed = failed | {i}
             if isinstance(e, ray.exceptions.RayActorError):
-                del alive[i]                                    # that worker is gone
+                alive.pop(i, None)                              # that worker is gone
             else:
                 idle.append(i)
             if not alive or all(k in failed for k in alive):
-                raise AtollError(f"--ray: frames {run.write[0]}..{run.last} failed on every worker: {_reason(e)}") from None
+                lost.append((run, _reason(e)))     # the other runs still finish and are written
+                continue
             report.retries += 1
             pending.appendleft((run, failed))
             continue
         idle.append(i)
+        report.busy_s += busy
         for n, image in frames:
             save(n, image)
+    if lost:
+        run, why = lost[0]
+        more = f" (and {len(lost) - 1} more chunks)" if len(lost) > 1 else ""
+        raise AtollError(f"--ray: frames {run.write[0]}..{run.last}{more} failed on every worker: {why}; "
+                         "the other frames are written, run again to resume")
 
 
 def _reason(e: Exception) -> str:

@@ -52,6 +52,7 @@ class Report:
     retries: int = 0             # Ray: runs sent again after a worker failed
     workers: int = 0             # Ray: workers used (0: this process)
     startup_s: float = 0.0       # device (or Ray cluster and workers) ready
+    busy_s: float = 0.0          # rendering (Ray: summed over the workers, as they timed it)
     wall_s: float = 0.0
 
     def line(self, job: Job) -> str:
@@ -60,7 +61,7 @@ class Report:
         extra = f", {self.retries} retried" if self.retries else ""
         return (f"wrote {len(self.written)} frames to {job.out}, kept {self.kept}, rendered {self.rendered} "
                 f"(warm-up included){where}{extra}: {fpm:.1f} frames/min after {self.startup_s:.1f} s start-up, "
-                f"total {self.wall_s:.1f} s")
+                f"rendering {self.busy_s:.1f} s, total {self.wall_s:.1f} s")
 
 
 class Progress:
@@ -142,8 +143,14 @@ def run_sequence(job: Job, adapter: str | None = None, ray_address: str | None =
             report.startup_s = time.perf_counter() - t0
             progress.start()
             for run in runs:
-                for n, image in render_run(renderer, job.settings(run), run):
-                    save(n, image)
+                frames = render_run(renderer, job.settings(run), run)
+                while True:
+                    t = time.perf_counter()
+                    item = next(frames, None)
+                    report.busy_s += time.perf_counter() - t
+                    if item is None:
+                        break
+                    save(*item)
     finally:
         progress.close()
     report.wall_s = time.perf_counter() - t0
