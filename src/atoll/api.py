@@ -63,6 +63,7 @@ class Settings:
     snow: float = 0.0                    # snow amount 0..10 (shaders/snow.wgsl), frame-wide
     frozen_sea: bool = False             # the sea as ice (shaders/snow.wgsl)
     weapon: bool = False                 # the first-person weapon (passes/weapon), --weapon on|off
+    fov: float | None = None             # vertical field of view in degrees (None: the camera's 60)
     clutter: int = 0                     # distinct boulders scattered over the island (scene/clutter.py)
     # The scene (scene/spec.py, read from a scene file by scene/scene_file.py); None: the built-in
     # island with `seed`. Settings.from_scene applies the file's own settings under explicit ones.
@@ -93,6 +94,8 @@ class Settings:
             raise UsageError(f"dt {self.dt}: must be a non-negative number of seconds (or None)")
         if not isinstance(self.clutter, int) or not 0 <= self.clutter <= MAX_CLUTTER:
             raise UsageError(f"--clutter {self.clutter}: must be a whole number of objects from 0 to {MAX_CLUTTER}")
+        if self.fov is not None and not 1 <= self.fov <= 170:
+            raise UsageError(f"fov {self.fov}: must be within 1..170 degrees")
         if not (0 <= self.snow <= 10):
             raise UsageError(f"--snow {self.snow}: must be within 0..10")
         parse_time(self.time)
@@ -154,6 +157,8 @@ class Renderer:
             self._size = None
         scene = build_scene(s.seed, s.sun(), s.scene)
         camera = scene.camera(s.camera, s.eye, s.look_at, aspect=s.width / s.height)
+        if s.fov is not None:
+            camera = replace(camera, fov_y_deg=s.fov)
         world = (s.seed, scene.spec.world_key())
         t = scene.terrain
         if self._world != world:   # a new seed or scene: new terrain on the GPU
@@ -193,6 +198,12 @@ class Renderer:
         frame = Frame(image, stats, s, camera, scene, (time.perf_counter() - t0) * 1e3, self.gpu.info)
         self.last = frame
         return frame
+
+    def reset_history(self) -> None:
+        """Forget what passes carry from frame to frame (eye adaptation, the motion-blur camera,
+        reused cloud impostors, the water-exit tracking): the next frame renders exactly as a fresh
+        Renderer's first. Rebuilds the frame graph; sequences start each chunk so (sequence/plan.py)."""
+        self.graph = None
 
     def prepare(self, settings: Settings) -> FrameGraph:
         """Build (or keep) the frame graph for these settings without rendering: a caller can
