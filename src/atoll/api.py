@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import UsageError
+from .errors import AtollError, UsageError
 from .frame import presets
 from .frame.frame import build_passes
 from .frame.uniforms import SIZE as FRAME_UNIFORM_SIZE, pack_frame
@@ -31,6 +31,15 @@ from .scene.scene import Scene, build_scene
 from .scene.sun import Sun, parse_time
 
 MAX_SIZE = 8192
+MAX_SEED = 2**32 - 1
+
+
+def _whole(v) -> bool:
+    return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+
+
+def _finite(v) -> bool:
+    return isinstance(v, (int, float, np.number)) and not isinstance(v, bool) and bool(np.isfinite(v))
 
 
 @dataclass
@@ -63,12 +72,35 @@ class Settings:
     weapon: bool = False                 # the first-person weapon (passes/weapon), --weapon on|off
 
     def validate(self, max_size: int = MAX_SIZE) -> None:
+        """Refuse absurd settings with one line, before anything is built or allocated."""
         for name in ("width", "height"):
             v = getattr(self, name)
-            if not isinstance(v, int) or not 1 <= v <= max_size:
+            if not _whole(v) or not 1 <= v <= max_size:
                 raise UsageError(f"--{name} {v}: must be a whole number of pixels from 1 to {max_size}")
-        if not isinstance(self.seed, int) or self.seed < 0:
-            raise UsageError(f"--seed {self.seed}: must be a non-negative integer")
+        if not _whole(self.seed) or not 0 <= self.seed <= MAX_SEED:
+            raise UsageError(f"--seed {self.seed}: must be a whole number from 0 to {MAX_SEED}")
+        if not _whole(self.day_of_year):
+            raise UsageError(f"--day {self.day_of_year}: must be a whole number")
+        for name in ("latitude", "exposure", "seconds", "snow"):
+            if not _finite(getattr(self, name)):
+                raise UsageError(f"--{name} {getattr(self, name)!r}: must be a finite number")
+        if abs(self.seconds) > 1e7:
+            raise UsageError(f"--seconds {self.seconds}: must be within +-1e7")
+        for name in ("eye", "look_at", "camera_from", "camera_velocity"):
+            v = getattr(self, name)
+            if v is not None and not (isinstance(v, (tuple, list, np.ndarray)) and len(v) == 3
+                                      and all(_finite(x) and abs(x) < 1e7 for x in v)):
+                raise UsageError(f"--{name.replace('_', '-')} {v!r}: expected three finite numbers (metres) under 1e7")
+        if self.eye is not None and self.look_at is not None and np.allclose(self.eye, self.look_at):
+            raise UsageError("--eye and --look-at must differ")
+        from .scene.scene import PRESET_ABOUT
+
+        if self.camera is not None and (not isinstance(self.camera, str) or self.camera not in PRESET_ABOUT):
+            raise UsageError(f"unknown camera {self.camera!r} (presets: {', '.join(PRESET_ABOUT)})")
+        if not isinstance(self.params, dict):
+            raise UsageError(f"params: expected {{pass: {{parameter: number}}}}, got {type(self.params).__name__}")
+        if not isinstance(self.disable, (tuple, list, frozenset, set)) or not all(isinstance(n, str) for n in self.disable):
+            raise UsageError(f"--disable {self.disable!r}: expected pass names")
         if not -90 <= self.latitude <= 90:
             raise UsageError(f"--latitude {self.latitude}: must be within -90..90")
         if not 1 <= self.day_of_year <= 366:
@@ -135,6 +167,9 @@ class Renderer:
         if self.graph is None or self.graph.disabled != disabled:
             self.graph = FrameGraph(build_passes(), disabled)
             self._size = None
+        preset = presets.get(s.quality or presets.default_preset(self.gpu.is_software))
+        # parameters are checked (unknown names, limits) before the scene is built or uploaded
+        params = resolve_params(self.graph.passes, presets.merge(presets.params_for(preset, self.graph.passes), s.params))
         scene = build_scene(s.seed, s.sun())
         camera = scene.camera(s.camera, s.eye, s.look_at, aspect=s.width / s.height)
         if self._seed != s.seed:
@@ -144,15 +179,35 @@ class Renderer:
             self.ctx.objects_gpu = ObjectsGpu(self.gpu, place_objects(t))  # hut, barrels, rocks (gpu/objects.py)
             self._seed = s.seed
         self.ctx.scene = scene
-        preset = presets.get(s.quality or presets.default_preset(self.gpu.is_software))
         self.ctx.preset = preset
         self.ctx.terrain_lod_m = preset.terrain_lod_m
-        self.ctx.params = resolve_params(self.graph.passes,
-                                         presets.merge(presets.params_for(preset, self.graph.passes), s.params))
+        self.ctx.params = params
         if self._size != (s.width, s.height, preset.name):
+            self._check_budget(s, preset)
             self.graph.allocate(self.ctx, s.width, s.height, preset.resources)
             self._size = (s.width, s.height, preset.name)
         return scene, camera
+
+    def _check_budget(self, s: Settings, preset) -> None:
+        """Refuse a size whose frame textures cannot fit, before allocating any: a readback of one
+        resource must fit one buffer (max-buffer-size), and on the software adapter (textures in
+        host memory) all of them must fit in what the host has free."""
+        import psutil
+
+        from .gpu.textures import texel_bytes
+
+        need = self.graph.texture_bytes(self.ctx, s.width, s.height, preset.resources)
+        widest = max(texel_bytes(f) for f in self.ctx.formats.values()) if self.ctx.formats else 16
+        row = -(-s.width * max(widest, 16) // 256) * 256  # rgba32float rows, padded to 256 bytes
+        limit = int(self.gpu.device.limits.get("max-buffer-size", 2**31))
+        if row * s.height > limit:
+            raise AtollError(f"{s.width}x{s.height}: a readback of the frame needs {row * s.height / 2**30:.1f} GiB "
+                             f"in one buffer; the adapter allows {limit / 2**30:.1f} GiB (try a smaller size)")
+        if self.gpu.is_software:
+            free = psutil.virtual_memory().available
+            if need > 0.75 * free:
+                raise AtollError(f"{s.width}x{s.height}: the frame's textures need {need / 2**30:.1f} GiB; the "
+                                 f"software adapter has {free / 2**30:.1f} GiB of host memory free (try a smaller size)")
 
     def render(self, settings: Settings | None = None, *, readback: bool = True, sync: bool = False) -> Frame:
         """Render one frame. readback=False leaves Frame.image None (the viewer shows the output

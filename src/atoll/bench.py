@@ -16,12 +16,7 @@ import time
 from dataclasses import replace
 
 from .api import Renderer, Settings
-
-
-def _gpu_bytes() -> int:
-    import wgpu
-
-    return int(wgpu.diagnostics.object_counts.get_dict().get("total", {}).get("resource_mem", 0))
+from .memory import gpu_bytes as _gpu_bytes
 
 
 def _progress(i: int, n: int, stream) -> None:

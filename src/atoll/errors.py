@@ -1,10 +1,19 @@
 """User-facing errors: each carries one line for the terminal and an exit code."""
 
 
+import re
+
+_CONTROL = re.compile(r"[\x00-\x1f\x7f]")
+
+
 class AtollError(Exception):
     """An error the user can act on. The CLI prints `atoll: error: <message>` and exits."""
 
     exit_code = 1
+
+    def __str__(self) -> str:
+        # one line whatever the user typed: control characters (a newline in a path) as escapes
+        return _CONTROL.sub(lambda m: repr(m.group())[1:-1], super().__str__())
 
 
 class UsageError(AtollError):

@@ -54,7 +54,7 @@ def default_preset(is_software: bool) -> str:
 
 
 def get(name: str) -> Preset:
-    if name not in PRESETS:
+    if not isinstance(name, str) or name not in PRESETS:
         raise UsageError(f"unknown preset {name!r} (presets: {', '.join(NAMES)})")
     return PRESETS[name]
 

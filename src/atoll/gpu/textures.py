@@ -24,6 +24,14 @@ READABLE = {
 DEPTH_FORMATS = ("depth24plus-stencil8", "depth32float-stencil8", "depth32float", "depth24plus", "depth16unorm")
 
 
+def texel_bytes(fmt: str) -> int:
+    """Bytes per texel (depth-stencil formats as the driver stores them, padded to 4 or 8)."""
+    if fmt in READABLE:
+        dtype, channels = READABLE[fmt]
+        return np.dtype(dtype).itemsize * channels
+    return 8 if fmt == "depth32float-stencil8" else 4
+
+
 def is_depth(fmt: str) -> bool:
     return fmt in DEPTH_FORMATS
 

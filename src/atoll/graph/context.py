@@ -7,6 +7,11 @@ from pathlib import Path
 
 from ..gpu.wgsl import compile_wgsl, wgsl_files
 
+# The pipeline cache holds ~140 objects for one frame; keys that carry a size (font atlas, ocean
+# grid, uniform lengths) add entries as a window is resized. Past this many, the least recently
+# used entries go (a pass that still holds one keeps it alive; the next setup() rebuilds it).
+MAX_CACHED = 512
+
 
 @dataclass
 class FrameContext:
@@ -53,11 +58,19 @@ class FrameContext:
         return t.size[0], t.size[1]
 
     def pipeline(self, key, factory):
-        """Cache pipelines (and other immutable objects) across graph re-allocations."""
-        if key not in self._pipelines:
-            self._pipelines[key] = factory()
-            self._owners[key] = self.current
-        return self._pipelines[key]
+        """Cache pipelines (and other immutable objects) across graph re-allocations (LRU, bounded)."""
+        if key in self._pipelines:
+            value = self._pipelines.pop(key)  # re-insert: dicts keep insertion order, oldest first
+            self._pipelines[key] = value
+            return value
+        value = self._pipelines[key] = factory()
+        self._owners[key] = self.current
+        while len(self._pipelines) > MAX_CACHED:
+            oldest = next(iter(self._pipelines))
+            del self._pipelines[oldest]
+            self._owners.pop(oldest, None)
+            self._sources.pop(oldest, None)
+        return value
 
     def forget(self, pass_name: str) -> dict:
         """Drop the cached objects `pass_name` built, so its next setup() builds them anew (shader

@@ -8,7 +8,7 @@ from dataclasses import dataclass, replace
 import wgpu
 
 from ..errors import AtollError, UsageError
-from ..gpu.textures import is_depth, read_depth, read_texture, readable
+from ..gpu.textures import is_depth, read_depth, read_texture, readable, texel_bytes
 from ..gpu.timing import GpuTimer
 from .context import FrameContext
 from .pass_base import DEPTH_STENCIL, Pass, Tex
@@ -22,11 +22,15 @@ class PassError(AtollError):
     """A GPU error raised while a pass set up or encoded: names the pass and the first cause line."""
 
     def __init__(self, pass_name: str, error: Exception, stage: str = "encode"):
-        lines = [l.strip() for l in str(error).splitlines() if l.strip()]
-        cause = next((l for l in reversed(lines) if not l.startswith(("In ", "Caused by", "Validation Error"))),
-                     type(error).__name__)
-        super().__init__(f"pass {pass_name} ({stage}): {cause}")
+        super().__init__(f"pass {pass_name} ({stage}): {self.first_cause(error)}")
         self.pass_name = pass_name
+
+    @staticmethod
+    def first_cause(error: Exception) -> str:
+        """The line of wgpu's multi-line report that says what is wrong."""
+        lines = [l.strip() for l in str(error).splitlines() if l.strip()]
+        return next((l for l in reversed(lines) if not l.startswith(("In ", "Caused by", "Validation Error"))),
+                    type(error).__name__)
 
 
 @dataclass
@@ -89,6 +93,18 @@ class FrameGraph:
 
     # -- allocation ---------------------------------------------------------------------------
 
+    def _sized(self, ctx: FrameContext, width: int, height: int, overrides: dict | None):
+        """(resource, format, w, h) of every resource at this output size, preset overrides applied."""
+        for t in self.resources.values():
+            if overrides and t.name in overrides:
+                t = replace(t, **overrides[t.name])
+            fmt = ctx.gpu.depth_format if t.format == DEPTH_STENCIL else t.format
+            yield (t, fmt, *t.size(width, height))
+
+    def texture_bytes(self, ctx: FrameContext, width: int, height: int, overrides: dict | None = None) -> int:
+        """What allocate() would create, in bytes: checked against the adapter before allocating."""
+        return sum(w * h * t.layers * texel_bytes(fmt) for t, fmt, w, h in self._sized(ctx, width, height, overrides))
+
     def allocate(self, ctx: FrameContext, width: int, height: int, overrides: dict | None = None) -> None:
         """(Re)create every resource for an output size and let each pass build its bindings.
 
@@ -97,18 +113,18 @@ class FrameGraph:
         for tex in ctx.textures.values():
             tex.destroy()
         ctx.textures, ctx.formats = {}, {}
-        for t in self.resources.values():
-            if overrides and t.name in overrides:
-                t = replace(t, **overrides[t.name])
-            fmt = ctx.gpu.depth_format if t.format == DEPTH_STENCIL else t.format
+        for t, fmt, w, h in self._sized(ctx, width, height, overrides):
             usage = wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_DST
             if readable(fmt):
                 usage |= wgpu.TextureUsage.COPY_SRC
             if t.storage:
                 usage |= wgpu.TextureUsage.STORAGE_BINDING
-            w, h = t.size(width, height)
-            ctx.textures[t.name] = ctx.device.create_texture(
-                label=t.name, size=(w, h, t.layers), format=fmt, usage=usage)
+            try:
+                ctx.textures[t.name] = ctx.device.create_texture(
+                    label=t.name, size=(w, h, t.layers), format=fmt, usage=usage)
+            except Exception as e:  # out of memory or past a limit: one line naming the resource
+                raise AtollError(f"cannot allocate {t.name} ({w}x{h}x{t.layers} {fmt}) at {width}x{height}: "
+                                 f"{PassError.first_cause(e)}") from None
             ctx.formats[t.name] = fmt
         if ctx.timer is None and ctx.gpu.has("timestamp-query"):
             ctx.timer = GpuTimer(ctx.device)

@@ -26,7 +26,7 @@ def parse_time(text: str) -> float:
     try:
         hh, mm = text.strip().split(":")
         h, m = int(hh), int(mm)
-    except ValueError:
+    except (ValueError, AttributeError):  # AttributeError: not a string (the API)
         raise UsageError(f"--time {text!r}: expected HH:MM, e.g. 16:30") from None
     if not (0 <= h <= 24 and 0 <= m < 60) or (h == 24 and m):
         raise UsageError(f"--time {text!r}: hours 0-24 and minutes 0-59")

@@ -93,6 +93,7 @@ class OceanPass(Pass):
               "gloss": 0.9, "soft_shore": 1.0, "specular": 1.0, "density": 1.0,
               "fade_distance": 1500.0, "grid_x": 192.0, "grid_y": 128.0,
               "refraction_mask": 1.0}  # 0: no mask (for comparison: nearer objects bleed in)
+    limits = {"grid_x": (2, 2048), "grid_y": (2, 2048)}  # the grid's index buffer
 
     def setup(self, ctx) -> None:
         module = ctx.shader(__file__, "ocean.wgsl")

@@ -34,6 +34,7 @@ class SoftParticlesPass(Pass):
     reads = ("linear_depth",)
     modifies = ("hdr_color",)
     params = {"softness": 1.5, "glow": 3.0, "smoke_count": 28, "spray_count": 48}
+    limits = {"smoke_count": (0, 4096), "spray_count": (0, 4096)}  # sprites sorted on the CPU
 
     def __init__(self, particles=None):
         self.particles = particles     # callable(ctx) -> rows, instead of the island's emitters (tests)

@@ -22,3 +22,4 @@ class RadialBlurPass(HdrFilterPass):
     source = "radial_source"
     creates = (Tex("radial_source", "rgba16float", display="hdr", about="hdr_color before the radial blur"),)
     params = {"amount": 0.0, "center_x": 0.5, "center_y": 0.5, "radius": 0.5, "taps": 8}
+    limits = {"taps": (1, 64)}  # a per-pixel loop count

@@ -53,6 +53,7 @@ class SunShadowPass(Pass):
         "slope_bias": 1.5,     # rasteriser slope-scaled bias
         "snap": 1,             # 1: snap boxes to whole texels (0 shows the shimmer it prevents)
     }
+    limits = {"first_split": (0.01, 1e4), "split_ratio": (1.01, 100)}  # cascades must grow
 
     def __init__(self, focus=None):
         self.focus = focus     # fit the cascades to this camera instead of the frame's (tests, debugging)

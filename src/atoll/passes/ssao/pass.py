@@ -69,6 +69,7 @@ class SsaoPass(Pass):
             about="raw SSAO before the blur (R); G B A: linear depth, 24-bit fixed point, high byte first"),
     )
     params = {"amount": 1.0, "bias": 0.075, "radius": 1.0, "radius_z": 1.0, "taps": 16, "filtered": 1}
+    limits = {"taps": (8, 16)}
 
     def setup(self, ctx) -> None:
         dev = ctx.device

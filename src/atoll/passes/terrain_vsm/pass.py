@@ -45,6 +45,7 @@ class TerrainVsmPass(Pass):
         "lod": 1,              # terrain LOD step index drawn into the map (1: 2 m cells)
         "min_sigma_m": 0.3,    # metres: variance floor (float precision of z^2 over the depth range)
     }
+    limits = {"blur_radius": (0, 32), "lod": (0, 8)}
 
     def setup(self, ctx) -> None:
         self.module = ctx.shader(__file__, "vsm_moments.wgsl")

@@ -35,6 +35,8 @@ class VegetationPass(Pass):
         "leaf_amp": 0.08,       # leaf-edge flutter, metres at strength 1
         "branch_amp": -0.15,    # branch up-down, metres at strength 1 (negative: tips droop)
     }
+    # instance counts scale with density (x 16 ~ 7M at very_high) and the switch distance
+    limits = {"quality": (0, 3), "density_scale": (0, 16), "switch_scale": (0, 16)}
 
     def encode(self, ctx, encoder) -> None:
         self.veg = vegetation_for(ctx, ctx.params[self.name])
