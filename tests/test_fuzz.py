@@ -2,7 +2,7 @@
 pass validation or are refused with one UsageError line; never another exception. A handful of
 subprocess cases check the whole promise (one `atoll: error:` line, no traceback, no file).
 
-Validation-level fuzzing is in-process and cheap; ATOLL_FUZZ_EXAMPLES=N (or -m slow) runs more.
+Validation-level fuzzing is in-process and cheap (150 examples each); ATOLL_FUZZ_EXAMPLES=N runs more.
 """
 
 from __future__ import annotations

@@ -16,11 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import AtollError, UsageError
+from .errors import AtollError, DeviceLostError, UsageError
 from .frame import presets
 from .frame.frame import build_passes
 from .frame.uniforms import SIZE as FRAME_UNIFORM_SIZE, pack_frame
-from .gpu.device import Gpu, create_gpu
+from .gpu.device import Gpu, create_gpu, is_device_lost
 from .gpu.mesh import SceneGpu, upload_mesh
 from .gpu.objects import ObjectsGpu
 from .graph import FrameContext, FrameGraph, PassStats
@@ -145,9 +145,14 @@ class Renderer:
     """Owns the device, the scene's GPU data and the frame graph; renders frames on demand."""
 
     def __init__(self, adapter: str | None = None, gpu: Gpu | None = None):
-        self.gpu = gpu or create_gpu(adapter)
+        self.adapter_choice = adapter
+        self._start(gpu or create_gpu(adapter))
+
+    def _start(self, gpu: Gpu) -> None:
+        """Everything that lives on a device: the context, its caches, the graph and scene uploads."""
         import wgpu
 
+        self.gpu = gpu
         self.ctx = FrameContext(gpu=self.gpu)
         self.ctx.frame_buffer = self.gpu.device.create_buffer(
             label="frame-uniforms", size=FRAME_UNIFORM_SIZE,
@@ -209,10 +214,25 @@ class Renderer:
                 raise AtollError(f"{s.width}x{s.height}: the frame's textures need {need / 2**30:.1f} GiB; the "
                                  f"software adapter has {free / 2**30:.1f} GiB of host memory free (try a smaller size)")
 
+    def reset_device(self) -> None:
+        """After a DeviceLostError: a new device from the same adapter choice, and everything on
+        it rebuilt at the next render (the old device's objects are dropped with it)."""
+        self._start(create_gpu(self.adapter_choice))
+
     def render(self, settings: Settings | None = None, *, readback: bool = True, sync: bool = False) -> Frame:
         """Render one frame. readback=False leaves Frame.image None (the viewer shows the output
         on the GPU and skips the copy back). sync=True submits pass by pass and waits for each,
-        so every pass gets its own wall time (PassStats.sync_ms; see FrameGraph.run)."""
+        so every pass gets its own wall time (PassStats.sync_ms; see FrameGraph.run).
+        A lost device raises DeviceLostError (one line); reset_device() recovers."""
+        try:
+            return self._render(settings, readback, sync)
+        except Exception as e:
+            if isinstance(e, UsageError) or not is_device_lost(e):
+                raise
+            raise DeviceLostError(f"the GPU device was lost ({self.gpu.info.get('device') or 'adapter'}): "
+                                  "render again after Renderer.reset_device()") from e
+
+    def _render(self, settings: Settings | None, readback: bool, sync: bool) -> Frame:
         s = settings or Settings()
         t0 = time.perf_counter()
         scene, camera = self._prepare(s)

@@ -28,5 +28,9 @@ class NoAdapterError(AtollError):
     exit_code = 2
 
 
+class DeviceLostError(AtollError):
+    """The GPU device was lost (destroyed, driver reset, removed): Renderer.reset_device() makes a new one."""
+
+
 class ShaderError(AtollError):
     """A WGSL file failed to load or compile; the message names pass, file and line."""

@@ -63,6 +63,12 @@ class Gpu:
         return "depth32float-stencil8" if self.has("depth32float-stencil8") else "depth24plus-stencil8"
 
 
+def is_device_lost(error: BaseException) -> bool:
+    """Whether a wgpu error says the device is gone (wgpu-native: "Parent device is lost")."""
+    text = str(error).lower()
+    return "device is lost" in text or "device lost" in text or "device was lost" in text
+
+
 def _quiet_mesa() -> None:
     # Mesa's device-select layer complains on stderr when XDG_RUNTIME_DIR is unset.
     if not os.environ.get("XDG_RUNTIME_DIR"):

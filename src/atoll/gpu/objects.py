@@ -23,6 +23,7 @@ from ..scene import brdf
 from ..scene.lights import pack_lights
 from ..scene.objects import OBJECT_VERTEX, Placement
 from ..scene.textures import MATERIALS, METAL, build_textures, upload
+from ..graph.context import unchanged
 from .mesh import light_view_layout
 
 OBJECT_VERTEX_LAYOUT = {
@@ -169,12 +170,12 @@ class ObjectsGpu:
         return ctx.pipeline(("objects", kind, depth_format, bias, slope), lambda: ctx.device.create_render_pipeline(**desc))
 
     def _bind(self, ctx, pipeline, kind: str):
-        """Bind groups per pipeline, rebuilt when the frame's textures are re-allocated."""
-        if kind == "main":
-            key = (kind, id(pipeline), ctx.width, ctx.height, id(ctx.textures["ao"]), id(ctx.textures["shadow_mask"]))
-        else:
-            key = (kind, id(pipeline))
-        if key not in self._binds:
+        """Bind groups per geometry pass, rebuilt when its pipeline or the frame's textures change.
+        Compared by identity with the objects kept here, never by id(): a destroyed texture's id
+        can come back for its successor, and a bind group on a destroyed texture aborts the submit."""
+        uses = (pipeline, ctx.textures["ao"], ctx.textures["shadow_mask"]) if kind == "main" else (pipeline,)
+        cached = self._binds.get(kind)
+        if not unchanged(cached and cached[0], uses):
             dev = ctx.device
             inst = {"binding": 0, "resource": {"buffer": self.instances}}
             if kind == "prepass":
@@ -192,8 +193,8 @@ class ObjectsGpu:
                                           entries=[inst] + material_entries(self.materials))]
             else:
                 groups = [None, dev.create_bind_group(layout=self._instance_layout(ctx), entries=[inst])]
-            self._binds[key] = groups
-        return self._binds[key]
+            self._binds[kind] = (uses, groups)
+        return self._binds[kind][1]
 
     # ------------------------------------------------------------ the draw every geometry pass calls
     def draw(self, ctx, rp, geometry_pass: str, light=None) -> None:

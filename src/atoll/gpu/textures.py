@@ -52,10 +52,11 @@ def read_depth(device, texture, layer: int = 0) -> np.ndarray:
     from .wgsl import compile_wgsl
 
     key = id(device)
-    if key not in _depth_copy:
+    if key not in _depth_copy or _depth_copy[key][0] is not device:  # an id can outlive its (lost) device
         module = compile_wgsl(device, Path(__file__).with_name("depth_copy.wgsl"), label="depth-readback")
-        _depth_copy[key] = device.create_compute_pipeline(layout="auto", compute={"module": module, "entry_point": "main"})
-    pipe = _depth_copy[key]
+        _depth_copy[key] = (device, device.create_compute_pipeline(layout="auto",
+                                                                   compute={"module": module, "entry_point": "main"}))
+    pipe = _depth_copy[key][1]
     w, h = texture.size[0], texture.size[1]
     tmp = device.create_texture(size=(w, h, 1), format="r32float",
                                 usage=wgpu.TextureUsage.STORAGE_BINDING | wgpu.TextureUsage.COPY_SRC)

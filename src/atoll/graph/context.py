@@ -13,6 +13,13 @@ from ..gpu.wgsl import compile_wgsl, wgsl_files
 MAX_CACHED = 512
 
 
+def unchanged(kept: tuple | None, now: tuple) -> bool:
+    """Whether the objects a cached bind group (or upload) was made from are still the same ones.
+    By identity, holding them: an id() key can come back for a new object once the old one is
+    freed, and a bind group over a destroyed texture aborts the queue submit."""
+    return kept is not None and len(kept) == len(now) and all(a is b for a, b in zip(kept, now))
+
+
 @dataclass
 class FrameContext:
     gpu: object                      # gpu.device.Gpu

@@ -254,6 +254,8 @@ def place_objects(terrain) -> Placement:
     """Cached per terrain object (terrains are cached per seed in scene.island)."""
     key = id(terrain)
     if key not in _PLACED or _PLACED[key][0] is not terrain:
+        if len(_PLACED) >= 4:  # as many as scene.island keeps: older terrains are gone
+            del _PLACED[next(iter(_PLACED))]
         _PLACED[key] = (terrain, _place(terrain))
     return _PLACED[key][1]
 

@@ -12,6 +12,7 @@ screenshot, Tab or F1 hides the panel, Escape closes.
 
 from __future__ import annotations
 
+import sys
 import time
 from collections import deque
 from dataclasses import replace
@@ -21,7 +22,8 @@ import numpy as np
 import wgpu
 
 from ..api import Renderer, Settings
-from ..errors import AtollError
+from ..errors import AtollError, DeviceLostError
+from ..gpu.device import is_device_lost
 from ..gpu.textures import channel_count
 from ..images import write_png
 from ..scene.sun import parse_time
@@ -81,20 +83,39 @@ class Viewer:
         self.show_panel = True
 
         self.context = canvas.get_wgpu_context()
+        self.device_resets = 0                   # devices lost and recreated (the panel says so)
+        self._with_panel = panel
+        self._on_device()
+        canvas.add_event_handler(self._on_key, "key_down", "key_up")
+        canvas.add_event_handler(self._on_pointer, "pointer_down", "pointer_up", "pointer_move")
+        canvas.request_draw(self.draw)
+
+    def _on_device(self) -> None:
+        """Bind the window, the screen pass and the panel to the renderer's (current) device."""
+        self.device = self.renderer.gpu.device
         preferred = self.context.get_preferred_format(self.device.adapter)
         # The output is already sRGB-encoded: a non-sRGB surface shows its bytes as they are.
         self.format = preferred.replace("-srgb", "")
         self.context.configure(device=self.device, format=self.format,
                                usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC)
         self.display = Display(self.device, self.format)
-        self.panel = None
-        if panel:
+        if getattr(self, "panel", None) is not None:
+            self.panel.rebind()
+        elif self._with_panel:
             from .panel import Panel
 
             self.panel = Panel(self)
-        canvas.add_event_handler(self._on_key, "key_down", "key_up")
-        canvas.add_event_handler(self._on_pointer, "pointer_down", "pointer_up", "pointer_move")
-        canvas.request_draw(self.draw)
+        else:
+            self.panel = None
+
+    def _device_lost(self, error: Exception) -> None:
+        """Report the loss, make a new device and carry on from the same camera and switches."""
+        self.device_resets += 1
+        print(f"atoll view: the GPU device was lost; recreated it ({self.device_resets})", file=sys.stderr, flush=True)
+        self.renderer.reset_device()
+        self._on_device()
+        self.view = View(OUTPUT)
+        self.message = f"GPU device lost and recreated ({self.device_resets}x)"
 
     # -- state ----------------------------------------------------------------------------------
 
@@ -175,6 +196,15 @@ class Viewer:
     # -- a frame --------------------------------------------------------------------------------
 
     def draw(self) -> None:
+        try:
+            self._draw()
+        except Exception as e:
+            if not (isinstance(e, DeviceLostError) or is_device_lost(e)):
+                raise
+            self._device_lost(e)
+            self.canvas.request_draw()
+
+    def _draw(self) -> None:
         t0, c0 = time.perf_counter(), time.thread_time()
         dt = 0.0 if self._last is None else min(t0 - self._last, 0.1)
         if self._last is not None:
@@ -192,6 +222,8 @@ class Viewer:
             self.frame = self.renderer.render(self.settings(win_w, win_h), readback=False)
             self.error = ""
             self._good_disabled = set(self.disabled)
+        except DeviceLostError:
+            raise
         except AtollError as e:  # e.g. a switch the frame cannot take: say so, go back to what ran
             self.error = str(e)
             if self._good_disabled is None:

@@ -52,6 +52,17 @@ class Panel:
     def render(self) -> None:
         self.imgui.render()
 
+    def rebind(self) -> None:
+        """Draw with the viewer's new device (after a device loss): a new wgpu backend (pipelines,
+        font texture) under the same imgui context, so window state and event handlers stay."""
+        from wgpu.utils.imgui.imgui_backend import ImguiWgpuBackend
+
+        imgui.set_current_context(self.imgui._imgui_context)
+        self.imgui._backend = ImguiWgpuBackend(self.v.device, self.v.format)
+        for tex in imgui.get_platform_io().textures:  # the font atlas lived on the old device
+            tex.set_tex_id(0)
+            tex.set_status(imgui.ImTextureStatus.want_create)
+
     def gui(self) -> None:
         v = self.v
         imgui.set_next_window_pos((8, 8), imgui.Cond_.first_use_ever)

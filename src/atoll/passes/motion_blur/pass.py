@@ -61,7 +61,7 @@ class MotionBlurPass(Pass):
         Tex("motion_vectors", "rg16float", about="screen motion of each pixel since last frame, pixels"),
     )
     params = {"shutter": 0.5, "max_pixels": 40.0, "taps": 8, "frame_time": 1.0 / 30.0, "min_pixels": 0.25}
-    limits = {"taps": (2, 64), "max_pixels": (0, 1000)}  # per-pixel loop counts
+    limits = {"taps": (2, 64)}  # a per-pixel loop count
 
     def __init__(self):
         self.last: Camera | None = None

@@ -20,6 +20,7 @@ import numpy as np
 import wgpu
 
 from ...graph import Pass
+from ...graph.context import unchanged
 from ...scene.objects import place_objects
 from ...scene.textures import build_textures, upload
 from .emitters import PARTICLE_FLOATS, back_to_front, smoke, spray
@@ -80,8 +81,8 @@ class SoftParticlesPass(Pass):
                 self._bind = None
             ctx.device.queue.write_buffer(self.buffer, 0, rows.tobytes())
             params = ctx.params_buffer()   # refreshed every frame
-            key = (id(self.buffer), id(ctx.textures["linear_depth"]), id(params))
-            if self._bind is None or self._bind[0] != key:
+            key = (self.buffer, ctx.textures["linear_depth"], params)
+            if not unchanged(self._bind and self._bind[0], key):
                 self._bind = (key, ctx.device.create_bind_group(layout=self.pipeline.get_bind_group_layout(0), entries=[
                     {"binding": 0, "resource": {"buffer": ctx.frame_buffer}},
                     {"binding": 1, "resource": {"buffer": self.buffer}},

@@ -24,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...graph import Pass, Tex
+from ...graph.context import unchanged
 from ...graph.compute import linear_sampler, uniform_buffer
 from ...scene import atmosphere
 from .moon import moon_texture
@@ -73,8 +74,8 @@ class SkyPass(Pass):
         self._key = None
 
     def _upload_model(self, ctx, state) -> None:
-        key = (id(ctx.textures["sky_lut"]), id(state))
-        if key == self._key:
+        key = (ctx.textures["sky_lut"], state)
+        if unchanged(self._key, key):
             return
         _upload(ctx, "sky_lut", state.lut.astype(np.float16))
         _upload(ctx, "moon_albedo", moon_texture(MOON_SIZE))

@@ -24,6 +24,7 @@ import wgpu
 
 from ...gpu.mesh import LIGHT_SLOT, light_view_bind_group, light_view_pipeline
 from ...graph import Pass, Tex
+from ...graph.context import unchanged
 from ...scene.light_space import columns, scene_bounds, terrain_box
 
 SIZE = 1024
@@ -70,9 +71,9 @@ class TerrainVsmPass(Pass):
         p = ctx.params[self.name]
         ctx.params_buffer(self.name)  # refresh this frame's blur radius
         sun = ctx.scene.sun.direction()
-        key = (tuple(np.round(sun, 9)), id(ctx.scene.terrain), id(ctx.scene_gpu), p["blur_radius"], p["lod"],
-               p["min_sigma_m"])
-        if key == self.key:
+        key = (ctx.scene.terrain, ctx.scene_gpu,
+               (tuple(np.round(sun, 9)), p["blur_radius"], p["lod"], p["min_sigma_m"]))
+        if self.key is not None and unchanged(self.key[:2], key[:2]) and self.key[2] == key[2]:
             return  # the terrain and the sun stand still: last frame's map is still right
         self.key = key
         bounds = scene_bounds(ctx.scene, above=UNDER_SEA_FLOOR)
