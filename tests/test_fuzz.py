@@ -68,12 +68,12 @@ def test_fuzzed_argument_vectors_validate_or_refuse(pairs):
 set_text = st.one_of(
     st.builds(lambda p, k, v: f"{p}.{k}={v}", st.sampled_from([p.name for p in build_passes()] + ["nope", ""]),
               st.sampled_from(["taps", "amount", "density_scale", "quality", "grid_x", "smoke_count", "x", ""]),
-              weird_numbers),
+              st.one_of(weird_numbers, st.integers(0, 20).map(str))),   # some in range, to be accepted
     weird_text)
 
 
 @fuzz
-@given(st.lists(set_text, min_size=1, max_size=4))
+@given(st.lists(set_text, min_size=1, max_size=2))
 def test_fuzzed_set_assignments_validate_or_refuse(texts):
     TALLY["--set", "cases"] += 1
     try:

@@ -78,41 +78,38 @@ def test_pipeline_cache_is_bounded_and_least_recently_used_goes_first(renderer):
     assert ("k", 1) not in ctx._pipelines and ("k", MAX_CACHED + 49) in ctx._pipelines
 
 
-class _BadWgsl(Pass):
-    name = "bad_wgsl"
-    purpose = "a pass whose shader does not compile"
+class _Broken(Pass):
+    """A crafted pass that fails on purpose; subclasses say how. Its WGSL sits in `folder`."""
+
     creates = (Tex("bad_out", "rgba8unorm"),)
 
-    def __init__(self, folder):
-        self.file = folder / "pass.py"
-
-    def setup(self, ctx):
-        ctx.shader(str(self.file), "broken.wgsl")
+    def __init__(self, folder=None):
+        self.file = folder / "pass.py" if folder else None
 
     def encode(self, ctx, encoder):
         pass
 
 
-class _BadPipeline(Pass):
+class _BadWgsl(_Broken):
+    name = "bad_wgsl"
+    purpose = "a pass whose shader does not compile"
+
+    def setup(self, ctx):
+        ctx.shader(str(self.file), "broken.wgsl")
+
+
+class _BadPipeline(_Broken):
     name = "bad_pipeline"
     purpose = "a pass whose pipeline fails validation (entry point missing)"
-    creates = (Tex("bad_out", "rgba8unorm"),)
-
-    def __init__(self, folder):
-        self.file = folder / "pass.py"
 
     def setup(self, ctx):
         module = ctx.shader(str(self.file), "ok.wgsl")
         ctx.device.create_compute_pipeline(layout="auto", compute={"module": module, "entry_point": "no_such"})
 
-    def encode(self, ctx, encoder):
-        pass
 
-
-class _BadEncode(Pass):
+class _BadEncode(_Broken):
     name = "bad_encode"
     purpose = "a pass that dispatches with no pipeline set"
-    creates = (Tex("bad_out", "rgba8unorm"),)
 
     def encode(self, ctx, encoder):
         cp = ctx.compute_pass(encoder)
@@ -120,13 +117,10 @@ class _BadEncode(Pass):
         cp.end()
 
 
-class _Huge(Pass):
+class _Huge(_Broken):
     name = "huge"
     purpose = "a pass creating a texture past max-texture-dimension-2d"
     creates = (Tex("huge_map", "rgba8unorm", fixed=(100000, 4)),)
-
-    def encode(self, ctx, encoder):
-        pass
 
 
 def _allocate(renderer, passes):
