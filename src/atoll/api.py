@@ -10,6 +10,7 @@
 from __future__ import annotations
 
 import json
+import math
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -39,7 +40,12 @@ def _whole(v) -> bool:
 
 
 def _finite(v) -> bool:
-    return isinstance(v, (int, float, np.number)) and not isinstance(v, bool) and bool(np.isfinite(v))
+    if isinstance(v, bool) or not isinstance(v, (int, float, np.number)):
+        return False
+    try:
+        return math.isfinite(float(v))
+    except OverflowError:  # an int past float's range
+        return False
 
 
 @dataclass
@@ -105,9 +111,9 @@ class Settings:
             raise UsageError(f"--latitude {self.latitude}: must be within -90..90")
         if not 1 <= self.day_of_year <= 366:
             raise UsageError(f"--day {self.day_of_year}: must be within 1..366")
-        if not (self.exposure > 0 and np.isfinite(self.exposure)):
+        if not self.exposure > 0:  # (finite: checked above)
             raise UsageError(f"--exposure {self.exposure}: must be a positive number")
-        if self.dt is not None and not (self.dt >= 0 and np.isfinite(self.dt)):
+        if self.dt is not None and not (_finite(self.dt) and self.dt >= 0):
             raise UsageError(f"dt {self.dt}: must be a non-negative number of seconds (or None)")
         if not (0 <= self.snow <= 10):
             raise UsageError(f"--snow {self.snow}: must be within 0..10")
