@@ -194,3 +194,19 @@ def test_viewer_recovers_from_a_lost_device(xdisplay, tmp_path):
     assert rec["after"] > 5 and abs(rec["after"] - rec["before"]) < 0.05 * rec["before"]  # the same view again
     assert sum("device was lost" in line for line in r.stderr.splitlines()) >= 1
     assert "Traceback" not in r.stderr
+
+
+def test_frame_texture_estimate_matches_what_allocate_creates(renderer):
+    """The budget check before allocating sums the graph's textures: within a few per cent of
+    wgpu-py's own accounting of the textures allocate() then creates (formats' padding aside)."""
+    from atoll.frame import presets
+    from atoll.memory import gpu_counts
+
+    r = Renderer(gpu=renderer.gpu)
+    r.render(Settings(width=64, height=36))
+    res = presets.get(r.ctx.preset.name).resources
+    before_est, before = r.graph.texture_bytes(r.ctx, 64, 36, res), gpu_counts()["Texture"]["resource_mem"]
+    r.render(Settings(width=240, height=136))
+    grown = gpu_counts()["Texture"]["resource_mem"] - before
+    estimated = r.graph.texture_bytes(r.ctx, 240, 136, res) - before_est
+    assert grown > 0 and abs(estimated - grown) < 0.05 * grown
