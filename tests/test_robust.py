@@ -61,9 +61,9 @@ def test_short_soak_does_not_grow_after_warm_up(renderer):
     assert g["gpu_objects"] == 0, result.samples[-1].by_kind
     assert g["gpu_mb"] == 0
     assert g["cache_entries"] == 0
-    # host RSS: wgpu-py/lavapipe keep ~1-2 MB a frame with every effect on (README, Robustness);
-    # a texture set re-allocated per frame would be far past this
-    assert g["host_mb"] < 4.0 * 30
+    # host RSS: ~0.08 MB a frame here (allocator noise, the sky-state cache filling); lavapipe's
+    # per-frame shader variants for motion blur (1.3 MB a frame) or the shadow mask (0.55) fail it
+    assert g["host_mb"] < 0.4 * 30
 
 
 def test_pipeline_cache_is_bounded_and_least_recently_used_goes_first(renderer):

@@ -9,7 +9,10 @@ struct Prev {
 }
 struct Params { shutter: f32, max_pixels: f32, taps: f32, frame_time: f32, min_pixels: f32 }
 
-@group(0) @binding(1) var<uniform> prev: Prev;
+// A storage buffer, not a uniform: lavapipe specialises shaders on the values of small uniform
+// buffers that decide branches, and for this one it compiled a new variant every frame and kept
+// it (~1.3 MB a frame; benchmarks/soak.py).
+@group(0) @binding(1) var<storage, read> prev: Prev;
 @group(0) @binding(2) var source: texture_2d<f32>;
 @group(0) @binding(3) var linear_depth: texture_2d<f32>;
 @group(0) @binding(4) var weapon: texture_2d<f32>;

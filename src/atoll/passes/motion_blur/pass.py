@@ -32,7 +32,7 @@ from dataclasses import replace
 import numpy as np
 
 from ...graph import Pass, Tex
-from ...graph.compute import linear_sampler, uniform_buffer
+from ...graph.compute import linear_sampler
 from ...scene.camera import Camera
 
 
@@ -80,7 +80,11 @@ class MotionBlurPass(Pass):
         else:  # the weapon is optional: a neutral 1x1 "no weapon here"
             tex = ctx.pipeline(("motion_blur", "no-weapon"), lambda: _zero_texture(ctx))
             weapon = tex.create_view()
-        self.uniform = uniform_buffer(ctx, "motion-blur-prev", np.zeros(20, np.float32).tobytes())
+        import wgpu
+
+        # storage, not uniform: see motion_blur.wgsl (lavapipe kept a shader variant per frame)
+        self.uniform = ctx.pipeline(("motion-blur-prev", "storage"), lambda: ctx.device.create_buffer(
+            label="motion-blur-prev", size=80, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST))
         self.bind = ctx.device.create_bind_group(layout=self.pipeline.get_bind_group_layout(0), entries=[
             {"binding": 0, "resource": {"buffer": ctx.frame_buffer}},
             {"binding": 1, "resource": {"buffer": self.uniform}},

@@ -62,7 +62,7 @@ class ShadowMaskPass(Pass):
         for name, row in TABLES:
             w, h = ctx.size_of(name)
             buf = ctx.device.create_buffer(label=f"{name}-copy", size=row * h,
-                                           usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+                                           usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST)
             self.buffers[name] = (buf, row, w, h)
         filt = "linear"
         self.sampler = ctx.device.create_sampler(compare="less-equal", mag_filter=filt, min_filter=filt,

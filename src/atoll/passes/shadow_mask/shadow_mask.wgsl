@@ -23,11 +23,14 @@ struct Params {
 
 @group(0) @binding(1) var linear_depth: texture_2d<f32>;
 @group(0) @binding(2) var sun_maps: texture_depth_2d_array;
-@group(0) @binding(3) var<uniform> sun_table: array<vec4f, 80>;      // 5 rows of 16
+// The tables are storage buffers, not uniforms: lavapipe specialises shaders on small uniform
+// buffers that decide branches, and for these (filled by GPU copies) it compiled and kept a new
+// variant every frame (~0.55 MB a frame; benchmarks/soak.py).
+@group(0) @binding(3) var<storage, read> sun_table: array<vec4f, 80>;      // 5 rows of 16
 @group(0) @binding(4) var point_atlas: texture_depth_2d;
-@group(0) @binding(5) var<uniform> point_table: array<vec4f, 96>;    // 3 rows of 32
+@group(0) @binding(5) var<storage, read> point_table: array<vec4f, 96>;    // 3 rows of 32
 @group(0) @binding(6) var vsm: texture_2d<f32>;
-@group(0) @binding(7) var<uniform> vsm_table: array<vec4f, 16>;
+@group(0) @binding(7) var<storage, read> vsm_table: array<vec4f, 16>;
 @group(0) @binding(8) var shadow_cmp: sampler_comparison;
 @group(0) @binding(9) var<uniform> params: Params;
 @group(0) @binding(10) var mask: texture_storage_2d<rgba8unorm, write>;
