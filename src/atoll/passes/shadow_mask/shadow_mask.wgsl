@@ -1,8 +1,10 @@
 // The deferred shadow mask: per pixel, the world position from linear depth, then one shadow
 // factor per light: R the sun (cascades with blended seams, darkened by the terrain VSM), G, B, A
 // the point lights (cube atlas). 1 = lit. Light tables arrive as copies of the shadow passes'
-// table textures in uniform buffers (256 bytes per table row = 16 vec4s; uniform loads measured
-// far cheaper than storage loads on lavapipe).
+// table textures in storage buffers (256 bytes per table row = 16 vec4s). Not uniforms: lavapipe
+// specialises shaders on small uniform buffers that decide branches, and for these tables (filled
+// by GPU copies) it kept a new variant every frame, ~0.55 MB a frame (benchmarks/soak.py);
+// storage measured no slower here (sync 9.8 vs 10.8 ms at 320x180).
 #include "depth.wgsl"
 #include "shadow_sampling.wgsl"
 
@@ -23,9 +25,6 @@ struct Params {
 
 @group(0) @binding(1) var linear_depth: texture_2d<f32>;
 @group(0) @binding(2) var sun_maps: texture_depth_2d_array;
-// The tables are storage buffers, not uniforms: lavapipe specialises shaders on small uniform
-// buffers that decide branches, and for these (filled by GPU copies) it compiled and kept a new
-// variant every frame (~0.55 MB a frame; benchmarks/soak.py).
 @group(0) @binding(3) var<storage, read> sun_table: array<vec4f, 80>;      // 5 rows of 16
 @group(0) @binding(4) var point_atlas: texture_depth_2d;
 @group(0) @binding(5) var<storage, read> point_table: array<vec4f, 96>;    // 3 rows of 32
