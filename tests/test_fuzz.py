@@ -142,10 +142,14 @@ def test_fuzzed_output_paths_are_checked_or_refused(tmp_path_factory, name):
     root = tmp_path_factory.mktemp("paths")
     for check, arg in ((cli._writable_file, str(root / name)), (cli._writable_dir, str(root / name)),
                        (cli._writable_file, name if name.startswith("/") else str(root / "sub" / name))):
+        TALLY["output paths", "cases"] += 1
         try:
             check(arg)
         except UsageError as e:
             assert "\n" not in str(e)
+            TALLY["output paths", "refused"] += 1
+            continue
+        TALLY["output paths", "accepted"] += 1
 
 
 # -- the whole promise, in subprocesses: a handful of cases ------------------------------------
