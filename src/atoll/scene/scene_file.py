@@ -160,7 +160,7 @@ SCHEMA = {
     "island_lights": _bool,
     "clutter": _int(0, 20000, "a number of boulders 0..20000 (the report's scale: 2000)"),
     "terrain": {
-        "seed": _int(0, 2**63 - 1, "a non-negative integer"),
+        "seed": _int(0, 2**32 - 1, "a whole number 0..4294967295"),
         "size_m": POSITIVE,
         "heightmap": _str("a file name (.png, .npy or .raw)"),
         "height_range": _vec(2, "[low, high] in metres"),

@@ -29,7 +29,7 @@ def parse_time(text: str) -> float:
         sec = float(rest[0]) if len(rest) == 1 else 0.0
         if len(rest) > 1 or (rest and not rest[0][:1].isdigit()):
             raise ValueError
-    except ValueError:
+    except (ValueError, AttributeError):  # AttributeError: not a string (the API)
         raise UsageError(f"--time {text!r}: expected HH:MM, e.g. 16:30") from None
     if not (0 <= h <= 24 and 0 <= m < 60 and 0 <= sec < 60) or (h == 24 and (m or sec)):
         raise UsageError(f"--time {text!r}: hours 0-24 and minutes 0-59")

@@ -32,7 +32,7 @@ from dataclasses import replace
 import numpy as np
 
 from ...graph import Pass, Tex
-from ...graph.compute import linear_sampler, uniform_buffer
+from ...graph.compute import linear_sampler
 from ...scene.camera import Camera
 
 
@@ -61,6 +61,7 @@ class MotionBlurPass(Pass):
         Tex("motion_vectors", "rg16float", about="screen motion of each pixel since last frame, pixels"),
     )
     params = {"shutter": 0.5, "max_pixels": 40.0, "taps": 8, "frame_time": 1.0 / 30.0, "min_pixels": 0.25}
+    limits = {"taps": (2, 64)}  # a per-pixel loop count
 
     def __init__(self):
         self.last: Camera | None = None
@@ -79,7 +80,11 @@ class MotionBlurPass(Pass):
         else:  # the weapon is optional: a neutral 1x1 "no weapon here"
             tex = ctx.pipeline(("motion_blur", "no-weapon"), lambda: _zero_texture(ctx))
             weapon = tex.create_view()
-        self.uniform = uniform_buffer(ctx, "motion-blur-prev", np.zeros(20, np.float32).tobytes())
+        import wgpu
+
+        # storage, not uniform: see motion_blur.wgsl (lavapipe kept a shader variant per frame)
+        self.uniform = ctx.pipeline(("motion-blur-prev", "storage"), lambda: ctx.device.create_buffer(
+            label="motion-blur-prev", size=80, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST))
         self.bind = ctx.device.create_bind_group(layout=self.pipeline.get_bind_group_layout(0), entries=[
             {"binding": 0, "resource": {"buffer": ctx.frame_buffer}},
             {"binding": 1, "resource": {"buffer": self.uniform}},

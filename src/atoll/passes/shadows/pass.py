@@ -58,6 +58,7 @@ class SunShadowPass(Pass):
         "snap": 1,             # 1: snap boxes to whole texels (0 shows the shimmer it prevents)
         "cascades": CASCADES,  # how many of the array's layers are fitted and drawn (1..5)
     }
+    limits = {"first_split": (0.01, 1e4), "split_ratio": (1.01, 100)}  # cascades must grow
 
     def __init__(self, focus=None):
         self.focus = focus     # fit the cascades to this camera instead of the frame's (tests, debugging)

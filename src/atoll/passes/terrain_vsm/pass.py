@@ -24,6 +24,7 @@ import wgpu
 
 from ...gpu.mesh import LIGHT_SLOT, light_view_bind_group, light_view_pipeline
 from ...graph import Pass, Tex
+from ...graph.context import unchanged
 from ...scene.light_space import columns, scene_bounds, terrain_box
 
 SIZE = 1024
@@ -45,6 +46,7 @@ class TerrainVsmPass(Pass):
         "lod": 1,              # terrain LOD step index drawn into the map (1: 2 m cells)
         "min_sigma_m": 0.3,    # metres: variance floor (float precision of z^2 over the depth range)
     }
+    limits = {"blur_radius": (0, 32), "lod": (0, 8)}
 
     def setup(self, ctx) -> None:
         self.module = ctx.shader(__file__, "vsm_moments.wgsl")
@@ -69,9 +71,9 @@ class TerrainVsmPass(Pass):
         p = ctx.params[self.name]
         ctx.params_buffer(self.name)  # refresh this frame's blur radius
         sun = ctx.scene.sun.direction()
-        key = (tuple(np.round(sun, 9)), id(ctx.scene.terrain), id(ctx.scene_gpu), p["blur_radius"], p["lod"],
-               p["min_sigma_m"])
-        if key == self.key:
+        key = (ctx.scene.terrain, ctx.scene_gpu,
+               (tuple(np.round(sun, 9)), p["blur_radius"], p["lod"], p["min_sigma_m"]))
+        if self.key is not None and unchanged(self.key[:2], key[:2]) and self.key[2] == key[2]:
             return  # the terrain and the sun stand still: last frame's map is still right
         self.key = key
         bounds = scene_bounds(ctx.scene, above=UNDER_SEA_FLOOR)
