@@ -37,6 +37,9 @@ Y_UP_TO_Z_UP = np.array([[1, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]
 
 _COMPONENT = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16, 5125: np.uint32, 5126: np.float32}
 _WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
+# Elements one accessor may hold: an accessor without a bufferView is zeros of `count` elements,
+# so a file of a few bytes could otherwise ask for gigabytes (bounded by its buffer otherwise).
+MAX_ELEMENTS = 1 << 24
 
 
 @dataclass
@@ -87,7 +90,8 @@ def _load(path: str, mtime_ns: int, size: int) -> GltfModel:
     except UsageError:
         raise
     except Exception as e:   # pygltflib raises whatever its parser hit on a broken file
-        raise UsageError(f"glTF {path}: malformed or truncated ({type(e).__name__}: {e})") from None
+        why = " ".join(str(e).split())[:200]   # its messages may span lines: the error is one line
+        raise UsageError(f"glTF {path}: malformed or truncated ({type(e).__name__}: {why})") from None
     model.load_s = time.perf_counter() - t0
     return model
 
@@ -167,10 +171,12 @@ class _Accessors:
         if not 0 <= v.buffer < len(self.buffers):
             raise _Bad(f"bufferView {index} names buffer {v.buffer}, which does not exist")
         buf = self.buffers[v.buffer]
-        start = v.byteOffset or 0
-        if start + v.byteLength > len(buf):
+        start, length, stride = v.byteOffset or 0, v.byteLength, v.byteStride or 0
+        if not (_whole(start) and _whole(length) and _whole(stride)):
+            raise _Bad(f"bufferView {index}: byteOffset, byteLength and byteStride must be whole numbers >= 0")
+        if start + length > len(buf):
             raise _Bad(f"bufferView {index} runs past the end of its buffer (truncated file?)")
-        return buf, start, v.byteStride or 0
+        return buf, start, stride
 
     def read(self, index: int) -> np.ndarray:
         """(count, width) array of an accessor, normalised integers scaled to 0..1 / -1..1."""
@@ -182,12 +188,18 @@ class _Accessors:
         if a.componentType not in _COMPONENT or a.type not in _WIDTH:
             raise _Bad(f"accessor {index}: unsupported component type {a.componentType} / {a.type}")
         dt, width = np.dtype(_COMPONENT[a.componentType]).newbyteorder("<"), _WIDTH[a.type]
+        if not (_whole(a.count) and _whole(a.byteOffset or 0)):
+            raise _Bad(f"accessor {index}: count and byteOffset must be whole numbers >= 0")
+        if a.count * width > MAX_ELEMENTS:
+            raise _Bad(f"accessor {index}: {a.count} x {width} values, more than the {MAX_ELEMENTS} supported")
         if a.bufferView is None:
             return np.zeros((a.count, width), np.float32)
         buf, start, stride = self.view_bytes(a.bufferView)
         start += a.byteOffset or 0
         elem = dt.itemsize * width
         stride = stride or elem
+        if stride < elem:   # also keeps as_strided below inside the bytes it was given
+            raise _Bad(f"accessor {index}: byteStride {stride} is shorter than its {elem}-byte elements")
         end = start + stride * (a.count - 1) + elem if a.count else start
         if end > len(buf):
             raise _Bad(f"accessor {index} runs past the end of its buffer (truncated file?)")
@@ -200,6 +212,10 @@ class _Accessors:
         if a.normalized and dt.kind in "iu":
             out = np.maximum(out / float(np.iinfo(dt).max), -1.0)
         return out
+
+
+def _whole(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool) and v >= 0
 
 
 def _attribute(reader, prim, name: str, width: int, count: int | None = None):
@@ -314,15 +330,21 @@ def _mesh_nodes(g):
     else:   # no scenes: every node that is nobody's child
         children = {c for nd in g.nodes for c in (nd.children or [])}
         roots = [i for i in range(len(g.nodes)) if i not in children]
-    stack = [(r, np.eye(4), 0) for r in roots]
+    stack = [(r, np.eye(4)) for r in roots]
+    seen: set[int] = set()
     while stack:   # the node graph (a handful of nodes), not per vertex
-        i, parent, depth = stack.pop()
-        if not 0 <= i < len(g.nodes) or depth > 64:
-            raise _Bad(f"node {i} does not exist (or the hierarchy loops)")
+        i, parent = stack.pop()
+        if not isinstance(i, int) or not 0 <= i < len(g.nodes):
+            raise _Bad(f"node {i} does not exist")
+        if i in seen:   # glTF's nodes form disjoint trees; a loop or shared child would repeat (or never end)
+            raise _Bad(f"node {i} is reached twice (the node hierarchy loops or shares a child)")
+        seen.add(i)
         nd = g.nodes[i]
         world = parent @ _local(nd)
+        if not np.all(np.isfinite(world)):
+            raise _Bad(f"node {i}'s transform holds NaN or infinite values")
         if nd.mesh is not None:
             if not 0 <= nd.mesh < len(g.meshes):
                 raise _Bad(f"node {i} names mesh {nd.mesh}, which does not exist")
             yield nd.mesh, world
-        stack.extend((c, world, depth + 1) for c in (nd.children or []))
+        stack.extend((c, world) for c in (nd.children or []))

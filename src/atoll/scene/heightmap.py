@@ -73,8 +73,8 @@ def read_values(path: str | Path, width: int | None = None, height: int | None =
 
 
 def _scaled(path, a: np.ndarray) -> np.ndarray:
-    if a.ndim != 2:
-        _fail(path, f"shape {a.shape}: expected a 2D array")
+    if a.ndim != 2 or min(a.shape) < 2:   # before min()/max(), which an empty array has not
+        _fail(path, f"shape {a.shape}: expected a 2D map of at least 2 x 2 samples")
     if a.dtype.kind == "i" and a.size and a.min() < 0:
         _fail(path, f"negative values ({a.min()}): expected 0 (low) up to the dtype's maximum (high)")
     if a.dtype.kind in "ui":

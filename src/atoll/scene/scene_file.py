@@ -72,8 +72,16 @@ def _type(v) -> str:
             list: "an array", dict: "a table"}.get(type(v), type(v).__name__)
 
 
+def finite_number(v) -> bool:
+    """An int or float TOML value that is a finite float (TOML integers have no size limit, and
+    math.isfinite raises OverflowError on one beyond a float's range)."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return False
+    return abs(v) < 1e300 if isinstance(v, int) else math.isfinite(v)
+
+
 def _number(v, lo=-math.inf, hi=math.inf, what="a number"):
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+    if not finite_number(v):
         raise _Bad(f"expected {what}, got {_type(v)} {v!r}")
     if not lo <= v <= hi:
         raise _Bad(f"expected {what}, got {v!r}")
@@ -207,6 +215,13 @@ WEATHER_PARAMS = {"fog": ("fog", "density"), "fog_height": ("fog", "falloff_heig
 SUN_SETTINGS = {"time": "time", "latitude": "latitude", "day": "day_of_year"}
 
 
+def _shown(key: str) -> str:
+    """A key as written in TOML: bare, or quoted with escapes (a key may hold a newline)."""
+    import json
+
+    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else json.dumps(key)
+
+
 @dataclass
 class _Reader:
     path: Path
@@ -214,7 +229,8 @@ class _Reader:
 
     def fail(self, key: tuple, why: str):
         line = next((self.lines[key[:k]] for k in range(len(key), 0, -1) if key[:k] in self.lines), 1)
-        shown = "".join(f"[{p}]" if isinstance(p, int) else (f".{p}" if i else p) for i, p in enumerate(key))
+        shown = "".join(f"[{p}]" if isinstance(p, int) else (f".{_shown(p)}" if i else _shown(p))
+                        for i, p in enumerate(key))
         raise UsageError(f"{self.path}:{line}: {shown}: {why}")
 
     def check(self, value, schema, key: tuple = ()):
@@ -239,9 +255,13 @@ class _Reader:
         return out
 
     def file(self, name: str, key: tuple) -> str:
-        p = Path(name).expanduser()
-        p = p if p.is_absolute() else self.path.parent / p
-        if not p.is_file():
+        try:
+            p = Path(name).expanduser()
+            p = p if p.is_absolute() else self.path.parent / p
+            found = p.is_file()
+        except (OSError, RuntimeError) as e:   # a name too long, ~user of no such user
+            self.fail(key, f"cannot use file name {name!r} ({getattr(e, 'strerror', None) or e})")
+        if not found:
             self.fail(key, f"no such file {str(p)!r}")
         return str(p.resolve())
 
@@ -261,7 +281,7 @@ def load(path: str | Path) -> S.SceneSpec:
 def parse(text: str, path: Path) -> S.SceneSpec:
     try:
         data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
+    except (tomllib.TOMLDecodeError, ValueError) as e:   # ValueError: an integer over Python's 4300 digits
         raise UsageError(f"{path}: invalid TOML: {e}") from None
     r = _Reader(path, locate(text))
     d = r.check(data, SCHEMA)

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import UsageError
+from ..scene.scene_file import finite_number
 from ..scene.sun import parse_time
 
 KEYS = ("time", "position", "look_at", "time_of_day", "focus", "fov")
@@ -102,7 +103,7 @@ def load_path(file: str | Path) -> CameraPath:
         raise UsageError(f"--path {file}: cannot read ({e.strerror or e})") from None
     except UnicodeDecodeError:
         raise UsageError(f"--path {file}: not a text (UTF-8 TOML) file") from None
-    except tomllib.TOMLDecodeError as e:
+    except (tomllib.TOMLDecodeError, ValueError) as e:   # ValueError: an integer over Python's 4300 digits
         raise UsageError(f"--path {file}: not valid TOML: {e}") from None
     return parse_path(data, str(file))
 
@@ -155,15 +156,14 @@ def parse_path(data: dict, where: str = "path") -> CameraPath:
 
 
 def _number(v, what: str, expected: str, lo: float = -math.inf, hi: float = math.inf, open_lo: bool = False) -> float:
-    ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-    if not ok or v < lo or v > hi or (open_lo and v == lo):
+    if not finite_number(v) or v < lo or v > hi or (open_lo and v == lo):
         raise UsageError(f"{what}: expected {expected}, got {v!r}")
     return float(v)
 
 
 def _vector(v, what: str) -> np.ndarray:
     ok = (isinstance(v, list) and len(v) == 3
-          and all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and abs(x) < 1e7 for x in v))
+          and all(finite_number(x) and abs(x) < 1e7 for x in v))
     if not ok:
         raise UsageError(f"{what}: expected [X, Y, Z] in metres, got {v!r}")
     return np.array(v, np.float64)
