@@ -298,7 +298,7 @@ DTYPES = ["uint8", "uint16", "int16", "int32", "uint32", "int64", "float16", "fl
 small_arrays = st.sampled_from(DTYPES).flatmap(
     lambda dt: hnp.arrays(np.dtype(dt), hnp.array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=6)))
 big_arrays = st.builds(lambda shape, dt, v: np.full(shape, v if dt != "uint16" or math.isfinite(v) else 65535, dt),
-                       st.sampled_from([(2, 70000), (70000, 2), (1100, 1100), (1, 3000), (2, 2)]),
+                       st.sampled_from([(2, 70000), (70000, 2), (2, H.MAX_SIDE), (1100, 1100), (1, 3000), (2, 2)]),
                        st.sampled_from(["uint16", "float32", "float64"]),
                        st.sampled_from([0.0, 1.0, 0.25, math.nan, math.inf]))
 arrays = st.one_of(small_arrays, small_arrays, big_arrays)
@@ -339,13 +339,28 @@ def test_fuzzed_heightmap_arrays_load_or_refuse(tmp_path_factory, a, raw_dtype, 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             Image.fromarray(a.astype(np.uint16 if a.dtype.itemsize > 1 else np.uint8)).save(d / "fuzz.png")
-        assert _check_map(d / "fuzz.png") == ("loaded" if a.dtype.itemsize > 1 and min(a.shape) >= 2 else "refused")
+        fits = a.dtype.itemsize > 1 and min(a.shape) >= 2 and max(a.shape) <= H.MAX_SIDE
+        assert _check_map(d / "fuzz.png") == ("loaded" if fits else "refused")
 
 
 @pytest.mark.parametrize("shape, dtype", [((0, 5), "float32"), ((5, 0), "float64"), ((0, 0), "float16")])
 def test_empty_float_heightmaps_are_refused(tmp_path, shape, dtype):
     np.save(tmp_path / "e.npy", np.zeros(shape, dtype))
     assert _check_map(tmp_path / "e.npy") == "refused"
+
+
+def test_heightmap_headers_asking_for_too_much_are_refused_before_reading(tmp_path):
+    """A damaged .npy header's shape used to be allocated as given (MemoryError, a traceback)."""
+    from PIL import Image
+
+    np.save(tmp_path / "m.npy", np.zeros((16, 16), np.uint16))
+    data = (tmp_path / "m.npy").read_bytes().replace(b"(16, 16)", b"(99999999, 99)")
+    (tmp_path / "huge.npy").write_bytes(data)
+    (tmp_path / "short.npy").write_bytes(data.replace(b"(99999999, 99)", b"(16, 9999)"))
+    Image.fromarray(np.zeros((2, H.MAX_SIDE + 1), np.uint16)).save(tmp_path / "wide.png")
+    for name, why in (("huge.npy", "at most"), ("short.npy", "truncated"), ("wide.png", "at most")):
+        with pytest.raises(UsageError, match=why):
+            H.read_values(tmp_path / name)
 
 
 @pytest.mark.parametrize("fmt, pick", [("png", 6), ("npy", 3), ("raw", 6)])
@@ -406,6 +421,7 @@ def _check_gltf(path: Path, kind: str) -> str:
     for p, inst in zip(m.primitives, m.instances):
         for field in ("position", "normal", "uv", "tangent"):
             assert np.all(np.isfinite(p.vertices[field]))
+        assert np.allclose(np.linalg.norm(p.vertices["normal"], axis=1), 1.0, atol=1e-3)
         assert p.indices.dtype == np.uint32 and len(p.indices) % 3 == 0
         assert not len(p.indices) or int(p.indices.max()) < len(p.vertices)
         assert np.all(np.isfinite(inst))
@@ -413,10 +429,40 @@ def _check_gltf(path: Path, kind: str) -> str:
     return "loaded"
 
 
+# the fields the accessor reader trusts: each targeted edit sets one of them (of an entry that
+# exists, or one past the end) to a wrong value: counts, offsets, types, strides, indices, buffers
+GLTF_FIELDS = {"accessors": ["count", "byteOffset", "componentType", "type", "bufferView", "normalized"],
+               "bufferViews": ["byteOffset", "byteLength", "byteStride", "buffer"],
+               "buffers": ["byteLength", "uri"], "nodes": ["mesh", "children", "matrix", "rotation", "scale"],
+               "materials": ["pbrMetallicRoughness"], "textures": ["source"], "images": ["bufferView", "uri"]}
+PRIMITIVE_FIELDS = ["indices", "material", "mode", "POSITION", "NORMAL", "TEXCOORD_0", "TANGENT"]
+
+
+def targeted(data, doc: dict, most: int = 2) -> dict:
+    for _ in range(data.draw(st.integers(0, most), label="targeted edits")):
+        section = data.draw(st.sampled_from(sorted(GLTF_FIELDS) + ["primitive"]), label="section")
+        value = data.draw(GLTF_LEAVES, label="value")
+        if section == "primitive":
+            prim = doc["meshes"][0]["primitives"][0]
+            name = data.draw(st.sampled_from(PRIMITIVE_FIELDS), label="field")
+            (prim["attributes"] if name.isupper() else prim)[name] = value
+            continue
+        entries = doc.setdefault(section, [])
+        if not isinstance(entries, list):
+            continue
+        i = data.draw(st.integers(0, len(entries)), label="entry")
+        if i == len(entries):
+            entries.append({})
+        if isinstance(entries[i], dict):
+            entries[i][data.draw(st.sampled_from(GLTF_FIELDS[section]), label="field")] = value
+    return doc
+
+
 @fuzz
 @given(data=st.data())
 def test_fuzzed_gltf_json_loads_or_refuses(folder, gltf_base, data):
-    doc = mutated(data, gltf_base, GLTF_KEYS, GLTF_VALUES, most=3)
+    doc = targeted(data, copy.deepcopy(gltf_base))
+    doc = mutated(data, doc, GLTF_KEYS, GLTF_VALUES, most=2)
     n = TALLY["glTF JSON (in-process)", "cases"]
     path = folder / f"fuzz{n % 16}.gltf"   # beside cube.bin; a new name each time defeats load_gltf's cache
     path.write_text(json.dumps(doc))
@@ -446,6 +492,20 @@ def test_gltf_files_that_hung_or_overran_are_refused(folder, gltf_base, edit, wh
     with pytest.raises(UsageError, match=why):
         G.load_gltf(path)
     assert _check_gltf(path, "glTF JSON (regressions)") == "refused"
+
+
+def test_zero_normals_and_uvs_give_unit_normals_not_nan_tangents(tmp_path):
+    """A file's all-zero NORMALs (and flat UVs) used to become NaN tangents: now the geometry's normals."""
+    from gltf_cube import cube_arrays, write_mesh_gltf
+
+    pos, nrm, uv, idx = cube_arrays()
+    path = write_mesh_gltf(tmp_path / "zero.glb", pos, np.zeros_like(nrm), np.zeros_like(uv), idx, texture=False)
+    assert _check_gltf(path, "glTF JSON (regressions)") == "loaded"
+    v = G.load_gltf(path).primitives[0].vertices
+    from atoll.scene.objects import smooth_normals
+
+    want = smooth_normals(pos.astype(np.float64), idx.astype(np.uint32))
+    assert np.allclose(v["normal"], want, atol=1e-5) and np.all(np.isfinite(v["tangent"]))
 
 
 def test_the_split_gltf_base_loads(folder):

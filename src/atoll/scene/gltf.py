@@ -251,7 +251,12 @@ def _primitive(reader, prim, path: Path) -> Primitive:
     nrm = _attribute(reader, prim, "NORMAL", 3, n)
     if nrm is None:
         nrm = smooth_normals(pos, idx)
-    nrm = nrm / np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-12)
+    bad = np.linalg.norm(nrm, axis=1) < 1e-12
+    if bad.any():   # zero normals (in the file, or of degenerate triangles): the geometry's, else +Y
+        nrm = nrm.copy()
+        nrm[bad] = smooth_normals(pos, idx)[bad]
+        nrm[np.linalg.norm(nrm, axis=1) < 1e-12] = (0.0, 1.0, 0.0)
+    nrm = nrm / np.linalg.norm(nrm, axis=1, keepdims=True)
     uv = _attribute(reader, prim, "TEXCOORD_0", 2, n)
     uv = np.zeros((n, 2)) if uv is None else uv
     tan = _attribute(reader, prim, "TANGENT", 4, n)

@@ -21,6 +21,7 @@ from ..errors import UsageError
 RAW_DTYPES = ("uint8", "uint16", "float32")
 GRID_STEP = 256       # cells: one 4x4 block of 64-cell patches
 MAX_CELLS = 1024      # 16 x 16 patches: Terrain AO's atlas (scene/terrain_info.ATLAS_TILES)
+MAX_SIDE = 16385      # samples a side a map may have (16 x the finest grid; it is resampled down)
 
 
 def _fail(path, why: str):
@@ -38,24 +39,21 @@ def read_values(path: str | Path, width: int | None = None, height: int | None =
         from PIL import Image
 
         try:
-            with Image.open(p) as im:
+            with Image.open(p) as im:   # lazy: the header's size is checked before the pixels are read
                 mode = im.mode
+                _check_size(path, im.size[::-1])
                 if mode not in ("I;16", "I;16B", "I;16L", "I"):
                     _fail(path, f"not a 16-bit greyscale PNG (mode {mode})")
                 a = np.asarray(im).astype(np.float64)
         except UsageError:
             raise
         except Exception as e:   # PIL's errors for broken or huge files (UnidentifiedImageError, DecompressionBombError, ...)
-            _fail(path, f"not a readable PNG ({e})")
+            _fail(path, f"not a readable PNG ({_why(e)})")
         if mode == "I" and (a.min() < 0 or a.max() > 65535):
             _fail(path, "not a 16-bit greyscale PNG (values outside 0..65535)")
         v = a / 65535.0
     elif ext == ".npy":
-        try:
-            a = np.load(p, allow_pickle=False)
-        except (ValueError, OSError, EOFError) as e:
-            _fail(path, f"not a readable .npy array ({e})")
-        v = _scaled(path, a)
+        v = _scaled(path, _npy(p, path))
     elif ext == ".raw":
         if width is None or height is None:
             _fail(path, "a .raw heightmap needs width and height in the scene file")
@@ -64,12 +62,47 @@ def read_values(path: str | Path, width: int | None = None, height: int | None =
         size = p.stat().st_size
         if size != expect:
             _fail(path, f"{size} bytes, expected {width} x {height} x {dt.itemsize} = {expect} ({dt.name})")
+        _check_size(path, (height, width))
         v = _scaled(path, np.fromfile(p, dtype=dt.newbyteorder("<")).reshape(height, width))
     else:
         _fail(path, f"unknown format {ext or '(no extension)'!r} (expected .png, .npy or .raw)")
     if v.ndim != 2 or min(v.shape) < 2:
         _fail(path, f"shape {v.shape}: expected a 2D map of at least 2 x 2 samples")
     return v
+
+
+def _why(e: Exception) -> str:
+    return " ".join(str(e).split())[:200]   # a library's message, on one line
+
+
+def _check_size(path, shape) -> None:
+    """Refuse a map bigger than MAX_SIDE samples a side before reading it: the terrain grid takes
+    at most MAX_CELLS + 1, and a damaged header could otherwise ask for any amount of memory."""
+    if len(shape) >= 1 and max(shape, default=0) > MAX_SIDE:
+        _fail(path, f"shape {tuple(shape)}: at most {MAX_SIDE} samples a side")
+
+
+def _npy(p: Path, path) -> np.ndarray:
+    """A .npy array, its header checked against the limits and the file's length first."""
+    fmt = np.lib.format
+    try:
+        with open(p, "rb") as f:
+            version = fmt.read_magic(f)
+            header = fmt.read_array_header_1_0 if version == (1, 0) else fmt.read_array_header_2_0
+            shape, _, dtype = header(f)
+            data_at = f.tell()
+    except (ValueError, OSError, EOFError) as e:
+        _fail(path, f"not a readable .npy array ({_why(e)})")
+    _check_size(path, shape)
+    if dtype.hasobject:
+        _fail(path, f"dtype {dtype}: expected integers or floats")
+    need = math.prod(shape) * dtype.itemsize
+    if p.stat().st_size - data_at < need:
+        _fail(path, f"truncated: shape {shape} of {dtype} needs {need} bytes after the header")
+    try:
+        return np.load(p, allow_pickle=False)
+    except (ValueError, OSError, EOFError) as e:
+        _fail(path, f"not a readable .npy array ({_why(e)})")
 
 
 def _scaled(path, a: np.ndarray) -> np.ndarray:
