@@ -37,8 +37,8 @@ Y_UP_TO_Z_UP = np.array([[1, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]
 
 _COMPONENT = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16, 5125: np.uint32, 5126: np.float32}
 _WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
-# Elements one accessor may hold: an accessor without a bufferView is zeros of `count` elements,
-# so a file of a few bytes could otherwise ask for gigabytes (bounded by its buffer otherwise).
+# Values an accessor without a bufferView may hold: it is `count` zeros, so a file of a few
+# bytes could otherwise ask for gigabytes (an accessor with data is bounded by its buffer).
 MAX_ELEMENTS = 1 << 24
 
 
@@ -190,9 +190,10 @@ class _Accessors:
         dt, width = np.dtype(_COMPONENT[a.componentType]).newbyteorder("<"), _WIDTH[a.type]
         if not (_whole(a.count) and _whole(a.byteOffset or 0)):
             raise _Bad(f"accessor {index}: count and byteOffset must be whole numbers >= 0")
-        if a.count * width > MAX_ELEMENTS:
-            raise _Bad(f"accessor {index}: {a.count} x {width} values, more than the {MAX_ELEMENTS} supported")
-        if a.bufferView is None:
+        if a.bufferView is None:   # zeros: only the count bounds them (with a bufferView, its bytes do)
+            if a.count * width > MAX_ELEMENTS:
+                raise _Bad(f"accessor {index}: {a.count} x {width} zeros (no bufferView), more than the "
+                           f"{MAX_ELEMENTS} supported")
             return np.zeros((a.count, width), np.float32)
         buf, start, stride = self.view_bytes(a.bufferView)
         start += a.byteOffset or 0
