@@ -16,6 +16,7 @@ from pathlib import Path
 
 from ..errors import UsageError
 from . import spec as S
+from .heightmap import MAX_SIDE
 
 ISLAND = Path(__file__).resolve().parent.parent / "scenes" / "island.toml"
 
@@ -172,8 +173,8 @@ SCHEMA = {
         "size_m": POSITIVE,
         "heightmap": _str("a file name (.png, .npy or .raw)"),
         "height_range": _vec(2, "[low, high] in metres"),
-        "raw_width": _int(2, 1 << 16, "a width in samples (2..65536)"),
-        "raw_height": _int(2, 1 << 16, "a height in samples (2..65536)"),
+        "raw_width": _int(2, MAX_SIDE, f"a width in samples (2..{MAX_SIDE})"),
+        "raw_height": _int(2, MAX_SIDE, f"a height in samples (2..{MAX_SIDE})"),
         "raw_dtype": _str("one of uint8, uint16, float32", ("uint8", "uint16", "float32")),
     },
     "sun": {"time": _time, "latitude": _float(-90, 90, "degrees within -90..90"),
