@@ -128,3 +128,35 @@ def test_bad_clutter_is_one_line():
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2
     assert r.stderr.strip().count("\n") == 0 and "--clutter -5" in r.stderr
+
+
+def test_cull_and_merge_match_brute_force():
+    """DrawTable.visible against a per-object numpy check: the same objects survive, and runs of
+    consecutive rows of one mesh come out as one instanced draw each. A light's pre-cull (near)
+    keeps exactly the objects within its reach."""
+    from atoll.gpu.objects import DrawTable
+    from atoll.scene.light_space import frustum_planes
+    from atoll.scene.camera import Camera
+
+    rng = np.random.default_rng(5)
+    n = 600
+    mesh = rng.integers(0, 3, n)                        # three meshes, objects sorted by mesh
+    mesh.sort()
+    records = np.column_stack([np.full(n, 36), np.ones(n), mesh * 36, mesh * 24, np.arange(n)]).astype(np.uint32)
+    spheres = np.column_stack([rng.uniform(-100, 100, (n, 3)), rng.uniform(0.5, 4, n)])
+    table = DrawTable(np.zeros((n, 20), np.float32), records, spheres)
+    planes = frustum_planes(Camera((0.0, -150.0, 20.0), (0.0, 0.0, 0.0)).view_proj())
+    inside = np.all(spheres[:, :3] @ planes[:, :3].T + planes[:, 3] >= -spheres[:, 3:4], axis=1)
+    out = table.visible(planes)
+    rows = np.concatenate([np.arange(r[4], r[4] + r[1]) for r in out])
+    assert np.array_equal(rows, np.flatnonzero(inside))
+    # every draw is a maximal run: the next visible object starts a new mesh or breaks the rows
+    ends = out[:-1, 4] + out[:-1, 1]
+    assert np.all((out[1:, 4] != ends) | (out[1:, 2] != out[:-1, 2]))
+    assert np.all(out[:, 2] == records[out[:, 4], 2])
+    centre, reach = np.array([10.0, 20.0, 5.0]), 40.0
+    near = table.near(centre, reach)
+    assert np.array_equal(near, np.flatnonzero(np.linalg.norm(spheres[:, :3] - centre, axis=1) <= reach + spheres[:, 3]))
+    sub = table.visible(planes, near)
+    rows = np.concatenate([np.arange(r[4], r[4] + r[1]) for r in sub]) if len(sub) else np.zeros(0, int)
+    assert np.array_equal(rows, np.intersect1d(near, np.flatnonzero(inside)))

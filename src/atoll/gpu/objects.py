@@ -155,13 +155,22 @@ class DrawTable:
         self._centres = np.ascontiguousarray(self.spheres[:, :3].T)
         self._radii = np.ascontiguousarray(self.spheres[:, 3])
 
-    def visible(self, planes: np.ndarray) -> np.ndarray:
-        """The draw records of the objects whose spheres touch the frustum (planes: (6, 4), inside
-        >= 0), with runs of consecutive rows of one mesh merged into one instanced draw."""
-        d = planes[:, :3] @ self._centres
+    def near(self, centre, radius: float) -> np.ndarray:
+        """Indices of the objects whose spheres touch a sphere: a lamp's reach, culled once for
+        its six cube faces."""
+        d = np.linalg.norm(self._centres.T - np.asarray(centre, np.float64), axis=1)
+        return np.flatnonzero(d <= radius + self._radii)
+
+    def visible(self, planes: np.ndarray, among: np.ndarray | None = None) -> np.ndarray:
+        """The draw records of the objects (of `among`, indices in order, if given) whose spheres
+        touch the frustum (planes: (6, 4), inside >= 0), with runs of consecutive rows of one mesh
+        merged into one instanced draw."""
+        centres, radii, records = ((self._centres, self._radii, self.records) if among is None else
+                                   (self._centres[:, among], self._radii[among], self.records[among]))
+        d = planes[:, :3] @ centres
         d += planes[:, 3:4]
-        d += self._radii
-        rec = self.records[(d >= 0).all(axis=0)]
+        d += radii
+        rec = records[(d >= 0).all(axis=0)]
         if len(rec) < 2:
             return rec
         # A run continues while the mesh (first_index, base_vertex) stays and the rows follow on.
@@ -202,6 +211,7 @@ class ObjectsGpu:
         self._binds: dict = {}
         self.indirect_first_instance = gpu.has("indirect-first-instance")
         self._camera_planes = (None, None)
+        self._near = (None, None)     # (light sphere, object indices within it)
         self._slots: dict = {}
         self._slot_bytes = len(self.table.records) * RECORD_BYTES
         self._indirect = None
@@ -309,8 +319,9 @@ class ObjectsGpu:
 
     # ------------------------------------------------------------ the draw every geometry pass calls
     def draw(self, ctx, rp, geometry_pass: str, light=None) -> None:
-        """light: (group 0 bind group, dynamic offsets, view_proj) of a light view; None for the
-        frame's camera. The view_proj culls; it is the camera's when light has only two items."""
+        """light: (group 0 bind group, dynamic offsets, view_proj[, (x, y, z, reach)]) of a light
+        view; None for the frame's camera. The view_proj culls (the camera's when light has only
+        two items); a point light's reach pre-culls once for all its faces."""
         t0 = time.perf_counter()
         if geometry_pass in ("prepass", "main"):
             pipeline = self._camera_pipeline(ctx, geometry_pass)
@@ -322,13 +333,19 @@ class ObjectsGpu:
             pipeline = self._light_pipeline(ctx, geometry_pass, ctx.formats["reflection_depth"])
         else:
             raise ValueError(f"unknown geometry pass {geometry_pass!r}")
+        among = None
         if light is not None and len(light) > 2:
             planes = frustum_planes(light[2])
+            if len(light) > 3:   # a bounding sphere of the light's reach: one pre-cull per light
+                key = tuple(np.asarray(light[3], np.float64).ravel())
+                if self._near[0] != key:
+                    self._near = (key, self.table.near(key[:3], key[3]))
+                among = self._near[1]
         else:   # the camera passes share one cull per frame
             if self._camera_planes[0] is not ctx.camera:
                 self._camera_planes = (ctx.camera, ctx.camera.frustum_planes())
             planes = self._camera_planes[1]
-        records = self.table.visible(planes)
+        records = self.table.visible(planes, among)
         if len(records):
             rp.set_pipeline(pipeline)
             for g, bg in enumerate(self._bind(ctx, pipeline, geometry_pass)):

@@ -95,7 +95,8 @@ class PointShadowPass(Pass):
                 draws = ctx.scene.terrain.select_draws(ctx.camera.eye, planes)
                 keep = set(near_patches)
                 ctx.scene_gpu.draw(ctx, rp, terrain_draws=[d for d in draws if d in keep], sea=False)
-                draw_objects(ctx, rp, "point_shadow", light=(self.bind, [(6 * i + f) * LIGHT_SLOT], m))
+                draw_objects(ctx, rp, "point_shadow", light=(self.bind, [(6 * i + f) * LIGHT_SLOT], m,
+                                                             (*light.position, light.radius)))
         rp.end()
 
     def report(self, ctx) -> dict:
