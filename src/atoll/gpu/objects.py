@@ -210,7 +210,6 @@ class ObjectsGpu:
                                            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
         self._binds: dict = {}
         self.indirect_first_instance = gpu.has("indirect-first-instance")
-        self._camera_planes = (None, None)
         self._near = (None, None)     # (light sphere, object indices within it)
         self._slots: dict = {}
         self._slot_bytes = len(self.table.records) * RECORD_BYTES
@@ -341,10 +340,8 @@ class ObjectsGpu:
                 if self._near[0] != key:
                     self._near = (key, self.table.near(key[:3], key[3]))
                 among = self._near[1]
-        else:   # the camera passes share one cull per frame
-            if self._camera_planes[0] is not ctx.camera:
-                self._camera_planes = (ctx.camera, ctx.camera.frustum_planes())
-            planes = self._camera_planes[1]
+        else:
+            planes = ctx.camera.frustum_planes()
         records = self.table.visible(planes, among)
         if len(records):
             rp.set_pipeline(pipeline)

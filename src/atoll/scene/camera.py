@@ -75,7 +75,15 @@ class Camera:
         """(6, 4) planes (a, b, c, d) with a*x + b*y + c*z + d >= 0 inside (Gribb-Hartmann, 0..1 z)."""
         from .light_space import frustum_planes
 
-        return frustum_planes(self.view_proj())
+        # Several passes cull against the camera each frame: compute once per camera state.
+        key = (tuple(map(float, self.eye)), tuple(map(float, self.target)), self.fov_y_deg, self.near,
+               self.far, self.aspect)
+        cached = self.__dict__.get("_planes")
+        if cached is None or cached[0] != key:
+            planes = frustum_planes(self.view_proj())
+            planes.setflags(write=False)
+            cached = self.__dict__["_planes"] = (key, planes)
+        return cached[1]
 
     def to_dict(self) -> dict:
         return {

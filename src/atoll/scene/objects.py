@@ -96,40 +96,62 @@ def cylinder(radius: float, height: float, material: int, segments: int = 20, ax
     return v, np.concatenate(idx).astype(np.uint32)
 
 
-def rock(seed: int, material: int = MAT["rock"], rings: int = 8, segments: int = 12):
-    """A lumpy unit-radius rock: a displaced UV sphere, flattened, smooth normals recomputed."""
+def sphere_grid_indices(rings: int, segments: int) -> np.ndarray:
+    """Triangles of a (rings + 1) x (segments + 1) UV-sphere vertex grid (seam column duplicated)."""
+    jj, ii = np.mgrid[0:rings, 0:segments]
+    a = (jj * (segments + 1) + ii).ravel()
+    b, c = a + 1, a + segments + 1
+    return np.stack([a, c, c + 1, a, c + 1, b], -1).ravel().astype(np.uint32)
+
+
+def lumpy_rocks(n: int, seed: int, material, rings: int = 8, segments: int = 12, aspect=None):
+    """n distinct lumpy rocks, vectorised over all of them: displaced UV spheres on one grid, so
+    they share ONE index template and differ by their vertices. 4 broad and 4 small lumps from
+    random directions; `aspect` (x, y, z) squashes them all alike, or (None) each its own way.
+    Normals come from the grid's tangents (central differences, wrapping around the seam).
+    material: one index or one per rock. Returns (vertices (n V,), indices, radii (n,), lowest z (n,))."""
     rng = np.random.default_rng(seed)
     th = np.linspace(0, np.pi, rings + 1)
     ph = np.linspace(0, 2 * np.pi, segments + 1)
     T, P = np.meshgrid(th, ph, indexing="ij")
-    d = np.stack([np.sin(T) * np.cos(P), np.sin(T) * np.sin(P), np.cos(T)], -1)
-    # Low-frequency lumps from a few random directions; seam columns share the same directions.
-    lumps = rng.normal(size=(6, 3))
-    lumps /= np.linalg.norm(lumps, axis=1, keepdims=True)
-    r = 1.0 + 0.18 * np.tanh((d @ lumps.T) * 2.0) @ rng.uniform(-1, 1, 6)
-    p = d * r[..., None] * np.array([1.0, 0.85, 0.6])
-    jj, ii = np.mgrid[0:rings, 0:segments]
-    a = (jj * (segments + 1) + ii).ravel()
-    b, c = a + 1, a + segments + 1
-    idx = np.stack([a, c, c + 1, a, c + 1, b], -1).ravel().astype(np.uint32)
-    flat = p.reshape(-1, 3)
-    tri = idx.reshape(-1, 3)
-    fn = np.cross(flat[tri[:, 1]] - flat[tri[:, 0]], flat[tri[:, 2]] - flat[tri[:, 0]])
-    acc = np.zeros_like(flat)
-    for k in range(3):
-        np.add.at(acc, tri[:, k], fn)
-    # The seam column duplicates vertices: sum both sides so the normals match across it.
-    grid = acc.reshape(rings + 1, segments + 1, 3)
-    seam = grid[:, 0] + grid[:, -1]
-    grid[:, 0], grid[:, -1] = seam, seam
-    grid[0], grid[-1] = grid[0].sum(0), grid[-1].sum(0)
-    n = grid.reshape(-1, 3)
-    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-9)
-    t = np.cross([0.0, 0.0, 1.0], n)
-    t = np.where(np.linalg.norm(t, axis=1, keepdims=True) < 1e-6, [1.0, 0.0, 0.0], t)
-    t /= np.linalg.norm(t, axis=1, keepdims=True)
-    uv = np.stack([P.ravel() * 1.2, T.ravel() * 1.2], -1)
-    return _verts(flat, n, t, uv, material), idx
+    d = np.stack([np.sin(T) * np.cos(P), np.sin(T) * np.sin(P), np.cos(T)], -1)      # (R+1, S+1, 3)
+    lumps = rng.normal(size=(n, 8, 3))
+    lumps /= np.linalg.norm(lumps, axis=-1, keepdims=True)
+    amp = rng.uniform(-1, 1, (n, 8)) * np.array([0.28] * 4 + [0.1] * 4)
+    sharp = np.array([2.0] * 4 + [6.0] * 4)
+    # float32 and matmul: 2000 rocks x 567 vertices x 8 lumps in about 0.1 s
+    lump = np.tanh(np.matmul(lumps.astype(np.float32), d.reshape(-1, 3).T.astype(np.float32))
+                   * sharp.astype(np.float32)[:, None])                       # (n, 8, V)
+    r = 1.0 + np.matmul(amp.astype(np.float32)[:, None, :], lump)[:, 0].reshape(n, rings + 1, segments + 1)
+    if aspect is None:
+        aspect = np.column_stack([np.ones(n), rng.uniform(0.7, 1.0, n), rng.uniform(0.45, 0.8, n)])
+    aspect = np.broadcast_to(np.asarray(aspect, np.float32), (n, 3))
+    p = d.astype(np.float32)[None] * r[..., None] * aspect[:, None, None, :]   # (n, R+1, S+1, 3)
+    ring = p[:, :, :-1]
+    dphi = np.roll(ring, -1, axis=2) - np.roll(ring, 1, axis=2)
+    dphi = np.concatenate([dphi, dphi[:, :, :1]], axis=2)
+    nrm = np.cross(np.gradient(p, axis=1), dphi)
+    # The poles collapse a ring to a point (dphi = 0): their normals point straight out.
+    nrm[:, 0] = (0.0, 0.0, 1.0)
+    nrm[:, -1] = (0.0, 0.0, -1.0)
+    nrm /= np.maximum(np.linalg.norm(nrm, axis=-1, keepdims=True), 1e-12)
+    nrm *= np.where(np.sum(nrm * p, -1, keepdims=True) < 0, -1.0, 1.0)     # outward
+    tan = np.cross([0.0, 0.0, 1.0], nrm)
+    tan = np.where(np.linalg.norm(tan, axis=-1, keepdims=True) < 1e-6, [1.0, 0.0, 0.0], tan)
+    tan /= np.linalg.norm(tan, axis=-1, keepdims=True)
+    uv = np.broadcast_to(np.stack([P * 1.2, T * 1.2], -1), p.shape[:3] + (2,))
+    per_rock = (rings + 1) * (segments + 1)
+    v = _verts(p.reshape(-1, 3), nrm.reshape(-1, 3), tan.reshape(-1, 3), uv.reshape(-1, 2),
+               np.repeat(np.broadcast_to(np.asarray(material, np.float32), (n,)), per_rock))
+    radii = np.linalg.norm(p.reshape(n, -1, 3), axis=-1).max(axis=1)
+    bottoms = p[..., 2].reshape(n, -1).min(axis=1)
+    return v, sphere_grid_indices(rings, segments), radii.astype(np.float32), bottoms.astype(np.float32)
+
+
+def rock(seed: int, material: int = MAT["rock"], rings: int = 8, segments: int = 12):
+    """One lumpy rock of unit size, flattened (lumpy_rocks)."""
+    v, idx, _, _ = lumpy_rocks(1, seed, material, rings, segments, aspect=(1.0, 0.85, 0.6))
+    return v, idx
 
 
 def smooth_normals(pos: np.ndarray, idx: np.ndarray) -> np.ndarray:

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from ..errors import UsageError
 from . import spec as S
+from .clutter import MAX_CLUTTER
 from .heightmap import MAX_SIDE
 
 ISLAND = Path(__file__).resolve().parent.parent / "scenes" / "island.toml"
@@ -167,7 +168,7 @@ SCHEMA = {
     "sea_level": _float(-1e4, 1e4, "a height in metres"),
     "island_objects": _bool,
     "island_lights": _bool,
-    "clutter": _int(0, 20000, "a number of boulders 0..20000 (the report's scale: 2000)"),
+    "clutter": _int(0, MAX_CLUTTER, f"a number of boulders 0..{MAX_CLUTTER} (the report's scale: 2000)"),
     "terrain": {
         "seed": _int(0, 2**32 - 1, "a whole number 0..4294967295"),
         "size_m": POSITIVE,
