@@ -24,7 +24,7 @@ from conftest import view_vectors
 
 W, H = 320, 180
 FAR = 8000.0
-SSAO = import_module("atoll.passes.ssao.pass")
+SSAO = import_module("atoll.passes.ssao.ssao")
 TAO = import_module("atoll.passes.terrain_ao.pass")
 BOX_HEIGHT = TAO.TerrainAoPass.params["box_height"]
 

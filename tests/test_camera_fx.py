@@ -30,7 +30,11 @@ def _hdr(rng, h=H, w=W, red=True) -> np.ndarray:
 
 
 def _run(renderer, package, cls, inputs, settings=None, camera=None, **pass_kw):
-    p = getattr(import_module(f"atoll.passes.{package}.pass"), cls)(**pass_kw)
+    try:
+        module = import_module(f"atoll.passes.{package}.{package}")
+    except ModuleNotFoundError:
+        module = import_module(f"atoll.passes.{package}.pass")
+    p = getattr(module, cls)(**pass_kw)
     return run_passes(renderer, [p], inputs, settings or Settings(), camera=camera)
 
 
@@ -166,7 +170,7 @@ def test_dof_focus_sharp_blur_monotonic_away(renderer):
     assert np.all(np.diff(row[:60]) <= 1e-3)        # grows toward the near end
     assert np.all(np.diff(row[100:]) >= -1e-3)      # and toward the far end
     assert row[0] > 0.9 and row[-1] > 0.9
-    p = g.ctx.params["dof"]
+    p = g.ctx.inputs.params["dof"]
     far = np.clip((z[H // 2, 100:] - FOCUS) / (FOCUS * p["far_ratio"]), 0, 1)
     assert np.abs(row[100:] - far).max() < 2e-3       # numpy's far factor (float16 storage)
     near = np.clip((FOCUS - z[H // 2, :60]) / (FOCUS * p["near_ratio"]), 0, 1)
@@ -265,7 +269,7 @@ def test_radial_blur_centre_still_blur_grows_outward(renderer):
 
 
 def test_wet_screen_fades_out(renderer):
-    faded = import_module("atoll.passes.wet_screen.pass").faded
+    faded = import_module("atoll.passes.wet_screen.wet_screen").faded
 
     assert faded(1.0, 0.0, 4.0) == 1.0 and faded(1.0, 4.0, 4.0) == 0.0
     assert faded(1.0, 1.0, 4.0) > faded(1.0, 2.0, 4.0) > faded(1.0, 3.0, 4.0) > 0

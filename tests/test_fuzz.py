@@ -17,7 +17,7 @@ from atoll import cli
 from atoll.api import Settings
 from atoll.errors import AtollError, UsageError
 from atoll.frame.frame import build_passes
-from atoll.graph.params import parse_assignment, resolve
+from atoll.graph.settings import parse_assignment, resolve
 from fuzzing import TALLY, check_corrupted_copies, check_outcome, run_atoll, truncated_and_flipped
 
 EXAMPLES = int(os.environ.get("ATOLL_FUZZ_EXAMPLES", "150"))

@@ -12,7 +12,7 @@ from atoll.graph import FrameGraph, GraphError, Pass, Tex
 
 class _P(Pass):
     def __init__(self, name, reads=(), creates=(), modifies=()):
-        self.name, self.reads, self.creates, self.modifies = name, reads, creates, modifies
+        self.name, self.inputs, self.outputs, self.modifies = name, reads, creates, modifies
 
 
 def test_read_without_writer_is_refused():
@@ -68,7 +68,7 @@ def test_resources_have_declared_formats_and_sizes(renderer, render):
     assert res["hdr_color"]["format"] == "rgba16float"
     assert res["depth"]["format"] in ("depth32float-stencil8", "depth24plus-stencil8")
     # each at its declared size: the screen's, a fraction of it (bloom, shafts) or fixed (1x1)
-    assert all(r["size"] == list(renderer.graph.resources[n].size(320, 180)) for n, r in res.items())
+    assert all(r["size"] == list(renderer.graph.size_of(n, 320, 180)) for n, r in res.items())
     assert res["linear_depth"]["size"] == res["hdr_color"]["size"] == [320, 180]
 
 

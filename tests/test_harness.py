@@ -21,7 +21,7 @@ def test_tonemap_on_crafted_hdr_matches_numpy(renderer):
     graph = run_passes(renderer, [tonemap], {"hdr_color": (hdr, "rgba16float"), "bloom": (bloom, "rgba16float"),
                                              "adapted_luminance": (adapted, "rgba32float")}, Settings(exposure=1.5))
     out = graph.capture("ldr_color")[..., :3].astype(np.float64) / 255
-    p = graph.ctx.params["tonemap"]
+    p = graph.ctx.inputs.params["tonemap"]
     # bloom is fed at full size, so its bilinear lookup at pixel centres is the texel itself
     ref = resolve(hdr[..., :3], bloom[..., :3], 0.7 * 1.5, p["bloom"], p["bias"], p["white"])
     assert np.abs(out - ref).max() <= 1.0 / 255 + 1e-6

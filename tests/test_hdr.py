@@ -126,7 +126,7 @@ def test_bloom_of_constant_bright_image_is_its_bright_part(renderer):
     bloom = g.capture("bloom")[..., :3].astype(np.float64)
     x = c * 0.8
     y = x @ LUMA
-    ref = x * (y - g.ctx.params["bloom"]["threshold"]) / y
+    ref = x * (y - g.ctx.inputs.params["bloom"]["threshold"]) / y
     assert np.abs(bloom - ref).max() < 2e-3 * ref.max()
 
 
@@ -135,7 +135,7 @@ def test_bloom_below_threshold_is_zero(renderer):
     rgb = rng.uniform(0, 1, (90, 160, 3))
     rgb *= (0.99 / np.maximum(rgb @ LUMA, 0.99))[..., None]       # every pixel's luminance < 1
     g = _bloom(renderer, rgb)
-    assert g.ctx.params["bloom"]["threshold"] >= 0.99
+    assert g.ctx.inputs.params["bloom"]["threshold"] >= 0.99
     assert np.abs(g.capture("bloom")[..., :3]).max() == 0.0
     hot = rgb.copy()
     hot[40:44, 80:84] = 5.0                                        # one patch above it does bloom
@@ -224,16 +224,16 @@ def test_adaptation_error_decays_as_exp_minus_speed_t(renderer):
     target = float(np.float16(y2)) + 1e-6
     dt, t = 0.1, 0.0
     for _ in range(12):
-        g.ctx.settings = replace(g.ctx.settings, dt=dt)
+        g.ctx.inputs.settings = replace(g.ctx.inputs.settings, dt=dt)
         g.run(g.ctx)
         t += dt
         a = g.capture("adapted_luminance")[0, 0]
         err = (a[0] - target) / (start - target)
         assert abs(err - math.exp(-1.5 * t)) < 1e-4
-        p = g.ctx.params["luminance"]
+        p = g.ctx.inputs.params["luminance"]
         assert abs(a[1] - auto_exposure(a[0], p["min_exposure"], p["max_exposure"])) < 1e-5 * a[1]
         assert abs(a[2] - scene_key(a[0])) < 1e-5
-    g.ctx.settings = replace(g.ctx.settings, dt=None)             # a single render: converged at once
+    g.ctx.inputs.settings = replace(g.ctx.inputs.settings, dt=None)             # a single render: converged at once
     g.run(g.ctx)
     assert abs(g.capture("adapted_luminance")[0, 0, 0] - target) < 1e-5 * target
 
@@ -277,7 +277,7 @@ def test_uniform_image_maps_to_the_scene_key(renderer):
     curve: sRGB(filmic(bias * k(L) * --exposure))."""
     for y, manual in ((0.05, 1.0), (0.5, 1.0), (4.0, 0.5)):
         g = _resolve_chain(renderer, _gray(32, 48, y), exposure=manual)
-        p = g.ctx.params["tonemap"]
+        p = g.ctx.inputs.params["tonemap"]
         lum = float(np.float16(y)) + 1e-6
         k = scene_key(lum) * manual if auto_exposure(lum, 0.05, 8.0) < 8.0 else None
         assert k is not None
@@ -352,7 +352,7 @@ def test_composite_matches_numpy_soft_light_on_captured_inputs(renderer):
     y, x = np.mgrid[0:SH, 0:SW] / np.array([SH, SW])[:, None, None]
     hdr = np.stack([0.1 + 0.6 * x, 0.2 + 0.4 * y, 0.3 + 0.2 * x * y], -1)
     g = _shafts(renderer, _occluder_depth((SW / 2 - 30, SH / 2 + 10), 8), hdr_rgb=hdr)
-    p, info = g.ctx.params["sun_shafts"], g.passes[-1].info
+    p, info = g.ctx.inputs.params["sun_shafts"], g.passes[-1].info
     a = g.capture("ldr_scene")[..., :3].astype(np.float64) / 255
     s = bilinear_up(g.capture("shafts")[..., :3], SH, SW)
     tint = np.array(info["tint"])

@@ -9,7 +9,7 @@ from atoll.errors import UsageError
 from atoll.frame import presets
 from atoll.frame.frame import build_passes
 from atoll.graph import FrameGraph
-from atoll.graph.params import resolve
+from atoll.graph.settings import resolve
 
 
 @pytest.mark.parametrize("name", presets.NAMES)
@@ -30,13 +30,13 @@ def test_preset_takes_effect_in_the_frame(renderer, name):
     p = presets.get(name)
     for pass_name, values in presets.params_for(p, renderer.graph.passes).items():
         for key, value in values.items():
-            assert renderer.ctx.params[pass_name][key] == value
+            assert renderer.ctx.inputs.params[pass_name][key] == value
     for res, over in p.resources.items():
         if "scale" in over:
             assert renderer.ctx.size_of(res) == (max(1, round(160 * over["scale"])), max(1, round(96 * over["scale"])))
         else:
             assert renderer.ctx.size_of(res) == tuple(over["fixed"])
-    assert renderer.ctx.terrain_lod_m == p.terrain_lod_m
+    assert renderer.ctx.inputs.terrain_lod_m == p.terrain_lod_m
     assert frame.image.std() > 5
 
 
@@ -51,7 +51,7 @@ def test_finer_presets_draw_more_terrain(renderer):
 def test_default_preset_follows_the_adapter(renderer):
     renderer.render(Settings(width=64, height=36))
     expected = "medium" if renderer.gpu.is_software else "very_high"
-    assert renderer.ctx.preset.name == expected
+    assert renderer.ctx.inputs.preset.name == expected
 
 
 def test_unknown_preset_is_refused():

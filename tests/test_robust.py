@@ -74,8 +74,8 @@ def test_pipeline_cache_is_bounded_and_least_recently_used_goes_first(renderer):
     for i in range(MAX_CACHED + 50):
         ctx.pipeline(("k", i), lambda i=i: made.append(i) or i)
         ctx.pipeline(("k", 0), lambda: made.append("again"))  # kept warm: never evicted
-    assert len(ctx._pipelines) == MAX_CACHED and "again" not in made
-    assert ("k", 1) not in ctx._pipelines and ("k", MAX_CACHED + 49) in ctx._pipelines
+    assert len(ctx.cache._items) == MAX_CACHED and "again" not in made
+    assert ("k", 1) not in ctx.cache._items and ("k", MAX_CACHED + 49) in ctx.cache._items
 
 
 class _Broken(Pass):
@@ -204,7 +204,7 @@ def test_frame_texture_estimate_matches_what_allocate_creates(renderer):
 
     r = Renderer(gpu=renderer.gpu)
     r.render(Settings(width=64, height=36))
-    res = presets.get(r.ctx.preset.name).resources
+    res = presets.get(r.ctx.inputs.preset.name).resources
     before_est, before = r.graph.texture_bytes(r.ctx, 64, 36, res), gpu_counts()["Texture"]["resource_mem"]
     r.render(Settings(width=240, height=136))
     grown = gpu_counts()["Texture"]["resource_mem"] - before

@@ -36,7 +36,7 @@ def _sky(renderer, time, eye=(0.0, 0.0, 2.0), look=(1000.0, 0.0, 2.0), **params)
     s = Settings(time=time, eye=eye, look_at=look, params={"sky": params} if params else {})
     g = run_passes(renderer, [_pass("sky", "SkyPass")],
                    {"linear_depth": (SKY_ONLY, "r32float")}, s)
-    cam = g.ctx.camera
+    cam = g.ctx.inputs.camera
     return g.capture("hdr_color")[..., :3].astype(np.float64), cam, g
 
 
@@ -122,13 +122,13 @@ def test_cloud_trace_zero_density_gives_no_cloud(renderer):
 def test_cloud_trace_uniform_density_matches_the_closed_form(renderer):
     rho_u8 = 153
     out, ctx, hc = _run_high(renderer, rho_u8)
-    p = ctx.params["high_clouds"]
+    p = ctx.inputs.params["high_clouds"]
     rho = rho_u8 / 255
-    st = A.state_for(ctx.scene.sun)
+    st = A.state_for(ctx.inputs.scene.sun)
     key_dir, key_high = st.key_light(p["height"])
     c = 2.0 ** (-p["attenuation"] * 8 * rho)       # the 8-sample sum of a constant texture
     colour = (1 - c) * p["sky_mul"] * st.sky_light(p["height"]) + c * p["sun_mul"] * key_high
-    dirs = view_vectors(ctx.camera, W, H)
+    dirs = view_vectors(ctx.inputs.camera, W, H)
     dz = (dirs / np.linalg.norm(dirs, axis=-1, keepdims=True))[..., 2]
     t = np.clip(dz / p["horizon_fade"], 0, 1)
     alpha = rho ** p["alpha_saturation"] * t * t * (3 - 2 * t)
@@ -145,7 +145,7 @@ def _fog(renderer, depth, eye, look, **params):
     g = run_passes(renderer, [_pass("fog", "FogPass")],
                    {"linear_depth": (depth, "r32float"), "hdr_color": (hdr, "rgba16float"),
                     "sky_lut": (lut, "rgba16float")}, s)
-    return g.capture("hdr_color")[..., 0].astype(np.float64), g.capture("fog_visibility")[..., 0], g.ctx.camera
+    return g.capture("hdr_color")[..., 0].astype(np.float64), g.capture("fog_visibility")[..., 0], g.ctx.inputs.camera
 
 
 def test_fog_constant_density_matches_closed_form_and_falls_with_distance(renderer):

@@ -25,7 +25,8 @@ from .gpu.device import Gpu, create_gpu, is_device_lost
 from .gpu.mesh import SceneGpu, upload_mesh
 from .gpu.objects import ObjectsGpu
 from .graph import FrameContext, FrameGraph, PassStats
-from .graph.params import resolve as resolve_params
+from .graph.context import FrameInputs
+from .graph.settings import resolve as resolve_params
 from .images import viewable, write_png
 from .scene.clutter import MAX_CLUTTER, scatter
 from .scene.scene import Scene, build_scene
@@ -170,8 +171,11 @@ class Frame:
 class Renderer:
     """Owns the device, the scene's GPU data and the frame graph; renders frames on demand."""
 
-    def __init__(self, adapter: str | None = None, gpu: Gpu | None = None):
+    def __init__(self, adapter: str | None = None, gpu: Gpu | None = None, keep_transients: bool = False):
+        """keep_transients: give every pass's scratch a texture of its own instead of pooling it,
+        so that any resource can be captured after the frame (more memory; `atoll capture`)."""
         self.adapter_choice = adapter
+        self.keep_transients = keep_transients
         self._start(gpu or create_gpu(adapter))
 
     def _start(self, gpu: Gpu) -> None:
@@ -186,7 +190,6 @@ class Renderer:
         self.graph: FrameGraph | None = None
         self._world: tuple | None = None   # (seed, scene spec's world_key) the GPU geometry is of
         self._clutter: int | None = None
-        self._size: tuple[int, int] | None = None
         self.last: Frame | None = None
 
     @property
@@ -198,10 +201,11 @@ class Renderer:
         disabled = frozenset(s.disable)
         if self.graph is None or self.graph.disabled != disabled:
             self.graph = FrameGraph(build_passes(), disabled)
-            self._size = None
+        self.graph.keep_transients = self.keep_transients
         preset = presets.get(s.quality or presets.default_preset(self.gpu.is_software))
         # parameters are checked (unknown names, limits) before the scene is built or uploaded
-        params = resolve_params(self.graph.passes, presets.merge(presets.params_for(preset, self.graph.passes), s.params))
+        params = resolve_params(self.graph.passes, presets.merge(presets.params_for(preset, self.graph.passes), s.params),
+                                preset.name)
         scene = build_scene(s.seed, s.sun(), s.scene)
         camera = scene.camera(s.camera, s.eye, s.look_at, aspect=s.width / s.height)
         if s.fov is not None:
@@ -210,19 +214,18 @@ class Renderer:
         t = scene.terrain
         if self._world != world:   # a new seed or scene: new terrain on the GPU
             # No opaque sea: passes/ocean draws the water after the opaque pass.
-            self.ctx.scene_gpu = SceneGpu(upload_mesh(self.gpu.device, t.vertices, t.indices, "terrain"))
+            self.ctx.inputs.scene_gpu = SceneGpu(upload_mesh(self.gpu.device, t.vertices, t.indices, "terrain"))
         if self._world != world or self._clutter != s.clutter:
             # hut, barrels, rocks, glTF, and the clutter (gpu/objects.py)
-            self.ctx.objects_gpu = ObjectsGpu(self.gpu, scene.placement, scatter(t, s.clutter) if s.clutter else None)
+            self.ctx.inputs.objects_gpu = ObjectsGpu(self.gpu, scene.placement, scatter(t, s.clutter) if s.clutter else None)
             self._world, self._clutter = world, s.clutter
-        self.ctx.scene = scene
-        self.ctx.preset = preset
-        self.ctx.terrain_lod_m = preset.terrain_lod_m
-        self.ctx.params = params
-        if self._size != (s.width, s.height, preset.name):
+        self.ctx.inputs.scene = scene
+        self.ctx.inputs.preset = preset
+        self.ctx.inputs.terrain_lod_m = preset.terrain_lod_m
+        self.ctx.inputs.params = params
+        if self.graph.needs_allocation(self.ctx, s.width, s.height, preset.resources):
             self._check_budget(s, preset)
             self.graph.allocate(self.ctx, s.width, s.height, preset.resources)
-            self._size = (s.width, s.height, preset.name)
         return scene, camera
 
     def _check_budget(self, s: Settings, preset) -> None:
@@ -268,10 +271,10 @@ class Renderer:
         s = settings or Settings()
         t0 = time.perf_counter()
         scene, camera = self._prepare(s)
-        self.ctx.settings = s
-        self.ctx.camera = camera
-        self.ctx.terrain_draws = scene.terrain.select_draws(camera.eye, camera.frustum_planes(), self.ctx.terrain_lod_m)
-        self.ctx.objects_gpu.encode_ms, self.ctx.objects_gpu.drawn = {}, {}
+        self.ctx.inputs.settings = s
+        self.ctx.inputs.camera = camera
+        self.ctx.inputs.terrain_draws = scene.terrain.select_draws(camera.eye, camera.frustum_planes(), self.ctx.inputs.terrain_lod_m)
+        self.ctx.inputs.objects_gpu.encode_ms, self.ctx.inputs.objects_gpu.drawn = {}, {}
         self.gpu.device.queue.write_buffer(
             self.ctx.frame_buffer, 0, pack_frame(camera, scene.sun, s.width, s.height, s.seconds, s.exposure,
                                                    s.snow, s.frozen_sea))
@@ -325,7 +328,7 @@ def frame_report(renderer: Renderer, frame: Frame) -> dict:
     passes = []
     for d, p in zip(renderer.graph.describe(), renderer.graph.passes):
         d.update(stats[d["name"]].to_dict())
-        d["params"] = renderer.ctx.params.get(d["name"], {})
+        d["params"] = renderer.ctx.inputs.params.get(d["name"], {})
         if d["enabled"] and hasattr(p, "report"):  # a pass's own facts (e.g. cascade splits, light matrices)
             d["info"] = p.report(renderer.ctx)
         passes.append(d)
@@ -340,10 +343,10 @@ def frame_report(renderer: Renderer, frame: Frame) -> dict:
         "camera": frame.camera.to_dict(),
         "sun": frame.scene.sun.to_dict(),
         "seed": frame.settings.seed,
-        "preset": renderer.ctx.preset.name if renderer.ctx.preset else None,
+        "preset": renderer.ctx.inputs.preset.name if renderer.ctx.inputs.preset else None,
         "terrain": frame.scene.terrain.to_dict(),
         # objects and clutter: counts, per pass draws/objects/triangles and Python encode ms
-        "objects": renderer.ctx.objects_gpu.report() if renderer.ctx.objects_gpu is not None else None,
+        "objects": renderer.ctx.inputs.objects_gpu.report() if renderer.ctx.inputs.objects_gpu is not None else None,
     }
 
 
@@ -390,10 +393,11 @@ def run_passes(renderer: Renderer, passes: list, inputs: dict, settings: Setting
     scene = scene or build_scene(s.seed, s.sun(), s.scene)
     camera = camera or scene.camera(s.camera, s.eye, s.look_at, aspect=w / h)
     graph = FrameGraph([Feed(inputs)] + list(passes), frozenset(disable))
-    ctx = FrameContext(gpu=renderer.gpu, frame_buffer=renderer.ctx.frame_buffer, scene=scene,
-                       scene_gpu=scene_gpu or renderer.ctx.scene_gpu, settings=s, camera=camera)
-    ctx.terrain_draws = scene.terrain.select_draws(camera.eye, camera.frustum_planes())
-    ctx.params = resolve_params(graph.passes, s.params)
+    ctx = FrameContext(gpu=renderer.gpu, cache=renderer.ctx.cache, frame_buffer=renderer.ctx.frame_buffer,
+                       inputs=FrameInputs(scene=scene, scene_gpu=scene_gpu or renderer.ctx.inputs.scene_gpu,
+                                          settings=s, camera=camera))
+    ctx.inputs.terrain_draws = scene.terrain.select_draws(camera.eye, camera.frustum_planes())
+    ctx.inputs.params = resolve_params(graph.passes, s.params)
     renderer.gpu.device.queue.write_buffer(ctx.frame_buffer, 0,
                                            pack_frame(camera, scene.sun, w, h, s.seconds, s.exposure,
                                                       s.snow, s.frozen_sea))

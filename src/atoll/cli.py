@@ -137,7 +137,7 @@ def _settings(args):
 
     if (args.eye is None) != (args.look_at is None):
         raise UsageError("--eye and --look-at go together")
-    from .graph.params import parse_assignment, resolve
+    from .graph.settings import parse_assignment, resolve
 
     params: dict = {}
     for text in args.set:

@@ -49,4 +49,4 @@ def sample(frame: int = 0, ctx=None) -> MemorySample:
     total = counts.pop("total", {})
     return MemorySample(frame, host_rss(), int(total.get("count", 0)), int(total.get("resource_mem", 0)),
                         {k: v["count"] for k, v in counts.items() if v.get("count")},
-                        len(ctx._pipelines) if ctx is not None else 0)
+                        len(ctx.cache) if ctx is not None else 0)

@@ -11,8 +11,13 @@ from importlib import import_module
 
 
 def _pass(package: str, cls: str):
-    # Each technique lives in passes/<package>/pass.py; `pass` is a keyword, hence import_module.
-    return getattr(import_module(f"atoll.passes.{package}.pass"), cls)()
+    # passes still in the old layout live in passes/<package>/pass.py (a keyword, hence
+    # import_module); the declared form is passes/<package>/<package>.py
+    try:
+        module = import_module(f"atoll.passes.{package}.{package}")
+    except ModuleNotFoundError:
+        module = import_module(f"atoll.passes.{package}.pass")
+    return getattr(module, cls)()
 
 
 def build_passes() -> list:
@@ -47,6 +52,7 @@ def build_passes() -> list:
         _pass("chroma_shift", "ChromaShiftPass"),  # R out, B in about the centre (amount 0: off)
         _pass("radial_blur", "RadialBlurPass"),    # stun blur toward a screen point (amount 0: off)
         _pass("wet_screen", "WetScreenPass"),      # droplets after leaving the water (amount 0: off)
+        _pass("vignette", "VignettePass"),  # darker corners (the example pass of README's "Adding a pass"; off)
         _pass("tonemap", "TonemapPass"),   # HDR -> LDR: exposure, bloom, filmic curve, sRGB
         _pass("sun_shafts", "SunShaftsPass"),  # depth == 1 mask, 3 radial passes, soft light into LDR
         _pass("ui", "UiPass"),             # HUD letter by letter from a font atlas, alpha over LDR (off: --hud)

@@ -3,7 +3,7 @@ cascades (count and map size), ocean tessellation and terrain detail. `medium` k
 "Ultra High") is what a real GPU gets by default.
 
 Each preset holds
-- params:    pass parameter overrides (graph/params.py), applied to the passes the frame has;
+- params:    pass parameter overrides (graph/settings.py), applied to the passes the frame has;
 - resources: resource overrides, {"name": {"scale": s}} for screen-relative targets or
              {"name": {"fixed": (w, h)}} for fixed-size ones (shadow maps);
 - terrain_lod_m: the distance within which terrain patches are drawn at full detail (each
@@ -47,27 +47,27 @@ def _shadow_maps(size: int) -> dict:
 PRESETS: dict[str, Preset] = {p.name: p for p in (
     Preset("low", "software adapter, small windows: quarter-size AO taps, 8 taps, 3 cascades of 512, "
                   "quarter-size reflection, 1/8 bloom, coarse ocean grid and terrain",
-           params={"ssao": {"taps": 8}, "vegetation": {"quality": 0}, "sun_shadows": {"cascades": 3},
+           params={"vegetation": {"quality": 0}, "sun_shadows": {"cascades": 3},
                    "ocean": {"grid_x": 96.0, "grid_y": 64.0}},
-           resources={"ao_depth": {"scale": 0.25}, **_shafts(0.125), **_shadow_maps(512),
+           resources={**_shafts(0.125), **_shadow_maps(512),
                       "reflection": {"scale": 0.25}, "reflection_depth": {"scale": 0.25}, **_bloom(0.125)},
            terrain_lod_m=48.0),
     Preset("medium", "the software adapter's default: half-size AO taps, 16 taps, 5 cascades of 1024, "
                      "half-size reflection, 1/4 bloom",
-           params={"ssao": {"taps": 16}, "vegetation": {"quality": 1}, "sun_shadows": {"cascades": 5},
+           params={"vegetation": {"quality": 1}, "sun_shadows": {"cascades": 5},
                    "ocean": {"grid_x": 192.0, "grid_y": 128.0}},
-           resources={"ao_depth": {"scale": 0.5}, **_shadow_maps(1024)},
+           resources={**_shadow_maps(1024)},
            terrain_lod_m=96.0),
     Preset("high", "a modest GPU: half-size AO taps, 5 cascades of 2048, finer ocean grid and terrain",
-           params={"ssao": {"taps": 16}, "vegetation": {"quality": 2}, "sun_shadows": {"cascades": 5},
+           params={"vegetation": {"quality": 2}, "sun_shadows": {"cascades": 5},
                    "ocean": {"grid_x": 256.0, "grid_y": 160.0}},
-           resources={"ao_depth": {"scale": 0.5}, **_shadow_maps(2048)},
+           resources={**_shadow_maps(2048)},
            terrain_lod_m=160.0),
     Preset("very_high", "the report's Ultra High, a real GPU's default: full-size AO taps, 5 cascades of 2048, "
                         "full-size reflection, half-size shafts, fine ocean grid and terrain",
-           params={"ssao": {"taps": 16}, "vegetation": {"quality": 3}, "sun_shadows": {"cascades": 5},
+           params={"vegetation": {"quality": 3}, "sun_shadows": {"cascades": 5},
                    "ocean": {"grid_x": 384.0, "grid_y": 256.0}},
-           resources={"ao_depth": {"scale": 1.0}, **_shafts(0.5), **_shadow_maps(2048),
+           resources={**_shafts(0.5), **_shadow_maps(2048),
                       "reflection": {"scale": 1.0}, "reflection_depth": {"scale": 1.0}},
            terrain_lod_m=256.0),
 )}

@@ -68,7 +68,7 @@ class SceneGpu:
 
         Light views (shadow maps) pass their own patch selection (Terrain.select_draws with the
         light's frustum planes) and leave out the sea, which receives shadows but casts none."""
-        draws = ctx.terrain_draws if terrain_draws is None else terrain_draws
+        draws = ctx.inputs.terrain_draws if terrain_draws is None else terrain_draws
         rp.set_vertex_buffer(0, self.terrain.vertices)
         rp.set_index_buffer(self.terrain.indices, wgpu.IndexFormat.uint32)
         tris = 0

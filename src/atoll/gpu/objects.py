@@ -265,7 +265,7 @@ class ObjectsGpu:
             {"binding": 0, "visibility": wgpu.ShaderStage.VERTEX, "buffer": {"type": "read-only-storage"}}]))
 
     def _light_pipeline(self, ctx, kind: str, depth_format: str):
-        p = ctx.params.get(ctx.current, {})
+        p = ctx.inputs.params.get(ctx.current, {})
         bias, slope = int(p.get("depth_bias", 0)), float(p.get("slope_bias", 0.0))
 
         def create():
@@ -325,7 +325,7 @@ class ObjectsGpu:
         if geometry_pass in ("prepass", "main"):
             pipeline = self._camera_pipeline(ctx, geometry_pass)
             if geometry_pass == "main":
-                ctx.device.queue.write_buffer(self.lights, 0, pack_lights(ctx.scene.lights))
+                ctx.device.queue.write_buffer(self.lights, 0, pack_lights(ctx.inputs.scene.lights))
         elif geometry_pass in ("sun_shadow", "point_shadow"):
             pipeline = self._light_pipeline(ctx, geometry_pass, "depth32float")
         elif geometry_pass == "reflection":
@@ -341,7 +341,7 @@ class ObjectsGpu:
                     self._near = (key, self.table.near(key[:3], key[3]))
                 among = self._near[1]
         else:
-            planes = ctx.camera.frustum_planes()
+            planes = ctx.inputs.camera.frustum_planes()
         records = self.table.visible(planes, among)
         if len(records):
             rp.set_pipeline(pipeline)
@@ -376,6 +376,6 @@ class ObjectsGpu:
 def draw_objects(ctx, rp, geometry_pass: str, light=None) -> None:
     """The geometry passes' one line: draw the objects if this frame has any (crafted-scene pass
     tests have none)."""
-    objects = getattr(ctx, "objects_gpu", None)
+    objects = ctx.inputs.objects_gpu
     if objects is not None:
         objects.draw(ctx, rp, geometry_pass, light)

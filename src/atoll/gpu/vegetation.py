@@ -226,7 +226,7 @@ class VegetationGpu:
         """Choose this frame's batches (numpy over all instances) and upload them."""
         _, switch_m, grass_m = preset(params)
         band = float(params["fade_band_m"])
-        cam = ctx.camera
+        cam = ctx.inputs.camera
         d = np.linalg.norm(self.pos - np.asarray(cam.eye, np.float64), axis=1)
         heights = np.array([m.height for m in self.meshes])[self.species] * self.scale
         radii = np.maximum(np.array([m.radius for m in self.meshes])[self.species] * self.scale, heights * 0.5)
@@ -236,7 +236,7 @@ class VegetationGpu:
         visible = _in_planes(centre, radii, planes)
         # shadow casters: the plant and its shadow on the ground must reach into the view (a sphere
         # around both, the shadow heights / tan(sun elevation) long, capped for a low sun)
-        sun = np.asarray(ctx.scene.sun.direction(), np.float64)
+        sun = np.asarray(ctx.inputs.scene.sun.direction(), np.float64)
         length = heights / max(sun[2], 0.15)
         flat = -sun[:2] / max(np.linalg.norm(sun[:2]), 1e-6)
         mid = centre.copy()
@@ -448,13 +448,13 @@ class VegetationGpu:
 def vegetation_for(ctx, params: dict) -> VegetationGpu:
     """The island's vegetation at the density the params ask for (rebuilt when either changes)."""
     density, _, _ = preset(params)
-    seed = ctx.settings.seed if ctx.settings is not None else ctx.scene.terrain.seed
-    spec = getattr(ctx.scene, "spec", None)
+    seed = ctx.inputs.settings.seed if ctx.inputs.settings is not None else ctx.inputs.scene.terrain.seed
+    spec = getattr(ctx.inputs.scene, "spec", None)
     species = spec.vegetation_scale() if spec is not None else None   # a scene file's density per species
     v = getattr(ctx, "vegetation", None)
-    if (v is None or v.seed != seed or v.density != density or v.terrain is not ctx.scene.terrain
+    if (v is None or v.seed != seed or v.density != density or v.terrain is not ctx.inputs.scene.terrain
             or v.species_scale != species):
-        v = VegetationGpu(ctx.device, ctx.scene.terrain, seed, density, species)
+        v = VegetationGpu(ctx.device, ctx.inputs.scene.terrain, seed, density, species)
         ctx.vegetation = v
     return v
 

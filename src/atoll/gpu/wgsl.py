@@ -41,8 +41,13 @@ def _short(path: Path) -> str:
         return str(path)
 
 
-def load_wgsl(path: str | Path, defines: dict[str, object] | None = None) -> WgslSource:
-    """Read a WGSL file and expand its includes. `defines` replace `{{NAME}}` tokens."""
+BINDINGS_LINE = "#bindings"   # where a pass's generated binding block goes (graph/declare.py)
+
+
+def load_wgsl(path: str | Path, defines: dict[str, object] | None = None,
+              block: str | None = None) -> WgslSource:
+    """Read a WGSL file and expand its includes. `defines` replace `{{NAME}}` tokens; `block`
+    (the generated bindings of a pass) replaces the `#bindings` line."""
     out: list[str] = []
     where: list[tuple[Path, int]] = []
     seen: set[Path] = set()
@@ -57,6 +62,11 @@ def load_wgsl(path: str | Path, defines: dict[str, object] | None = None) -> Wgs
         except OSError as e:
             raise ShaderError(f"cannot read shader {_short(file)}: {e.strerror}") from None
         for n, line in enumerate(text.splitlines(), 1):
+            if block is not None and line.strip() == BINDINGS_LINE:
+                for k, generated in enumerate(block.splitlines(), 1):
+                    out.append(generated)
+                    where.append((Path(f"<bindings of {_short(file)}>"), k))
+                continue
             m = _INCLUDE.match(line)
             if not m:
                 out.append(line)
@@ -80,7 +90,11 @@ def load_wgsl(path: str | Path, defines: dict[str, object] | None = None) -> Wgs
 
 def compile_wgsl(device, path: str | Path, *, label: str, defines: dict | None = None):
     """Create a shader module; a compile error becomes one ShaderError naming pass, file and line."""
-    src = load_wgsl(path, defines)
+    return compile_source(device, load_wgsl(path, defines), label=label)
+
+
+def compile_source(device, src: WgslSource, *, label: str):
+    """compile_wgsl for an already assembled source."""
     try:
         return device.create_shader_module(label=label, code=src.code)
     except Exception as e:  # wgpu raises GPUValidationError with `wgsl:LINE:COL` positions

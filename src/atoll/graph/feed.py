@@ -30,7 +30,7 @@ class Feed(Pass):
                 raise ValueError(f"{name}: {fmt} needs {channels} channels, got {a.shape[-1]}")
             self.arrays[name] = np.ascontiguousarray(a.astype(dtype))
             creates.append(Tex(name, fmt, scale=(scale or {}).get(name, 1.0), storage=False))
-        self.creates = tuple(creates)
+        self.outputs = tuple(creates)
 
     def encode(self, ctx, encoder) -> None:
         for name, a in self.arrays.items():

@@ -10,8 +10,10 @@ import wgpu
 from ..errors import AtollError, UsageError
 from ..gpu.textures import is_depth, read_depth, read_texture, readable, texel_bytes
 from ..gpu.timing import GpuTimer
+from .bindings import BoundProgram
 from .context import FrameContext
 from .pass_base import DEPTH_STENCIL, Pass, Tex
+from .pool import TexturePool
 
 
 class GraphError(AtollError):
@@ -64,9 +66,19 @@ class FrameGraph:
                 raise UsageError(f"--disable: pass {p.name!r} produces the output and cannot be disabled")
         self.disabled = frozenset(disabled)
         self.resources: dict[str, Tex] = {}
+        self.objects: dict[str, object] = {}          # Obj resources by name
         self.writers: dict[str, list[str]] = {}
+        self.owner: dict[str, Pass] = {}              # resource -> the pass that creates it
+        self.transient: set[str] = set()              # resources private to their pass (pooled)
         self._validate()
         self.ctx: FrameContext | None = None
+        self.programs: dict[tuple[str, str], BoundProgram] = {}
+        # Keep every transient in a texture of its own (no pooling), so each can be captured
+        # after the frame: `atoll capture`, the frame report and tests that look at scratch.
+        self.keep_transients = False
+        self.pool: TexturePool | None = None
+        self._copies: dict[str, object] = {}          # resource -> its pre-pass copy (Modify copy=True)
+        self._size_key = None
         # {pass: (resource, ...)}: copy those resources right after that pass runs, so a capture
         # can show a resource between its writers (the frame report); empty = no cost
         self.snapshot_after: dict[str, tuple[str, ...]] = {}
@@ -74,21 +86,29 @@ class FrameGraph:
 
     def _validate(self) -> None:
         for p in self.passes:
-            for r in p.reads + p.modifies:
-                if r not in self.resources:
+            optional = p.optional_reads
+            for r in p.reads + p.modified:
+                if r not in self.resources and r not in self.objects and r not in optional:
                     raise GraphError(f"pass {p.name!r} reads {r!r}, which no earlier pass writes")
-            for t in p.creates:
-                if t.name in self.resources:
+            for t in tuple(p.creates) + tuple(p.creates_objects):
+                if t.name in self.writers:
                     raise GraphError(f"pass {p.name!r} creates {t.name!r}, already created by "
                                      f"{self.writers[t.name][0]!r}")
-                self.resources[t.name] = t
+                (self.resources if isinstance(t, Tex) else self.objects)[t.name] = t
                 self.writers[t.name] = [p.name]
-            for r in p.modifies:
+                self.owner[t.name] = p
+            self.transient.update(t.name for t in getattr(p, "transients", ()))
+            for r in p.modified:
                 self.writers[r].append(p.name)
+        read_elsewhere = {r for p in self.passes for r in p.reads + p.modified if p is not self.owner.get(r)}
+        shared = sorted(self.transient & read_elsewhere)
+        if shared:
+            raise GraphError(f"transient {shared[0]!r} of pass {self.owner[shared[0]].name!r} is read by another "
+                             f"pass: declare it as an output")
 
     def describe(self) -> list[dict]:
         return [{"name": p.name, "purpose": p.purpose, "reads": list(p.reads),
-                 "writes": [t.name for t in p.creates] + list(p.modifies),
+                 "writes": [t.name for t in p.creates] + [o.name for o in p.creates_objects] + list(p.modified),
                  "enabled": p.name not in self.disabled} for p in self.passes]
 
     # -- allocation ---------------------------------------------------------------------------
@@ -99,46 +119,108 @@ class FrameGraph:
             if overrides and t.name in overrides:
                 t = replace(t, **overrides[t.name])
             fmt = ctx.gpu.depth_format if t.format == DEPTH_STENCIL else t.format
-            yield (t, fmt, *t.size(width, height))
+            yield (t, fmt, *t.size(width, height, ctx.inputs.params.get(self.owner[t.name].name, {})))
+
+    def size_of(self, name: str, width: int, height: int) -> tuple[int, int]:
+        """A texture resource's size at an output size, with its creator's settings in force."""
+        return self.resources[name].size(width, height, self.ctx.inputs.params.get(self.owner[name].name, {}))
+
+    def _pooled(self, t: Tex) -> bool:
+        return t.name in self.transient and not self.keep_transients and self.owner[t.name].name not in self.disabled
 
     def texture_bytes(self, ctx: FrameContext, width: int, height: int, overrides: dict | None = None) -> int:
-        """What allocate() would create, in bytes: checked against the adapter before allocating."""
-        return sum(w * h * t.layers * texel_bytes(fmt) for t, fmt, w, h in self._sized(ctx, width, height, overrides))
+        """What allocate() would create, in bytes (pooled transients counted once per pool
+        texture, copies of modified resources included): checked against the adapter first."""
+        sized = list(self._sized(ctx, width, height, overrides))
+        own = sum(w * h * t.layers * texel_bytes(fmt) for t, fmt, w, h in sized if not self._pooled(t))
+        pool = TexturePool()
+        for t, fmt, w, h in sized:
+            if self._pooled(t):
+                pool.assign(self.owner[t.name].name, t.name, (fmt, w, h, t.layers, t.storage))
+        copies = {self._copy_key(r, sized) for r in self._copied()}
+        return own + pool.bytes() + sum(w * h * n * texel_bytes(f) for f, w, h, n in copies)
+
+    def _copied(self) -> list[str]:
+        return sorted({r for p in self.passes if p.name not in self.disabled for r in p.copied})
+
+    @staticmethod
+    def _copy_key(name: str, sized) -> tuple:
+        t, fmt, w, h = next(x for x in sized if x[0].name == name)
+        return fmt, w, h, t.layers
 
     def allocate(self, ctx: FrameContext, width: int, height: int, overrides: dict | None = None) -> None:
         """(Re)create every resource for an output size and let each pass build its bindings.
 
         overrides: {resource: {"scale": s} or {"fixed": (w, h)}} from the quality preset."""
         ctx.width, ctx.height = width, height
-        for tex in ctx.textures.values():
-            tex.destroy()
-        ctx.textures, ctx.formats = {}, {}
-        for t, fmt, w, h in self._sized(ctx, width, height, overrides):
-            usage = wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_DST
-            if readable(fmt):
-                usage |= wgpu.TextureUsage.COPY_SRC
-            if t.storage:
-                usage |= wgpu.TextureUsage.STORAGE_BINDING
-            try:
-                ctx.textures[t.name] = ctx.device.create_texture(
-                    label=t.name, size=(w, h, t.layers), format=fmt, usage=usage)
-            except Exception as e:  # out of memory or past a limit: one line naming the resource
-                raise AtollError(f"cannot allocate {t.name} ({w}x{h}x{t.layers} {fmt}) at {width}x{height}: "
-                                 f"{PassError.first_cause(e)}") from None
+        ctx.graph = self
+        destroyed = set()
+        for tex in list(ctx.textures.values()) + list(self._copies.values()):
+            if id(tex) not in destroyed:
+                destroyed.add(id(tex))
+                tex.destroy()
+        ctx.textures, ctx.formats, self._copies = {}, {}, {}
+        sized = list(self._sized(ctx, width, height, overrides))
+        self.pool = TexturePool()
+        for t, fmt, w, h in sized:
+            storage = t.storage
+            if self._pooled(t):
+                ctx.textures[t.name] = self.pool.take(ctx, self.owner[t.name].name, t.name,
+                                                      (fmt, w, h, t.layers, storage), self._create)
+            else:
+                ctx.textures[t.name] = self._create(ctx, t.name, (fmt, w, h, t.layers, storage))
             ctx.formats[t.name] = fmt
+        for r in self._copied():
+            fmt, w, h, layers = self._copy_key(r, sized)
+            self._copies[r] = self._create(ctx, f"{r}_before", (fmt, w, h, layers, False))
+        self._size_key = self.size_key(ctx, width, height, overrides)
         if ctx.timer is None and ctx.gpu.has("timestamp-query"):
             ctx.timer = GpuTimer(ctx.device)
         self.ctx = ctx
         for p in self.passes:
             if p.name not in self.disabled:
-                ctx.current = p.name
-                try:
-                    p.setup(ctx)
-                except AtollError:
-                    raise
-                except Exception as e:
-                    raise PassError(p.name, e, "setup") from e
+                self._setup(ctx, p)
         ctx.current = ""
+
+    def size_key(self, ctx: FrameContext, width: int, height: int, overrides: dict | None = None) -> tuple:
+        """What the allocation depends on: a change (a new size, a setting that scales a
+        texture, capture mode) means allocate() again."""
+        return (width, height, self.keep_transients,
+                tuple((t.name, fmt, w, h) for t, fmt, w, h in self._sized(ctx, width, height, overrides)))
+
+    def needs_allocation(self, ctx: FrameContext, width: int, height: int, overrides: dict | None = None) -> bool:
+        return self.ctx is not ctx or self._size_key != self.size_key(ctx, width, height, overrides)
+
+    @staticmethod
+    def _create(ctx: FrameContext, label: str, key: tuple):
+        fmt, w, h, layers, storage = key
+        usage = wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_DST
+        if readable(fmt) or not is_depth(fmt):
+            usage |= wgpu.TextureUsage.COPY_SRC
+        if storage:
+            usage |= wgpu.TextureUsage.STORAGE_BINDING
+        try:
+            return ctx.device.create_texture(label=label, size=(w, h, layers), format=fmt, usage=usage)
+        except Exception as e:  # out of memory or past a limit: one line naming the resource
+            raise AtollError(f"cannot allocate {label} ({w}x{h}x{layers} {fmt}) at {ctx.width}x{ctx.height}: "
+                             f"{PassError.first_cause(e)}") from None
+
+    def copy_texture(self, ctx: FrameContext, name: str):
+        """The texture holding `name` as it was before the pass that modifies it with copy=True."""
+        return self._copies[name]
+
+    def _setup(self, ctx: FrameContext, p: Pass) -> None:
+        ctx.current = p.name
+        try:
+            for prog_name, program in p.programs.items():
+                bound = BoundProgram(p, prog_name, program)
+                bound.build(ctx)
+                self.programs[(p.name, prog_name)] = bound
+            p.setup(ctx)
+        except AtollError:
+            raise
+        except Exception as e:
+            raise PassError(p.name, e, "setup") from e
 
     def reload_pass(self, name: str) -> None:
         """Rebuild one pass's pipelines from its current WGSL (shader hot reload): drop what the
@@ -151,13 +233,12 @@ class FrameGraph:
             raise UsageError(f"no pass named {name!r}")
         if name in self.disabled or ctx is None:
             return
-        old = ctx.forget(name)
-        ctx.current = name
+        old = ctx.cache.forget(name)
         try:
-            p.setup(ctx)
+            self._setup(ctx, p)
         except Exception as e:
-            ctx.restore(old, name)
-            p.setup(ctx)
+            ctx.cache.restore(old, name)
+            self._setup(ctx, p)
             raise e if isinstance(e, AtollError) else PassError(name, e, "setup") from e
         finally:
             ctx.current = ""
@@ -165,8 +246,11 @@ class FrameGraph:
     # -- a frame --------------------------------------------------------------------------------
 
     def _clear_neutral(self, ctx: FrameContext, encoder, p: Pass) -> None:
-        """A disabled pass leaves its created resources at their neutral value."""
-        for t, layer in ((t, k) for t in p.creates for k in range(t.layers)):
+        """A disabled or inactive pass leaves its created resources at their neutral value (its
+        pooled scratch holds nothing anyone reads, and is left as it is)."""
+        for o in p.creates_objects:
+            ctx.put(o.name, o.neutral())
+        for t, layer in ((t, k) for t in p.creates if not self._pooled(t) for k in range(t.layers)):
             view = ctx.view(t.name, layer)
             if is_depth(ctx.formats[t.name]):
                 att = {"view": view, "depth_clear_value": 1.0, "depth_load_op": "clear", "depth_store_op": "store"}
@@ -239,7 +323,19 @@ class FrameGraph:
                 if p.name in self.disabled:
                     self._clear_neutral(ctx, encoder, p)
                 else:
-                    p.encode(ctx, encoder)
+                    for bound in (self.programs[(p.name, n)] for n in p.programs):
+                        if bound.stale(ctx):      # a setting that selects a shader variant changed
+                            bound.build(ctx)
+                    p.update(ctx)
+                    if not p.active(ctx):
+                        self._clear_neutral(ctx, encoder, p)
+                    else:
+                        for r in p.copied:
+                            src = ctx.textures[r]
+                            encoder.copy_texture_to_texture({"texture": src}, {"texture": self._copies[r]}, src.size)
+                        p.encode(ctx, encoder)
+                        if self.pool is not None:
+                            self.pool.written(p.name)
                 if p.name in self.snapshot_after:
                     self._snapshot(ctx, encoder, p.name)
                 if per_pass:
@@ -270,6 +366,10 @@ class FrameGraph:
         ctx = self.ctx
         if name not in ctx.textures:
             raise UsageError(f"no resource named {name!r} (resources: {', '.join(ctx.textures)})")
+        if after is None and self.pool is not None and not self.pool.holds(name):
+            raise UsageError(f"{name!r} is scratch of pass {self.owner[name].name!r}, pooled with other passes' "
+                             f"scratch and overwritten since: capture it with Renderer(keep_transients=True) "
+                             f"(atoll capture does)")
         if after is not None:
             if (after, name) not in self.snapshots:
                 raise UsageError(f"no snapshot of {name!r} after pass {after!r}")

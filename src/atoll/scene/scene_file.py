@@ -383,7 +383,7 @@ def _procedural_size(r: _Reader, size_m: float) -> None:
 
 def _check_params(r: _Reader, pass_name: str, values: dict) -> None:
     from ..frame.frame import build_passes
-    from ..graph.params import resolve
+    from ..graph.settings import resolve
 
     for key, value in values.items():
         try:

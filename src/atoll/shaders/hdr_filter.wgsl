@@ -1,9 +1,6 @@
-// The in-place HDR filters' shared half (graph/fullscreen.py HdrFilterPass): binding 2 is
-// hdr_color as it was before the pass, binding 3 a linear clamp sampler; the pass declares its
-// own `params` at binding 1. A full-screen triangle without the Frame uniforms.
-@group(0) @binding(2) var source: texture_2d<f32>;
-@group(0) @binding(3) var lin: sampler;
-
+// The in-place HDR filters' shared half (graph/fullscreen.py): the pass's generated bindings
+// give `source` (hdr_color as it was before the pass) and `lin` (a linear clamp sampler); this is
+// the full-screen triangle, without the Frame uniforms.
 struct VOut { @builtin(position) position: vec4f }
 
 @vertex

@@ -26,7 +26,7 @@ class ShaderWatcher:
         graph = self.get_graph()
         if graph is None or graph.ctx is None:
             return by_file
-        for pass_name, files in graph.ctx.shader_files.items():
+        for pass_name, files in graph.ctx.cache.shader_files.items():
             for f in files:
                 by_file.setdefault(Path(f), set()).add(pass_name)
         return by_file

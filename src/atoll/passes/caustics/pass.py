@@ -76,10 +76,10 @@ class CausticsPass(Pass):
         # 2% anyway (deeper than 3.9 depth_fade, or farther than k / (0.075 d^2) = 0.02).
         deepest = WATER_LEVEL - 3.9 * ctx.param("depth_fade")
         farthest = float(np.sqrt(ctx.param("distance_k") / (0.075 * 0.02)))
-        eye = np.asarray(ctx.camera.eye, dtype=np.float64)
+        eye = np.asarray(ctx.inputs.camera.eye, dtype=np.float64)
         draws = []
-        wet = self._wet(ctx.scene.terrain)
-        for d in ctx.terrain_draws:
+        wet = self._wet(ctx.inputs.scene.terrain)
+        for d in ctx.inputs.terrain_draws:
             box = wet.get(tuple(d))
             if box is not None and box[1][2] > deepest and \
                     np.linalg.norm(np.maximum(np.maximum(box[0] - eye, 0), eye - box[1])) < farthest:
@@ -93,7 +93,7 @@ class CausticsPass(Pass):
                                       "stencil_read_only": True})
         rp.set_pipeline(self.pipeline)
         rp.set_bind_group(0, self.bind)
-        mesh = ctx.scene_gpu.terrain
+        mesh = ctx.inputs.scene_gpu.terrain
         rp.set_vertex_buffer(0, mesh.vertices)
         rp.set_index_buffer(mesh.indices, wgpu.IndexFormat.uint32)
         for first, count in draws:

@@ -87,17 +87,17 @@ class LowCloudsPass(Pass):
         return turned > p["reuse_deg"] or float(np.dot(st["key"], key_dir)) < p["sun_cos"]
 
     def encode(self, ctx, encoder) -> None:
-        p = ctx.params[self.name]
+        p = ctx.inputs.params[self.name]
         atlas = ctx.textures["cloud_impostors"]
         if atlas is not self._atlas:
             self._state, self._atlas = {}, atlas
-        cam = ctx.camera
+        cam = ctx.inputs.camera
         eye = np.asarray(cam.eye, np.float64)
         planes = cam.frustum_planes()
-        sky_state = atmosphere.state_for(ctx.scene.sun)
+        sky_state = atmosphere.state_for(ctx.inputs.scene.sun)
         key_dir, key = sky_state.key_light(atmosphere.LOW_CLOUD_HEIGHT)
         sky = sky_state.sky_light(atmosphere.LOW_CLOUD_HEIGHT)
-        all_clusters = clusters(ctx.settings.seed if ctx.settings else 1)
+        all_clusters = clusters(ctx.inputs.settings.seed if ctx.inputs.settings else 1)
         visible = [k for k, c in enumerate(all_clusters)
                    if (planes[:, :3] @ c.centre + planes[:, 3] > -c.radius).all()]
         stale = []
@@ -149,7 +149,7 @@ class LowCloudsPass(Pass):
             ctx.render_pass(encoder, color_attachments=[
                 {"view": ctx.view("hdr_color"), "load_op": "load", "store_op": "store"}]).end()
             return
-        eye = np.asarray(ctx.camera.eye, np.float64)
+        eye = np.asarray(ctx.inputs.camera.eye, np.float64)
         shown = sorted(shown, key=lambda k: -np.linalg.norm(all_clusters[k].centre - eye))   # far first
         rows = []
         for k in shown:

@@ -72,7 +72,7 @@ class HighCloudsPass(Pass):
                                            {"offset": 0, "bytes_per_row": DENSITY_SIZE, "rows_per_image": DENSITY_SIZE},
                                            (DENSITY_SIZE, DENSITY_SIZE, 1))
             self._uploaded = tex
-        state = atmosphere.state_for(ctx.scene.sun)
+        state = atmosphere.state_for(ctx.inputs.scene.sun)
         sky = uniform_buffer(ctx, "high-clouds-sky-state", atmosphere.pack_sky_state(state))
         sampler = linear_sampler(ctx, "repeat", "repeat")
         bind = ctx.device.create_bind_group(layout=self.pipeline.get_bind_group_layout(0), entries=[

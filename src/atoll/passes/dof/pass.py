@@ -70,7 +70,7 @@ class DofPass(Pass):
         ])
 
     def encode(self, ctx, encoder) -> None:
-        if ctx.params[self.name]["amount"] <= 0.0:  # off: hdr_color untouched, nothing blurred
+        if ctx.inputs.params[self.name]["amount"] <= 0.0:  # off: hdr_color untouched, nothing blurred
             ctx.render_pass(encoder, color_attachments=[{"view": ctx.view("dof_coc"), "clear_value": (0, 0, 0, 0),
                                                          "load_op": "clear", "store_op": "store"}]).end()
             return

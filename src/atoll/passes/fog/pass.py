@@ -60,7 +60,7 @@ class FogPass(Pass):
                 {"format": "r16float"}]}))
 
     def encode(self, ctx, encoder) -> None:
-        state = atmosphere.state_for(ctx.scene.sun)
+        state = atmosphere.state_for(ctx.inputs.scene.sun)
         sky = uniform_buffer(ctx, "fog-sky-state", atmosphere.pack_sky_state(state))
         sampler = linear_sampler(ctx, "repeat", "clamp-to-edge")   # the sky LUT's addressing
         bind = ctx.device.create_bind_group(layout=self.pipeline.get_bind_group_layout(0), entries=[

@@ -58,7 +58,7 @@ class LuminancePass(Pass):
 
     def encode(self, ctx, encoder) -> None:
         ctx.params_buffer()
-        dt = getattr(ctx.settings, "dt", None)
+        dt = getattr(ctx.inputs.settings, "dt", None)
         ctx.device.queue.write_buffer(self.step, 0, np.array([-1.0 if dt is None else dt, 0, 0, 0], np.float32))
         cp = ctx.compute_pass(encoder)
         self.reduce.run(cp)
@@ -71,4 +71,4 @@ class LuminancePass(Pass):
 
         adapted, exposure, key, avg = (float(v) for v in read_texture(ctx.device, ctx.textures["adapted_luminance"])[0, 0])
         return {"average": round(avg, 6), "adapted": round(adapted, 6), "scene_key": round(key, 4),
-                "auto_exposure": round(exposure, 4), "dt": getattr(ctx.settings, "dt", None)}
+                "auto_exposure": round(exposure, 4), "dt": getattr(ctx.inputs.settings, "dt", None)}

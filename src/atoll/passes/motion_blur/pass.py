@@ -97,9 +97,9 @@ class MotionBlurPass(Pass):
         self.has_weapon = "weapon_mask" in ctx.textures
 
     def encode(self, ctx, encoder) -> None:
-        p = ctx.params[self.name]
-        prev = previous_camera(ctx.camera, ctx.settings, self.last, p["frame_time"])
-        self.last = ctx.camera
+        p = ctx.inputs.params[self.name]
+        prev = previous_camera(ctx.inputs.camera, ctx.inputs.settings, self.last, p["frame_time"])
+        self.last = ctx.inputs.camera
         self.info = {"previous_eye": None if prev is None else [round(float(x), 3) for x in prev.eye],
                      "weapon_mask": self.has_weapon}
         if prev is None:  # nothing moved: the image stays as it is, vectors are 0

@@ -58,8 +58,8 @@ class OceanWavesPass(Pass):
     params = {"height": 0.2, "chop": 1.0, "wind_speed": 7.0}  # RMS wave height (m), choppiness, m/s
 
     def encode(self, ctx, encoder) -> None:
-        spec = _spectrum(ctx.settings.seed, ctx.param("wind_speed"))
-        a, b = spec.fields(ctx.settings.seconds, ctx.param("chop")).textures()
+        spec = _spectrum(ctx.inputs.settings.seed, ctx.param("wind_speed"))
+        a, b = spec.fields(ctx.inputs.settings.seconds, ctx.param("chop")).textures()
         scale = ctx.param("height")  # the spectrum is normalised to 1 m RMS: fields scale linearly
         for name, data in (("wave_displacement", a), ("wave_slope", b)):
             ctx.device.queue.write_texture(
@@ -146,7 +146,7 @@ class OceanPass(Pass):
             encoder.copy_texture_to_texture({"texture": ctx.textures[src]}, {"texture": ctx.textures[dst]},
                                             ctx.textures[src].size)
         gx, gy, idx, count = self._grid(ctx)
-        under = float(ctx.camera.eye[2] < WATER_LEVEL)
+        under = float(ctx.inputs.camera.eye[2] < WATER_LEVEL)
         ctx.device.queue.write_buffer(self.uniform, 0, np.array([under, gx, gy, 0], np.float32).tobytes())
         ctx.params_buffer()  # refresh this frame's parameters (same buffer as bound)
         rp = ctx.render_pass(

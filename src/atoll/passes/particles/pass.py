@@ -59,15 +59,15 @@ class SoftParticlesPass(Pass):
     def _rows(self, ctx) -> np.ndarray:
         if self.particles is not None:
             return np.asarray(self.particles(ctx), np.float32).reshape(-1, PARTICLE_FLOATS)
-        p = ctx.params[self.name]
-        placed = getattr(ctx.scene, "placement", None) or place_objects(ctx.scene.terrain)
-        t = float(ctx.settings.seconds) if ctx.settings else 0.0
+        p = ctx.inputs.params[self.name]
+        placed = getattr(ctx.inputs.scene, "placement", None) or place_objects(ctx.inputs.scene.terrain)
+        t = float(ctx.inputs.settings.seconds) if ctx.inputs.settings else 0.0
         fire = [] if placed.campfire is None else [smoke(placed.campfire, t, int(p["smoke_count"]))]  # none: no island objects
         rows = np.concatenate(fire + [spray(placed.shore_points, t, int(p["spray_count"]))])
         return rows
 
     def encode(self, ctx, encoder) -> None:
-        cam = ctx.camera
+        cam = ctx.inputs.camera
         fwd = np.asarray(cam.target, np.float64) - np.asarray(cam.eye, np.float64)
         rows = back_to_front(self._rows(ctx), cam.eye, fwd / np.linalg.norm(fwd))
         self.count = len(rows)

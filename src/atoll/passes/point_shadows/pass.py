@@ -60,7 +60,7 @@ class PointShadowPass(Pass):
         self.faces = []
 
     def encode(self, ctx, encoder) -> None:
-        lights = ctx.scene.lights[:MAX_POINT_LIGHTS]
+        lights = ctx.inputs.scene.lights[:MAX_POINT_LIGHTS]
         widen = (FACE / 2 + BORDER) / (FACE / 2)   # tan of the widened half angle
         slots = np.zeros((6 * MAX_POINT_LIGHTS, LIGHT_SLOT // 4), np.float32)
         table = np.zeros((MAX_POINT_LIGHTS, TABLE_WIDTH, 4), np.float32)
@@ -84,7 +84,7 @@ class PointShadowPass(Pass):
             "depth_load_op": "clear", "depth_store_op": "store"})
         terrain_pipe = light_view_pipeline(ctx, self.module, self.name, "depth32float", cull_mode="front", fragment=True)
         for i, light in enumerate(lights):
-            near_patches = ctx.scene.terrain.select_draws(ctx.camera.eye, light_box_planes(light.position, light.radius))
+            near_patches = ctx.inputs.scene.terrain.select_draws(ctx.inputs.camera.eye, light_box_planes(light.position, light.radius))
             for f, m in enumerate(self.faces[i]):
                 x, y = (f % ATLAS_COLUMNS) * TILE, (2 * i + f // ATLAS_COLUMNS) * TILE
                 rp.set_viewport(x, y, TILE, TILE, 0.0, 1.0)
@@ -92,9 +92,9 @@ class PointShadowPass(Pass):
                 rp.set_bind_group(0, self.bind, [(6 * i + f) * LIGHT_SLOT])
                 # Patches in this face's frustum only: the light's box is cut by the face planes.
                 planes = frustum_planes(m)
-                draws = ctx.scene.terrain.select_draws(ctx.camera.eye, planes)
+                draws = ctx.inputs.scene.terrain.select_draws(ctx.inputs.camera.eye, planes)
                 keep = set(near_patches)
-                ctx.scene_gpu.draw(ctx, rp, terrain_draws=[d for d in draws if d in keep], sea=False)
+                ctx.inputs.scene_gpu.draw(ctx, rp, terrain_draws=[d for d in draws if d in keep], sea=False)
                 draw_objects(ctx, rp, "point_shadow", light=(self.bind, [(6 * i + f) * LIGHT_SLOT], m,
                                                              (*light.position, light.radius)))
         rp.end()
@@ -102,4 +102,4 @@ class PointShadowPass(Pass):
     def report(self, ctx) -> dict:
         return {"face_texels": FACE, "border_texels": BORDER, "tile_texels": TILE, "layout": "3x2 per light",
                 "lights": [{**light.to_dict(), "faces_view_proj": [m.tolist() for m in mats]}
-                           for light, mats in zip(ctx.scene.lights, self.faces)]}
+                           for light, mats in zip(ctx.inputs.scene.lights, self.faces)]}

@@ -75,7 +75,7 @@ class ReflectionPass(Pass):
         return self.above
 
     def encode(self, ctx, encoder) -> None:
-        cam = ctx.camera
+        cam = ctx.inputs.camera
         w, h = self.size
         mirror = reflection_view_proj(cam, WATER_LEVEL)
         mirror_vp = mirror.T.ravel()
@@ -83,7 +83,7 @@ class ReflectionPass(Pass):
         ctx.device.queue.write_buffer(self.uniform, 0, data.tobytes())
         view = np.concatenate([mirror_vp, [0.0, 0.0, 0.0, WATER_LEVEL]]).astype(np.float32)
         ctx.device.queue.write_buffer(self.object_view, 0, view.tobytes())
-        terrain = ctx.scene.terrain
+        terrain = ctx.inputs.scene.terrain
         draws = [d for d in terrain.select_draws(mirrored_eye(cam, WATER_LEVEL), reflection_frustum_planes(cam),
                                                  lod_distance=ctx.param("lod_distance"))
                  if tuple(d) in self._above(terrain)]
@@ -94,7 +94,7 @@ class ReflectionPass(Pass):
             depth_stencil_attachment=_depth_attachment(ctx))
         rp.set_pipeline(self.terrain)
         rp.set_bind_group(0, self.binds[0])
-        mesh = ctx.scene_gpu.terrain
+        mesh = ctx.inputs.scene_gpu.terrain
         rp.set_vertex_buffer(0, mesh.vertices)
         rp.set_index_buffer(mesh.indices, wgpu.IndexFormat.uint32)
         for first, count in draws:

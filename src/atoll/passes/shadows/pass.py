@@ -71,10 +71,10 @@ class SunShadowPass(Pass):
         self.bind = light_view_bind_group(ctx, self.views, 80)
 
     def _fit(self, ctx) -> list:
-        camera = self.focus or ctx.camera
-        p = ctx.params[self.name]
+        camera = self.focus or ctx.inputs.camera
+        p = ctx.inputs.params[self.name]
         count = int(min(max(p["cascades"], 1), CASCADES))
-        return fit_cascades(camera, ctx.scene.sun.direction(), scene_bounds(ctx.scene), self.resolution(ctx),
+        return fit_cascades(camera, ctx.inputs.scene.sun.direction(), scene_bounds(ctx.inputs.scene), self.resolution(ctx),
                             p["first_split"], p["split_ratio"], count, snap=bool(p["snap"]))
 
     @staticmethod
@@ -82,7 +82,7 @@ class SunShadowPass(Pass):
         return ctx.textures["sun_shadow_maps"].size[0]
 
     def encode(self, ctx, encoder) -> None:
-        p = ctx.params[self.name]
+        p = ctx.inputs.params[self.name]
         self.cascades = self._fit(ctx)
         pipeline = light_view_pipeline(ctx, self.module, self.name, "depth32float", cull_mode="front",
                                        depth_bias=int(p["depth_bias"]), slope_bias=float(p["slope_bias"]))
@@ -97,7 +97,7 @@ class SunShadowPass(Pass):
         ctx.device.queue.write_texture({"texture": ctx.textures["sun_cascades"], "mip_level": 0, "origin": (0, 0, 0)},
                                        table.tobytes(), {"offset": 0, "bytes_per_row": TABLE_WIDTH * 16,
                                                          "rows_per_image": CASCADES}, (TABLE_WIDTH, CASCADES, 1))
-        sun_up = ctx.scene.sun.direction()[2] > -0.05
+        sun_up = ctx.inputs.scene.sun.direction()[2] > -0.05
         for k in range(len(self.cascades), CASCADES):   # past the preset's count: cleared, unused
             ctx.render_pass(encoder, color_attachments=[], depth_stencil_attachment={
                 "view": ctx.view("sun_shadow_maps", k), "depth_clear_value": 1.0,
@@ -109,14 +109,14 @@ class SunShadowPass(Pass):
             if sun_up:  # below the horizon the sun casts nothing: the cleared map says lit, N.L says dark
                 rp.set_pipeline(pipeline)
                 rp.set_bind_group(0, self.bind, [k * LIGHT_SLOT])
-                draws = ctx.scene.terrain.select_draws(ctx.camera.eye, frustum_planes(c.view_proj))
-                ctx.scene_gpu.draw(ctx, rp, terrain_draws=draws, sea=False)
+                draws = ctx.inputs.scene.terrain.select_draws(ctx.inputs.camera.eye, frustum_planes(c.view_proj))
+                ctx.inputs.scene_gpu.draw(ctx, rp, terrain_draws=draws, sea=False)
                 draw_vegetation(ctx, rp, "shadow", light=(self.bind, [k * LIGHT_SLOT], c.view_proj))
                 draw_objects(ctx, rp, "sun_shadow", light=(self.bind, [k * LIGHT_SLOT], c.view_proj))
             rp.end()
 
     def report(self, ctx) -> dict:
-        p = ctx.params[self.name]
+        p = ctx.inputs.params[self.name]
         return {"resolution": self.resolution(ctx), "count": len(self.cascades), "splits_m": [self.cascades[0].near] + [c.far for c in self.cascades]
                 if self.cascades else [], "cascades": [c.to_dict() for c in self.cascades],
                 "split_ratio": p["split_ratio"]}

@@ -83,7 +83,7 @@ class SkyPass(Pass):
         self.uploads += 1
 
     def report(self, ctx) -> dict:
-        st = atmosphere.state_for(ctx.scene.sun)
+        st = atmosphere.state_for(ctx.inputs.scene.sun)
         return {"sun_light": st.sun_light.tolist(), "ambient": st.ambient.tolist(),
                 "moon_direction": st.moon_dir.tolist(), "moon_lit_fraction": st.moon_fraction,
                 "moon_light": st.moon_light.tolist(), "zenith": st.zenith.tolist(), "horizon": st.horizon.tolist()}
@@ -96,8 +96,8 @@ class SkyPass(Pass):
         self.grid = ctx.groups(*ctx.size_of("hdr_color"))
 
     def encode(self, ctx, encoder) -> None:
-        p = ctx.params[self.name]
-        state = atmosphere.state_for(ctx.scene.sun)
+        p = ctx.inputs.params[self.name]
+        state = atmosphere.state_for(ctx.inputs.scene.sun)
         self._upload_model(ctx, state)
         sky = uniform_buffer(ctx, "sky-state", atmosphere.pack_sky_state(state, p["moon_size"], p["sun_size"]))
         bind = ctx.device.create_bind_group(layout=self.pipeline.get_bind_group_layout(0), entries=[

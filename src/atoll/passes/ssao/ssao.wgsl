@@ -2,19 +2,8 @@
 // Output rgba8unorm: R = the AO term, G B A = the centre's linear depth as 24-bit fixed point,
 // high byte first: the blur then needs one 4-byte load per tap (an rg32float load costs 2.5x).
 #include "depth.wgsl"
+#bindings
 
-struct Params {
-    amount: f32,
-    bias: f32,
-    radius: f32,     // metres, screen xy (SSAO_params.z)
-    radius_z: f32,   // metres, depth (SSAO_params.w)
-    taps: f32,       // 8, or 16: a second tap per direction at half the offset
-}
-
-@group(0) @binding(1) var<uniform> params: Params;
-@group(0) @binding(2) var linear_depth: texture_2d<f32>;
-@group(0) @binding(3) var ao_depth: texture_2d<f32>;
-@group(0) @binding(4) var ssao_out: texture_storage_2d<rgba8unorm, write>;
 
 // The kernel and the 4x4 rotation vectors (pass.py: KERNEL, ROTATIONS) in a uniform buffer:
 // indexing a constant array per pixel is several times slower on lavapipe.
@@ -22,7 +11,6 @@ struct Kernel {
     rot: array<vec4f, 16>,      // row-major from the top row: texel (x & 3, y & 3) of the pixel
     dirs: array<vec4f, 8>,      // the 8 cube corners, the k-th scaled by 0.025 * 0.875 * k
 }
-@group(0) @binding(5) var<uniform> kernel: Kernel;
 
 const OUT_OF_RANGE = 0.55;   // what a tap too far in depth to judge counts as
 
@@ -30,13 +18,16 @@ var<private> centre_depth: f32;
 var<private> range_scale: f32;
 var<private> softness: f32;
 
-@group(0) @binding(6) var depth_sampler: sampler;   // bilinear, clamp to edge (filtered taps only)
 
 // The downscaled depth at a UV, never from outside the screen. Bilinear where r32float filters
 // (a grazing plane's depth then follows the ray end smoothly; nearest texels leave bands), else
 // the nearest texel, clamped.
 fn tap_depth(uv: vec2f) -> f32 {
-    {{TAP_DEPTH}}
+    return {{TAP}}(uv);
+}
+
+fn tap_depth_filtered(uv: vec2f) -> f32 {
+    return textureSampleLevel(ao_depth, depth_sampler, uv, 0.0).r;
 }
 
 fn tap_depth_nearest(uv: vec2f) -> f32 {
@@ -72,7 +63,7 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     let far = frame.cam.y;
     let dm = d * far;
     // Sample area in metres: shrinks closer than ~5 m, grows with distance.
-    var s = vec3f(params.radius, params.radius, params.radius_z) * saturate(dm / 5.3) * (1.0 + dm / 8.0);
+    var s = vec3f(settings.radius, settings.radius, settings.radius_z) * saturate(dm / 5.3) * (1.0 + dm / 8.0);
     range_scale = far / s.z * 0.85;
     s = vec3f(s.xy / dm, s.z * 2.0 / far);     // to screen UV (constant world size) and depth units
     softness = 64.0 / s.z;
@@ -80,7 +71,7 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
 
     let uv = pixel_uv(id.xy, size);
     let r = kernel.rot[(id.y & 3u) * 4u + (id.x & 3u)].xyz;
-    let hq = params.taps > 12.0;
+    let hq = settings.taps > 12.0;
     var sum = 0.0;
     for (var i = 0; i < 8; i++) {
         let k = kernel.dirs[i].xyz;
@@ -90,6 +81,6 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     }
     let n = select(8.0, 16.0, hq);
     // x2: a flat open surface has half of the sphere blocked and should read about 1.
-    let ao = saturate(mix(0.9, 2.0 * sum / n - params.bias, params.amount));
+    let ao = saturate(mix(0.9, 2.0 * sum / n - settings.bias, settings.amount));
     textureStore(ssao_out, id.xy, pack_raw(ao, d));
 }

@@ -1,7 +1,6 @@
 // SSAO's downscaled linear depth ($ZTargetScaled): each texel the mean of its 2x2 block, so a tap
 // on a plane reads the plane's depth at the block centre (no half-pixel bias).
-@group(0) @binding(1) var linear_depth: texture_2d<f32>;
-@group(0) @binding(2) var ao_depth: texture_storage_2d<r32float, write>;
+#bindings
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3u) {

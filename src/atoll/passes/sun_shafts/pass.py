@@ -81,11 +81,11 @@ class SunShaftsPass(Pass):
         self.info = {}
 
     def encode(self, ctx, encoder) -> None:
-        sun = ctx.scene.sun
+        sun = ctx.inputs.scene.sun
         color = np.asarray(sun.color(), np.float64)
-        uv, facing = sun_screen(ctx.camera, sun.direction())
+        uv, facing = sun_screen(ctx.inputs.camera, sun.direction())
         fade = float(np.clip(facing / 0.3, 0.0, 1.0))
-        p = ctx.params[self.name]
+        p = ctx.inputs.params[self.name]
         aspect = ctx.width / ctx.height
         # how far the sun lies outside the screen, in screen heights: past 1 / attenuation the
         # attenuated shafts are 0 on every pixel, so there is nothing to composite

@@ -165,11 +165,11 @@ class TerrainAoPass(Pass):
 
     def patches_drawn(self, ctx) -> list[int]:
         """Indices of the patches this frame draws (and whose terrain rises above -2 m)."""
-        ks = (self.patch_of.get(first) for first, _ in ctx.terrain_draws)
+        ks = (self.patch_of.get(first) for first, _ in ctx.inputs.terrain_draws)
         return [k for k in ks if k is not None and k not in self.skip]
 
     def encode(self, ctx, encoder) -> None:
-        terrain = ctx.scene.terrain
+        terrain = ctx.inputs.scene.terrain
         if self._terrain is not terrain:
             self._upload_terrain(ctx, terrain)
         ctx.params_buffer(self.name)

@@ -68,15 +68,15 @@ class TerrainVsmPass(Pass):
         self.key = None   # what the maps were last rendered for (new textures: none yet)
 
     def encode(self, ctx, encoder) -> None:
-        p = ctx.params[self.name]
+        p = ctx.inputs.params[self.name]
         ctx.params_buffer(self.name)  # refresh this frame's blur radius
-        sun = ctx.scene.sun.direction()
-        key = (ctx.scene.terrain, ctx.scene_gpu,
+        sun = ctx.inputs.scene.sun.direction()
+        key = (ctx.inputs.scene.terrain, ctx.inputs.scene_gpu,
                (tuple(np.round(sun, 9)), p["blur_radius"], p["lod"], p["min_sigma_m"]))
         if self.key is not None and unchanged(self.key[:2], key[:2]) and self.key[2] == key[2]:
             return  # the terrain and the sun stand still: last frame's map is still right
         self.key = key
-        bounds = scene_bounds(ctx.scene, above=UNDER_SEA_FLOOR)
+        bounds = scene_bounds(ctx.inputs.scene, above=UNDER_SEA_FLOOR)
         m, half, depth_range = terrain_box(sun, bounds)
         self.box = (m, half, depth_range)
         slot = np.zeros(LIGHT_SLOT // 4, np.float32)
@@ -93,13 +93,13 @@ class TerrainVsmPass(Pass):
             "load_op": "clear", "store_op": "store"}],
             depth_stencil_attachment={"view": self.depth.create_view(), "depth_clear_value": 1.0,
                                       "depth_load_op": "clear", "depth_store_op": "store"})
-        if ctx.scene.sun.direction()[2] > -0.05:
+        if ctx.inputs.scene.sun.direction()[2] > -0.05:
             rp.set_pipeline(light_view_pipeline(ctx, self.module, self.name, "depth32float", cull_mode="back",
                                                 color_format="rg32float"))
             rp.set_bind_group(0, self.bind, [0])
-            lod = int(np.clip(p["lod"], 0, len(ctx.scene.terrain.patches[0].lod_ranges) - 1))
-            draws = [q.lod_ranges[lod] for q in ctx.scene.terrain.patches if q.aabb_max[2] > UNDER_SEA_FLOOR]
-            ctx.scene_gpu.draw(ctx, rp, terrain_draws=draws, sea=False)
+            lod = int(np.clip(p["lod"], 0, len(ctx.inputs.scene.terrain.patches[0].lod_ranges) - 1))
+            draws = [q.lod_ranges[lod] for q in ctx.inputs.scene.terrain.patches if q.aabb_max[2] > UNDER_SEA_FLOOR]
+            ctx.inputs.scene_gpu.draw(ctx, rp, terrain_draws=draws, sea=False)
         rp.end()
         cp = ctx.compute_pass(encoder)
         for entry in ("blur_h", "blur_v"):
@@ -114,4 +114,4 @@ class TerrainVsmPass(Pass):
             return {}
         m, half, depth_range = self.box
         return {"size": SIZE, "half_size_m": half, "texel_m": 2 * half / SIZE, "depth_range_m": depth_range,
-                "view_proj": m.tolist(), "blur_radius": ctx.params[self.name]["blur_radius"]}
+                "view_proj": m.tolist(), "blur_radius": ctx.inputs.params[self.name]["blur_radius"]}

@@ -71,7 +71,7 @@ class UiPass(Pass):
         self.vbuf = None
 
     def _quads(self, ctx) -> np.ndarray:
-        p = ctx.params[self.name]
+        p = ctx.inputs.params[self.name]
         if self.layout is not None:
             return np.asarray(self.layout(self.atlas, ctx.width, ctx.height, ctx), np.float32).reshape(-1, FLOATS)
         if not p["hud"] and not p["timings"]:
@@ -82,7 +82,7 @@ class UiPass(Pass):
             timings = {k: v for k, v in last.items() if v is not None}
         if not p["hud"]:
             return timing_quads(self.atlas, ctx.height, timings)
-        return hud_quads(self.atlas, ctx.width, ctx.height, ctx.camera, timings)
+        return hud_quads(self.atlas, ctx.width, ctx.height, ctx.inputs.camera, timings)
 
     def encode(self, ctx, encoder) -> None:
         import wgpu
@@ -101,7 +101,7 @@ class UiPass(Pass):
         rp.set_pipeline(self.pipeline)
         rp.set_bind_group(0, self.bind)
         rp.set_vertex_buffer(0, self.vbuf)
-        if ctx.params[self.name]["batch"]:
+        if ctx.inputs.params[self.name]["batch"]:
             rp.draw(6 * len(quads))
             ctx.count(1, 2 * len(quads))
         else:  # letter by letter, as the report counted them

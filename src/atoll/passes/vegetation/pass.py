@@ -39,8 +39,8 @@ class VegetationPass(Pass):
     limits = {"quality": (0, 3), "density_scale": (0, 16), "switch_scale": (0, 16)}
 
     def encode(self, ctx, encoder) -> None:
-        self.veg = vegetation_for(ctx, ctx.params[self.name])
-        self.veg.prepare(ctx, ctx.params[self.name])
+        self.veg = vegetation_for(ctx, ctx.inputs.params[self.name])
+        self.veg.prepare(ctx, ctx.inputs.params[self.name])
 
     def report(self, ctx) -> dict:
         veg = getattr(ctx, "vegetation", None)

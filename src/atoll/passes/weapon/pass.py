@@ -86,7 +86,7 @@ class WeaponPass(Pass):
         return self._binds[1]
 
     def visible(self, ctx) -> bool:
-        return bool(getattr(ctx.settings, "weapon", False)) and getattr(ctx, "objects_gpu", None) is not None
+        return bool(getattr(ctx.inputs.settings, "weapon", False)) and ctx.inputs.objects_gpu is not None
 
     def encode(self, ctx, encoder) -> None:
         on = self.visible(ctx)
@@ -99,13 +99,13 @@ class WeaponPass(Pass):
             depth_stencil_attachment={"view": ctx.view("weapon_depth"), "depth_clear_value": 1.0,
                                       "depth_load_op": "clear", "depth_store_op": "store"})
         if on:
-            p = ctx.params[self.name]
-            objects = ctx.objects_gpu
+            p = ctx.inputs.params[self.name]
+            objects = ctx.inputs.objects_gpu
             proj = perspective(p["fov_deg"], ctx.width / ctx.height, p["near"], p["far"])
             mv = weapon_model_view(p["x"], p["y"], p["z"])
             ctx.device.queue.write_buffer(self.uniform, 0, np.concatenate(
                 [proj.T.ravel(), mv.T.ravel()]).astype(np.float32).tobytes())
-            ctx.device.queue.write_buffer(self.lights, 0, pack_lights(ctx.scene.lights))
+            ctx.device.queue.write_buffer(self.lights, 0, pack_lights(ctx.inputs.scene.lights))
             rp.set_pipeline(self.pipeline)
             for g, bg in enumerate(self._groups(ctx, objects)):
                 rp.set_bind_group(g, bg)

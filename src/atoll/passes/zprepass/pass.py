@@ -38,7 +38,7 @@ class ZPrepass(Pass):
                                       "stencil_store_op": "store"})
         rp.set_pipeline(self.pipeline)
         rp.set_bind_group(0, self.bind)
-        ctx.scene_gpu.draw(ctx, rp)
+        ctx.inputs.scene_gpu.draw(ctx, rp)
         draw_vegetation(ctx, rp, "prepass")
         draw_objects(ctx, rp, "prepass")
         rp.end()

@@ -8,14 +8,12 @@ full-screen fragment pass). Amount 0 (the default) leaves the image as it is (no
 
 from __future__ import annotations
 
-from ...graph import Tex
-from ...graph.fullscreen import HdrFilterPass
+from ...graph import Setting
+from ...graph.fullscreen import HdrFilterPass, hdr_filter
 
 
 class ChromaShiftPass(HdrFilterPass):
     name = "chroma_shift"
     purpose = "chromatic aberration: red scaled out, blue scaled in about the screen centre"
-    wgsl = "chroma_shift.wgsl"
-    source = "chroma_source"
-    creates = (Tex("chroma_source", "rgba16float", display="hdr", about="hdr_color before the chroma shift"),)
-    params = {"amount": 0.0}
+    settings = {"amount": Setting(0.0, "fringe width in pixels at the output's width (0: off)", range=(-64, 64))}
+    programs = hdr_filter("chroma_shift.wgsl", "lin")

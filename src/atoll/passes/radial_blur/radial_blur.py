@@ -11,15 +11,18 @@ so it works with motion blur disabled (a choice). Amount 0 (default) leaves the 
 
 from __future__ import annotations
 
-from ...graph import Tex
-from ...graph.fullscreen import HdrFilterPass
+from ...graph import Setting
+from ...graph.fullscreen import HdrFilterPass, hdr_filter
 
 
 class RadialBlurPass(HdrFilterPass):
     name = "radial_blur"
     purpose = "stun: radial blur toward a screen point"
-    wgsl = "radial_blur.wgsl"
-    source = "radial_source"
-    creates = (Tex("radial_source", "rgba16float", display="hdr", about="hdr_color before the radial blur"),)
-    params = {"amount": 0.0, "center_x": 0.5, "center_y": 0.5, "radius": 0.5, "taps": 8}
-    limits = {"taps": (1, 64)}  # a per-pixel loop count
+    settings = {
+        "amount": Setting(0.0, "blur strength (0: off, 1: strong)", range=(0, 16)),
+        "center_x": Setting(0.5, "the blur's centre, screen u", range=(-4, 4)),
+        "center_y": Setting(0.5, "the blur's centre, screen v", range=(-4, 4)),
+        "radius": Setting(0.5, "how fast the blur fades with distance from the centre", range=(0, 100)),
+        "taps": Setting(8, "samples per pixel", range=(1, 64)),   # a per-pixel loop count
+    }
+    programs = hdr_filter("radial_blur.wgsl", "lin")
