@@ -377,7 +377,8 @@ def write_capture(renderer: Renderer, frame: Frame, out_dir: str | Path) -> list
 
 def run_passes(renderer: Renderer, passes: list, inputs: dict, settings: Settings | None = None,
                camera=None, scene: Scene | None = None, scene_gpu=None,
-               size: tuple[int, int] | None = None, disable: tuple[str, ...] = ()) -> FrameGraph:
+               size: tuple[int, int] | None = None, disable: tuple[str, ...] = (),
+               keep_transients: bool = False) -> FrameGraph:
     """Run some passes alone on crafted inputs ({name: (array, format)}), on the renderer's device.
 
     The frame uniforms come from `settings` (and `camera`, else the settings' camera); returns the
@@ -393,6 +394,7 @@ def run_passes(renderer: Renderer, passes: list, inputs: dict, settings: Setting
     scene = scene or build_scene(s.seed, s.sun(), s.scene)
     camera = camera or scene.camera(s.camera, s.eye, s.look_at, aspect=w / h)
     graph = FrameGraph([Feed(inputs)] + list(passes), frozenset(disable))
+    graph.keep_transients = keep_transients
     ctx = FrameContext(gpu=renderer.gpu, cache=renderer.ctx.cache, frame_buffer=renderer.ctx.frame_buffer,
                        inputs=FrameInputs(scene=scene, scene_gpu=scene_gpu or renderer.ctx.inputs.scene_gpu,
                                           settings=s, camera=camera))
