@@ -1,6 +1,6 @@
 """THE frame: its passes in the order they run (the report's order, as far as built so far).
 
-The report's full order (crysis-techniques.md section 29): water reflection, shadow maps,
+The report's full order (docs/frame.md#order-of-passes): water reflection, shadow maps,
 z-prepass, SSAO + terrain AO, shadow mask, main HDR pass (sky, terrain, objects, vegetation,
 ocean, particles), fog, bloom, luminance, camera effects, tone-map resolve, sun shafts, UI.
 """

@@ -1,6 +1,6 @@
 """The atmosphere: Nishita single scattering of Rayleigh + Mie light in a spherical shell (numpy).
 
-One model gives everything the frame's lighting needs (crysis-techniques.md section 17):
+One model gives everything the frame's lighting needs (docs/sky.md#sky):
 - the sky's in-scattered radiance for any view direction, stored *without* the phase functions
   in a small LUT (Mie and Rayleigh separately, for the sun and for the moon) so the sky shader
   applies the phases per pixel and keeps the sun's halo sharp;

@@ -1,5 +1,5 @@
 """Tessendorf ocean waves: a Phillips spectrum on a 64 x 64 grid, evolved in time and turned into
-a tileable displacement field with numpy's inverse FFT (the report's CPU FFT, [GDC08]).
+a tileable displacement field with numpy's inverse FFT (the report's CPU FFT, after Crytek's GDC 2008 talk: docs/water.md#ocean_waves).
 
     h(x, t) = sum_k h~(k, t) exp(i k.x),  h~(k, t) = h0(k) e^{i w t} + conj(h0(-k)) e^{-i w t}
     h0(k) = (xi_r + i xi_i) sqrt(P(k) / 2),  w = sqrt(g |k|)   (deep water)
@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 GRAVITY = 9.81
-N = 64           # grid cells per side ([GDC08]: 64 x 64, uploaded as floating point)
+N = 64           # grid cells per side (the GDC 2008 talk: 64 x 64, uploaded as floating point)
 TILE = 64.0      # metres per tile (CE5's uvFFT = P.xy * 0.0125 * 1.25 = P.xy / 64)
 
 

@@ -6,8 +6,8 @@ Every object material has three layers (one array layer per material, MATERIALS 
 - normal   (tangent-space x, y in 0..1)          -> BC5 (two alpha-style blocks, z rebuilt in the shader)
 The particle sprite (soft puff, alpha) is BC3 too. Mipmaps are box-filtered in numpy down to 4x4
 (one BC block; smaller levels are left out: the sampler clamps to the last level), normals
-renormalised per level. Encoding uses ispc-texcomp (the fastest and best-PSNR encoder measured in
-wgpu-py-notes.md). On real GPUs the BC blocks are uploaded as they are; on the software adapter the
+renormalised per level. Encoding uses ispc-texcomp (the fastest and best-PSNR encoder we measured;
+see docs/geometry.md#main). On real GPUs the BC blocks are uploaded as they are; on the software adapter the
 blocks are decoded here in numpy (`decode_*`) and uploaded as rgba8 / rg8 (lavapipe samples BC
 3.6-4.5x slower than rgba8), so both paths show the same compression artefacts.
 """

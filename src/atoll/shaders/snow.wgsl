@@ -1,4 +1,4 @@
-// Snow accumulation (crysis-techniques.md section 26), shared by every pass that shades a surface.
+// Snow accumulation (docs/geometry.md#snow), shared by every pass that shades a surface.
 //
 // How to use it (terrain, rocks, roofs, plants):
 //     #include "snow.wgsl"
