@@ -280,19 +280,22 @@ def cmd_view(args) -> int:
 def cmd_passes(args) -> int:
     from .frame.frame import build_passes
     from .graph import FrameGraph
+    from .graph.settings import settings_of
 
     graph = FrameGraph(build_passes())
     for i, p in enumerate(graph.describe(), 1):
         print(f"{i:2d}. {p['name']:<10} {p['purpose']}")
         print(f"    reads:  {', '.join(p['reads']) or '-'}")
         print(f"    writes: {', '.join(p['writes'])}")
-        params = getattr(graph.passes[i - 1], "params", None)
-        if params:
-            print(f"    params: {', '.join(f'{k}={v}' for k, v in params.items())}")
+        for key, st in settings_of(graph.passes[i - 1]).items():   # the pass's typed settings
+            presets = "; presets: " + ", ".join(f"{k} {v:g}" for k, v in st.presets.items()) if st.presets else ""
+            print(f"    --set {p['name']}.{key}={st.default:g}  ({st.describe()}{presets}) {st.doc}".rstrip())
     print("\nresources:")
     for name, t in graph.resources.items():
-        size = f"{t.fixed[0]}x{t.fixed[1]}" if t.fixed else f"{t.scale:g} x screen"
-        print(f"  {name:<13} {t.format:<14} {size:<11} {t.about}")
+        size = f"{t.fixed[0]}x{t.fixed[1]}" if t.fixed else (
+            f"{t.scale:g} x screen" if isinstance(t.scale, (int, float)) else f"setting {t.scale} x screen")
+        kind = " (scratch, pooled)" if name in graph.transient else ""
+        print(f"  {name:<13} {t.format:<14} {size:<11} {t.about}{kind}")
     return 0
 
 
