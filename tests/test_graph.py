@@ -94,3 +94,19 @@ def test_gpu_error_during_a_frame_names_the_pass(renderer):
     with pytest.raises(PassError, match=r"^pass broken \(encode\): ") as e:
         run_passes(renderer, [_BrokenDraw()], {"linear_depth": (depth, "r32float")})
     assert "\n" not in str(e.value)
+
+
+def test_frames_without_readback_never_wait_for_their_own_timestamps(renderer):
+    from atoll.api import Settings
+
+    s = Settings(width=160, height=90, camera="beach")
+    renderer.render(s)
+    timer = renderer.ctx.timer
+    if timer is None:
+        pytest.skip("the adapter has no timestamp queries")
+    waits = timer.waits
+    for _ in range(timer.ring + 1):
+        frame = renderer.render(s, readback=False)
+        assert frame.image is None and all(st.gpu_ms is None for st in frame.stats)
+    assert timer.waits == waits                     # no frame mapped its own queries
+    assert renderer.ctx.last_gpu_ms.get("zprepass", 0) > 0   # an earlier frame's, read from the ring

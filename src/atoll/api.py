@@ -278,7 +278,8 @@ class Renderer:
         self.gpu.device.queue.write_buffer(
             self.ctx.frame_buffer, 0, pack_frame(camera, scene.sun, s.width, s.height, s.seconds, s.exposure,
                                                    s.snow, s.frozen_sea))
-        stats = self.graph.run(self.ctx, sync=sync)
+        # Without a readback nothing in the frame waits: timestamps come from an earlier frame.
+        stats = self.graph.run(self.ctx, sync=sync, wait=readback)
         image = self.graph.capture("ldr_color") if readback else None
         frame = Frame(image, stats, s, camera, scene, (time.perf_counter() - t0) * 1e3, self.gpu.info)
         self.last = frame

@@ -261,8 +261,11 @@ class FrameGraph:
                 col = {"view": view, "clear_value": tuple(t.neutral), "load_op": "clear", "store_op": "store"}
                 ctx.render_pass(encoder, color_attachments=[col]).end()
 
-    def run(self, ctx: FrameContext, sync: bool = False) -> list[PassStats]:
-        """Encode and submit one frame; returns per-pass statistics (waits for the GPU).
+    def run(self, ctx: FrameContext, sync: bool = False, wait: bool = True) -> list[PassStats]:
+        """Encode and submit one frame; returns per-pass statistics.
+
+        wait=True reads this frame's GPU timestamps (waits for the GPU); wait=False does not wait:
+        the stats' gpu_ms are then None and ctx.last_gpu_ms holds an earlier frame's (gpu/timing.py).
 
         sync=True submits every pass alone and waits for it: slower, but each pass's wall time
         (sync_ms) is then its own. On lavapipe, timestamps of compute passes can land in a later
@@ -286,10 +289,12 @@ class FrameGraph:
             self._encode(ctx, per_pass=True)
             raise
         ctx.device.queue.submit(buffers)
-        gpu = ctx.timer.read_ms() if ctx.timer else {}  # reading back waits for the frame
-        ctx.last_gpu_ms = gpu  # the UI's timing overlay shows the previous frame's
+        wait = wait or sync
+        gpu = ctx.timer.read_ms(wait) if ctx.timer else {}
+        if gpu or wait:
+            ctx.last_gpu_ms = gpu  # the UI's timing overlay shows the previous frame's
         return [PassStats(p.name, p.name not in self.disabled, cpu[p.name],
-                          gpu.get(p.name, 0.0) if ctx.timer else None,
+                          gpu.get(p.name, 0.0) if ctx.timer and wait else None,
                           ctx.draws.get(p.name, 0), ctx.triangles.get(p.name, 0), wall.get(p.name))
                 for p in self.passes]
 
