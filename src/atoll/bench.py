@@ -115,3 +115,35 @@ def write_json(result: dict, path) -> None:
     from pathlib import Path
 
     Path(path).write_text(json.dumps(result, indent=2))
+
+
+def throughput(settings: Settings, frames: int = 30, warmup: int = 3, adapter: str | None = None,
+               renderer: Renderer | None = None) -> dict:
+    """Frames per second and the main thread's Python (CPU) ms per frame in a steady loop with
+    no readback: nothing in a frame waits for the GPU (timestamps come from the ring), so on a
+    real GPU this is the rate Python can feed it. The loop ends with one wait for the GPU, so
+    the frame rate counts finished frames."""
+    r = renderer or Renderer(adapter)
+    for _ in range(warmup):
+        r.render(settings, readback=False)
+    r.graph.wait(r.ctx)   # drain the warm-up frames
+    cpu = []
+    t0 = time.perf_counter()
+    for i in range(frames):
+        c0 = time.thread_time()
+        r.render(replace(settings, seconds=settings.seconds + i / 30.0), readback=False)
+        cpu.append((time.thread_time() - c0) * 1e3)
+    r.graph.wait(r.ctx)   # every frame finished
+    elapsed = time.perf_counter() - t0
+    return {"frames": frames, "fps": frames / elapsed, "wall_ms": elapsed * 1e3 / frames,
+            "python_ms": {"median": statistics.median(cpu), "min": min(cpu), "max": max(cpu)},
+            "settings": {"width": settings.width, "height": settings.height, "camera": settings.camera or "overview"},
+            "adapter": r.gpu.info}
+
+
+def throughput_table(result: dict) -> str:
+    st, p = result["settings"], result["python_ms"]
+    return (f"atoll bench --throughput: {st['width']}x{st['height']} camera {st['camera']}, {result['frames']} frames "
+            f"without readback, {result['adapter']['device']}\n"
+            f"{result['fps']:.2f} frames per second ({result['wall_ms']:.1f} ms a frame); Python (main thread CPU) "
+            f"{p['median']:.2f} ms a frame (median; {p['min']:.2f}..{p['max']:.2f})")

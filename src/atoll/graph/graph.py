@@ -309,7 +309,7 @@ class FrameGraph:
                 self.snapshots[key] = dst
             encoder.copy_texture_to_texture({"texture": src}, {"texture": dst}, src.size)
 
-    def _wait(self, ctx: FrameContext) -> None:
+    def wait(self, ctx: FrameContext) -> None:
         """Block until the queue has finished everything submitted so far."""
         if getattr(self, "_fence", None) is None:
             self._fence = ctx.device.create_buffer(size=4, usage=wgpu.BufferUsage.COPY_SRC)
@@ -350,7 +350,7 @@ class FrameGraph:
                     t1 = time.perf_counter()
                     ctx.device.queue.submit(buffers)
                     buffers = []
-                    self._wait(ctx)
+                    self.wait(ctx)
                     wall[p.name] = (time.perf_counter() - t1) * 1e3
             except AtollError:
                 raise
