@@ -54,7 +54,9 @@ class BoundProgram:
                                   layout_entry(b, vis, "buffer", type="uniform")))
             elif kind == "buffer":
                 buf = p.buffer_decl(name)
-                v = vis if buf.kind == "uniform" or self.stage == "compute" else wgpu.ShaderStage.FRAGMENT
+                # read-only storage is visible to vertex stages too (instance tables); read-write
+                # storage only to fragment stages, as WebGPU allows
+                v = vis if buf.kind != "storage_rw" or self.stage == "compute" else wgpu.ShaderStage.FRAGMENT
                 slots.append(Slot(use, kind, b, f"{decl}<{_STORAGE_KIND[buf.kind]}> {use.var}: {buf.wgsl};",
                                   layout_entry(b, v, "buffer", type=_BUFFER_TYPE[buf.kind])))
             elif kind == "sampler":
@@ -75,6 +77,8 @@ class BoundProgram:
                 else:
                     image = next((i for i in p.images if i.name == name), None)
                     wgsl = texture_wgsl(fmt, layers, use.wgsl or (image.wgsl if image else ""))
+                    if "_array" in wgsl:   # an array type bound over a one-layer texture
+                        dim = "2d-array"
                     slots.append(Slot(use, "texture", b, f"{decl} {use.var}: {wgsl};",
                                       layout_entry(b, vis, "texture", sample_type=sample_type(fmt, wgsl, filterable),
                                                    view_dimension=dim, multisampled=False)))
@@ -162,7 +166,8 @@ class BoundProgram:
                 elif s.kind == "sampler":
                     res = obj
                 else:
-                    res = obj.create_view(dimension="2d-array") if obj.size[2] > 1 else obj.create_view()
+                    dim = (s.layout.get("texture") or s.layout.get("storage_texture"))["view_dimension"]
+                    res = obj.create_view(dimension=dim)
                 entries.append({"binding": s.binding, "resource": res})
             self._bind = ctx.device.create_bind_group(label=f"{self.owner.name}:{self.name}",
                                                       layout=self.layout, entries=entries)

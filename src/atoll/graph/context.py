@@ -90,10 +90,11 @@ class GpuCache:
     def sampler(self, decl):
         """One sampler per declaration's values (graph/declare.py Sampler)."""
         u, v = decl.address
-        key = ("sampler", decl.filter, u, v, decl.compare)
+        key = ("sampler", decl.filter, u, v, decl.compare, decl.mipmap)
         extra = {"compare": decl.compare} if decl.compare else {}
         return self.get(key, lambda: self.device.create_sampler(
-            mag_filter=decl.filter, min_filter=decl.filter, address_mode_u=u, address_mode_v=v, **extra))
+            mag_filter=decl.filter, min_filter=decl.filter, mipmap_filter=decl.mipmap, address_mode_u=u,
+            address_mode_v=v, **extra))
 
 
 @dataclass
@@ -155,7 +156,8 @@ class FrameContext:
             return self.textures[name]
         image = next((i for i in p.images if i.name == name), None)
         if image is not None:
-            return self.cache.get(("image", p.name, name), lambda: self._upload(p, image), p.name)
+            make = (lambda: image.texture(p, self)) if image.texture else (lambda: self._upload(p, image))
+            return self.cache.get(("image", p.name, name), make, p.name)
         return self._neutral_input(p.optional_reads[name])
 
     def _upload(self, p, image):
@@ -173,7 +175,7 @@ class FrameContext:
     def texture_format(self, p, name: str) -> str:
         image = next((i for i in p.images if i.name == name), None)
         if image is not None:
-            return image.format
+            return image.format or self.texture_of(p, name).format
         if name.endswith("_before") and name[: -len("_before")] in p.copied:
             name = name[: -len("_before")]
         if name in self.formats:

@@ -120,12 +120,16 @@ class Buffer:
 @dataclass(frozen=True)
 class Image:
     """A static texture the pass owns (a noise tile, a font atlas, a normal map): make(pass) ->
-    an (H, W, C) or (layers, H, W, C) array in `format`, uploaded once per device."""
+    an (H, W, C) or (layers, H, W, C) array in `format`, uploaded once per device; or, for what
+    one upload of mip 0 cannot say (a mip chain, a block-compressed format chosen per adapter),
+    texture(pass, ctx) -> the GPUTexture itself, made once per device (format: the texture's)."""
 
     name: str
-    format: str
-    make: Callable
-    wgsl: str = ""                             # override the generated type
+    format: str = ""
+    make: Callable | None = None
+    wgsl: str = ""                             # override the generated type (texture_2d_array<f32>: a
+                                               # one-layer texture bound as an array)
+    texture: Callable | None = None
 
 
 @dataclass(frozen=True)
@@ -134,6 +138,7 @@ class Sampler:
     filter: str = "linear"                     # linear | nearest
     address: tuple[str, str] = ("clamp-to-edge", "clamp-to-edge")
     compare: str | None = None                 # a comparison sampler (shadow maps)
+    mipmap: str = "nearest"                    # between mip levels: nearest | linear
 
 
 # -- settings ---------------------------------------------------------------------------------
