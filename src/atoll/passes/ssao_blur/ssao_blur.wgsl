@@ -4,13 +4,7 @@
 // G = B = A = 1 (terrain AO writes G later).
 #include "depth.wgsl"
 
-struct Params {
-    depth_falloff: f32,   // weight = saturate(1 - falloff * |d_i - d_expected| / d_centre)
-}
-
-@group(0) @binding(1) var<uniform> params: Params;
-@group(0) @binding(2) var ssao_raw: texture_2d<f32>;
-@group(0) @binding(3) var ao_out: texture_storage_2d<rgba8unorm, write>;
+#bindings
 
 // ssao_raw (rgba8unorm): R = AO, G B A = linear depth in 24-bit fixed point, high byte first.
 fn raw_depth(t: vec4f) -> f32 {
@@ -55,7 +49,7 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
             for (var x = -2; x < 2; x++) {
                 let s = raw(c + vec2i(x, y), last);
                 let expected = centre.g + dot(vec2f(f32(x), f32(y)), slope);
-                let w = saturate(1.0 - params.depth_falloff * abs(s.g - expected) / centre.g);
+                let w = saturate(1.0 - settings.depth_falloff * abs(s.g - expected) / centre.g);
                 sum += w * s.r;
                 weight += w;
             }
