@@ -30,7 +30,7 @@ from conftest import view_vectors
 
 W, H = 320, 180
 SUN_PASS = import_module("atoll.passes.shadows.pass")   # `pass` is a keyword: no plain import
-MASK_PASS = import_module("atoll.passes.shadow_mask.pass")
+MASK_PASS = import_module("atoll.passes.shadow_mask.shadow_mask")
 SHADOW_PASSES = ("sun_shadows", "point_shadows", "terrain_vsm", "zprepass", "shadow_mask")
 
 
@@ -226,7 +226,7 @@ def test_mask_equals_the_shadow_term_computed_in_numpy(renderer, plate_scene):
     inner[1:-1, 1:-1] &= plane[:-2, 1:-1] & plane[2:, 1:-1] & plane[1:-1, :-2] & plane[1:-1, 2:]
     inner[[0, -1], :] = inner[:, [0, -1]] = False
     yy, xx = np.nonzero(inner)
-    want, unblended = numpy_sun_pcf(g, cam, p[yy, xx], np.stack([xx, yy], -1), MASK_PASS.ShadowMaskPass.params)
+    want, unblended = numpy_sun_pcf(g, cam, p[yy, xx], np.stack([xx, yy], -1), MASK_PASS.ShadowMaskPass().defaults())
     got = mask[yy, xx]
     penumbra = unblended & (want > 0.02) & (want < 0.98)
     assert penumbra.sum() > 40, "the sample should include the filtered shadow edge"
@@ -270,7 +270,7 @@ def test_each_pixel_uses_the_smallest_cascade_and_none_is_missing(bar_run):
     p, d = world_points(g, cam)
     plane = (np.abs(p[..., 2]) < 0.01) & (d < 1.0)
     used = np.round(mask[..., 3] / 255 * 8).astype(int) - 1
-    params = MASK_PASS.ShadowMaskPass.params
+    params = MASK_PASS.ShadowMaskPass().defaults()
     want = expected_cascades(g, p, params["normal_offset"], params["pcf_radius"], RESOLUTION)
     assert set(np.unique(used[plane])) >= {0, 1, 2, 3, 4}, "the view should cross every cascade"
     agree = (used == want)[plane].mean()
@@ -428,7 +428,7 @@ def _cube_lookup(renderer, tmp_path, g, points, faces):
     src = dev.create_buffer_with_data(data=data.tobytes(), usage=wgpu.BufferUsage.STORAGE)
     tab = dev.create_buffer_with_data(data=table.tobytes(), usage=wgpu.BufferUsage.STORAGE)
     cmp = dev.create_sampler(compare="less-equal", mag_filter="linear", min_filter="linear")
-    p = ShadowMaskPass.params
+    p = ShadowMaskPass().defaults()
     body = """
 @group(0) @binding(0) var<storage, read_write> out: array<vec4f>;
 @group(0) @binding(1) var<storage, read> inp: array<vec4f>;

@@ -8,31 +8,7 @@
 #include "depth.wgsl"
 #include "shadow_sampling.wgsl"
 
-struct Params {
-    pcf_radius: f32,        // texels
-    receiver_bias: f32,     // sun: texels of depth
-    normal_offset: f32,     // texels along the surface normal (sun and lamps)
-    blend: f32,             // fraction of a cascade box over which it fades into the next
-    point_bias_m: f32,      // metres of distance
-    vsm_bias_m: f32,        // metres
-    vsm_bleed: f32,         // light-bleeding cut-off
-    show_cascade: f32,      // 1: alpha = (cascade + 1) / 8 instead of the third lamp
-    vsm_bias_per_m: f32,    // extra VSM bias per metre from the camera (coarser terrain LOD far away)
-    sun_bias_per_m: f32,    // the same for the cascades
-    far_cascade: f32,       // cascades from this index on take 4 PCF taps instead of 8
-    point_bias_per_m: f32,  // extra lamp bias per metre from the lamp (grazing rays, LOD seams)
-}
-
-@group(0) @binding(1) var linear_depth: texture_2d<f32>;
-@group(0) @binding(2) var sun_maps: texture_depth_2d_array;
-@group(0) @binding(3) var<storage, read> sun_table: array<vec4f, 80>;      // 5 rows of 16
-@group(0) @binding(4) var point_atlas: texture_depth_2d;
-@group(0) @binding(5) var<storage, read> point_table: array<vec4f, 96>;    // 3 rows of 32
-@group(0) @binding(6) var vsm: texture_2d<f32>;
-@group(0) @binding(7) var<storage, read> vsm_table: array<vec4f, 16>;
-@group(0) @binding(8) var shadow_cmp: sampler_comparison;
-@group(0) @binding(9) var<uniform> params: Params;
-@group(0) @binding(10) var mask: texture_storage_2d<rgba8unorm, write>;
+#bindings
 
 const CASCADES: i32 = 5;
 const SUN_ROW: i32 = 16;     // vec4s per sun table row
@@ -53,8 +29,8 @@ fn table_matrix(base: i32, which: u32) -> mat4x4f {
 fn cascade_clip(k: i32, p: vec3f, n: vec3f) -> vec4f {
     let info = sun_table[k * SUN_ROW + 4];
     let res = f32(textureDimensions(sun_maps).x);
-    let c = table_matrix(k * SUN_ROW, 0u) * vec4f(p + n * (params.normal_offset * info.y), 1.0);
-    let margin = 2.0 * (params.pcf_radius + 1.5) / res;
+    let c = table_matrix(k * SUN_ROW, 0u) * vec4f(p + n * (settings.normal_offset * info.y), 1.0);
+    let margin = 2.0 * (settings.pcf_radius + 1.5) / res;
     var edge = max(abs(c.x), abs(c.y)) / (1.0 - margin);
     if (info.x < 0.5 || c.z < 0.0 || c.z > 1.0) { edge = 2.0; }
     return vec4f(c.xyz, edge);
@@ -77,7 +53,7 @@ fn sun_cascades(p: vec3f, n: vec3f, rot: vec2f, pixel: vec2u, which: ptr<functio
         *which = k;
         pick = k;
         c = ck.xyz;
-        let t = clamp((ck.w - (1.0 - params.blend)) / max(params.blend, 1e-4), 0.0, 1.0);
+        let t = clamp((ck.w - (1.0 - settings.blend)) / max(settings.blend, 1e-4), 0.0, 1.0);
         if (t > threshold) {
             pick = -1;           // past the last cascade: lit
             if (k + 1 < CASCADES) {
@@ -95,11 +71,11 @@ fn sun_cascades(p: vec3f, n: vec3f, rot: vec2f, pixel: vec2u, which: ptr<functio
     let k = max(pick, 0);
     let info = sun_table[k * SUN_ROW + 4];
     let res = f32(textureDimensions(sun_maps).x);
-    let bias_m = params.receiver_bias * info.y + params.sun_bias_per_m * distance(p, frame.cam_pos.xyz);
+    let bias_m = settings.receiver_bias * info.y + settings.sun_bias_per_m * distance(p, frame.cam_pos.xyz);
     // Far cascades cover few pixels per texel: half the taps there.
-    let taps = select(0, select(8, 4, f32(k) >= params.far_cascade), pick >= 0);
+    let taps = select(0, select(8, 4, f32(k) >= settings.far_cascade), pick >= 0);
     let lit = pcf_array(sun_maps, shadow_cmp, clip_to_uv(c.xy), k, c.z - bias_m / info.z,
-                        vec2f(params.pcf_radius / res), rot, taps);
+                        vec2f(settings.pcf_radius / res), rot, taps);
     return select(1.0, lit, pick >= 0);
 }
 
@@ -121,9 +97,9 @@ fn terrain_vsm(p: vec3f) -> f32 {
     let c = table_matrix(0, 2u) * vec4f(p, 1.0);
     if (max(abs(c.x), abs(c.y)) >= 1.0 || c.z < 0.0 || c.z > 1.0) { return 1.0; }
     let min_var = (info.w / info.z) * (info.w / info.z);
-    let bias = params.vsm_bias_m + params.vsm_bias_per_m * distance(p, frame.cam_pos.xyz);
+    let bias = settings.vsm_bias_m + settings.vsm_bias_per_m * distance(p, frame.cam_pos.xyz);
     let z = c.z - bias / info.z;
-    return vsm_visibility(vsm_moments_bilinear(clip_to_uv(c.xy)), z, min_var, params.vsm_bleed);
+    return vsm_visibility(vsm_moments_bilinear(clip_to_uv(c.xy)), z, min_var, settings.vsm_bleed);
 }
 
 fn point_shadow(l: i32, p: vec3f, n: vec3f, rot: vec2f) -> f32 {
@@ -135,10 +111,10 @@ fn point_shadow(l: i32, p: vec3f, n: vec3f, rot: vec2f) -> f32 {
     let inside = info.x > 0.5 && dist < light.w && dist > 1e-4;
     let face = cube_face(to_p);
     let texel_m = 2.0 * dist / max(info.y, 1.0);     // a face texel's size at this distance
-    let q = p + n * (params.normal_offset * texel_m);
+    let q = p + n * (settings.normal_offset * texel_m);
     let lit = cube_atlas_shadow(point_atlas, shadow_cmp, table_matrix(base + 4 * i32(face), 1u), light,
-                                info.yw, l, face, q, params.point_bias_m + params.point_bias_per_m * dist,
-                                params.pcf_radius, rot,
+                                info.yw, l, face, q, settings.point_bias_m + settings.point_bias_per_m * dist,
+                                settings.pcf_radius, rot,
                                 select(0, 8, inside));
     return select(1.0, lit, inside);
 }
@@ -187,7 +163,7 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     let p = world_position(pixel_uv(id.xy, size), d);
     // The normal costs four more depth loads: only when a normal offset is asked for.
     var n = vec3f(0.0, 0.0, 1.0);
-    if (params.normal_offset > 0.0) {
+    if (settings.normal_offset > 0.0) {
         n = depth_normal(vec2i(id.xy), p, d, size);
     }
     let rot = pcf_rotation(id.xy);
@@ -202,7 +178,7 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
         out = select(out, vec4f(out.x, out.y, f, out.w), l == 1);
         out = select(out, vec4f(out.x, out.y, out.z, f), l == 2);
     }
-    if (params.show_cascade > 0.5) {
+    if (settings.show_cascade > 0.5) {
         out.w = f32(which + 1) / 8.0;
     }
     textureStore(mask, id.xy, out);
