@@ -340,6 +340,9 @@ def state_for(sun) -> SkyState:
 SUN_DISC_MAX = 3.0e4   # the disc's radiance is capped (hue kept) to stay well inside rgba16float
 
 
+SKY_STATE_BYTES = 13 * 16   # the size of pack_sky_state's block
+
+
 def pack_sky_state(state: SkyState, moon_scale: float = 1.0, sun_scale: float = 1.0) -> bytes:
     """The SkyState uniform block: 13 vec4s, float32."""
     disc = state.sun_light / (SUN_RADIUS * sun_scale) ** 2

@@ -3,25 +3,7 @@
 #include "depth.wgsl"
 #include "atmosphere.wgsl"
 
-struct Params {
-    mie_g: f32,
-    sun_size: f32,
-    moon_size: f32,
-    moon_glow: f32,
-    glow_inner: f32,
-    glow_outer: f32,
-    stars: f32,
-    earthshine: f32,
-    moon: f32,
-}
-
-@group(0) @binding(1) var linear_depth: texture_2d<f32>;
-@group(0) @binding(2) var hdr_out: texture_storage_2d<rgba16float, write>;
-@group(0) @binding(3) var sky_lut: texture_2d<f32>;
-@group(0) @binding(4) var moon_tex: texture_2d<f32>;
-@group(0) @binding(5) var lut_sampler: sampler;
-@group(0) @binding(6) var<uniform> sky: SkyState;
-@group(0) @binding(7) var<uniform> params: Params;
+#bindings
 
 fn hash33(p: vec3f) -> vec3f {
     var q = fract(p * vec3f(0.1031, 0.1030, 0.0973));
@@ -45,8 +27,8 @@ fn sun_disc(dir: vec3f, px: f32) -> vec3f {
 fn moon(dir: vec3f, px: f32, up_hint: vec3f) -> vec3f {
     let m = sky.moon_dir.xyz;
     let glow_m = 1.0 - dot(dir, m);
-    let corona = sky.moon_light.rgb * params.moon_glow
-        * (1.0 / (1.05 + glow_m * params.glow_inner) + 0.25 / (1.05 + glow_m * params.glow_outer));
+    let corona = sky.moon_light.rgb * settings.moon_glow
+        * (1.0 / (1.05 + glow_m * settings.glow_inner) + 0.25 / (1.05 + glow_m * settings.glow_outer));
     var c = corona * smoothstep(-0.02, 0.02, m.z);
     let cosd = dot(dir, m);
     if (cosd <= 0.0) { return c; }
@@ -64,7 +46,7 @@ fn moon(dir: vec3f, px: f32, up_hint: vec3f) -> vec3f {
     let lit = 2.0 * cos_i / max(cos_i + cos_e, 1e-4);              // Lommel-Seeliger, 1 at full moon
     let tex = textureSampleLevel(moon_tex, lut_sampler, vec2f(0.5 + 0.5 * p.x, 0.5 - 0.5 * p.y), 0.0);
     let albedo = tex.rgb * 2.0;
-    c += sky.moon_disc.rgb * albedo * (lit + params.earthshine) * edge * tex.a * params.moon;
+    c += sky.moon_disc.rgb * albedo * (lit + settings.earthshine) * edge * tex.a * settings.moon;
     return c;
 }
 
@@ -81,7 +63,7 @@ fn stars(dir: vec3f, px: f32, sky_lum: f32) -> vec3f {
     let tint = mix(vec3f(0.75, 0.85, 1.0), vec3f(1.0, 0.85, 0.65), h.z);
     let through = exp(-0.25 / max(dir.z, 0.03));                   // extinction toward the horizon
     let fade = clamp(1.0 - sky_lum * 60.0, 0.0, 1.0);             // drowned by a bright sky
-    return tint * mag * spot * through * fade * params.stars;
+    return tint * mag * spot * through * fade * settings.stars;
 }
 
 @compute @workgroup_size(8, 8)
@@ -96,7 +78,7 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     let dir = normalize(view_vector(pixel_uv(id.xy, size)));
     // Angular size of a pixel: the far plane's width over its distance, per pixel.
     let px = length(frame.far_corners[1].xyz - frame.far_corners[0].xyz) / (frame.cam.y * f32(size.x));
-    var c = sky_model(sky_lut, lut_sampler, sky, dir, params.mie_g);
+    var c = sky_model(sky_lut, lut_sampler, sky, dir, settings.mie_g);
     let lum = luminance_sky(c);
     let above = smoothstep(-0.01, 0.0, dir.z);    // the sea's haze hides what sets below the horizon
     c += (sun_disc(dir, px) + stars(dir, px, lum)) * above;

@@ -1,0 +1,91 @@
+"""Physically based sky at the far plane (docs/sky.md#sky).
+
+The pass uploads the atmosphere model's sky LUT (scene/atmosphere.py: Nishita single
+scattering integrated in numpy for this time of day, Rayleigh and Mie in-scattering stored
+*without* their phase functions, for the sun and for the moon) into `sky_lut`, which the fog reads
+too; the procedural moon texture is a static image, made once per device. CryEngine updated its
+sky-dome textures on the CPU too; here the LUT is re-uploaded only when the sun or the moon moved
+(the model is cached per time of day).
+
+sky: a compute pass over every pixel whose linear depth is 1 (the far plane), the HDR target's
+first writer. Per pixel it applies the phase functions to the LUT (so the sun's halo stays sharp
+at any LUT size), then adds the sun's disc (limb-darkened, radiance = sunlight / solid angle,
+capped for rgba16float), the moon from its texture at the moon's direction, lit by the sun with
+Lommel-Seeliger shading (so its phase follows the real geometry and the full moon looks flat, as
+it does), with CryEngine's corona C / (1.05 + m k), m = 1 - dir.moon, and stars that turn with
+sidereal time and fade as the sky brightens. Geometry pixels get 0 (the main pass shades them).
+
+Choices (unconfirmed in the reference): LUT 64 x 32 per block (CE5's sky-dome size), elevation
+mapped v = sqrt(el / 90 deg); the moon drawn 3x its true size (CryEngine exposes a moon size
+too; at 60 degrees field of view the true moon is 5 pixels wide at 720p); 0.26 deg true radius.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...graph import Buffer, Compute, Image, Pass, Sampler, Setting, Tex, Use, write
+from ...graph.context import unchanged
+from ...scene import atmosphere
+from .moon import moon_texture
+
+LUT_SIZE = (atmosphere.LUT_WIDTH, atmosphere.LUT_HEIGHT * atmosphere.LUT_BLOCKS)
+MOON_SIZE = 256
+
+
+class SkyPass(Pass):
+    name = "sky"
+    purpose = "sky radiance at the far plane: LUT x phase per pixel, sun disc, moon, stars"
+    inputs = ("linear_depth",)
+    outputs = (
+        Tex("hdr_color", "rgba16float", storage=True, about="the HDR scene (linear light)"),
+        Tex("sky_lut", "rgba16float", fixed=LUT_SIZE, display="hdr",
+            about="sky in-scattering without phase: sun Rayleigh, sun Mie, moon Rayleigh, moon Mie (stacked)"),
+    )
+    settings = {
+        "mie_g": Setting(atmosphere.MIE_G, "Mie asymmetry of the per-pixel phase (the LUT has none)",
+                         range=(-0.99, 0.99)),
+        "sun_size": Setting(1.0, "the sun disc's radius, x its true 0.27 degrees", range=(0, 100)),
+        "moon_size": Setting(3.0, "the moon's drawn radius, x its true 0.26 degrees", range=(0, 100)),
+        "moon_glow": Setting(0.04, "corona amount C (of the moonlight colour)", range=(0, 100)),
+        "glow_inner": Setting(4000.0, "k of the inner corona 1 / (1.05 + m k)", range=(0, 1e6)),
+        "glow_outer": Setting(60.0, "k of the outer corona", range=(0, 1e6)),
+        "stars": Setting(1.0, "star brightness (0: none)", range=(0, 100)),
+        "earthshine": Setting(0.02, "light on the moon's night side, of its lit side", range=(0, 1)),
+        "moon": Setting(1.0, "the moon's disc (0: not drawn; its corona stays)", range=(0, 1)),
+    }
+    # procedural moon: albedo (rgb, x0.5) with maria and craters, disc in alpha
+    images = (Image("moon_albedo", "rgba8unorm", lambda p: moon_texture(MOON_SIZE)),)
+    buffers = (Buffer("sky", "SkyState", size=atmosphere.SKY_STATE_BYTES),)   # this frame's sun, moon, stars
+    samplers = (Sampler("lut_sampler", address=("repeat", "clamp-to-edge")),)   # the LUT's own addressing
+    programs = {"sky": Compute("sky.wgsl", ("frame", "linear_depth", write("hdr_color", "hdr_out"), "sky_lut",
+                                            Use("moon_albedo", "moon_tex"), "lut_sampler", "sky", "settings"),
+                               grid="hdr_color")}
+
+    def __init__(self):
+        self.uploads = 0          # LUT uploads so far (the LUT is reused while the sky is still)
+        self._key = None
+
+    def _upload_lut(self, ctx, state) -> None:
+        tex = ctx.textures["sky_lut"]
+        key = (tex, state)
+        if unchanged(self._key, key):
+            return
+        a = np.ascontiguousarray(state.lut.astype(np.float16))
+        ctx.device.queue.write_texture({"texture": tex, "mip_level": 0, "origin": (0, 0, 0)}, a.tobytes(),
+                                       {"offset": 0, "bytes_per_row": a.shape[1] * a.shape[2] * a.itemsize,
+                                        "rows_per_image": a.shape[0]}, (a.shape[1], a.shape[0], 1))
+        self._key = key
+        self.uploads += 1
+
+    def report(self, ctx) -> dict:
+        st = atmosphere.state_for(ctx.inputs.scene.sun)
+        return {"sun_light": st.sun_light.tolist(), "ambient": st.ambient.tolist(),
+                "moon_direction": st.moon_dir.tolist(), "moon_lit_fraction": st.moon_fraction,
+                "moon_light": st.moon_light.tolist(), "zenith": st.zenith.tolist(), "horizon": st.horizon.tolist()}
+
+    def update(self, ctx) -> None:
+        state = atmosphere.state_for(ctx.inputs.scene.sun)
+        self._upload_lut(ctx, state)
+        p = self.values(ctx)
+        ctx.write_buffer(self, "sky", atmosphere.pack_sky_state(state, p["moon_size"], p["sun_size"]))
