@@ -1,0 +1,57 @@
+"""Volumetric height fog after the main pass (docs/atmosphere-effects.md#fog, CryEngine's form).
+
+Density falls off exponentially with height, rho(z) = density * e^(c z), c = -1 / falloff_height
+(0: constant density). Along the ray camera -> P (vector v from linear depth, length L) the
+optical depth integrates in closed form:
+    tau = L rho(z_cam) (e^(c v.z) - 1) / (c v.z)        (L rho(z_cam) when |c v.z| < 0.01)
+transmittance T = e^-tau; CryEngine's distance ramp r = saturate((L - start) / (end - start)),
+r = r (2 - r), r = r infl + (1 - infl); fog amount A = (1 - T) r; visibility max(1 - A, clamp);
+out = lerp(fog colour, scene, visibility), as a premultiplied blend into hdr_color. Sky pixels
+use L = far.
+
+The fog colour comes from the atmosphere model: the sky LUT's radiance in the view direction,
+taken at the horizon for rays that point down (the in-scattered light of a long horizontal ray:
+aerial perspective), phases applied per pixel, so the fog glows toward the sun through the Mie
+phase and reddens at dusk with the sky. The visibility is also written to `fog_visibility` for
+captures.
+
+Choices (unconfirmed): a full-screen fragment pass (blending is what CryEngine used and WebGPU
+cannot read-modify-write an rgba16float storage texture); density 1.2e-4 / m at sea level with a
+200 m falloff height (clear tropical air, a visual range near 30 km: about 38 % of the light
+crosses 8 km at sea level, 92 % crosses the island; 2.5e-4 hid the sea in a brown haze);
+ramp off by default (influence 0).
+"""
+
+from __future__ import annotations
+
+from ...graph import Buffer, Fullscreen, Pass, Sampler, Setting, Tex
+from ...scene import atmosphere
+
+KEEP_ALPHA = {"src_factor": "zero", "dst_factor": "one", "operation": "add"}
+# out = fog (1 - vis) + scene vis: the shader writes (fog (1 - vis), vis), alpha kept
+FOG_BLEND = {"color": {"src_factor": "one", "dst_factor": "src-alpha", "operation": "add"}, "alpha": KEEP_ALPHA}
+
+
+class FogPass(Pass):
+    name = "fog"
+    purpose = "height fog from linear depth, analytic along the view ray, coloured by the atmosphere"
+    inputs = ("linear_depth", "sky_lut")
+    modifies = ("hdr_color",)
+    outputs = (Tex("fog_visibility", "r16float", neutral=(1.0, 0, 0, 0), display="unit",
+                   about="fraction of the scene that the fog lets through (1 = clear)"),)
+    settings = {
+        "density": Setting(1.2e-4, "extinction per metre at sea level", range=(0, 1)),
+        "falloff_height": Setting(200.0, "metres per e-fold of density (0: constant density)", range=(0, 1e5)),
+        "ramp_start": Setting(0.0, "CryEngine's distance ramp: start (metres)", range=(0, 1e6)),
+        "ramp_end": Setting(100.0, "CryEngine's distance ramp: end (metres)", range=(0, 1e6)),
+        "ramp_influence": Setting(0.0, "0: no ramp, 1: fog fades in over the ramp", range=(0, 1)),
+        "min_visibility": Setting(0.0, "CryEngine's clamp", range=(0, 1)),
+        "mie_g": Setting(atmosphere.MIE_G, "Mie asymmetry of the fog colour's phase", range=(-0.99, 0.99)),
+    }
+    buffers = (Buffer("sky", "SkyState", size=atmosphere.SKY_STATE_BYTES),)   # this frame's sun and moon
+    samplers = (Sampler("lut_sampler", address=("repeat", "clamp-to-edge")),)   # the sky LUT's addressing
+    programs = {"fog": Fullscreen("fog.wgsl", ("frame", "linear_depth", "sky_lut", "lut_sampler", "sky", "settings"),
+                                  targets=(("hdr_color", FOG_BLEND), "fog_visibility"))}
+
+    def update(self, ctx) -> None:
+        ctx.write_buffer(self, "sky", atmosphere.pack_sky_state(atmosphere.state_for(ctx.inputs.scene.sun)))
