@@ -103,7 +103,7 @@ def test_moon_shows_only_inside_its_disc(renderer):
 
 
 def _run_high(renderer, rho: int, time="12:00"):
-    hc = _pass("clouds", "HighCloudsPass")
+    hc = _pass("high_clouds", "HighCloudsPass")
     size = 256
     hc.density = np.full((size, size), rho, np.uint8)
     s = Settings(time=time, eye=(0.0, 0.0, 2.0), look_at=(0.0, 1000.0, 900.0))
@@ -185,7 +185,7 @@ def test_frame_renders_at_noon_dusk_and_night(render):
 # -- low cloud impostors ----------------------------------------------------------------------
 
 def test_impostors_render_once_and_only_past_the_thresholds(renderer):
-    from atoll.passes.clouds.clusters import clusters
+    from atoll.passes.low_clouds.clusters import clusters
 
     c = clusters(1)[0].centre
     eye0 = np.array([0.0, 0.0, 40.0])
@@ -216,14 +216,14 @@ def test_impostors_render_once_and_only_past_the_thresholds(renderer):
 
 
 def test_impostors_fade_into_geometry(renderer):
-    from atoll.passes.clouds.clusters import clusters
+    from atoll.passes.low_clouds.clusters import clusters
 
     c = clusters(1)[0].centre
     s = Settings(time="12:00", eye=(0.0, 0.0, 40.0), look_at=tuple(c))
     base = np.zeros((H, W, 4), np.float16)
 
     def run(depth_m):
-        g = run_passes(renderer, [_pass("clouds", "LowCloudsPass")],
+        g = run_passes(renderer, [_pass("low_clouds", "LowCloudsPass")],
                        {"linear_depth": (np.full((H, W, 1), depth_m / 8000.0, np.float32), "r32float"),
                         "hdr_color": (base, "rgba16float")}, s)
         return g.capture("hdr_color")[..., :3].astype(np.float64).sum()

@@ -33,12 +33,12 @@ def build_passes() -> list:
         _pass("terrain_ao", "TerrainAoPass"),  # patch stencil boxes + screen rectangles -> ao.G
         _pass("shadow_mask", "ShadowMaskPass"),  # per-pixel shadow factor per light: R sun, G/B/A lamps
         _pass("sky", "SkyPass"),           # atmosphere LUT + sky at the far plane (the HDR target's first writer)
-        _pass("clouds", "HighCloudsPass"),  # high cloud plane over the sky, 8-tap trace toward the sun
+        _pass("high_clouds", "HighCloudsPass"),  # high cloud plane over the sky, 8-tap trace toward the sun
         _pass("main", "MainPass"),         # HDR lighting, depth EQUAL, no depth writes
         _pass("ocean", "OceanWavesPass"),  # Tessendorf FFT waves (numpy) -> displacement/slope textures
         _pass("caustics", "CausticsPass"),  # terrain second pass: caustics added under the water
         _pass("ocean", "OceanPass"),       # water surface: reflection, chromatic refraction, sun, absorption
-        _pass("clouds", "LowCloudsPass"),  # low cloud clusters: reused impostors, soft against depth
+        _pass("low_clouds", "LowCloudsPass"),  # low cloud clusters: reused impostors, soft against depth
         _pass("weapon", "WeaponPass"),     # first-person weapon: own depth range, near linear depth, weapon_mask
         _pass("particles", "SoftParticlesPass"),  # smoke + shore spray: sorted sprites, soft against linear depth
         _pass("fog", "FogPass"),           # height fog from linear depth, coloured by the atmosphere

@@ -2,7 +2,7 @@
 
 Determinism rule (why runs look like this): passes carry state from one frame to the next: eye
 adaptation (passes/luminance), the previous camera of motion blur (passes/motion_blur), the low
-cloud impostors re-rendered only when the view has turned enough (passes/clouds/low.py). So
+cloud impostors re-rendered only when the view has turned enough (passes/low_clouds/low_clouds.py). So
 that a frame's image never depends on how the range was split over processes or resumed, frames
 are grouped in fixed chunks on the absolute frame grid (frames [k*chunk, (k+1)*chunk), the same
 grid whatever --frames says), and every chunk is rendered the same way: on a renderer whose

@@ -1,6 +1,6 @@
 """Low cloud clusters (numpy): sprite positions from a seed, and their lighting from the key light.
 
-Lighting pre-pass (CryEngine's, after Harris & Lastra 2001, crysis-techniques.md section 6):
+Lighting pre-pass (CryEngine's, after Harris & Lastra 2001, docs/sky.md#low_clouds):
 for each particle, the light toward the sun is attenuated by the particles in front of it on the
 way to the sun. CryEngine rendered the sorted particles from the sun and read the attenuation
 back; here the same sum is analytic: each particle is a Gaussian puff, so the optical depth it
@@ -26,8 +26,12 @@ class Cluster:
     radius: float             # bounding sphere
 
 
+CLUSTERS = 8      # clusters around the island (one impostor slot each)
+PARTICLES = 56    # puffs per cluster
+
+
 @lru_cache(maxsize=4)
-def clusters(seed: int = 1, count: int = 8, particles: int = 56) -> tuple[Cluster, ...]:
+def clusters(seed: int = 1, count: int = CLUSTERS, particles: int = PARTICLES) -> tuple[Cluster, ...]:
     rng = np.random.default_rng(1000 + seed)
     out = []
     for k in range(count):

@@ -1,4 +1,4 @@
-"""Low cloud clusters rendered into impostors that are reused across frames (section 6).
+"""Low cloud clusters rendered into impostors that are reused across frames (docs/sky.md#low_clouds).
 
 Each cluster (clusters.py: ~56 Gaussian puffs in a flat-bottomed heap, lit in numpy from the key
 light of the atmosphere model at the clusters' height) is drawn, back to front and premultiplied,
@@ -17,6 +17,10 @@ Choices (unconfirmed): 8 clusters 2.6-5.6 km from the island at about 900 m; fix
 (CryEngine sized impostors to their projected bounds); lighting by an analytic sum in place of
 CryEngine's render-and-read-back; the pass runs after the main pass (the clouds need the scene's
 depth to fade into it) and before the fog, which hazes them with the sky.
+
+The atlas is an output, not a transient: what it holds must survive from frame to frame (a pooled
+texture would be overwritten by other passes' scratch). The CPU work (which clusters show, which
+slots are stale, their sprites and the quads) runs in update() into two declared buffers.
 """
 
 from __future__ import annotations
@@ -24,14 +28,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import wgpu
 
-from ...graph import Pass, Tex
+from ...graph import Buffer, Pass, Program, Sampler, Setting, Tex, Use
 from ...scene import atmosphere
-from .clusters import clusters, light_particles
+from .clusters import CLUSTERS, PARTICLES, clusters, light_particles
 
 SLOT = 256
 ATLAS = (4 * SLOT, 2 * SLOT)
+SPRITE_BYTES, QUAD_BYTES = 32, 64      # WGSL Sprite, Quad
 PREMULTIPLIED = {"color": {"src_factor": "one", "dst_factor": "one-minus-src-alpha", "operation": "add"},
                  "alpha": {"src_factor": "one", "dst_factor": "one-minus-src-alpha", "operation": "add"}}
 KEEP_ALPHA = {"color": PREMULTIPLIED["color"], "alpha": {"src_factor": "zero", "dst_factor": "one", "operation": "add"}}
@@ -48,11 +52,28 @@ def _basis(eye, centre):
 class LowCloudsPass(Pass):
     name = "low_clouds"
     purpose = "low cloud clusters: sprites into reused impostors, projected back with a soft depth fade"
-    reads = ("linear_depth",)
+    inputs = ("linear_depth",)
     modifies = ("hdr_color",)
-    creates = (Tex("cloud_impostors", "rgba16float", fixed=ATLAS, display="hdr",
+    outputs = (Tex("cloud_impostors", "rgba16float", fixed=ATLAS, display="hdr",
                    about="low cloud impostors, one 256x256 slot per cluster (premultiplied)"),)
-    params = {"reuse_deg": 0.25, "sun_cos": 0.995, "fade": 150.0, "opacity": 1.0}
+    settings = {
+        "reuse_deg": Setting(0.25, "re-render a slot once the eye-to-cluster direction turned this far (degrees)",
+                             range=(0, 180)),
+        "sun_cos": Setting(0.995, "... or the key light moved: dot of old and new directions below this",
+                           range=(-1, 1)),
+        "fade": Setting(150.0, "metres over which an impostor fades into the geometry in front of it",
+                        range=(1e-3, 1e5)),
+        "opacity": Setting(1.0, "the clouds' opacity (scene files: weather.clouds)", range=(0, 1)),
+    }
+    buffers = (Buffer("sprites", "array<Sprite>", kind="storage", size=CLUSTERS * PARTICLES * SPRITE_BYTES),
+               Buffer("quads", "array<Quad>", kind="storage", size=CLUSTERS * QUAD_BYTES))
+    samplers = (Sampler("atlas_sampler"),)
+    programs = {
+        # the slots' sprites: a bind group of its own, without the atlas it draws into
+        "sprites": Program("low_clouds_sprites.wgsl", ("sprites",)),
+        "quads": Program("low_clouds.wgsl", ("frame", "quads", Use("cloud_impostors", "atlas"), "atlas_sampler",
+                                             "linear_depth", "settings")),
+    }
 
     def __init__(self):
         self.renders = 0            # impostor renders so far, all clusters together
@@ -60,24 +81,20 @@ class LowCloudsPass(Pass):
         self.last_rendered: list[int] = []
         self._state: dict[int, dict] = {}
         self._atlas = None
+        self._ranges: list[tuple[int, int, int]] = []   # this frame's stale slots: (cluster, first sprite, count)
+        self._shown = 0                                  # this frame's quads
 
     def setup(self, ctx) -> None:
-        module = ctx.shader(__file__, "low.wgsl")
-        mk = ctx.device.create_render_pipeline
-        self.sprite_pipe = ctx.pipeline(("low_clouds", "sprite"), lambda: mk(
-            label="low_clouds-sprites", layout="auto", vertex={"module": module, "entry_point": "vs_sprite"},
-            primitive={"topology": "triangle-list"},
-            fragment={"module": module, "entry_point": "fs_sprite", "targets": [{"format": "rgba16float", "blend": PREMULTIPLIED}]}))
-        self.clear_pipe = ctx.pipeline(("low_clouds", "clear"), lambda: mk(
-            label="low_clouds-clear", layout="auto", vertex={"module": module, "entry_point": "vs_clear"},
-            primitive={"topology": "triangle-list"},
-            fragment={"module": module, "entry_point": "fs_clear", "targets": [{"format": "rgba16float"}]}))
-        self.quad_pipe = ctx.pipeline(("low_clouds", "quad"), lambda: mk(
-            label="low_clouds-quads", layout="auto", vertex={"module": module, "entry_point": "vs_quad"},
-            primitive={"topology": "triangle-list"},
-            fragment={"module": module, "entry_point": "fs_quad", "targets": [{"format": "rgba16float", "blend": KEEP_ALPHA}]}))
-        self.sampler = ctx.pipeline(("sampler", "linear-clamp-clouds"), lambda: ctx.device.create_sampler(
-            mag_filter="linear", min_filter="linear"))
+        def pipe(program: str, vs: str, fs: str, target: dict):
+            prog = ctx.program(self, program)
+            return ctx.pipeline((self.name, vs), lambda: ctx.device.create_render_pipeline(
+                label=f"{self.name}:{vs}", layout=prog.pipeline_layout,
+                vertex={"module": prog.module, "entry_point": vs}, primitive={"topology": "triangle-list"},
+                fragment={"module": prog.module, "entry_point": fs, "targets": [target]}))
+
+        self.sprite_pipe = pipe("sprites", "vs_sprite", "fs_sprite", {"format": "rgba16float", "blend": PREMULTIPLIED})
+        self.clear_pipe = pipe("sprites", "vs_clear", "fs_clear", {"format": "rgba16float"})
+        self.quad_pipe = pipe("quads", "vs_quad", "fs_quad", {"format": "rgba16float", "blend": KEEP_ALPHA})
 
     def _stale(self, k, fwd, key_dir, p) -> bool:
         st = self._state.get(k)
@@ -86,8 +103,8 @@ class LowCloudsPass(Pass):
         turned = math.degrees(math.acos(float(np.clip(np.dot(st["fwd"], fwd), -1, 1))))
         return turned > p["reuse_deg"] or float(np.dot(st["key"], key_dir)) < p["sun_cos"]
 
-    def encode(self, ctx, encoder) -> None:
-        p = ctx.inputs.params[self.name]
+    def update(self, ctx) -> None:
+        p = self.values(ctx)
         atlas = ctx.textures["cloud_impostors"]
         if atlas is not self._atlas:
             self._state, self._atlas = {}, atlas
@@ -106,11 +123,11 @@ class LowCloudsPass(Pass):
             if self._stale(k, fwd, key_dir, p):
                 stale.append((k, fwd, right, up))
         self.last_rendered = [k for k, *_ in stale]
-        if stale:
-            self._render_impostors(ctx, encoder, all_clusters, stale, key_dir, key, sky)
-        self._composite(ctx, encoder, all_clusters, [k for k in visible if k in self._state], p)
+        self._ranges = self._sprites(ctx, all_clusters, stale, key_dir, key, sky) if stale else []
+        self._shown = self._quads(ctx, all_clusters, [k for k in visible if k in self._state], eye)
 
-    def _render_impostors(self, ctx, encoder, all_clusters, stale, key_dir, key, sky) -> None:
+    def _sprites(self, ctx, all_clusters, stale, key_dir, key, sky) -> list:
+        """The stale slots' sprites into the sprites buffer; their new state."""
         data, ranges = [], []
         for k, fwd, right, up in stale:
             c = all_clusters[k]
@@ -126,30 +143,13 @@ class LowCloudsPass(Pass):
             self._state[k] = {"fwd": fwd, "right": right * c.radius, "up": up * c.radius, "key": np.asarray(key_dir)}
             self.renders += 1
             self.renders_by_cluster[k] = self.renders_by_cluster.get(k, 0) + 1
-        buf = ctx.device.create_buffer_with_data(label="low_clouds-sprites", data=np.concatenate(data).tobytes(),
-                                                 usage=wgpu.BufferUsage.STORAGE)
-        bind = ctx.device.create_bind_group(layout=self.sprite_pipe.get_bind_group_layout(0),
-                                            entries=[{"binding": 1, "resource": {"buffer": buf}}])
-        rp = ctx.render_pass(encoder, color_attachments=[
-            {"view": ctx.view("cloud_impostors"), "load_op": "load", "store_op": "store"}])
-        for k, first, count in ranges:
-            x0, y0 = (k % 4) * SLOT, (k // 4) * SLOT
-            rp.set_viewport(x0, y0, SLOT, SLOT, 0.0, 1.0)
-            rp.set_scissor_rect(x0, y0, SLOT, SLOT)
-            rp.set_pipeline(self.clear_pipe)
-            rp.draw(6)
-            rp.set_pipeline(self.sprite_pipe)
-            rp.set_bind_group(0, bind)
-            rp.draw(6, count, 0, first)
-        rp.end()
-        ctx.count(draws=2 * len(ranges))
+        ctx.write_buffer(self, "sprites", np.concatenate(data).tobytes())
+        return ranges
 
-    def _composite(self, ctx, encoder, all_clusters, shown, p) -> None:
-        if not shown:   # an empty pass keeps the frame's timing of this pass
-            ctx.render_pass(encoder, color_attachments=[
-                {"view": ctx.view("hdr_color"), "load_op": "load", "store_op": "store"}]).end()
-            return
-        eye = np.asarray(ctx.inputs.camera.eye, np.float64)
+    def _quads(self, ctx, all_clusters, shown, eye) -> int:
+        """The shown impostors' world quads, far first, into the quads buffer."""
+        if not shown:
+            return 0
         shown = sorted(shown, key=lambda k: -np.linalg.norm(all_clusters[k].centre - eye))   # far first
         rows = []
         for k in shown:
@@ -158,20 +158,29 @@ class LowCloudsPass(Pass):
             rect = [(x0 + 0.5) / ATLAS[0], (y0 + 0.5) / ATLAS[1], (x0 + SLOT - 0.5) / ATLAS[0], (y0 + SLOT - 0.5) / ATLAS[1]]
             rows.append(np.concatenate([np.append(all_clusters[k].centre, 0), np.append(st["right"], 0),
                                         np.append(st["up"], 0), rect]))
-        quads = ctx.device.create_buffer_with_data(label="low_clouds-quads", data=np.asarray(rows, np.float32).tobytes(),
-                                                   usage=wgpu.BufferUsage.STORAGE)
-        bind = ctx.device.create_bind_group(layout=self.quad_pipe.get_bind_group_layout(0), entries=[
-            {"binding": 0, "resource": {"buffer": ctx.frame_buffer}},
-            {"binding": 2, "resource": {"buffer": quads}},
-            {"binding": 3, "resource": ctx.view("cloud_impostors")},
-            {"binding": 4, "resource": self.sampler},
-            {"binding": 5, "resource": ctx.view("linear_depth")},
-            {"binding": 6, "resource": {"buffer": ctx.params_buffer()}},
-        ])
+        ctx.write_buffer(self, "quads", np.asarray(rows, np.float32).tobytes())
+        return len(shown)
+
+    def encode(self, ctx, encoder) -> None:
+        if self._ranges:
+            rp = ctx.render_pass(encoder, color_attachments=[
+                {"view": ctx.view("cloud_impostors"), "load_op": "load", "store_op": "store"}])
+            rp.set_bind_group(0, ctx.program(self, "sprites").bind_group(ctx))   # the clear's layout too
+            for k, first, count in self._ranges:
+                x0, y0 = (k % 4) * SLOT, (k // 4) * SLOT
+                rp.set_viewport(x0, y0, SLOT, SLOT, 0.0, 1.0)
+                rp.set_scissor_rect(x0, y0, SLOT, SLOT)
+                rp.set_pipeline(self.clear_pipe)
+                rp.draw(6)
+                rp.set_pipeline(self.sprite_pipe)
+                rp.draw(6, count, 0, first)
+            rp.end()
+            ctx.count(draws=2 * len(self._ranges))
         rp = ctx.render_pass(encoder, color_attachments=[
             {"view": ctx.view("hdr_color"), "load_op": "load", "store_op": "store"}])
-        rp.set_pipeline(self.quad_pipe)
-        rp.set_bind_group(0, bind)
-        rp.draw(6, len(shown))
+        if self._shown:   # else an empty pass: it keeps the frame's timing of this pass
+            rp.set_pipeline(self.quad_pipe)
+            rp.set_bind_group(0, ctx.program(self, "quads").bind_group(ctx))
+            rp.draw(6, self._shown)
+            ctx.count(draws=1, triangles=2 * self._shown)
         rp.end()
-        ctx.count(draws=1, triangles=2 * len(shown))

@@ -3,24 +3,7 @@
 #include "fullscreen.wgsl"
 #include "atmosphere.wgsl"
 
-struct Params {
-    height: f32,
-    tile: f32,
-    step: f32,
-    attenuation: f32,
-    alpha_saturation: f32,
-    sun_mul: f32,
-    sky_mul: f32,
-    wind_x: f32,
-    wind_y: f32,
-    horizon_fade: f32,
-}
-
-@group(0) @binding(1) var linear_depth: texture_2d<f32>;
-@group(0) @binding(2) var density_tex: texture_2d<f32>;
-@group(0) @binding(3) var wrap_sampler: sampler;
-@group(0) @binding(4) var<uniform> sky: SkyState;
-@group(0) @binding(5) var<uniform> params: Params;
+#bindings
 
 fn density(uv: vec2f) -> f32 {
     return textureSampleLevel(density_tex, wrap_sampler, uv, 0.0).r;
@@ -32,11 +15,11 @@ fn cloud(uv: vec2f, to_light: vec2f) -> vec4f {
     let opacity = density(uv);
     var sum = 0.0;
     for (var i = 0; i < 8; i++) {
-        sum += density(uv + f32(i) * to_light * params.step);
+        sum += density(uv + f32(i) * to_light * settings.step);
     }
-    let c = exp2(-params.attenuation * sum);
-    let color = mix(params.sky_mul * sky.sky_high.rgb, params.sun_mul * sky.key_high.rgb, c);
-    let alpha = pow(opacity, params.alpha_saturation);
+    let c = exp2(-settings.attenuation * sum);
+    let color = mix(settings.sky_mul * sky.sky_high.rgb, settings.sun_mul * sky.key_high.rgb, c);
+    let alpha = pow(opacity, settings.alpha_saturation);
     return vec4f(color, alpha);
 }
 
@@ -45,11 +28,11 @@ fn fs_main(in: FullscreenOut) -> @location(0) vec4f {
     let d = textureLoad(linear_depth, vec2u(in.position.xy), 0).r;
     let dir = normalize(in.view_vec);
     if (!is_sky(d) || dir.z <= 1e-3) { return vec4f(0.0); }
-    let t = (params.height - frame.cam_pos.z) / dir.z;
+    let t = (settings.height - frame.cam_pos.z) / dir.z;
     let hit = frame.cam_pos.xy + dir.xy * t;
-    let uv = hit / params.tile + vec2f(params.wind_x, params.wind_y) * frame.cam.w / params.tile;
+    let uv = hit / settings.tile + vec2f(settings.wind_x, settings.wind_y) * frame.cam.w / settings.tile;
     // The plane's tangent space is the world's x, y: the light's direction projects onto it.
     let k = cloud(uv, sky.key_dir.xy);
-    let a = k.a * smoothstep(0.0, params.horizon_fade, dir.z);
+    let a = k.a * smoothstep(0.0, settings.horizon_fade, dir.z);
     return vec4f(k.rgb * a, a);
 }

@@ -1,0 +1,71 @@
+"""The high cloud plane (docs/sky.md#high_clouds); the low cloud clusters are passes/low_clouds.
+
+high_clouds: one plane parallel to the ground, `height` metres up, drawn over the sky's far-plane
+pixels. Its density comes from a procedural, tileable cirrus texture (texture.py) that the
+wind moves with Settings.seconds; shading is CryEngine's DistanceClouds: opacity = T(uv), a trace
+of 8 taps toward the light at a fixed texture-space step, density = sum_{i=0..7} T(uv + i toL
+step), c = 2^(-attenuation density), colour = lerp(sky_mul sky, sun_mul sun, c), alpha =
+opacity^alpha_saturation, blended premultiplied. toL is the key light's direction in the plane's
+tangent space (world x, y). Sun and sky colours come from the atmosphere model at the plane's
+height (so the clouds stay lit for a while after sunset on the ground).
+
+Choices (unconfirmed): CryEngine's step 0.004, attenuation 0.6 and saturation 2; the colour
+multipliers differ from CE5's 4 and 1.5 because atoll's light is in E/pi units (sun_mul 0.5,
+sky_mul 1.5 as CE); 6 km up, one texture tile per 9 km; alpha fades out near the horizon, where the
+plane's texels shrink below a pixel and would alias.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...graph import Buffer, Fullscreen, Pass, Sampler, Setting, Tex, Use
+from ...scene import atmosphere
+from .texture import cirrus_density
+
+DENSITY_SIZE = 256
+# premultiplied over the sky, the HDR target's alpha kept
+OVER_KEEP_ALPHA = {"color": {"src_factor": "one", "dst_factor": "one-minus-src-alpha", "operation": "add"},
+                   "alpha": {"src_factor": "zero", "dst_factor": "one", "operation": "add"}}
+
+
+class HighCloudsPass(Pass):
+    name = "high_clouds"
+    purpose = "high cloud plane: density texture traced 8 steps toward the sun, over the sky"
+    inputs = ("linear_depth",)
+    modifies = ("hdr_color",)
+    outputs = (Tex("cloud_density", "r8unorm", fixed=(DENSITY_SIZE, DENSITY_SIZE), display="unit",
+                   about="high cloud density (procedural, tileable)"),)
+    settings = {
+        "height": Setting(atmosphere.HIGH_CLOUD_HEIGHT, "the plane's height (metres)", range=(1, 1e5)),
+        "tile": Setting(9000.0, "metres of plane per texture repeat", range=(1, 1e6)),
+        "step": Setting(0.004, "texture-space step of the 8-tap trace", range=(0, 1)),
+        "attenuation": Setting(0.6, "A of c = 2^-(A sum)", range=(0, 100)),
+        "alpha_saturation": Setting(2.0, "alpha = opacity^saturation", range=(0, 100)),
+        "sun_mul": Setting(1.2, "multiplier of the key light's colour", range=(0, 100)),
+        "sky_mul": Setting(1.5, "multiplier of the sky light's colour", range=(0, 100)),
+        "wind_x": Setting(12.0, "wind, metres per second (x)", range=(-1000, 1000)),
+        "wind_y": Setting(4.0, "wind, metres per second (y)", range=(-1000, 1000)),
+        "horizon_fade": Setting(0.12, "dir.z over which alpha fades in above the horizon", range=(0, 1)),
+    }
+    buffers = (Buffer("sky", "SkyState", size=atmosphere.SKY_STATE_BYTES),)   # this frame's lights
+    samplers = (Sampler("wrap_sampler", address=("repeat", "repeat")),)
+    programs = {"plane": Fullscreen("high_clouds.wgsl", ("frame", "linear_depth", Use("cloud_density", "density_tex"),
+                                                         "wrap_sampler", "sky", "settings"),
+                                    targets=(("hdr_color", OVER_KEEP_ALPHA),))}
+
+    def __init__(self, density: np.ndarray | None = None):
+        # A crafted density (tests) replaces the procedural texture; same size.
+        self.density = density
+        self._uploaded = None
+
+    def update(self, ctx) -> None:
+        tex = ctx.textures["cloud_density"]
+        if self._uploaded is not tex:   # once per allocation: the density is static
+            d = cirrus_density(DENSITY_SIZE) if self.density is None else np.asarray(self.density, np.uint8)
+            ctx.device.queue.write_texture({"texture": tex, "mip_level": 0, "origin": (0, 0, 0)},
+                                           np.ascontiguousarray(d).tobytes(),
+                                           {"offset": 0, "bytes_per_row": DENSITY_SIZE, "rows_per_image": DENSITY_SIZE},
+                                           (DENSITY_SIZE, DENSITY_SIZE, 1))
+            self._uploaded = tex
+        ctx.write_buffer(self, "sky", atmosphere.pack_sky_state(atmosphere.state_for(ctx.inputs.scene.sun)))

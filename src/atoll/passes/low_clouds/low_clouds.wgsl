@@ -1,0 +1,39 @@
+// Low clouds, second half: the impostors as world-space quads over the scene, faded where they
+// meet geometry (linear depth). The slots are drawn by low_clouds_sprites.wgsl.
+#include "depth.wgsl"
+#include "corners.wgsl"
+#bindings
+
+struct Quad {
+    centre: vec4f,  // xyz: world centre
+    right: vec4f,   // xyz: half-width vector (world)
+    up: vec4f,      // xyz: half-height vector (world)
+    rect: vec4f,    // atlas uv: x0, y0, x1, y1
+}
+
+struct QuadOut {
+    @builtin(position) position: vec4f,
+    @location(0) uv: vec2f,
+    @location(1) view_z: f32,
+}
+
+@vertex
+fn vs_quad(@builtin(vertex_index) v: u32, @builtin(instance_index) i: u32) -> QuadOut {
+    let q = quads[i];
+    let corner = CORNERS[v];
+    let p = vec4f(q.centre.xyz + corner.x * q.right.xyz + corner.y * q.up.xyz, 1.0);
+    var out: QuadOut;
+    out.position = frame.view_proj * p;
+    let t = corner * vec2f(0.5, -0.5) + 0.5;
+    out.uv = mix(q.rect.xy, q.rect.zw, t);
+    out.view_z = -(frame.view * p).z;
+    return out;
+}
+
+@fragment
+fn fs_quad(in: QuadOut) -> @location(0) vec4f {
+    let c = textureSampleLevel(atlas, atlas_sampler, in.uv, 0.0);
+    let scene_z = textureLoad(linear_depth, vec2u(in.position.xy), 0).r * frame.cam.y;
+    let soft = clamp((scene_z - in.view_z) / settings.fade, 0.0, 1.0);   // fades into geometry
+    return c * soft * settings.opacity;
+}
