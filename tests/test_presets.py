@@ -9,7 +9,7 @@ from atoll.errors import UsageError
 from atoll.frame import presets
 from atoll.frame.frame import build_passes
 from atoll.graph import FrameGraph
-from atoll.graph.settings import resolve
+from atoll.graph.settings import preset_values, resolve
 
 
 @pytest.mark.parametrize("name", presets.NAMES)
@@ -79,6 +79,6 @@ def test_presets_set_ocean_tessellation(renderer):
     for name in ("low", "very_high"):
         frame = renderer.render(Settings(width=160, height=96, camera="sea", quality=name))
         tris[name] = next(s.triangles for s in frame.stats if s.name == "ocean")
-    p = {n: presets.get(n).params["ocean"] for n in tris}
+    p = {n: preset_values(renderer.graph.passes, n)["ocean"] for n in tris}   # the ocean pass's own presets
     expected = {n: 2 * p[n]["grid_x"] * p[n]["grid_y"] for n in tris}
     assert tris["very_high"] / tris["low"] == pytest.approx(expected["very_high"] / expected["low"], rel=0.05)

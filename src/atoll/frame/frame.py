@@ -35,7 +35,7 @@ def build_passes() -> list:
         _pass("sky", "SkyPass"),           # atmosphere LUT + sky at the far plane (the HDR target's first writer)
         _pass("high_clouds", "HighCloudsPass"),  # high cloud plane over the sky, 8-tap trace toward the sun
         _pass("main", "MainPass"),         # HDR lighting, depth EQUAL, no depth writes
-        _pass("ocean", "OceanWavesPass"),  # Tessendorf FFT waves (numpy) -> displacement/slope textures
+        _pass("ocean_waves", "OceanWavesPass"),  # Tessendorf FFT waves (numpy) -> displacement/slope textures
         _pass("caustics", "CausticsPass"),  # terrain second pass: caustics added under the water
         _pass("ocean", "OceanPass"),       # water surface: reflection, chromatic refraction, sun, absorption
         _pass("low_clouds", "LowCloudsPass"),  # low cloud clusters: reused impostors, soft against depth

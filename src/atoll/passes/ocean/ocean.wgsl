@@ -8,33 +8,8 @@
 
 struct Ocean {
     under: f32,           // 1: the camera is below the water plane
-    grid_x: f32,          // grid vertices across and down the screen
-    grid_y: f32,
-    pad: f32,
 }
-struct Params {          // OceanPass.params, in declared order
-    waves: f32,
-    detail: f32,
-    refraction_bump: f32,
-    reflection_bump: f32,
-    gloss: f32,
-    soft_shore: f32,
-    specular: f32,
-    density: f32,
-    fade_distance: f32,
-    grid_x: f32,
-    grid_y: f32,
-    refraction_mask: f32,
-}
-@group(0) @binding(1) var<uniform> ocean: Ocean;
-@group(0) @binding(2) var<uniform> params: Params;
-@group(0) @binding(3) var wave_disp: texture_2d<f32>;    // dx, dy, dz, hxy
-@group(0) @binding(4) var wave_slope: texture_2d<f32>;   // dh/dx, dh/dy, hxx, hyy
-@group(0) @binding(5) var reflection: texture_2d<f32>;
-@group(0) @binding(6) var refraction: texture_2d<f32>;   // copy of the opaque scene
-@group(0) @binding(7) var scene_depth: texture_2d<f32>;  // its linear depth
-@group(0) @binding(8) var clamp_s: sampler;
-@group(0) @binding(9) var wrap_s: sampler;
+#bindings
 
 struct OceanOut {
     @builtin(position) clip: vec4f,
@@ -62,8 +37,8 @@ fn plane_point(ndc: vec2f) -> vec3f {
 
 @vertex
 fn vs_main(@builtin(vertex_index) vi: u32) -> OceanOut {
-    let gx = u32(ocean.grid_x);
-    let cell = vec2f(f32(vi % gx), f32(vi / gx)) / vec2f(ocean.grid_x - 1.0, ocean.grid_y - 1.0);
+    let gx = u32(settings.grid_x);
+    let cell = vec2f(f32(vi % gx), f32(vi / gx)) / vec2f(settings.grid_x - 1.0, settings.grid_y - 1.0);
     // A margin beyond the screen edges: horizontal wave motion must not uncover them.
     let ndc = vec2f(mix(-1.15, 1.15, cell.x), mix(1.15, -1.3, cell.y));
     var p = plane_point(ndc);
@@ -71,9 +46,9 @@ fn vs_main(@builtin(vertex_index) vi: u32) -> OceanOut {
     // No displacement at the camera (CE5: a = saturate(0.5 |P - cam|), squared); none far away
     // either, where the grid is too coarse to carry the waves.
     let a = clamp(0.5 * dist, 0.0, 1.0);
-    let fade = clamp(1.0 - dist / params.fade_distance, 0.0, 1.0);
+    let fade = clamp(1.0 - dist / settings.fade_distance, 0.0, 1.0);
     let d = textureSampleLevel(wave_disp, wrap_s, p.xy / OCEAN_TILE, 0.0).xyz;
-    p += d * (params.waves * a * a * fade);
+    p += d * (settings.waves * a * a * fade);
     var out: OceanOut;
     out.clip = frame.view_proj * vec4f(p, 1.0);
     out.world = p;
@@ -87,8 +62,8 @@ fn wave_normal(world: vec2f, dist: f32) -> vec3f {
     let s0 = textureSampleLevel(wave_slope, wrap_s, world / OCEAN_TILE, 0.0).xy;
     let rot = mat2x2f(0.8, 0.6, -0.6, 0.8);
     let s1 = transpose(rot) * textureSampleLevel(wave_slope, wrap_s, rot * world / (OCEAN_TILE * 0.23) + 0.37, 0.0).xy;
-    let fade = clamp(1.0 - dist / params.fade_distance, 0.0, 1.0);
-    let s = (s0 * params.waves + s1 * params.detail) * fade;
+    let fade = clamp(1.0 - dist / settings.fade_distance, 0.0, 1.0);
+    let s = (s0 * settings.waves + s1 * settings.detail) * fade;
     return normalize(vec3f(-s, 1.0));
 }
 
@@ -122,21 +97,21 @@ fn fs_main(in: OceanOut) -> WaterOut {
         n = -n;
         let c = max(dot(n, v), 0.0);
         let k = 1.0 - 1.333 * 1.333 * (1.0 - c * c);
-        let above = textureSampleLevel(refraction, clamp_s, uv + n.xy * params.refraction_bump, 0.0).rgb;
+        let above = textureSampleLevel(refraction, clamp_s, uv + n.xy * settings.refraction_bump, 0.0).rgb;
         var col = inscatter();
         if (k > 0.0) {
-            col = mix(above, inscatter(), water_fresnel(sqrt(k), params.gloss));
+            col = mix(above, inscatter(), water_fresnel(sqrt(k), settings.gloss));
         }
-        let t = water_transmittance(dist, params.density);
+        let t = water_transmittance(dist, settings.density);
         out.color = vec4f(col * t + inscatter() * (1.0 - t), 1.0);
         return out;
     }
 
     // Soft shore: the water fades in over its first metres of thickness along the view ray.
     let d_behind = textureLoad(scene_depth, vec2i(in.clip.xy), 0).r;
-    let soft = clamp(params.soft_shore * (d_behind - d_water) * ray_len, 0.0, 1.0);
+    let soft = clamp(settings.soft_shore * (d_behind - d_water) * ray_len, 0.0, 1.0);
     let depth_scale = clamp(1.0 - 0.15 * sqrt(in.view_z), 0.0, 1.0);
-    let offset = n.xy * params.refraction_bump * soft * depth_scale;
+    let offset = n.xy * settings.refraction_bump * soft * depth_scale;
     let uvs = refraction_uvs(uv, offset);
     // Refraction mask: a tap whose scene point lies in front of the water (an object nearer
     // than the surface) falls back to the undisplaced position, so it cannot bleed in.
@@ -145,7 +120,7 @@ fn fs_main(in: OceanOut) -> WaterOut {
     for (var c = 0; c < 3; c++) {
         var tuv = uvs[c];
         let dz = scene_depth_at(tuv);
-        if (params.refraction_mask > 0.5) {
+        if (settings.refraction_mask > 0.5) {
             tuv = masked_tap(uv, tuv, dz, d_water);
         }
         if (c == 1 && dz >= d_water) {
@@ -155,13 +130,13 @@ fn fs_main(in: OceanOut) -> WaterOut {
     }
     // Absorption and scattering along the view path through the water.
     let thickness = max(behind - d_water, 0.0) * ray_len;
-    let t = water_transmittance(thickness, params.density);
+    let t = water_transmittance(thickness, settings.density);
     refr = refr * t + inscatter() * (1.0 - t);
 
-    let refl = textureSampleLevel(reflection, clamp_s, uv + n.xy * params.reflection_bump, 0.0).rgb;
-    let f = water_fresnel(dot(n, v), params.gloss);
+    let refl = textureSampleLevel(reflection, clamp_s, uv + n.xy * settings.reflection_bump, 0.0).rgb;
+    let f = water_fresnel(dot(n, v), settings.gloss);
     let l = frame.sun_dir.xyz;
-    let sun = frame.sun_color.rgb * sun_highlight(n, v, l, params.gloss) * params.specular * step(0.0, l.z);
+    let sun = frame.sun_color.rgb * sun_highlight(n, v, l, settings.gloss) * settings.specular * step(0.0, l.z);
     var water = mix(refr, refl + sun, f * soft);
     // --frozen-sea (shaders/snow.wgsl): an ice sheet lit by sun and sky instead of open water.
     let ice_light = frame.sun_color.rgb * max(l.z, 0.0) + frame.ambient.rgb;
@@ -182,7 +157,7 @@ fn vs_under(@builtin(vertex_index) i: u32) -> @builtin(position) vec4f {
 fn fs_under(@builtin(position) frag: vec4f) -> WaterOut {
     let uv = frag.xy * frame.screen.zw;
     let d = textureLoad(scene_depth, vec2i(frag.xy), 0).r;
-    let t = water_transmittance(d * length(view_vector(uv)), params.density);
+    let t = water_transmittance(d * length(view_vector(uv)), settings.density);
     let scene = textureLoad(refraction, vec2i(frag.xy), 0).rgb;
     var out: WaterOut;
     out.color = vec4f(scene * t + inscatter() * (1.0 - t), 1.0);

@@ -1,0 +1,121 @@
+"""The water surface (docs/water.md#ocean), displaced by the waves of passes/ocean_waves.
+
+ocean: drawn after the opaque main pass (and the caustics), like the report's transparent pass.
+First it copies the scene behind the water (`refraction`, and its linear depth `scene_depth`),
+then draws a projected grid (CE5's low-spec GetGridVertexPos: every vertex is a screen-grid ray
+intersected with the plane, so undisplaced the rasterised depth *is* the plane's depth; the
+report's "box to eye level" is one reading of this, unconfirmed) displaced by vertex texture
+fetch of the waves. The water writes `hdr_color`, hardware `depth` and `linear_depth`, so later
+passes (fog, low clouds, sun shafts) see the water surface; passes before it (SSAO, shadow mask)
+saw the sea floor. `scene_depth` keeps the depth without the water.
+
+Shading: reflection from the `reflection` texture at the pixel's own UV plus N.xy x bump (flat
+water reflects exactly there: reflection_view_proj), masked chromatic refraction (R x1.025,
+G x1, B x0.985 of the offset; a tap landing on something nearer than the water falls back to
+the undisplaced UV), absorption per channel by the water's thickness along the view ray with
+the deep-water colour scattered in, CE5's Fresnel with gloss 0.9, two normalised Phong sun
+lobes, soft shores by thickness, and the camera under water (Snell's window with total internal
+reflection on the surface, distance fog on everything behind). Choices where the reference is
+silent: extinction (0.45, 0.075, 0.045)/m x density, a finer rotated copy of the FFT slopes as
+the detail normal layer (CE5 uses normal-map textures), no sun shadow on the highlight.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import wgpu
+
+from ...graph import Buffer, Pass, Program, Sampler, Setting, Tex, Use
+from ...scene.water import WATER_LEVEL
+
+
+def grid_indices(gx: int, gy: int) -> np.ndarray:
+    jj, ii = np.mgrid[0:gy - 1, 0:gx - 1]
+    a = (jj * gx + ii).ravel()
+    b, d = a + 1, a + gx
+    return np.stack([a, b, d + 1, a, d + 1, d], axis=1).ravel().astype(np.uint32)
+
+
+class OceanPass(Pass):
+    name = "ocean"
+    purpose = "water surface over the opaque scene: reflection, chromatic refraction, sun, absorption"
+    inputs = ("reflection", "wave_displacement", "wave_slope")
+    outputs = (
+        Tex("refraction", "rgba16float", display="hdr", about="copy of the scene behind the water"),
+        Tex("scene_depth", "r32float", neutral=(1.0, 0, 0, 0), display="depth",
+            about="linear depth without the water (the refraction copy's)"),
+    )
+    modifies = ("hdr_color", "linear_depth", "depth")
+    settings = {
+        "waves": Setting(1.0, "FFT displacement, x the waves' own", range=(0, 10)),
+        "detail": Setting(0.6, "the finer rotated copy of the slopes (detail normals)", range=(0, 10)),
+        "refraction_bump": Setting(0.1, "refraction offset per unit of N.xy (uv)", range=(-1, 1)),
+        "reflection_bump": Setting(0.1, "reflection offset per unit of N.xy (uv)", range=(-1, 1)),
+        "gloss": Setting(0.9, "CE5's Fresnel gloss; the sun lobes' sharpness", range=(0, 1)),
+        "soft_shore": Setting(1.0, "soft shores: opacity per metre of water thickness", range=(0, 1e4)),
+        "specular": Setting(1.0, "sun highlight, x", range=(0, 100)),
+        "density": Setting(1.0, "absorption, x the extinction (0.45, 0.075, 0.045)/m", range=(0, 100)),
+        "fade_distance": Setting(1500.0, "metres over which the waves fade out toward the horizon", range=(1, 1e6)),
+        # the projected grid's vertices across and down the screen (its index buffer): per preset
+        "grid_x": Setting(192, "projected-grid vertices across the screen", range=(2, 2048),
+                          presets={"low": 96, "high": 256, "very_high": 384}),
+        "grid_y": Setting(128, "projected-grid vertices down the screen", range=(2, 2048),
+                          presets={"low": 64, "high": 160, "very_high": 256}),
+        "refraction_mask": Setting(1, "0: no mask (for comparison: nearer objects bleed in)", choices=(0, 1)),
+    }
+    buffers = (Buffer("ocean", "Ocean", size=16),)   # x: 1 when the camera is under water
+    samplers = (Sampler("clamp_s"), Sampler("wrap_s", address=("repeat", "repeat")))
+    programs = {"ocean": Program("ocean.wgsl", (
+        "frame", "ocean", "settings", Use("wave_displacement", "wave_disp"), "wave_slope", "reflection",
+        "refraction", "scene_depth", "clamp_s", "wrap_s"))}
+
+    def setup(self, ctx) -> None:
+        prog = ctx.program(self, "ocean")
+        dfmt = ctx.formats["depth"]
+        targets = [{"format": "rgba16float"}, {"format": "r32float"}]
+
+        def pipe(label, vs, fs, compare, write, targets):
+            return ctx.pipeline((label, dfmt), lambda: ctx.device.create_render_pipeline(
+                label=label, layout=prog.pipeline_layout,
+                vertex={"module": prog.module, "entry_point": vs, "buffers": []},
+                primitive={"topology": "triangle-list", "cull_mode": "none"},
+                depth_stencil={"format": dfmt, "depth_write_enabled": write, "depth_compare": compare},
+                fragment={"module": prog.module, "entry_point": fs, "targets": targets}))
+
+        self.surface = pipe("ocean-surface", "vs_main", "fs_main", "less", True, targets)
+        # Under water: colour only (the scene's own linear depth stays), no depth test.
+        self.under = pipe("ocean-under", "vs_under", "fs_under", "always", False,
+                          [targets[0], {"format": "r32float", "write_mask": 0}])
+
+    def _grid(self, ctx) -> tuple[object, int]:
+        gx, gy = self.value(ctx, "grid_x"), self.value(ctx, "grid_y")
+        idx = ctx.pipeline(("ocean-grid", gx, gy), lambda: ctx.device.create_buffer_with_data(
+            label="ocean-grid", data=grid_indices(gx, gy).tobytes(), usage=wgpu.BufferUsage.INDEX))
+        return idx, 6 * (gx - 1) * (gy - 1)
+
+    def update(self, ctx) -> None:
+        self._under = bool(ctx.inputs.camera.eye[2] < WATER_LEVEL)
+        ctx.write_buffer(self, "ocean", np.array([self._under, 0, 0, 0], np.float32).tobytes())
+
+    def encode(self, ctx, encoder) -> None:
+        for src, dst in (("hdr_color", "refraction"), ("linear_depth", "scene_depth")):
+            encoder.copy_texture_to_texture({"texture": ctx.textures[src]}, {"texture": ctx.textures[dst]},
+                                            ctx.textures[src].size)
+        idx, count = self._grid(ctx)
+        rp = ctx.render_pass(
+            encoder,
+            color_attachments=[{"view": ctx.view("hdr_color"), "load_op": "load", "store_op": "store"},
+                               {"view": ctx.view("linear_depth"), "load_op": "load", "store_op": "store"}],
+            depth_stencil_attachment={"view": ctx.view("depth"), "depth_load_op": "load",
+                                      "depth_store_op": "store", "stencil_read_only": True})
+        rp.set_bind_group(0, ctx.program(self, "ocean").bind_group(ctx))
+        draws = 1
+        if self._under:
+            rp.set_pipeline(self.under)
+            rp.draw(3)
+            draws += 1
+        rp.set_pipeline(self.surface)
+        rp.set_index_buffer(idx, wgpu.IndexFormat.uint32)
+        rp.draw_indexed(count, 1, 0, 0, 0)
+        rp.end()
+        ctx.count(draws=draws, triangles=count // 3)
