@@ -16,7 +16,7 @@ from atoll.scene import brdf
 from atoll.scene import textures as tx
 from atoll.scene.camera import Camera
 
-SoftParticlesPass = import_module("atoll.passes.particles.pass").SoftParticlesPass   # `pass` is a keyword
+SoftParticlesPass = import_module("atoll.passes.particles.particles").SoftParticlesPass
 
 # ---------------------------------------------------------------- BRDF: a compute shader read back
 

@@ -10,18 +10,7 @@ struct Particle {
     extra: vec4f,       // x: glow, y: rotation
 }
 
-struct Params {
-    softness: f32,      // k (1 / m^2)
-    glow: f32,          // fire glow brightness (HDR)
-    smoke_count: f32,   // (used on the CPU side)
-    spray_count: f32,
-}
-
-@group(0) @binding(1) var<storage, read> particles: array<Particle>;
-@group(0) @binding(2) var linear_depth: texture_2d<f32>;
-@group(0) @binding(3) var sprite: texture_2d_array<f32>;
-@group(0) @binding(4) var sprite_sampler: sampler;
-@group(0) @binding(5) var<uniform> params: Params;
+#bindings
 
 const CORNERS = array<vec2f, 6>(vec2f(-1, -1), vec2f(1, -1), vec2f(1, 1), vec2f(-1, -1), vec2f(1, 1), vec2f(-1, 1));
 
@@ -60,10 +49,10 @@ fn fs_main(in: SpriteOut) -> @location(0) vec4f {
     let p = particles[in.index];
     let tex = textureSample(sprite, sprite_sampler, in.uv, 0);
     let scene_m = textureLoad(linear_depth, vec2i(in.clip.xy), 0).r * frame.cam.y;
-    let s = soft_factor(scene_m, in.view_z, params.softness);
+    let s = soft_factor(scene_m, in.view_z, settings.softness);
     // Lit by sky and a share of the sun (thin media scatter forward; this is the cheap version).
     let light = frame.ambient.rgb * 0.9 + frame.sun_color.rgb * 0.35;
-    let glow = vec3f(1.0, 0.45, 0.15) * params.glow * p.extra.x;
+    let glow = vec3f(1.0, 0.45, 0.15) * settings.glow * p.extra.x;
     let a = tex.a * p.color.a * s;
     if (a < 1.0 / 512.0) { discard; }   // the sprite's empty corners: skip the blend
     return vec4f((tex.rgb * p.color.rgb * light + glow) * a, a);
