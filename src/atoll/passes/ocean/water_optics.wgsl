@@ -1,4 +1,4 @@
-// Water optics shared by the ocean shader and its tests (crysis-techniques.md section 7, CE5 WaterPS).
+// Water optics shared by the ocean shader and its tests (docs/water.md#ocean, CE5 WaterPS).
 const WATER_PI: f32 = 3.14159265;
 
 // F = lerp(0.02, 1, (1 - N.V)^5 / (40 - 39 gloss)): 0.02 looking straight down, ~0.22 grazing at gloss 0.9.
@@ -6,7 +6,8 @@ fn water_fresnel(n_dot_v: f32, gloss: f32) -> f32 {
     return mix(0.02, 1.0, pow(1.0 - clamp(n_dot_v, 0.0, 1.0), 5.0) / (40.0 - 39.0 * gloss));
 }
 
-// Chromatic refraction ([R]): one screen offset, scaled per channel R x1.025, G x1.0, B x0.985.
+// Chromatic refraction (the report's section on the ocean; docs/water.md#ocean): one screen
+// offset, scaled per channel R x1.025, G x1.0, B x0.985.
 // Columns: the R, G and B sample positions; with a zero offset (flat normal) they coincide.
 fn refraction_uvs(uv: vec2f, offset: vec2f) -> mat3x2f {
     return mat3x2f(uv + offset * 1.025, uv + offset, uv + offset * 0.985);
