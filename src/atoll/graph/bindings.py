@@ -31,6 +31,8 @@ class BoundProgram:
         self._bind = None
         self._bind_key: tuple | None = None
         self._defines_key = None
+        self.key: tuple = ()   # what the module and layouts were built from: part of the cache key of
+                               # pipelines a pass builds from them (geometry, several entry points)
 
     # -- resolution ------------------------------------------------------------------------------
 
@@ -98,6 +100,7 @@ class BoundProgram:
         sig = tuple((s.wgsl, repr(s.layout)) for s in self.slots)
         key = ("program", p.name, self.name, str(self.path), tuple(sorted(defines.items())), sig)
         self._defines_key = tuple(sorted(defines.items()))
+        self.key = key
         uses_frame = any(s.kind == "frame" for s in self.slots)
 
         def compile_module():

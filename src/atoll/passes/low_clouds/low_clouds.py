@@ -87,7 +87,7 @@ class LowCloudsPass(Pass):
     def setup(self, ctx) -> None:
         def pipe(program: str, vs: str, fs: str, target: dict):
             prog = ctx.program(self, program)
-            return ctx.pipeline((self.name, vs), lambda: ctx.device.create_render_pipeline(
+            return ctx.pipeline((vs, target["format"]) + prog.key, lambda: ctx.device.create_render_pipeline(
                 label=f"{self.name}:{vs}", layout=prog.pipeline_layout,
                 vertex={"module": prog.module, "entry_point": vs}, primitive={"topology": "triangle-list"},
                 fragment={"module": prog.module, "entry_point": fs, "targets": [target]}))

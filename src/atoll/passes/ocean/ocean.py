@@ -75,7 +75,7 @@ class OceanPass(Pass):
         targets = [{"format": "rgba16float"}, {"format": "r32float"}]
 
         def pipe(label, vs, fs, compare, write, targets):
-            return ctx.pipeline((label, dfmt), lambda: ctx.device.create_render_pipeline(
+            return ctx.pipeline((label, dfmt) + prog.key, lambda: ctx.device.create_render_pipeline(
                 label=label, layout=prog.pipeline_layout,
                 vertex={"module": prog.module, "entry_point": vs, "buffers": []},
                 primitive={"topology": "triangle-list", "cull_mode": "none"},

@@ -59,7 +59,7 @@ class SoftParticlesPass(Pass):
 
     def setup(self, ctx) -> None:
         prog = ctx.program(self, "sprites")
-        self.pipeline = ctx.pipeline(("particles", "sprites"), lambda: ctx.device.create_render_pipeline(
+        self.pipeline = ctx.pipeline(("particles-sprites",) + prog.key, lambda: ctx.device.create_render_pipeline(
             label="particles", layout=prog.pipeline_layout, vertex={"module": prog.module, "entry_point": "vs_main"},
             primitive={"topology": "triangle-list"},
             fragment={"module": prog.module, "entry_point": "fs_main",
