@@ -280,18 +280,21 @@ def cmd_view(args) -> int:
 def cmd_passes(args) -> int:
     from .frame.frame import build_passes
     from .graph import FrameGraph
+    from .graph.settings import settings_of
 
     graph = FrameGraph(build_passes())
     for i, p in enumerate(graph.describe(), 1):
         print(f"{i:2d}. {p['name']:<10} {p['purpose']}")
         print(f"    reads:  {', '.join(p['reads']) or '-'}")
         print(f"    writes: {', '.join(p['writes'])}")
-        params = getattr(graph.passes[i - 1], "params", None)
-        if params:
-            print(f"    params: {', '.join(f'{k}={v}' for k, v in params.items())}")
+        settings = settings_of(graph.passes[i - 1])
+        if settings:
+            print(f"    params: {', '.join(f'{k}={s.default}' for k, s in settings.items())}")
     print("\nresources:")
     for name, t in graph.resources.items():
-        size = f"{t.fixed[0]}x{t.fixed[1]}" if t.fixed else f"{t.scale:g} x screen"
+        # a size may name the creating pass's settings: (w, h) fixed, or a scale of the screen
+        size = (f"{t.fixed[0]}x{t.fixed[1]}" if t.fixed else
+                f"{t.scale:g} x screen" if isinstance(t.scale, (int, float)) else f"{t.scale} x screen")
         print(f"  {name:<13} {t.format:<14} {size:<11} {t.about}")
     return 0
 
