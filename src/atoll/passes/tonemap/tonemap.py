@@ -1,4 +1,4 @@
-"""Tone-map resolve, HDR -> LDR (crysis-techniques.md section 21).
+"""Tone-map resolve, HDR -> LDR (docs/post.md#tonemap).
 
     x = hdr * exposure + bloom_amount * bloom        (bloom is in exposed units already)
     ldr = sRGB(filmic(bias * x, white))
@@ -18,25 +18,21 @@ mid-grey), white 11.2, bloom amount 0.6.
 
 from __future__ import annotations
 
-from ...graph import Pass, Tex
-from ...graph.compute import Dispatch, linear_sampler
+from ...graph import Compute, Pass, Sampler, Setting, Tex, Use, write
 
 
 class TonemapPass(Pass):
     name = "tonemap"
     purpose = "HDR -> LDR: automatic exposure, bloom, filmic curve, sRGB encode"
-    reads = ("hdr_color", "bloom", "adapted_luminance")
-    creates = (Tex("ldr_color", "rgba8unorm", storage=True, about="the final image, sRGB-encoded"),)
+    inputs = ("hdr_color", "bloom", "adapted_luminance")
+    outputs = (Tex("ldr_color", "rgba8unorm", storage=True, about="the final image, sRGB-encoded"),)
     required = True
-    params = {"bloom": 0.4, "bias": 2.5, "white": 11.2}
-
-    def setup(self, ctx) -> None:
-        self.step = Dispatch(ctx, __file__, "tonemap.wgsl",
-                             [ctx.params_buffer(), "hdr_color", "bloom", "adapted_luminance", linear_sampler(ctx),
-                              "ldr_color"], "ldr_color")
-
-    def encode(self, ctx, encoder) -> None:
-        ctx.params_buffer()
-        cp = ctx.compute_pass(encoder)
-        self.step.run(cp)
-        cp.end()
+    settings = {
+        "bloom": Setting(0.4, "how much of the bloom texture is added (exposed units)", range=(0, 16)),
+        "bias": Setting(2.5, "exposure multiplier before the filmic curve", range=(0, 100)),
+        "white": Setting(11.2, "the input the curve maps to 1", range=(0.01, 1000)),
+    }
+    samplers = (Sampler("lin"),)
+    programs = {"resolve": Compute("tonemap.wgsl", (
+        "frame", "settings", Use("hdr_color", "hdr"), "bloom", Use("adapted_luminance", "adapted"), "lin",
+        write("ldr_color", "ldr")), grid="ldr_color")}
