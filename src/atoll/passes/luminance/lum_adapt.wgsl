@@ -1,19 +1,11 @@
 // Stage 2: one workgroup reduces the 64x64 sums to the geometric mean (the 1x1 average), then
 // moves the adapted luminance toward it: L_a += (L - L_a) (1 - exp(-speed dt)); a first frame,
 // a single render (dt < 0) or a broken previous value starts converged. Writes the exposure too.
-#include "frame.wgsl"
 #include "exposure.wgsl"
+#bindings
 
-struct Params { speed: f32, min_exposure: f32, max_exposure: f32, _p: f32 }
 struct Step { dt: f32, _a: f32, _b: f32, _c: f32 }        // dt < 0: converge at once
 struct State { adapted: f32, valid: f32 }                 // persists between frames
-
-@group(0) @binding(1) var<uniform> params: Params;
-@group(0) @binding(2) var<uniform> step: Step;
-@group(0) @binding(3) var sums: texture_2d<f32>;
-@group(0) @binding(4) var<storage, read_write> state: State;
-@group(0) @binding(5) var avg_out: texture_storage_2d<r32float, write>;
-@group(0) @binding(6) var adapted_out: texture_storage_2d<rgba32float, write>;
 
 var<workgroup> part: array<vec2f, 256>;
 
@@ -37,12 +29,12 @@ fn main(@builtin(local_invocation_index) i: u32) {
     var adapted = avg;
     let prev = state.adapted;
     if (step.dt >= 0.0 && state.valid > 0.5 && is_finite(prev) && prev > 0.0) {
-        adapted = prev + (avg - prev) * (1.0 - exp(-params.speed * step.dt));
+        adapted = prev + (avg - prev) * (1.0 - exp(-settings.speed * step.dt));
     }
     state.adapted = adapted;
     state.valid = 1.0;
     let k = scene_key(adapted);
-    let e = auto_exposure(adapted, params.min_exposure, params.max_exposure);
+    let e = auto_exposure(adapted, settings.min_exposure, settings.max_exposure);
     textureStore(avg_out, vec2u(0u), vec4f(avg, 0.0, 0.0, 1.0));
     textureStore(adapted_out, vec2u(0u), vec4f(adapted, e, k, avg));
 }

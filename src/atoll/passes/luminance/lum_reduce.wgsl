@@ -1,11 +1,9 @@
 // Stage 1 of the average luminance: each texel of a 64x64 grid sums ln(Y + 1e-6) over its block
 // of the HDR scene (every pixel, so the mean is exact), and counts the pixels it took.
-#include "frame.wgsl"
 #include "color.wgsl"
 #include "exposure.wgsl"
 
-@group(0) @binding(1) var hdr: texture_2d<f32>;
-@group(0) @binding(2) var dst: texture_storage_2d<rg32float, write>;
+#bindings
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3u) {

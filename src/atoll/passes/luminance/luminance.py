@@ -1,4 +1,4 @@
-"""Average luminance and eye adaptation (crysis-techniques.md section 20).
+"""Average luminance and eye adaptation (docs/post.md#luminance).
 
 The scene's log-luminance is reduced to a 1x1 texture, `avg_luminance` = exp(mean ln(Y + 1e-6)),
 the geometric mean, in two dispatches: a 64x64 grid of block sums over every HDR pixel (exact,
@@ -24,10 +24,8 @@ default), exposure clamped to [0.05, 8].
 from __future__ import annotations
 
 import numpy as np
-import wgpu
 
-from ...graph import Pass, Tex
-from ...graph.compute import Dispatch, uniform_buffer
+from ...graph import Buffer, Compute, Pass, Setting, Tex, Use, write
 
 GRID = 64
 
@@ -35,35 +33,45 @@ GRID = 64
 class LuminancePass(Pass):
     name = "luminance"
     purpose = "geometric-mean scene luminance into 1x1, eye adaptation over time, exposure"
-    reads = ("hdr_color",)
-    creates = (
+    inputs = ("hdr_color",)
+    outputs = (
+        Tex("adapted_luminance", "rgba32float", fixed=(1, 1), neutral=(0.0, 1.0, 0.0, 0.0), storage=True,
+            about="eye adaptation (1x1): adapted luminance, exposure, scene key, frame average"),
+    )
+    transients = (
         Tex("lum_sums", "rg32float", fixed=(GRID, GRID), storage=True,
             about="per-block sum of ln(luminance) and pixel count (64x64)"),
         Tex("avg_luminance", "r32float", fixed=(1, 1), storage=True,
             about="this frame's geometric-mean luminance (1x1)"),
-        Tex("adapted_luminance", "rgba32float", fixed=(1, 1), neutral=(0.0, 1.0, 0.0, 0.0), storage=True,
-            about="eye adaptation (1x1): adapted luminance, exposure, scene key, frame average"),
     )
-    params = {"speed": 1.0, "min_exposure": 0.05, "max_exposure": 8.0}
+    settings = {
+        "speed": Setting(1.0, "eye adaptation rate, per second (1 - exp(-speed dt) of the way each frame)",
+                         range=(0, 1000)),
+        "min_exposure": Setting(0.05, "lowest automatic exposure", range=(0, 1e4)),
+        "max_exposure": Setting(8.0, "highest automatic exposure", range=(0, 1e4)),
+    }
+    buffers = (
+        Buffer("step", "Step", size=16),                          # x: dt of this frame, < 0: converge at once
+        # the adapted luminance carried from frame to frame: the pass's own buffer (never pooled)
+        Buffer("state", "State", kind="storage_rw", size=16),
+    )
+    programs = {
+        "reduce": Compute("lum_reduce.wgsl", (Use("hdr_color", "hdr"), write("lum_sums", "dst")), grid="lum_sums"),
+        "adapt": Compute("lum_adapt.wgsl", ("settings", "step", Use("lum_sums", "sums"), "state",
+                                            write("avg_luminance", "avg_out"), write("adapted_luminance", "adapted_out")),
+                         grid=lambda p, ctx: (1, 1, 1)),
+    }
 
     def setup(self, ctx) -> None:
-        if getattr(self, "state", None) is None:   # survives re-allocation (a new size): L is size-free
-            self.state = ctx.device.create_buffer(label="adapted-luminance-state", size=16,
-                                                  usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST)
-        self.step = uniform_buffer(ctx, "luminance-step", np.zeros(4, np.float32).tobytes())
-        self.reduce = Dispatch(ctx, __file__, "lum_reduce.wgsl", ["hdr_color", "lum_sums"], (GRID, GRID))
-        self.adapt = Dispatch(ctx, __file__, "lum_adapt.wgsl",
-                              [ctx.params_buffer(), self.step, "lum_sums", self.state, "avg_luminance",
-                               "adapted_luminance"], (1, 1), groups=(1, 1, 1))
+        # A new pass (a new graph) starts converged: the state it finds on the context is cleared
+        # once; re-allocation (a new size) keeps it, as L is size-free.
+        if not getattr(self, "_state_cleared", False):
+            ctx.write_buffer(self, "state", np.zeros(4, np.float32).tobytes())
+            self._state_cleared = True
 
-    def encode(self, ctx, encoder) -> None:
-        ctx.params_buffer()
+    def update(self, ctx) -> None:
         dt = getattr(ctx.inputs.settings, "dt", None)
-        ctx.device.queue.write_buffer(self.step, 0, np.array([-1.0 if dt is None else dt, 0, 0, 0], np.float32))
-        cp = ctx.compute_pass(encoder)
-        self.reduce.run(cp)
-        self.adapt.run(cp)
-        cp.end()
+        ctx.write_buffer(self, "step", np.array([-1.0 if dt is None else dt, 0, 0, 0], np.float32).tobytes())
 
     def report(self, ctx) -> dict:
         """frame.json: this frame's average, the adapted luminance and the exposure it gave."""
