@@ -30,12 +30,6 @@ def _shafts(scale: float) -> dict:
     return {k: {"scale": scale} for k in ("shafts_mask", "shafts_1", "shafts_2", "shafts")}
 
 
-def _bloom(scale: float) -> dict:
-    """The bloom chain at `scale` (near blur) and half that (far blur); the default is 1/4, 1/8."""
-    return {**{k: {"scale": scale} for k in ("bloom_bright", "bloom_tmp", "bloom")},
-            **{k: {"scale": scale / 2} for k in ("bloom_far", "bloom_far_tmp")}}
-
-
 def _shadow_maps(size: int) -> dict:
     return {"sun_shadow_maps": {"fixed": (size, size)}}
 
@@ -50,7 +44,7 @@ PRESETS: dict[str, Preset] = {p.name: p for p in (
            params={"vegetation": {"quality": 0}, "sun_shadows": {"cascades": 3},
                    "ocean": {"grid_x": 96.0, "grid_y": 64.0}},
            resources={**_shafts(0.125), **_shadow_maps(512),
-                      "reflection": {"scale": 0.25}, "reflection_depth": {"scale": 0.25}, **_bloom(0.125)},
+                      "reflection": {"scale": 0.25}, "reflection_depth": {"scale": 0.25}},
            terrain_lod_m=48.0),
     Preset("medium", "the software adapter's default: half-size AO taps, 16 taps, 5 cascades of 1024, "
                      "half-size reflection, 1/4 bloom",

@@ -3,21 +3,14 @@
 // lies above the threshold, hue kept: c * max(Y - T, 0) / Y. Y is capped first (fireflies).
 #include "frame.wgsl"
 #include "color.wgsl"
-
-struct Params { threshold: f32, cap: f32, sigma_near: f32, sigma_far: f32, far_weight: f32 }
-
-@group(0) @binding(1) var<uniform> params: Params;
-@group(0) @binding(2) var hdr: texture_2d<f32>;
-@group(0) @binding(3) var adapted: texture_2d<f32>;
-@group(0) @binding(4) var lin: sampler;
-@group(0) @binding(5) var dst: texture_storage_2d<rgba16float, write>;
+#bindings
 
 fn bright(c_in: vec3f) -> vec3f {
     var c = c_in;
     var y = luminance(c);
     if (!(y < 1e30) || y <= 0.0) { return vec3f(0.0); }   // NaN, Inf or black
-    if (y > params.cap) { c *= params.cap / y; y = params.cap; }
-    return c * (max(y - params.threshold, 0.0) / y);
+    if (y > settings.cap) { c *= settings.cap / y; y = settings.cap; }
+    return c * (max(y - settings.threshold, 0.0) / y);
 }
 
 @compute @workgroup_size(8, 8)

@@ -1,9 +1,5 @@
 // 1/4 -> 1/8 size: one bilinear tap at the corner of four texels averages a 2x2 box.
-#include "frame.wgsl"
-
-@group(0) @binding(1) var src: texture_2d<f32>;
-@group(0) @binding(2) var lin: sampler;
-@group(0) @binding(3) var dst: texture_storage_2d<rgba16float, write>;
+#bindings
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3u) {
