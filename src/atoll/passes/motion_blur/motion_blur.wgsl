@@ -7,17 +7,10 @@ struct Prev {
     max_pixels: f32,      // clamp of the velocity, pixels at this size
     has_weapon: f32,
 }
-struct Params { shutter: f32, max_pixels: f32, taps: f32, frame_time: f32, min_pixels: f32 }
-
-// A storage buffer, not a uniform: lavapipe specialises shaders on the values of small uniform
-// buffers that decide branches, and for this one it compiled a new variant every frame and kept
-// it (~1.3 MB a frame; benchmarks/soak.py).
-@group(0) @binding(1) var<storage, read> prev: Prev;
-@group(0) @binding(2) var source: texture_2d<f32>;
-@group(0) @binding(3) var linear_depth: texture_2d<f32>;
-@group(0) @binding(4) var weapon: texture_2d<f32>;
-@group(0) @binding(5) var lin: sampler;
-@group(0) @binding(6) var<uniform> params: Params;
+// `prev` is a storage buffer, not a uniform: lavapipe specialises shaders on the values of small
+// uniform buffers that decide branches, and for this one it compiled a new variant every frame
+// and kept it (~1.3 MB a frame; benchmarks/soak.py). `source`: hdr_color before the pass.
+#bindings
 
 struct Out {
     @location(0) color: vec4f,
@@ -49,12 +42,12 @@ fn fs_main(in: FullscreenOut) -> Out {
     let clip = prev.view_proj * vec4f(world, 1.0);
     if (clip.w <= 1e-4) { return out; }        // was behind last frame's camera
     let uv_prev = vec2f(0.5 + 0.5 * clip.x / clip.w, 0.5 - 0.5 * clip.y / clip.w);
-    var v = (uv_prev - uv) * size * params.shutter;
+    var v = (uv_prev - uv) * size * settings.shutter;
     let len = length(v);
     if (len > prev.max_pixels) { v *= prev.max_pixels / len; }
     out.motion = v;
-    if (length(v) < params.min_pixels) { return out; }
-    let n = max(i32(params.taps), 2);
+    if (length(v) < settings.min_pixels) { return out; }
+    let n = max(i32(settings.taps), 2);
     var sum = out.color.rgb;
     var weight = 1.0;
     for (var i = 0; i < n; i++) {
