@@ -1,12 +1,7 @@
 // Depth of field 3: blend the sharp scene with the blurred copy by the blur factor.
 #include "fullscreen.wgsl"
 #include "dof_common.wgsl"
-
-@group(0) @binding(1) var<uniform> params: Params;
-@group(0) @binding(2) var sharp: texture_2d<f32>;
-@group(0) @binding(3) var linear_depth: texture_2d<f32>;
-@group(0) @binding(4) var blurred: texture_2d<f32>;
-@group(0) @binding(5) var lin: sampler;
+#bindings
 
 struct Out {
     @location(0) color: vec4f,
@@ -20,7 +15,7 @@ fn fs_main(in: FullscreenOut) -> Out {
     let f = focus_distance(linear_depth);
     let z = textureLoad(linear_depth, p, 0).r * frame.cam.y;
     let b = textureSampleLevel(blurred, lin, uv, 0.0);
-    let blur = clamp(params.amount * max(max(far_factor(z, f), near_factor(z, f)), clamp(2.0 * b.a, 0.0, 1.0)), 0.0, 1.0);
+    let blur = clamp(settings.amount * max(max(far_factor(z, f), near_factor(z, f)), clamp(2.0 * b.a, 0.0, 1.0)), 0.0, 1.0);
     let c = textureLoad(sharp, p, 0);
     var out: Out;
     out.color = vec4f(mix(c.rgb, b.rgb, blur), c.a);

@@ -1,11 +1,6 @@
 // Depth of field 1: 2x2 box downsample; alpha = the block's largest near-field factor.
 #include "dof_common.wgsl"
-
-@group(0) @binding(1) var<uniform> params: Params;
-@group(0) @binding(2) var hdr: texture_2d<f32>;
-@group(0) @binding(3) var linear_depth: texture_2d<f32>;
-@group(0) @binding(4) var adapted: texture_2d<f32>;
-@group(0) @binding(5) var dst: texture_storage_2d<rgba16float, write>;
+#bindings
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3u) {
