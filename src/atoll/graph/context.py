@@ -155,11 +155,14 @@ class FrameContext:
             return self.textures[name]
         image = next((i for i in p.images if i.name == name), None)
         if image is not None:
-            return self.cache.get(("image", p.name, name), lambda: self._upload(p, image), p.name)
+            if image.key is None:
+                return self.cache.get(("image", p.name, name), lambda: self._upload(p, image, image.make(p)), p.name)
+            k = image.key(p, self)
+            return self.cache.get(("image", p.name, name, k), lambda: self._upload(p, image, image.make(p, k)), p.name)
         return self._neutral_input(p.optional_reads[name])
 
-    def _upload(self, p, image):
-        data = np.ascontiguousarray(image.make(p))
+    def _upload(self, p, image, data):
+        data = np.ascontiguousarray(data)
         if data.ndim == 3:
             data = data[None]
         layers, h, w, c = data.shape
@@ -218,7 +221,8 @@ class FrameContext:
         buf = self._buffers.get(key)
         if buf is None:
             decl = p.buffer_decl(name)
-            usage = {"uniform": wgpu.BufferUsage.UNIFORM}.get(decl.kind, wgpu.BufferUsage.STORAGE)
+            usage = {"uniform": wgpu.BufferUsage.UNIFORM, "vertex": wgpu.BufferUsage.VERTEX}.get(
+                decl.kind, wgpu.BufferUsage.STORAGE)
             usage |= wgpu.BufferUsage.COPY_DST | decl.usage
             if decl.data is not None:
                 data = decl.data(p, self)

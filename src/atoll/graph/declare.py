@@ -105,7 +105,8 @@ class Modify:
 
 @dataclass(frozen=True)
 class Buffer:
-    """A GPU buffer the pass owns. kind: uniform, storage (read-only in WGSL) or storage_rw.
+    """A GPU buffer the pass owns. kind: uniform, storage (read-only in WGSL), storage_rw, or
+    vertex (never bound: the pass sets it with set_vertex_buffer, e.g. the HUD's quads).
     data(pass, ctx) -> bytes is uploaded once at setup; else the pass writes it with
     ctx.write_buffer(name, bytes) (size then required)."""
 
@@ -120,12 +121,15 @@ class Buffer:
 @dataclass(frozen=True)
 class Image:
     """A static texture the pass owns (a noise tile, a font atlas, a normal map): make(pass) ->
-    an (H, W, C) or (layers, H, W, C) array in `format`, uploaded once per device."""
+    an (H, W, C) or (layers, H, W, C) array in `format`, uploaded once per device. With `key`,
+    key(pass, ctx) says what else the image depends on (the HUD font's size follows the output
+    height): make(pass, key) then builds it, once per device and key value."""
 
     name: str
     format: str
     make: Callable
     wgsl: str = ""                             # override the generated type
+    key: Callable | None = None
 
 
 @dataclass(frozen=True)

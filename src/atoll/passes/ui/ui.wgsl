@@ -1,7 +1,7 @@
 // HUD quads: pixel positions -> clip space; atlas coverage by textureLoad (exact texels).
 #include "frame.wgsl"
 
-@group(0) @binding(1) var atlas: texture_2d<f32>;
+#bindings
 
 struct VIn {
     @location(0) pos: vec2f,     // pixels, origin top-left
