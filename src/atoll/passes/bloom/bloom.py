@@ -2,10 +2,10 @@
 
 The report: bright regions are extracted from the HDR scene and blurred into a bloom texture,
 which the resolve adds. Here, at reduced size as Crysis ran it:
-1. bright pass into 1/4 size (`scale`; 1/8 on the low preset): a 4x4 box of the scene (no skipped
-   pixels, so highlights do not flicker), times the exposure (adapted_luminance.g x --exposure), then the part of each tap's
-   luminance above `threshold`, hue kept; luminance capped at `cap` first so a sun disc or a
-   stray hot pixel cannot make a blotch;
+1. bright pass into 1/4 size (`scale`; 1/8 on the low preset): a 4x4 box of the scene (no
+   skipped pixels, so highlights do not flicker), times the exposure (adapted_luminance.g x
+   --exposure), then the part of each tap's luminance above `threshold`, hue kept; luminance
+   capped at `cap` first so a sun disc or a stray hot pixel cannot make a blotch;
 2. a 2x2 box down to half that, 1/8 size, and a wide separable Gaussian there (`sigma_far` 1/8-size
    texels);
 3. a narrow separable Gaussian at 1/4 size (`sigma_near` texels) whose vertical step also mixes in
@@ -88,8 +88,8 @@ class BloomPass(Pass):
         "down": Compute("bloom_down.wgsl", (Use("bloom_bright", "src"), "lin", write("bloom_far", "dst")),
                         grid="bloom_far"),
         **{step: _blur(step, which, src, dst) for step, which, src, dst, _ in BLURS[:3]},
-        "combine": Compute("bloom_combine.wgsl", ("settings", Use("blur_near_v", "blur"), Use("weights_near", "weights"),
-                                                  Use("bloom_tmp", "src"), Use("bloom_far", "far"), "lin",
+        "combine": Compute("bloom_combine.wgsl", ("settings", Use("blur_near_v", "blur"),
+                                                  Use("weights_near", "weights"), Use("bloom_tmp", "src"), Use("bloom_far", "far"), "lin",
                                                   write("bloom", "dst")), grid="bloom"),
     }
 

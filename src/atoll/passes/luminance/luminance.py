@@ -58,7 +58,8 @@ class LuminancePass(Pass):
     programs = {
         "reduce": Compute("lum_reduce.wgsl", (Use("hdr_color", "hdr"), write("lum_sums", "dst")), grid="lum_sums"),
         "adapt": Compute("lum_adapt.wgsl", ("settings", "step", Use("lum_sums", "sums"), "state",
-                                            write("avg_luminance", "avg_out"), write("adapted_luminance", "adapted_out")),
+                                            write("avg_luminance", "avg_out"),
+                                            write("adapted_luminance", "adapted_out")),
                          grid=lambda p, ctx: (1, 1, 1)),
     }
 
