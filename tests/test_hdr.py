@@ -298,13 +298,18 @@ def _sun_camera(toward_sun: bool = True) -> Camera:
     return Camera(tuple(eye), tuple(target), aspect=SW / SH)
 
 
-def _shafts(renderer, depth, hdr_rgb=None, camera=None, **params):
+def _shafts(renderer, depth, hdr_rgb=None, camera=None, disable=(), **params):
     hdr_rgb = np.full((SH, SW, 3), 0.3) if hdr_rgb is None else hdr_rgb
     s = Settings(params={"sun_shafts": params} if params else {})
     return run_passes(renderer, [_pass("tonemap", "TonemapPass"), _pass("sun_shafts", "SunShaftsPass")], {
         "hdr_color": (_rgba(hdr_rgb), "rgba16float"), "bloom": (np.zeros((SH, SW, 4)), "rgba16float"),
         "adapted_luminance": _adapted(SH, SW), "linear_depth": (depth.astype(np.float32), "r32float")},
-        s, camera=camera or _sun_camera())
+        s, camera=camera or _sun_camera(), disable=disable)
+
+
+def _resolved(renderer, depth, hdr_rgb=None, camera=None) -> np.ndarray:
+    """The resolve's image the shafts start from (what their composite reads as ldr_color_before)."""
+    return _shafts(renderer, depth, hdr_rgb, camera, disable=("sun_shafts",)).capture("ldr_color")
 
 
 def test_all_sky_mask_gives_the_closed_form_gain(renderer):
@@ -312,7 +317,7 @@ def test_all_sky_mask_gives_the_closed_form_gain(renderer):
     g = _shafts(renderer, np.ones((SH, SW)), attenuation=0.0)
     assert not g.passes[-1].info["skipped"]
     mask = g.capture("shafts_mask")[..., :3].astype(np.float64)
-    scene = g.capture("ldr_scene")[..., :3].astype(np.float64) / 255
+    scene = _resolved(renderer, np.ones((SH, SW)))[..., :3].astype(np.float64) / 255
     assert np.allclose(mask[..., 0], (scene @ LUMA).mean(), rtol=1e-3) and (mask[..., 1] == 1).all()
     gain = 2 * (1 + sum(1 - i / 8 for i in range(1, 8))) / 8
     assert gain == 1.125
@@ -351,9 +356,10 @@ def test_occluder_casts_a_dark_streak_radiating_from_the_sun(renderer):
 def test_composite_matches_numpy_soft_light_on_captured_inputs(renderer):
     y, x = np.mgrid[0:SH, 0:SW] / np.array([SH, SW])[:, None, None]
     hdr = np.stack([0.1 + 0.6 * x, 0.2 + 0.4 * y, 0.3 + 0.2 * x * y], -1)
-    g = _shafts(renderer, _occluder_depth((SW / 2 - 30, SH / 2 + 10), 8), hdr_rgb=hdr)
+    depth = _occluder_depth((SW / 2 - 30, SH / 2 + 10), 8)
+    g = _shafts(renderer, depth, hdr_rgb=hdr)
     p, info = g.ctx.inputs.params["sun_shafts"], g.passes[-1].info
-    a = g.capture("ldr_scene")[..., :3].astype(np.float64) / 255
+    a = _resolved(renderer, depth, hdr)[..., :3].astype(np.float64) / 255
     s = bilinear_up(g.capture("shafts")[..., :3], SH, SW)
     tint = np.array(info["tint"])
     lit = np.clip(a + p["rays"] * info["fade"] * s[..., :1] * tint * (1 - a), 0, 1)
@@ -366,20 +372,23 @@ def test_composite_matches_numpy_soft_light_on_captured_inputs(renderer):
 
 
 def test_no_shafts_with_the_sun_behind(renderer):
-    g = _shafts(renderer, _occluder_depth((SW / 2, SH / 2), 8), camera=_sun_camera(toward_sun=False))
+    depth, behind = _occluder_depth((SW / 2, SH / 2), 8), _sun_camera(toward_sun=False)
+    g = _shafts(renderer, depth, camera=behind)
     assert g.passes[-1].info["skipped"] and g.passes[-1].info["facing"] < 0
-    assert (g.capture("ldr_color") == g.capture("ldr_scene")).all()
-    assert g.capture("shafts").max() == 0
+    assert (g.capture("ldr_color") == _resolved(renderer, depth, camera=behind)).all()
+    with pytest.raises(UsageError):   # nothing ran: the shafts' (pooled) scratch was never written
+        g.capture("shafts")
     # in front but 70 degrees aside: off screen beyond the attenuation's reach, skipped as well
     sun = Settings().sun().direction()
     side = np.cross(sun, [0.0, 0.0, 1.0])
     side /= np.linalg.norm(side)
     look = math.cos(math.radians(70)) * sun + math.sin(math.radians(70)) * side
     eye = np.array([0.0, 0.0, 10.0])
-    g = _shafts(renderer, np.ones((SH, SW)), camera=Camera(tuple(eye), tuple(eye + look * 100), aspect=SW / SH))
+    aside = Camera(tuple(eye), tuple(eye + look * 100), aspect=SW / SH)
+    g = _shafts(renderer, np.ones((SH, SW)), camera=aside)
     info = g.passes[-1].info
     assert info["facing"] == pytest.approx(math.cos(math.radians(70)), abs=1e-3) and info["skipped"]
-    assert (g.capture("ldr_color") == g.capture("ldr_scene")).all()
+    assert (g.capture("ldr_color") == _resolved(renderer, np.ones((SH, SW)), camera=aside)).all()
 
 
 # -- the frame --------------------------------------------------------------------------------
@@ -389,7 +398,7 @@ def test_every_hdr_stage_is_captured_and_can_be_disabled(renderer, render):
 
     frame, capture = render(camera="beach", time="17:30")
     report = frame_report(renderer, frame)
-    for name in ("avg_luminance", "adapted_luminance", "bloom_bright", "bloom", "ldr_scene", "shafts_mask",
+    for name in ("avg_luminance", "adapted_luminance", "bloom_bright", "bloom", "shafts_mask",
                  "shafts_1", "shafts_2", "shafts", "ldr_color"):
         assert name in report["resources"]
     passes = {p["name"]: p for p in report["passes"]}
@@ -408,11 +417,18 @@ def test_every_hdr_stage_is_captured_and_can_be_disabled(renderer, render):
         render(disable=("tonemap",))
 
 
-def test_disabled_shafts_leave_the_resolves_image(render):
-    _, capture = render(camera="beach", time="17:30")
-    before = capture("ldr_scene")
+def test_disabled_shafts_leave_the_resolves_image(renderer, render):
+    from conftest import SMALL
+
+    kw = dict(camera="beach", time="17:30")
+    renderer.prepare(Settings(**SMALL, **kw)).snapshot_after = {"tonemap": ("ldr_color",)}
+    try:
+        _, capture = render(**kw)
+        before = renderer.graph.capture("ldr_color", after="tonemap")   # the resolve's image
+    finally:
+        renderer.graph.snapshot_after = {}
     assert (capture("ldr_color") != before).any()
-    frame, _ = render(camera="beach", time="17:30", disable=("sun_shafts",))
+    frame, _ = render(**kw, disable=("sun_shafts",))
     assert (frame.image == before).all()
 
 

@@ -26,10 +26,6 @@ class Preset:
     terrain_lod_m: float = 96.0
 
 
-def _shafts(scale: float) -> dict:
-    return {k: {"scale": scale} for k in ("shafts_mask", "shafts_1", "shafts_2", "shafts")}
-
-
 def _shadow_maps(size: int) -> dict:
     return {"sun_shadow_maps": {"fixed": (size, size)}}
 
@@ -43,7 +39,7 @@ PRESETS: dict[str, Preset] = {p.name: p for p in (
                   "quarter-size reflection, 1/8 bloom, coarse ocean grid and terrain",
            params={"vegetation": {"quality": 0}, "sun_shadows": {"cascades": 3},
                    "ocean": {"grid_x": 96.0, "grid_y": 64.0}},
-           resources={**_shafts(0.125), **_shadow_maps(512),
+           resources={**_shadow_maps(512),
                       "reflection": {"scale": 0.25}, "reflection_depth": {"scale": 0.25}},
            terrain_lod_m=48.0),
     Preset("medium", "the software adapter's default: half-size AO taps, 16 taps, 5 cascades of 1024, "
@@ -61,7 +57,7 @@ PRESETS: dict[str, Preset] = {p.name: p for p in (
                         "full-size reflection, half-size shafts, fine ocean grid and terrain",
            params={"vegetation": {"quality": 3}, "sun_shadows": {"cascades": 5},
                    "ocean": {"grid_x": 384.0, "grid_y": 256.0}},
-           resources={**_shafts(0.5), **_shadow_maps(2048),
+           resources={**_shadow_maps(2048),
                       "reflection": {"scale": 1.0}, "reflection_depth": {"scale": 1.0}},
            terrain_lod_m=256.0),
 )}

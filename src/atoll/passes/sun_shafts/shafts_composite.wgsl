@@ -1,16 +1,10 @@
 // The composite into the LDR image: a screen-like add of the rays, then pegtop's soft light with
 // b = 0.5 + 0.5 amount (visible * sun tint - blocked): open sky toward the sun brightens, the
 // streaks behind occluders darken, and far from the sun (shafts 0) b = 0.5 leaves the image as is.
-#include "frame.wgsl"
 #include "soft_light.wgsl"
 
-struct Composite { rays: f32, amount: f32, _a: f32, _b: f32, tint: vec4f }
-
-@group(0) @binding(1) var<uniform> c: Composite;
-@group(0) @binding(2) var scene: texture_2d<f32>;
-@group(0) @binding(3) var shafts: texture_2d<f32>;
-@group(0) @binding(4) var lin: sampler;
-@group(0) @binding(5) var ldr: texture_storage_2d<rgba8unorm, write>;
+struct Composite { rays: f32, amount: f32, _a: f32, _b: f32, tint: vec4f }   // see shafts_radial.wgsl: storage
+#bindings
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3u) {

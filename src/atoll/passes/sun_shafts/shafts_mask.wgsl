@@ -1,12 +1,8 @@
 // Sun-shaft mask at 1/4 size: the report's test "depth equals 1" on four taps of each 4x4 block.
 // r: sky brightness (luminance of the tone-mapped sky, what the rays carry), g: sky fraction
 // (light passes), b: geometry fraction (light blocked).
-#include "frame.wgsl"
 #include "color.wgsl"
-
-@group(0) @binding(1) var depth: texture_2d<f32>;
-@group(0) @binding(2) var scene: texture_2d<f32>;
-@group(0) @binding(3) var dst: texture_storage_2d<rgba16float, write>;
+#bindings
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3u) {

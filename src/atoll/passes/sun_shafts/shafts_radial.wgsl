@@ -1,14 +1,11 @@
 // One radial pass toward the sun: 8 bilinear taps along uv -> sun, i * step * (sun - uv), weights
 // 1 - i/8, out = 2 * sum / 8 (gain 1.125 on a constant mask), times the distance attenuation
 // saturate(1 - attenuation * |sun - uv| in screen heights)^2 where `atten_on` (the first pass).
-#include "frame.wgsl"
-
+// `r` (and the composite's `c`) are storage buffers, not uniforms: they change every frame (the
+// sun's screen position), and lavapipe specialises shaders on the values of small uniform buffers
+// that decide branches, keeping a compiled variant per frame (see motion_blur.wgsl).
 struct Radial { sun_uv: vec2f, step: f32, attenuation: f32, aspect: f32, atten_on: f32, _a: f32, _b: f32 }
-
-@group(0) @binding(1) var<uniform> r: Radial;
-@group(0) @binding(2) var src: texture_2d<f32>;
-@group(0) @binding(3) var lin: sampler;
-@group(0) @binding(4) var dst: texture_storage_2d<rgba16float, write>;
+#bindings
 
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3u) {
