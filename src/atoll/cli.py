@@ -277,21 +277,30 @@ def cmd_view(args) -> int:
     return 0
 
 
+def _scale_text(scale, defaults: dict) -> str:
+    """A Tex scale: a number, or a setting of its pass (name or (name, factor)) at its default."""
+    if isinstance(scale, tuple):
+        return f"{defaults[scale[0]] * scale[1]:g} ({scale[1]:g} {scale[0]})"
+    return f"{defaults[scale]:g} ({scale})" if isinstance(scale, str) else f"{scale:g}"
+
+
 def cmd_passes(args) -> int:
     from .frame.frame import build_passes
     from .graph import FrameGraph
+    from .graph.settings import settings_of
 
     graph = FrameGraph(build_passes())
     for i, p in enumerate(graph.describe(), 1):
         print(f"{i:2d}. {p['name']:<10} {p['purpose']}")
         print(f"    reads:  {', '.join(p['reads']) or '-'}")
         print(f"    writes: {', '.join(p['writes'])}")
-        params = getattr(graph.passes[i - 1], "params", None)
+        params = settings_of(graph.passes[i - 1])
         if params:
-            print(f"    params: {', '.join(f'{k}={v}' for k, v in params.items())}")
+            print(f"    params: {', '.join(f'{k}={s.default}' for k, s in params.items())}")
     print("\nresources:")
+    defaults = {name: {k: v.default for k, v in settings_of(graph.owner[name]).items()} for name in graph.resources}
     for name, t in graph.resources.items():
-        size = f"{t.fixed[0]}x{t.fixed[1]}" if t.fixed else f"{t.scale:g} x screen"
+        size = f"{t.fixed[0]}x{t.fixed[1]}" if t.fixed else f"{_scale_text(t.scale, defaults[name])} x screen"
         print(f"  {name:<13} {t.format:<14} {size:<11} {t.about}")
     return 0
 
