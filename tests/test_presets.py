@@ -82,3 +82,14 @@ def test_presets_set_ocean_tessellation(renderer):
     p = {n: presets.get(n).params["ocean"] for n in tris}
     expected = {n: 2 * p[n]["grid_x"] * p[n]["grid_y"] for n in tris}
     assert tris["very_high"] / tris["low"] == pytest.approx(expected["very_high"] / expected["low"], rel=0.05)
+
+
+@pytest.mark.parametrize("name, bloom, shafts", [("low", 0.125, 0.125), ("medium", 0.25, 0.25),
+                                                 ("very_high", 0.25, 0.5)])
+def test_presets_size_bloom_and_shafts_through_their_scale_settings(renderer, name, bloom, shafts):
+    renderer.render(Settings(width=160, height=96, camera="beach", quality=name))
+    size = lambda s: (max(1, round(160 * s)), max(1, round(96 * s)))  # noqa: E731
+    assert renderer.ctx.inputs.params["bloom"]["scale"] == bloom
+    assert renderer.ctx.size_of("bloom") == renderer.ctx.size_of("bloom_bright") == size(bloom)
+    assert renderer.ctx.size_of("bloom_far") == size(bloom / 2)
+    assert renderer.ctx.size_of("shafts") == renderer.ctx.size_of("shafts_mask") == size(shafts)
