@@ -277,6 +277,13 @@ def cmd_view(args) -> int:
     return 0
 
 
+def _scale_text(scale, defaults: dict) -> str:
+    """A Tex scale: a number, or a setting of its pass (name or (name, factor)) at its default."""
+    if isinstance(scale, tuple):
+        return f"{defaults[scale[0]] * scale[1]:g} ({scale[1]:g} {scale[0]})"
+    return f"{defaults[scale]:g} ({scale})" if isinstance(scale, str) else f"{scale:g}"
+
+
 def cmd_passes(args) -> int:
     from .frame.frame import build_passes
     from .graph import FrameGraph
@@ -291,6 +298,7 @@ def cmd_passes(args) -> int:
             presets = "; presets: " + ", ".join(f"{k} {v:g}" for k, v in st.presets.items()) if st.presets else ""
             print(f"    --set {p['name']}.{key}={st.default:g}  ({st.describe()}{presets}) {st.doc}".rstrip())
     print("\nresources:")
+    defaults = {name: {k: v.default for k, v in settings_of(graph.owner[name]).items()} for name in graph.resources}
     for name, t in graph.resources.items():
         size = f"{t.fixed[0]}x{t.fixed[1]}" if t.fixed else (
             f"{t.scale:g} x screen" if isinstance(t.scale, (int, float)) else f"setting {t.scale} x screen")

@@ -26,16 +26,6 @@ class Preset:
     terrain_lod_m: float = 96.0
 
 
-def _shafts(scale: float) -> dict:
-    return {k: {"scale": scale} for k in ("shafts_mask", "shafts_1", "shafts_2", "shafts")}
-
-
-def _bloom(scale: float) -> dict:
-    """The bloom chain at `scale` (near blur) and half that (far blur); the default is 1/4, 1/8."""
-    return {**{k: {"scale": scale} for k in ("bloom_bright", "bloom_tmp", "bloom")},
-            **{k: {"scale": scale / 2} for k in ("bloom_far", "bloom_far_tmp")}}
-
-
 def _shadow_maps(size: int) -> dict:
     return {"sun_shadow_maps": {"fixed": (size, size)}}
 
@@ -48,8 +38,8 @@ PRESETS: dict[str, Preset] = {p.name: p for p in (
     Preset("low", "software adapter, small windows: quarter-size AO taps, 8 taps, 3 cascades of 512, "
                   "quarter-size reflection, 1/8 bloom, coarse ocean grid and terrain",
            params={"vegetation": {"quality": 0}, "sun_shadows": {"cascades": 3}},
-           resources={**_shafts(0.125), **_shadow_maps(512),
-                      "reflection": {"scale": 0.25}, "reflection_depth": {"scale": 0.25}, **_bloom(0.125)},
+           resources={**_shadow_maps(512),
+                      "reflection": {"scale": 0.25}, "reflection_depth": {"scale": 0.25}},
            terrain_lod_m=48.0),
     Preset("medium", "the software adapter's default: half-size AO taps, 16 taps, 5 cascades of 1024, "
                      "half-size reflection, 1/4 bloom",
@@ -63,7 +53,7 @@ PRESETS: dict[str, Preset] = {p.name: p for p in (
     Preset("very_high", "the report's Ultra High, a real GPU's default: full-size AO taps, 5 cascades of 2048, "
                         "full-size reflection, half-size shafts, fine ocean grid and terrain",
            params={"vegetation": {"quality": 3}, "sun_shadows": {"cascades": 5}},
-           resources={**_shafts(0.5), **_shadow_maps(2048),
+           resources={**_shadow_maps(2048),
                       "reflection": {"scale": 1.0}, "reflection_depth": {"scale": 1.0}},
            terrain_lod_m=256.0),
 )}
