@@ -237,7 +237,7 @@ def cmd_capture(args) -> int:
 
     settings = _settings(args)
     out = _writable_dir(args.out)
-    renderer = Renderer(args.adapter)
+    renderer = Renderer(args.adapter, keep_transients=True)   # every pass's scratch captured too
     if args.report:  # the report shows resources between their writers: snapshot them in this frame
         from .report import plan_snapshots
 
