@@ -254,20 +254,22 @@ class Renderer:
         it rebuilt at the next render (the old device's objects are dropped with it)."""
         self._start(create_gpu(self.adapter_choice))
 
-    def render(self, settings: Settings | None = None, *, readback: bool = True, sync: bool = False) -> Frame:
+    def render(self, settings: Settings | None = None, *, readback: bool = True, sync: bool = False,
+               timings: bool | None = None) -> Frame:
         """Render one frame. readback=False leaves Frame.image None (the viewer shows the output
         on the GPU and skips the copy back). sync=True submits pass by pass and waits for each,
-        so every pass gets its own wall time (PassStats.sync_ms; see FrameGraph.run).
+        so every pass gets its own wall time (PassStats.sync_ms; see FrameGraph.run). timings: wait
+        for this frame's GPU timestamps (default: when reading back); without, nothing waits.
         A lost device raises DeviceLostError (one line); reset_device() recovers."""
         try:
-            return self._render(settings, readback, sync)
+            return self._render(settings, readback, sync, readback if timings is None else timings)
         except Exception as e:
             if isinstance(e, UsageError) or not is_device_lost(e):
                 raise
             raise DeviceLostError(f"the GPU device was lost ({self.gpu.info.get('device') or 'adapter'}): "
                                   "render again after Renderer.reset_device()") from e
 
-    def _render(self, settings: Settings | None, readback: bool, sync: bool) -> Frame:
+    def _render(self, settings: Settings | None, readback: bool, sync: bool, timings: bool) -> Frame:
         s = settings or Settings()
         t0 = time.perf_counter()
         scene, camera = self._prepare(s)
@@ -278,8 +280,9 @@ class Renderer:
         self.gpu.device.queue.write_buffer(
             self.ctx.frame_buffer, 0, pack_frame(camera, scene.sun, s.width, s.height, s.seconds, s.exposure,
                                                    s.snow, s.frozen_sea))
-        # Without a readback nothing in the frame waits: timestamps come from an earlier frame.
-        stats = self.graph.run(self.ctx, sync=sync, wait=readback)
+        # timings=False (the default without a readback): nothing in the frame waits; the
+        # timestamps come from an earlier frame (ctx.last_gpu_ms), the stats' gpu_ms are None.
+        stats = self.graph.run(self.ctx, sync=sync, wait=timings)
         image = self.graph.capture("ldr_color") if readback else None
         frame = Frame(image, stats, s, camera, scene, (time.perf_counter() - t0) * 1e3, self.gpu.info)
         self.last = frame

@@ -207,7 +207,7 @@ def warm_timings(renderer, settings, frames: int = 3) -> dict:
     frame is the renderer's first, whose times include building pipelines and first uploads."""
     graph = renderer.graph
     graph.snapshot_after = {}  # the timing frames copy nothing
-    runs = [renderer.render(settings, readback=False).stats for _ in range(frames)]
+    runs = [renderer.render(settings, readback=False, timings=True).stats for _ in range(frames)]
     out = {}
     for k, st in enumerate(runs[0]):
         gpu = [r[k].gpu_ms for r in runs if r[k].gpu_ms is not None]
