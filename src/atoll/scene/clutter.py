@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .grounding import ROCK_EMBED, ground
 from .objects import MAT, lumpy_rocks
 
 RINGS, SEGMENTS = 20, 26          # 1040 triangles, 567 vertices per object
@@ -51,7 +52,8 @@ def boulders(n: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.
 
 def scatter(terrain, n: int, seed: int = 7) -> Clutter:
     """n boulders on dry ground (above 1 m) anywhere on the island, 0.8-4 m across, bedded
-    into the ground, each turned and tinted its own way."""
+    into the ground like the island's rocks (scene/grounding.py: ROCK_EMBED of its height below
+    its lowest footprint corner), each turned and tinted its own way."""
     if not 0 <= n <= MAX_CLUTTER:
         raise ValueError(f"clutter {n}: must be within 0..{MAX_CLUTTER}")
     verts, idx, radii, bottoms = boulders(n, seed)
@@ -65,13 +67,12 @@ def scatter(terrain, n: int, seed: int = 7) -> Clutter:
     xy = xy[:n]
     scale = rng.uniform(0.4, 2.0, n)
     yaw = rng.uniform(0, 2 * np.pi, n)
-    # The lowest point a quarter of the boulder's lower half into the ground (on a slope, more).
-    z = np.nan_to_num(terrain.height_at(xy[:, 0], xy[:, 1]), nan=0.0) - 0.75 * bottoms * scale
     c, s = np.cos(yaw), np.sin(yaw)
     m = np.zeros((n, 4, 4))
     m[:, 0, 0], m[:, 0, 1], m[:, 1, 0], m[:, 1, 1] = c * scale, -s * scale, s * scale, c * scale
     m[:, 2, 2], m[:, 3, 3] = scale, 1.0
-    m[:, :3, 3] = np.column_stack([xy, z])
+    m[:, :2, 3] = xy
+    m = ground(terrain, m, verts["position"].reshape(n, -1, 3), 0.0, ROCK_EMBED)
     tint = np.column_stack([rng.uniform(0.75, 1.1, (n, 3)), np.ones(n)])
     return Clutter(verts, idx, (RINGS + 1) * (SEGMENTS + 1), m.astype(np.float32), tint.astype(np.float32), radii)
 

@@ -16,6 +16,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from .grounding import embed_of, ground
 from .lights import hut_site
 from .textures import MATERIALS
 
@@ -285,6 +286,17 @@ def build_meshes(extra: dict | None = None) -> ObjectMeshes:
     return ObjectMeshes(np.concatenate(vs), np.concatenate(ids).astype(np.uint32), kinds)
 
 
+def kind_points(meshes: ObjectMeshes, kind: str) -> np.ndarray:
+    """(V, 3) float64 model-space positions of the vertices a kind's triangles use."""
+    first, count, base = meshes.kinds[kind]
+    return meshes.vertices["position"][np.unique(meshes.indices[first:first + count]) + base].astype(np.float64)
+
+
+def ground_kind(terrain, meshes: ObjectMeshes, kind: str, matrices) -> np.ndarray:
+    """Instances of a kind stood on the ground (scene/grounding.py), by the kind's embed."""
+    return ground(terrain, matrices, kind_points(meshes, kind), *embed_of(kind))
+
+
 def model_matrix(pos, yaw: float, scale=1.0) -> np.ndarray:
     c, s = math.cos(yaw), math.sin(yaw)
     sc = np.broadcast_to(np.asarray(scale, np.float64), (3,))
@@ -330,48 +342,46 @@ def _place(terrain, meshes: ObjectMeshes | None = None) -> Placement:
     """Everything placed on `terrain`, deterministic: the hut on scene/lights.hut_site (the lamp
     hangs 0.5 m in front of its sea-facing wall, under the roof's overhang), barrels and a crate by
     its side, the container and a second crate farther along the beach, a campfire ring of stones
-    seaward, rocks on the beach and across the island."""
+    seaward, rocks on the beach and across the island. Every object stands on the ground
+    (scene/grounding.py): its lowest footprint corner on the terrain, sunk by its kind's embed."""
     rng = np.random.default_rng(17)
     meshes = meshes or build_meshes()
     x, y, _, facing = hut_site(terrain)
     f = np.array([math.cos(facing), math.sin(facing)])   # toward the sea
     s = np.array([-f[1], f[0]])
-    d, w, _ = HUT_SIZE
-    corners = np.array([(x, y) + a * f * d / 2 + b * s * w / 2 for a in (-1, 1) for b in (-1, 1)])
-    hut_z = float(_ground(terrain, corners[:, 0], corners[:, 1]).min())   # sunk into the sand, never floating
+    _, w, _ = HUT_SIZE
     inst: dict[str, list] = {k: [] for k in BUILTIN_KINDS}
     tint: dict[str, list] = {k: [] for k in inst}
 
-    def put(kind, xy, yaw, scale=1.0, sink=0.0, colour=(1.0, 1.0, 1.0)):
-        z = float(_ground(terrain, xy[0], xy[1])) - sink
-        inst[kind].append(model_matrix((xy[0], xy[1], z), yaw, scale))
+    def put(kind, xy, yaw, scale=1.0, colour=(1.0, 1.0, 1.0)):   # z: grounded below, per kind
+        inst[kind].append(model_matrix((xy[0], xy[1], 0.0), yaw, scale))
         tint[kind].append((*colour, 1.0))
 
-    inst["hut"].append(model_matrix((x, y, hut_z), facing))
-    tint["hut"].append((1.0, 1.0, 1.0, 1.0))
+    put("hut", (x, y), facing)
     for k in range(5):   # a barrel cluster by the hut's side
         xy = np.array([x, y]) + s * (w / 2 + 0.6 + 0.65 * (k % 3)) + f * (0.7 * (k // 3) - 0.4)
         put("barrel", xy, rng.uniform(0, 2 * np.pi), colour=(1.0, 0.9 + 0.2 * rng.random(), 1.0))
     put("crate", np.array([x, y]) + s * (w / 2 + 1.2) - f * 1.4, facing + 0.3)
-    put("container", np.array([x, y]) - s * (w / 2 + 7.0) - f * 1.0, facing + 0.12, sink=0.1)
+    put("container", np.array([x, y]) - s * (w / 2 + 7.0) - f * 1.0, facing + 0.12)
     put("crate", np.array([x, y]) - s * (w / 2 + 3.2) + f * 1.5, facing - 0.5)
     fire = np.array([x, y]) + f * 3.5 + s * 3.5
     for k in range(8):   # campfire ring
         a = 2 * np.pi * k / 8
-        put("rock_b", fire + 0.45 * np.array([math.cos(a), math.sin(a)]), a, scale=0.16, sink=0.04)
+        put("rock_b", fire + 0.45 * np.array([math.cos(a), math.sin(a)]), a, scale=0.16)
     fire_z = float(_ground(terrain, *fire))
     for k in range(14):  # beach rocks around the hut, off its walls
         r, a = rng.uniform(9, 40), rng.uniform(0, 2 * np.pi)
         xy = np.array([x, y]) + r * np.array([math.cos(a), math.sin(a)])
         if _ground(terrain, *xy) > 0.2:
-            put("rock" if k % 2 else "rock_b", xy, rng.uniform(0, 6.3), scale=rng.uniform(0.3, 1.1), sink=0.2)
+            put("rock" if k % 2 else "rock_b", xy, rng.uniform(0, 6.3), scale=rng.uniform(0.3, 1.1))
     pts = rng.uniform(-terrain.size_m * 0.4, terrain.size_m * 0.4, (ISLAND_ROCKS * 3, 2))
     hs = np.nan_to_num(terrain.height_at(pts[:, 0], pts[:, 1]), nan=-1.0)
     for xy in pts[hs > 3.0][:ISLAND_ROCKS]:   # island-wide: the instancing load test
-        put("rock" if rng.random() < 0.5 else "rock_b", xy, rng.uniform(0, 6.3), scale=rng.uniform(0.6, 2.5), sink=0.4)
+        put("rock" if rng.random() < 0.5 else "rock_b", xy, rng.uniform(0, 6.3), scale=rng.uniform(0.6, 2.5))
     shore = shore_line(terrain, (x, y), f, s, 48, 36.0)
-    return Placement(meshes,
-                     {k: np.asarray(v, np.float32).reshape(-1, 4, 4) for k, v in inst.items()},
+    instances = {k: ground_kind(terrain, meshes, k, np.reshape(v, (-1, 4, 4))).astype(np.float32)
+                 for k, v in inst.items()}
+    hut_z = float(instances["hut"][0, 2, 3])
+    return Placement(meshes, instances,
                      {k: np.asarray(v, np.float32).reshape(-1, 4) for k, v in tint.items()},
                      (float(fire[0]), float(fire[1]), fire_z), shore, (x, y, hut_z, facing))
-

@@ -4,6 +4,11 @@ in one Placement. Each glTF primitive is a kind of its own (`gltf:FILE#K`), howe
 use the model; a file object's matrix is translate x rotate (X, then Y, then Z) x scale, and a
 model's node matrices come after it. Objects are grouped by kind in numpy: no Python loop per
 object.
+
+Heights: an object given [x, y] stands on the ground (scene/grounding.py: the lowest corner of its
+footprint, at its rotation and scale, on the terrain, sunk by its kind's embed; a glTF model's
+footprint is that of all its nodes' primitives together); one given [x, y, z] is put with its
+origin at that z, as the file says.
 """
 
 from __future__ import annotations
@@ -12,20 +17,23 @@ from pathlib import Path
 
 import numpy as np
 
-from .objects import Placement, _place, build_meshes, place_objects
+from .grounding import embed_of, ground
+from .objects import Placement, _place, build_meshes, kind_points, place_objects
 from .spec import SceneSpec
 from .textures import MATERIALS
 
 _CACHE: dict = {}
 
 
-def object_matrices(objects, terrain, sea_level: float) -> np.ndarray:
+def object_matrices(objects, terrain, sea_level: float, points=None) -> np.ndarray:
     """(N, 4, 4) world matrices (water at z = 0) of scene-file objects. A 2D position stands the
-    object on the terrain (the sea floor under water)."""
+    object on the terrain (the sea floor under water): by its footprint where `points` ({kind or
+    glTF path: (V, 3) model-space vertices}) has its mesh, else by the terrain under its origin."""
     pos = np.array([tuple(o.position[:2]) + (o.position[2] - sea_level if len(o.position) == 3 else np.nan,)
                     for o in objects], np.float64).reshape(-1, 3)
-    ground = np.nan_to_num(terrain.height_at(pos[:, 0], pos[:, 1]), nan=0.0)
-    pos[:, 2] = np.where(np.isnan(pos[:, 2]), ground, pos[:, 2])
+    on_ground = np.isnan(pos[:, 2])
+    height = np.nan_to_num(terrain.height_at(pos[:, 0], pos[:, 1]), nan=0.0)
+    pos[:, 2] = np.where(on_ground, height, pos[:, 2])
     rx, ry, rz = np.radians(np.array([o.rotation for o in objects], np.float64).reshape(-1, 3)).T
     one = np.ones_like(rx)
 
@@ -40,7 +48,19 @@ def object_matrices(objects, terrain, sea_level: float) -> np.ndarray:
     m = np.zeros((len(pos), 4, 4))
     m[:, :3, :3] = r * np.array([o.scale for o in objects], np.float64).reshape(-1, 1, 3)
     m[:, :3, 3], m[:, 3, 3] = pos, 1.0
+    source = np.array([o.kind or o.gltf for o in objects], object)
+    for name in dict.fromkeys(source[on_ground]):   # per mesh, every object of it at once
+        sel = on_ground & (source == name)
+        if points is not None and name in points:
+            m[sel] = ground(terrain, m[sel], points[name], *embed_of(name))
     return m
+
+
+def model_points(model) -> np.ndarray:
+    """(V, 3) model-space vertices of a glTF model: every primitive under every node using it."""
+    pts = [np.einsum("nij,vj->nvi", inst[:, :3, :3], p.vertices["position"].astype(np.float64))
+           + inst[:, None, :3, 3] for p, inst in zip(model.primitives, model.instances) if len(inst)]
+    return np.concatenate([q.reshape(-1, 3) for q in pts]) if pts else np.zeros((1, 3))
 
 
 def _with_slot(vertices: np.ndarray, slot: int) -> np.ndarray:
@@ -88,7 +108,9 @@ def _build(terrain, spec: SceneSpec) -> Placement:
     inst = {k: [m] if len(m) else [] for k, m in placed.instances.items()}
     tint = {k: [t] if len(t) else [] for k, t in placed.tints.items()}
     objs = spec.objects
-    world = object_matrices(objs, terrain, spec.sea_level) if objs else np.zeros((0, 4, 4))
+    points = {k: kind_points(meshes, k) for k in {o.kind for o in objs if o.kind}}
+    points |= {path: model_points(m) for path, m in models.items()}
+    world = object_matrices(objs, terrain, spec.sea_level, points) if objs else np.zeros((0, 4, 4))
     colour = np.array([(*o.tint, 1.0) for o in objs], np.float64).reshape(-1, 4)
     # per kind (built-in or glTF primitive), not per object: every object of it at once
     source = np.array([o.kind or o.gltf for o in objs], object)
