@@ -362,7 +362,8 @@ def _place(terrain, meshes: ObjectMeshes | None = None) -> Placement:
         xy = np.array([x, y]) + s * (w / 2 + 0.6 + 0.65 * (k % 3)) + f * (0.7 * (k // 3) - 0.4)
         put("barrel", xy, rng.uniform(0, 2 * np.pi), colour=(1.0, 0.9 + 0.2 * rng.random(), 1.0))
     put("crate", np.array([x, y]) + s * (w / 2 + 1.2) - f * 1.4, facing + 0.3)
-    put("container", np.array([x, y]) - s * (w / 2 + 7.0) - f * 1.0, facing + 0.12)
+    # the container lies along the shore: on the steep sand its footprint then drops 1.9 m, not 3.1 m
+    put("container", np.array([x, y]) - s * (w / 2 + 7.0) - f * 1.0, facing + 0.12 + math.pi / 2)
     put("crate", np.array([x, y]) - s * (w / 2 + 3.2) + f * 1.5, facing - 0.5)
     fire = np.array([x, y]) + f * 3.5 + s * 3.5
     for k in range(8):   # campfire ring
