@@ -52,37 +52,67 @@ def _finite(v) -> bool:
 
 @dataclass
 class Settings:
+    """Everything that decides one frame: size, scene, sun, camera, effects, quality and pass
+    parameters. Every field has the same meaning (and, where it has one, the same name) as the
+    `atoll render` option: `Settings(width=640, height=360, preset="low", day=30,
+    set={"bloom": {"threshold": 1.2}})`. The three options whose older field names differ are
+    accepted under both names: `preset` / `quality`, `day` / `day_of_year`, `set` / `params`.
+    `validate()` refuses absurd values with one line; `Settings.from_scene(FILE)` reads a scene file.
+    """
+
     width: int = 1280
+    """Output width in pixels, 1..8192 (`--width`)."""
     height: int = 720
+    """Output height in pixels, 1..8192 (`--height`)."""
     seed: int = 1
+    """Seed of the procedural island (`--seed`): the same seed gives the same island."""
     time: str = "17:00"
+    """Local solar time "HH:MM" (`--time`): the sun's (or moon's) position."""
     latitude: float = 12.0
+    """Degrees north, -90..90 (`--latitude`)."""
     day_of_year: int = 172
-    camera: str | None = None            # a preset name; default "overview"
+    """Day of the year 1..366 (`--day`; also `Settings(day=...)` and `.day`)."""
+    camera: str | None = None
+    """A camera preset (`--camera`): overview (the default), beach, summit, sea, or a scene file's."""
     eye: tuple[float, float, float] | None = None
+    """Camera position (X, Y, Z) in metres, Z up, sea level 0; with `look_at` (`--eye`)."""
     look_at: tuple[float, float, float] | None = None
+    """The point the camera looks at (X, Y, Z) in metres (`--look-at`)."""
     disable: tuple[str, ...] = ()
+    """Names of passes to switch off (`--disable`; `atoll passes` lists them)."""
     exposure: float = 1.0
-    seconds: float = 0.0                 # animation time (waves, wind, clouds)
-    # Seconds since the previous frame of a sequence, for eye adaptation (passes/luminance): the
-    # adapted luminance moves toward this frame's average by 1 - exp(-speed dt). None: a single
-    # render, adapted at once to this frame.
+    """Exposure multiplier over the automatic exposure (`--exposure`)."""
+    seconds: float = 0.0
+    """Animation time in seconds: waves, wind, clouds (`--seconds`)."""
     dt: float | None = None
-    params: dict = field(default_factory=dict)  # {pass: {parameter: value}} over the passes' defaults
-    quality: str | None = None           # frame/presets.py; None: medium on lavapipe, very_high on a GPU
-    # Camera effects (passes/motion_blur): last frame's eye (looking at the same point: a pan), or
-    # the camera's velocity in m/s over dt (else the motion-blur frame time; same orientation).
-    # Sequences (dt set) use the last camera the pass saw.
+    """Seconds since the previous frame of a sequence, for eye adaptation (passes/luminance): the
+    adapted luminance moves toward this frame's average by 1 - exp(-speed dt). None: a single
+    render, adapted at once to this frame."""
+    params: dict = field(default_factory=dict)
+    """Pass parameters over the passes' defaults, {pass: {parameter: value}} (`--set PASS.KEY=VALUE`;
+    also `Settings(set=...)` and `.set`)."""
+    quality: str | None = None
+    """Quality preset low, medium, high or very_high (`--preset`; also `Settings(preset=...)` and
+    `.preset`); None: medium on the software adapter, very_high on a GPU (frame/presets.py)."""
     camera_from: tuple[float, float, float] | None = None
+    """Last frame's eye (looking at the same point: a pan), for motion blur (`--camera-from`).
+    Sequences (dt set) use the last camera the pass saw."""
     camera_velocity: tuple[float, float, float] | None = None
-    snow: float = 0.0                    # snow amount 0..10 (shaders/snow.wgsl), frame-wide
-    frozen_sea: bool = False             # the sea as ice (shaders/snow.wgsl)
-    weapon: bool = False                 # the first-person weapon (passes/weapon), --weapon on|off
-    fov: float | None = None             # vertical field of view in degrees (None: the camera's 60)
-    clutter: int = 0                     # distinct boulders scattered over the island (scene/clutter.py)
-    # The scene (scene/spec.py, read from a scene file by scene/scene_file.py); None: the built-in
-    # island with `seed`. Settings.from_scene applies the file's own settings under explicit ones.
+    """The camera's velocity in m/s over dt (else the motion-blur frame time; same orientation),
+    for motion blur (`--camera-velocity`)."""
+    snow: float = 0.0
+    """Snow amount 0..10 (shaders/snow.wgsl), frame-wide (`--snow`)."""
+    frozen_sea: bool = False
+    """The sea as ice (`--frozen-sea`)."""
+    weapon: bool = False
+    """The first-person weapon (passes/weapon; `--weapon on|off`)."""
+    fov: float | None = None
+    """Vertical field of view in degrees, 1..170 (None: the camera's 60)."""
+    clutter: int = 0
+    """Distinct boulders scattered over the island (scene/clutter.py; `--clutter`)."""
     scene: SceneSpec | None = None
+    """The scene (scene/spec.py, read from a scene file by scene/scene_file.py; `--scene`); None: the
+    built-in island with `seed`. Settings.from_scene applies the file's own settings under explicit ones."""
 
     @classmethod
     def from_scene(cls, scene: "str | Path | SceneSpec", **overrides) -> "Settings":
@@ -145,20 +175,81 @@ class Settings:
         return Sun(parse_time(self.time), self.latitude, self.day_of_year)
 
 
-@dataclass
-class Frame:
-    """One rendered frame: the 8-bit sRGB image and what it took."""
+# The CLI's names for three fields (the field keeps its older name; both work everywhere).
+SETTING_ALIASES = {"preset": "quality", "day": "day_of_year", "set": "params"}
+_dataclass_init = Settings.__init__
 
-    image: np.ndarray                    # (H, W, 4) uint8, sRGB
+
+def _settings_init(self, *args, **kw):
+    for alias, name in SETTING_ALIASES.items():
+        if alias in kw:   # the CLI's name wins (dataclasses.replace passes the field's old value too)
+            kw[name] = kw.pop(alias)
+    _dataclass_init(self, *args, **kw)
+
+
+def _alias_property(name: str) -> property:
+    return property(lambda self: getattr(self, name), lambda self, v: setattr(self, name, v),
+                    doc=f"The same as `{name}` (the command line's name).")
+
+
+def _install_aliases() -> None:
+    import inspect
+
+    sig = inspect.signature(_dataclass_init)
+    extra = [inspect.Parameter(a, inspect.Parameter.KEYWORD_ONLY, default=None) for a in SETTING_ALIASES]
+    _settings_init.__signature__ = sig.replace(parameters=list(sig.parameters.values()) + extra)
+    _settings_init.__doc__ = _dataclass_init.__doc__
+    Settings.__init__ = _settings_init
+    for alias, name in SETTING_ALIASES.items():
+        setattr(Settings, alias, _alias_property(name))
+
+
+_install_aliases()
+
+
+@dataclass(repr=False)
+class Frame:
+    """One rendered frame: the 8-bit sRGB image and what it took. In a notebook it shows as the
+    picture (`_repr_png_`); `save(path)` writes a PNG."""
+
+    image: np.ndarray
+    """(H, W, 4) uint8, sRGB (None when rendered with readback=False)."""
     stats: list[PassStats]
+    """Per pass: GPU and CPU ms, draw calls, triangles (graph/pass_base.PassStats)."""
     settings: Settings
+    """The settings it was rendered with."""
     camera: object
+    """The camera (scene/camera.Camera): eye, orientation, field of view, near and far."""
     scene: Scene
+    """The scene (terrain, sun, objects) it was rendered from."""
     wall_ms: float
+    """Wall time of render(), ms."""
     adapter: dict = field(default_factory=dict)
+    """The adapter: device name, backend, whether it is the software one."""
 
     def save(self, path: str | Path) -> None:
+        """Write the image (RGB) as a PNG."""
         write_png(path, self.image[..., :3])
+
+    def _repr_png_(self) -> bytes | None:
+        """The image as PNG bytes: Jupyter and IPython show a Frame as its picture."""
+        if self.image is None:
+            return None
+        import io
+
+        from PIL import Image
+
+        buf = io.BytesIO()
+        Image.fromarray(np.ascontiguousarray(self.image[..., :3])).save(buf, format="PNG")
+        return buf.getvalue()
+
+    def __repr__(self) -> str:
+        size = f"{self.settings.width}x{self.settings.height}"
+        cam = self.settings.camera or ("eye" if self.settings.eye is not None else "overview")
+        gpu = self.totals()["gpu_ms"]
+        gpu = f", GPU {gpu:.1f} ms" if gpu is not None else ""
+        return (f"<atoll.Frame {size} camera={cam} time={self.settings.time} on "
+                f"{self.adapter.get('device', '?')}: {len(self.stats)} passes, {self.wall_ms:.0f} ms wall{gpu}>")
 
     def totals(self) -> dict:
         gpu = [s.gpu_ms for s in self.stats if s.gpu_ms is not None]
@@ -168,7 +259,13 @@ class Frame:
 
 
 class Renderer:
-    """Owns the device, the scene's GPU data and the frame graph; renders frames on demand."""
+    """Owns the device, the scene's GPU data and the frame graph; renders frames on demand.
+
+        with atoll.Renderer() as r:          # close() on leaving
+            frame = r.render(atoll.Settings(width=640, height=360, camera="beach"))
+
+    adapter: "auto" (a GPU, else lavapipe), "gpu" or "cpu"; None reads ATOLL_ADAPTER.
+    """
 
     def __init__(self, adapter: str | None = None, gpu: Gpu | None = None):
         self.adapter_choice = adapter
@@ -188,6 +285,33 @@ class Renderer:
         self._clutter: int | None = None
         self._size: tuple[int, int] | None = None
         self.last: Frame | None = None
+
+    def close(self) -> None:
+        """Release the frame's textures, the scene's buffers and the device. The renderer cannot
+        render after it; closing twice is harmless."""
+        graph, self.graph, self.last = self.graph, None, None
+        ctx = getattr(self, "ctx", None)
+        if ctx is not None:
+            for tex in list(getattr(ctx, "textures", {}).values()):
+                try:
+                    tex.destroy()
+                except Exception:   # already destroyed, or the device is gone
+                    pass
+            self.ctx = None
+        gpu = getattr(self, "gpu", None)
+        if gpu is not None:
+            try:
+                gpu.device.destroy()
+            except Exception:
+                pass
+        self._closed = True
+        del graph
+
+    def __enter__(self) -> "Renderer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
     @property
     def max_size(self) -> int:
@@ -265,6 +389,8 @@ class Renderer:
                                   "render again after Renderer.reset_device()") from e
 
     def _render(self, settings: Settings | None, readback: bool, sync: bool) -> Frame:
+        if getattr(self, "_closed", False):
+            raise UsageError("this Renderer was closed: make a new one")
         s = settings or Settings()
         t0 = time.perf_counter()
         scene, camera = self._prepare(s)
@@ -403,6 +529,9 @@ def run_passes(renderer: Renderer, passes: list, inputs: dict, settings: Setting
 
 
 def render(settings: Settings | None = None, adapter: str | None = None, **kw) -> Frame:
-    """Render one frame with a fresh renderer: `render(width=640, height=360, camera="beach")`."""
+    """Render one frame with a fresh renderer: `atoll.render(width=640, height=360, camera="beach")`
+    (keyword arguments are Settings fields, over `settings`). For several frames keep a Renderer:
+    the island and the pipelines are built once."""
     s = replace(settings or Settings(), **kw)
-    return Renderer(adapter).render(s)
+    with Renderer(adapter) as r:
+        return r.render(s)
