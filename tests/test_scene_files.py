@@ -125,7 +125,8 @@ def test_plane_heightmap_formats(renderer, tmp_path, fmt):
 
 @pytest.mark.parametrize("make, key, why", [
     (lambda d: None, "missing.png", "no such file"),
-    (lambda d: Image.fromarray(np.zeros((8, 8), np.uint8)).save(d / "m.png"), "m.png", "not a 16-bit"),
+    (lambda d: (d / "m.png").write_bytes(b"\x89PNG not really"), "m.png", "not a readable PNG"),
+    (lambda d: (d / "m.tif").write_bytes(b"II*\0 not really"), "m.tif", "TIFF"),
     (lambda d: np.save(d / "m.npy", np.array([[0.0, np.nan], [0.5, 1.0]])), "m.npy", "NaN"),
     (lambda d: np.zeros(10, "<u2").tofile(d / "m.raw"), "m.raw", "20 bytes, expected 4 x 4 x 2 = 32"),
 ])

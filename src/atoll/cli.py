@@ -322,6 +322,9 @@ COMMANDS["view"] = cmd_view
 
 
 def main(argv: list[str] | None = None) -> int:
+    from .notes import print_notes_to_stderr
+
+    print_notes_to_stderr()
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

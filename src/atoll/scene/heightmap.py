@@ -1,4 +1,6 @@
-"""Heightmaps from files: 16-bit PNG, .npy, or .raw, resampled onto the renderer's terrain grid.
+"""Heightmaps from files: PNG (16-bit greyscale; 8-bit greyscale, RGB or RGBA by luminance or a
+named channel), GeoTIFF (scene/heightmap_formats.py), .npy, or .raw, resampled onto the
+renderer's terrain grid.
 
 Heights are `low + value / max * (high - low)` metres, where max is the format's full scale
 (65535 for 16-bit PNGs and integer arrays; for float arrays the values are taken as 0..1).
@@ -29,8 +31,9 @@ def _fail(path, why: str):
 
 
 def read_values(path: str | Path, width: int | None = None, height: int | None = None,
-                dtype: str | None = None) -> np.ndarray:
-    """The map as float64 in 0..1, (rows, columns), row 0 north. Bad files raise UsageError."""
+                dtype: str | None = None, channel: str | None = None) -> np.ndarray:
+    """The map as float64 in 0..1, (rows, columns), row 0 north. Bad files raise UsageError.
+    channel: for 8-bit colour PNGs, "luminance" (the default) or one of "r", "g", "b", "a"."""
     p = Path(path)
     if not p.is_file():
         _fail(path, "no such file")
@@ -42,8 +45,10 @@ def read_values(path: str | Path, width: int | None = None, height: int | None =
             with Image.open(p) as im:   # lazy: the header's size is checked before the pixels are read
                 mode = im.mode
                 _check_size(path, im.size[::-1])
-                if mode not in ("I;16", "I;16B", "I;16L", "I"):
-                    _fail(path, f"not a 16-bit greyscale PNG (mode {mode})")
+                if mode not in ("I;16", "I;16B", "I;16L", "I"):   # 8-bit grey / RGB(A): heightmap_formats
+                    from .heightmap_formats import png_8bit
+
+                    return _checked_2d(path, png_8bit(im, path, channel, lambda why: _fail(path, why)))
                 a = np.asarray(im).astype(np.float64)
         except UsageError:
             raise
@@ -52,6 +57,10 @@ def read_values(path: str | Path, width: int | None = None, height: int | None =
         if mode == "I" and (a.min() < 0 or a.max() > 65535):
             _fail(path, "not a 16-bit greyscale PNG (values outside 0..65535)")
         v = a / 65535.0
+    elif ext in (".tif", ".tiff"):
+        from .heightmap_formats import tiff
+
+        v = tiff(p, path, lambda why: _fail(path, why))
     elif ext == ".npy":
         v = _scaled(path, _npy(p, path))
     elif ext == ".raw":
@@ -65,7 +74,11 @@ def read_values(path: str | Path, width: int | None = None, height: int | None =
         _check_size(path, (height, width))
         v = _scaled(path, np.fromfile(p, dtype=dt.newbyteorder("<")).reshape(height, width))
     else:
-        _fail(path, f"unknown format {ext or '(no extension)'!r} (expected .png, .npy or .raw)")
+        _fail(path, f"unknown format {ext or '(no extension)'!r} (expected .png, .tif, .npy or .raw)")
+    return _checked_2d(path, v)
+
+
+def _checked_2d(path, v: np.ndarray) -> np.ndarray:
     if v.ndim != 2 or min(v.shape) < 2:
         _fail(path, f"shape {v.shape}: expected a 2D map of at least 2 x 2 samples")
     return v
@@ -110,6 +123,10 @@ def _scaled(path, a: np.ndarray) -> np.ndarray:
         _fail(path, f"shape {a.shape}: expected a 2D map of at least 2 x 2 samples")
     if a.dtype.kind == "i" and a.size and a.min() < 0:
         _fail(path, f"negative values ({a.min()}): expected 0 (low) up to the dtype's maximum (high)")
+    if a.dtype.kind in "ui" and a.dtype.itemsize == 1:
+        from ..notes import note
+
+        note(f"heightmap {path}: 8-bit values: 256 height levels, steps of 1/255 of height_range")
     if a.dtype.kind in "ui":
         return a.astype(np.float64) / (255.0 if a.dtype.itemsize == 1 else 65535.0 if a.dtype.itemsize == 2
                                        else float(np.iinfo(a.dtype).max))

@@ -42,7 +42,7 @@ def terrain_for(spec: TerrainSpec, seed: int, sea_level: float = 0.0) -> Terrain
         return build_terrain(h - np.float32(sea_level), 1.0, seed, marks)
     from .heightmap import heightmap_grid, read_values
 
-    values = read_values(spec.heightmap, spec.raw_width, spec.raw_height, spec.raw_dtype)
+    values = read_values(spec.heightmap, spec.raw_width, spec.raw_height, spec.raw_dtype, spec.channel)
     h, spacing = heightmap_grid(values, spec.size_m, *spec.height_range)
     return build_terrain(h - np.float32(sea_level), spacing, seed)
 

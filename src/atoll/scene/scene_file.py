@@ -172,7 +172,8 @@ SCHEMA = {
     "terrain": {
         "seed": _int(0, 2**32 - 1, "a whole number 0..4294967295"),
         "size_m": POSITIVE,
-        "heightmap": _str("a file name (.png, .npy or .raw)"),
+        "heightmap": _str("a file name (.png, .tif, .npy or .raw)"),
+        "channel": _str("luminance, r, g, b or a", ("luminance", "r", "g", "b", "a")),
         "height_range": _vec(2, "[low, high] in metres"),
         "raw_width": _int(2, MAX_SIDE, f"a width in samples (2..{MAX_SIDE})"),
         "raw_height": _int(2, MAX_SIDE, f"a height in samples (2..{MAX_SIDE})"),
@@ -293,8 +294,8 @@ def parse(text: str, path: Path) -> S.SceneSpec:
         t["heightmap"] = r.file(t["heightmap"], ("terrain", "heightmap"))
         st = Path(t["heightmap"]).stat()
         t["stamp"] = (st.st_mtime_ns, st.st_size)
-    elif any(k in t for k in ("height_range", "raw_width", "raw_height", "raw_dtype")):
-        r.fail(("terrain", next(k for k in t if k.startswith(("height_", "raw_")))), "only with a heightmap")
+    elif any(k in t for k in ("height_range", "raw_width", "raw_height", "raw_dtype", "channel")):
+        r.fail(("terrain", next(k for k in t if k.startswith(("height_", "raw_", "channel")))), "only with a heightmap")
     if "height_range" in t and not t["height_range"][0] < t["height_range"][1]:
         r.fail(("terrain", "height_range"), f"expected [low, high] with low < high, got {list(t['height_range'])}")
     terrain = S.TerrainSpec(**t)
@@ -304,7 +305,7 @@ def parse(text: str, path: Path) -> S.SceneSpec:
         from .heightmap import read_values
 
         try:
-            read_values(terrain.heightmap, terrain.raw_width, terrain.raw_height, terrain.raw_dtype)
+            read_values(terrain.heightmap, terrain.raw_width, terrain.raw_height, terrain.raw_dtype, terrain.channel)
         except UsageError as e:
             r.fail(("terrain", "heightmap"), str(e))
 

@@ -24,6 +24,7 @@ class TerrainSpec:
     raw_width: int | None = None              # .raw maps only
     raw_height: int | None = None
     raw_dtype: str = "uint16"
+    channel: str | None = None                # 8-bit colour PNGs: "luminance" (default), "r", "g", "b", "a"
     stamp: tuple = ()                         # the map file's (mtime_ns, size): an edited map is a new terrain
 
 
