@@ -41,14 +41,16 @@ def _png(colour) -> bytes:
 
 
 def write_mesh_gltf(path: Path, pos, nrm, uv, idx, *, nodes=None, texture=True,
-                    base_colour=(1.0, 1.0, 1.0, 1.0), metallic=0.0, roughness=0.9) -> Path:
+                    base_colour=(1.0, 1.0, 1.0, 1.0), metallic=0.0, roughness=0.9, png: bytes | None = None,
+                    edit=None) -> Path:
     """A .glb or .gltf (by suffix) of one mesh; nodes: list of dicts (translation, scale,
-    rotation, children, mesh) else one node with the mesh."""
+    rotation, children, mesh) else one node with the mesh. png: the texture's bytes (else an
+    orange-red checker); edit(g, blob) -> blob: changes the document (extensions...) before saving."""
     arrays = {"POSITION": (pos, "VEC3"), "NORMAL": (nrm, "VEC3"), "TEXCOORD_0": (uv, "VEC2")}
     arrays = {k: v for k, v in arrays.items() if v[0] is not None}   # nrm=None: no normals
     blobs = [a.tobytes() for a, _ in arrays.values()] + [idx.tobytes()]
     if texture:
-        blobs.append(_png((200, 60, 30)))
+        blobs.append(png or _png((200, 60, 30)))
     views, offset = [], 0
     for b in blobs:
         views.append(pygltflib.BufferView(buffer=0, byteOffset=offset, byteLength=len(b)))
@@ -77,6 +79,8 @@ def write_mesh_gltf(path: Path, pos, nrm, uv, idx, *, nodes=None, texture=True,
     g.nodes = [pygltflib.Node(**n) for n in nodes]
     children = {c for n in nodes for c in n.get("children", [])}
     g.scenes = [pygltflib.Scene(nodes=[i for i in range(len(nodes)) if i not in children])]
+    if edit is not None:
+        data = edit(g, data)
     g.buffers = [pygltflib.Buffer(byteLength=len(data))]
     g.set_binary_blob(data)
     if path.suffix == ".glb":

@@ -45,7 +45,7 @@ OBJECT_VERTEX_LAYOUT = {
         {"format": "float32", "offset": OBJECT_VERTEX.fields["material"][1], "shader_location": 4},
     ],
 }
-INSTANCE_FLOATS = 20   # mat4 + tint
+INSTANCE_FLOATS = 24   # mat4 + tint + emissive (rgb, w: 1 = unlit; shaders/objects_geometry.wgsl)
 RECORD_BYTES = 20      # one indexed indirect draw: 5 x u32
 
 
@@ -108,7 +108,7 @@ def instance_data(placement: Placement, clutter: Clutter | None = None, index_ba
     draw record of its own, with its world bounding sphere for culling. The clutter's objects
     follow the placement's, their vertices from `vertex_base` and their shared index template
     from `index_base` in the merged buffers."""
-    mats, tints, recs, local_r = [], [], [], []
+    mats, tints, recs, local_r, glow = [], [], [], [], []
     meshes = placement.meshes
     for kind, m in placement.instances.items():
         if not len(m):
@@ -117,11 +117,13 @@ def instance_data(placement: Placement, clutter: Clutter | None = None, index_ba
         used = np.unique(meshes.indices[fi:fi + ic]) + bv
         mats.append(m)
         tints.append(placement.tints[kind])
+        glow.append(getattr(placement, "emissive", {}).get(kind, np.zeros((len(m), 4), np.float32)))
         recs.append(np.tile(np.array([ic, 1, fi, bv], np.int64), (len(m), 1)))
         local_r.append(np.full(len(m), np.linalg.norm(meshes.vertices["position"][used], axis=1).max()))
     if clutter is not None and clutter.count:
         mats.append(clutter.matrices)
         tints.append(clutter.tints)
+        glow.append(np.zeros((clutter.count, 4), np.float32))
         bv = vertex_base + clutter.vertex_count * np.arange(clutter.count)
         recs.append(np.column_stack([np.full(clutter.count, len(clutter.indices)), np.ones(clutter.count),
                                      np.full(clutter.count, index_base), bv]))
@@ -132,7 +134,8 @@ def instance_data(placement: Placement, clutter: Clutter | None = None, index_ba
     n = len(mats)
     rows = np.zeros((n, INSTANCE_FLOATS), np.float32)
     rows[:, :16] = mats.transpose(0, 2, 1).reshape(n, 16)   # WGSL mat4x4f is column-major
-    rows[:, 16:] = np.concatenate(tints)
+    rows[:, 16:20] = np.concatenate(tints)
+    rows[:, 20:24] = np.concatenate(glow)
     rec = np.concatenate(recs)
     records = np.column_stack([rec, np.arange(n)]).astype(np.uint32)   # first_instance = the object's row
     scale = np.linalg.norm(mats[:, :3, :3], axis=1).max(axis=1)       # the largest column: max axis scale

@@ -18,6 +18,12 @@ fn fs_main(in: ObjectOut) -> @location(0) vec4f {
     let shadow = textureLoad(shadow_mask, px, 0);
     let a = textureLoad(ao, px, 0);
     let tint = instances[in.instance].tint.rgb;
-    let c = shade_object(in.world, in.normal, in.tangent, in.uv, in.material, tint, shadow, min(a.r, a.g), point_lights);
-    return vec4f(c, 1.0);
+    let e = instances[in.instance].emissive;
+    var c: vec3f;
+    if (e.w > 0.5) {   // KHR_materials_unlit: the base colour as is, in the frame's light level
+        c = object_albedo(in.uv, in.material, tint) * emission_white();
+    } else {
+        c = shade_object(in.world, in.normal, in.tangent, in.uv, in.material, tint, shadow, min(a.r, a.g), point_lights);
+    }
+    return vec4f(c + e.rgb * emission_white(), 1.0);
 }

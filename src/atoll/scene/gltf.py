@@ -13,6 +13,9 @@ Read with pygltflib; the vertex data comes out of the accessors with numpy (no p
   albedo: it becomes an extra layer of the objects' albedo array (scene/textures.py
   add_albedo_layers, resized to the array's 256 x 256, mipped, BC1), sampled at TEXCOORD_0;
   specular, gloss and normal map stay the atoll material's.
+- Extensions (scene/gltf_ext.py): KHR_texture_transform, emissive with
+  KHR_materials_emissive_strength, KHR_materials_unlit, KHR_draco_mesh_compression (DracoPy),
+  KHR_mesh_quantization; sparse accessors.
 Malformed, truncated or unsupported files raise UsageError with one line naming the file.
 """
 
@@ -50,6 +53,7 @@ class Primitive:
     material: str                 # the atoll material it maps to
     texture: np.ndarray | None = None   # baseColorTexture (h, w, 3) uint8 sRGB
     texture_id: int | None = None       # its image index in the file (primitives may share one)
+    emissive: tuple = (0.0, 0.0, 0.0, 0.0)   # emitted (r, g, b) x strength, and 1 when unlit (gltf_ext)
 
 
 @dataclass
@@ -117,8 +121,9 @@ def _read(path: Path) -> GltfModel:
         raise _Bad("no JSON chunk")
     if not str(getattr(g.asset, "version", "2.0") or "2.0").startswith("2"):
         raise _Bad(f"glTF version {g.asset.version}: only 2.0 is supported")
-    if g.extensionsRequired:   # e.g. Draco or meshopt compression: the accessors cannot be read
-        raise _Bad(f"needs glTF extensions {', '.join(g.extensionsRequired)} (not supported)")
+    from .gltf_ext import check_required
+
+    check_required(g, _Bad)   # e.g. meshopt compression: the accessors cannot be read
     buffers = [_buffer(g, b, path) for b in g.buffers]
     reader = _Accessors(g, buffers)
 
@@ -183,8 +188,6 @@ class _Accessors:
         if index is None or not 0 <= index < len(self.g.accessors):
             raise _Bad(f"accessor {index} does not exist")
         a = self.g.accessors[index]
-        if a.sparse is not None:
-            raise _Bad(f"accessor {index} is sparse (not supported)")
         if a.componentType not in _COMPONENT or a.type not in _WIDTH:
             raise _Bad(f"accessor {index}: unsupported component type {a.componentType} / {a.type}")
         dt, width = np.dtype(_COMPONENT[a.componentType]).newbyteorder("<"), _WIDTH[a.type]
@@ -194,7 +197,7 @@ class _Accessors:
             if a.count * width > MAX_ELEMENTS:
                 raise _Bad(f"accessor {index}: {a.count} x {width} zeros (no bufferView), more than the "
                            f"{MAX_ELEMENTS} supported")
-            return np.zeros((a.count, width), np.float32)
+            return self._sparse(index, a, np.zeros((a.count, width), np.float32), dt, width)
         buf, start, stride = self.view_bytes(a.bufferView)
         start += a.byteOffset or 0
         elem = dt.itemsize * width
@@ -210,20 +213,31 @@ class _Accessors:
         else:   # interleaved: take each element's bytes out of its stride
             rows = np.lib.stride_tricks.as_strided(raw, (a.count, elem), (stride, 1))
             out = np.ascontiguousarray(rows).view(dt).reshape(a.count, width)
+        out = self._sparse(index, a, out, dt, width)
         if a.normalized and dt.kind in "iu":
             out = np.maximum(out / float(np.iinfo(dt).max), -1.0)
         return out
+
+    def _sparse(self, index, a, out, dt, width):
+        if a.sparse is None:
+            return out
+        from .gltf_ext import apply_sparse
+
+        return apply_sparse(self, index, a, out, dt, width, _Bad)
 
 
 def _whole(v) -> bool:
     return isinstance(v, int) and not isinstance(v, bool) and v >= 0
 
 
-def _attribute(reader, prim, name: str, width: int, count: int | None = None):
-    index = getattr(prim.attributes, name, None)
-    if index is None:
-        return None
-    a = reader.read(index)
+def _attribute(reader, prim, name: str, width: int, count: int | None = None, draco: dict | None = None):
+    if draco is not None and name in draco:   # a Draco-compressed primitive's decoded attribute
+        a = draco[name]
+    else:
+        index = getattr(prim.attributes, name, None)
+        if index is None:
+            return None
+        a = reader.read(index)
     if a.shape[1] != width or (count is not None and len(a) != count):
         raise _Bad(f"attribute {name} has shape {a.shape}, expected ({count}, {width})")
     out = a.astype(np.float64)
@@ -235,11 +249,16 @@ def _attribute(reader, prim, name: str, width: int, count: int | None = None):
 def _primitive(reader, prim, path: Path) -> Primitive:
     from .objects import OBJECT_VERTEX, MAT, smooth_normals, uv_tangents
 
-    pos = _attribute(reader, prim, "POSITION", 3)
+    from .gltf_ext import draco_arrays, texture_uv
+
+    draco = draco_arrays(reader, prim, _Bad)
+    pos = _attribute(reader, prim, "POSITION", 3, draco=draco)
     if pos is None:
         raise _Bad("a primitive has no POSITION")
     n = len(pos)
-    if prim.indices is not None:
+    if draco is not None:
+        idx = draco["indices"]
+    elif prim.indices is not None:
         idx = reader.read(prim.indices).reshape(-1)
         if idx.dtype.kind not in "u":
             raise _Bad("indices must be unsigned integers")
@@ -249,7 +268,7 @@ def _primitive(reader, prim, path: Path) -> Primitive:
     idx = idx[: len(idx) // 3 * 3]
     if len(idx) and int(idx.max()) >= n:
         raise _Bad(f"an index ({int(idx.max())}) points past the {n} vertices")
-    nrm = _attribute(reader, prim, "NORMAL", 3, n)
+    nrm = _attribute(reader, prim, "NORMAL", 3, n, draco)
     if nrm is None:
         nrm = smooth_normals(pos, idx)
     bad = np.linalg.norm(nrm, axis=1) < 1e-12
@@ -258,25 +277,32 @@ def _primitive(reader, prim, path: Path) -> Primitive:
         nrm[bad] = smooth_normals(pos, idx)[bad]
         nrm[np.linalg.norm(nrm, axis=1) < 1e-12] = (0.0, 1.0, 0.0)
     nrm = nrm / np.linalg.norm(nrm, axis=1, keepdims=True)
-    uv = _attribute(reader, prim, "TEXCOORD_0", 2, n)
+    uv = _attribute(reader, prim, "TEXCOORD_0", 2, n, draco)
     uv = np.zeros((n, 2)) if uv is None else uv
-    tan = _attribute(reader, prim, "TANGENT", 4, n)
+    material, tint, image, extras = _material(reader, prim.material, path)
+    uv = texture_uv(reader, prim, extras["texture_info"], uv, lambda name: _attribute(reader, prim, name, 2, n, draco))
+    tan = _attribute(reader, prim, "TANGENT", 4, n, draco)
     if tan is None:
         tan = uv_tangents(pos, nrm, uv, idx)
-    material, tint, image = _material(reader, prim.material, path)
     v = np.zeros(n, OBJECT_VERTEX)
     v["position"], v["normal"], v["uv"], v["tangent"] = pos, nrm, uv, tan
     v["material"] = MAT[material]
-    return Primitive(v, idx, tint, material, *(image or (None, None)))
+    return Primitive(v, idx, tint, material, *(image or (None, None)),
+                     emissive=(*extras["emissive"], 1.0 if extras["unlit"] else 0.0))
 
 
-def _material(reader, index, path: Path) -> tuple[str, tuple, tuple | None]:
-    """(nearest atoll material, tint, (base-colour texture, image index) or None)."""
+def _material(reader, index, path: Path) -> tuple[str, tuple, tuple | None, dict]:
+    """(nearest atoll material, tint, (base-colour texture, image index) or None, extras: emissive,
+    unlit, texture_info (gltf_ext.material_extras))."""
+    from .gltf_ext import material_extras
+
     g = reader.g
     if index is None:   # glTF's default material: white, metallic 1, rough 1
-        return min(MATERIALS, key=lambda m: math.dist(MATERIAL_PBR[m], (1.0, 1.0))), (1.0, 1.0, 1.0, 1.0), None
+        return (min(MATERIALS, key=lambda m: math.dist(MATERIAL_PBR[m], (1.0, 1.0))), (1.0, 1.0, 1.0, 1.0), None,
+                dict(material_extras(None), texture_info=None))
     if not 0 <= index < len(g.materials):
         raise _Bad(f"material {index} does not exist")
+    extras = dict(material_extras(g.materials[index]), texture_info=None)
     pbr = g.materials[index].pbrMetallicRoughness
     metal = 1.0 if pbr is None or pbr.metallicFactor is None else float(pbr.metallicFactor)
     rough = 1.0 if pbr is None or pbr.roughnessFactor is None else float(pbr.roughnessFactor)
@@ -284,8 +310,9 @@ def _material(reader, index, path: Path) -> tuple[str, tuple, tuple | None]:
     image = None
     if pbr is not None and pbr.baseColorTexture is not None:
         image = _texture(reader, pbr.baseColorTexture.index, path)
+        extras["texture_info"] = pbr.baseColorTexture
     name = min(MATERIALS, key=lambda m: math.dist(MATERIAL_PBR[m], (metal, rough)))
-    return name, tuple(float(x) for x in tint), image
+    return name, tuple(float(x) for x in tint), image, extras
 
 
 def _texture(reader, tex_index, path: Path) -> tuple[np.ndarray, int]:

@@ -258,6 +258,7 @@ class Placement:
     shore_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     hut: tuple = (0.0, 0.0, 0.0, 0.0)
     albedo_layers: list = field(default_factory=list)   # extra albedo images (glTF textures), by slot - 1
+    emissive: dict = field(default_factory=dict)    # kind -> (N, 4) float32: emitted rgb, 1 = unlit (glTF)
 
     def count(self) -> int:
         return sum(len(m) for m in self.instances.values())

@@ -199,6 +199,7 @@ SCHEMA = {
         "rotation": _vec3_or_number("degrees about Z, or [x, y, z] degrees", lambda a: (0.0, 0.0, a)),
         "scale": _vec3_or_number("a scale, or [x, y, z] scales", lambda k: (k, k, k)),
         "tint": COLOUR,
+        "fit": _float(1e-4, 1e5, "a size in metres (the model's largest side)"),
     }],
     "lights": [{
         "position": _vec(3, "[x, y, z] in metres"),
@@ -320,9 +321,19 @@ def parse(text: str, path: Path) -> S.SceneSpec:
             from .gltf import load_gltf
 
             try:
-                load_gltf(o["gltf"])
+                model = load_gltf(o["gltf"])
             except UsageError as e:
                 r.fail(("objects", i, "gltf"), str(e))
+            if "fit" in o:   # scale the model so its largest side is `fit` metres (times any scale)
+                from .gltf_ext import model_extent
+
+                extent = model_extent(model)
+                if not extent > 0:
+                    r.fail(("objects", i, "fit"), "the model has no extent to fit")
+                k = o.pop("fit") / extent
+                o["scale"] = tuple(float(v) * k for v in o.get("scale", (1.0, 1.0, 1.0)))
+        elif "fit" in o:
+            r.fail(("objects", i, "fit"), "only with gltf = \"...\" (a built-in kind has its own size)")
         objects.append(S.ObjectSpec(**o))
     lights = []
     for i, li in enumerate(d.get("lights", [])):

@@ -85,6 +85,8 @@ def _build(terrain, spec: SceneSpec) -> Placement:
     else:
         placed = Placement(meshes, campfire=None)
     placed.albedo_layers = list(textured.values())
+    glow = {gltf_kind(path, k): np.asarray(p.emissive, np.float32) for path, m in models.items()
+            for k, p in enumerate(m.primitives) if any(p.emissive)}
     inst = {k: [m] if len(m) else [] for k, m in placed.instances.items()}
     tint = {k: [t] if len(t) else [] for k, t in placed.tints.items()}
     objs = spec.objects
@@ -106,4 +108,5 @@ def _build(terrain, spec: SceneSpec) -> Placement:
             tint.setdefault(kind, []).append(np.asarray(colours, np.float32).reshape(-1, 4))
     placed.instances = {k: np.concatenate(v) if v else np.zeros((0, 4, 4), np.float32) for k, v in inst.items()}
     placed.tints = {k: np.concatenate(v) if v else np.zeros((0, 4), np.float32) for k, v in tint.items()}
+    placed.emissive = {k: np.broadcast_to(e, (len(placed.instances.get(k, ())), 4)).copy() for k, e in glow.items()}
     return placed

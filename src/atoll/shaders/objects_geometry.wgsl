@@ -14,6 +14,7 @@ struct ObjectVertex {
 struct Instance {
     model: mat4x4f,                  // rotation x uniform scale, translation
     tint: vec4f,
+    emissive: vec4f,                 // emitted rgb (glTF emissive x strength), w: 1 = unlit (scene/gltf_ext.py)
 }
 
 @group({{INSTANCE_GROUP}}) @binding({{INSTANCE_BINDING}}) var<storage, read> instances: array<Instance>;

@@ -31,6 +31,22 @@ fn specular_term(metal: bool, n: vec3f, v: vec3f, l: vec3f, m: f32, f0: vec3f, g
     return f0 * (e + 8.0) / 8.0 * pow(nh, e) * nl;   // (e+8)/(8 pi) x pi
 }
 
+// The albedo of a material slot at uv (see shade_object), times the tint: what an unlit glTF shows.
+fn object_albedo(uv: vec2f, material: u32, tint: vec3f) -> vec3f {
+    let slot = i32(material / {{MATERIAL_COUNT}}u);
+    let layer = i32(material % {{MATERIAL_COUNT}}u);
+    let albedo_layer = select(layer, {{MATERIAL_COUNT}} + slot - 1, slot > 0);
+    return textureSample(albedo_tex, material_sampler, uv, albedo_layer).rgb * tint;
+}
+
+// Unlit and emissive surfaces (glTF): colour 1 is the radiance of a white matte surface facing a
+// sun 60 degrees high under this frame's sky, so they read as their colour at the frame's
+// exposure; a floor keeps a lit sign visible at night.
+fn emission_white() -> f32 {
+    let luma = vec3f(0.2126, 0.7152, 0.0722);
+    return max(dot(frame.sun_color.rgb, luma) * 0.866 + dot(frame.ambient.rgb, luma), 0.05);
+}
+
 // Radiance leaving a surface point toward the camera. shadow: R sun, G/B/A lamps (1 = lit).
 fn shade_object(world: vec3f, geo_n: vec3f, tangent: vec4f, uv: vec2f, material: u32, tint: vec3f,
                 shadow: vec4f, occlusion: f32, lights: PointLights) -> vec3f {
