@@ -215,7 +215,7 @@ class Frame:
     image: np.ndarray
     """(H, W, 4) uint8, sRGB (None when rendered with readback=False)."""
     stats: list[PassStats]
-    """Per pass: GPU and CPU ms, draw calls, triangles (graph/pass_base.PassStats)."""
+    """Per pass: GPU and CPU ms, draw calls, triangles (graph/graph.py PassStats)."""
     settings: Settings
     """The settings it was rendered with."""
     camera: object

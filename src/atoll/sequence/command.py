@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import math
 import sys
 from pathlib import Path
@@ -14,8 +15,10 @@ def add_parser(sub, add_frame_options) -> None:
     p = sub.add_parser("sequence", help="render a camera path to numbered PNGs (and a video), resumable, on Ray")
     p.add_argument("--path", required=True, metavar="FILE", help="camera path file (TOML [[keyframe]] tables)")
     p.add_argument("--out", required=True, metavar="DIR", help="folder for frame_00000.png ... (existing frames are kept)")
-    p.add_argument("--frames", default="0:", metavar="A:B",
-                   help="frames A to B-1 at times frame / fps (default 0: to the path's end)")
+    p.add_argument("--range", dest="frames", default="0:", metavar="A:B",
+                   help="render frames A to B-1 at times frame / fps (default 0: to the path's end)")
+    # the older name of --range (--frames N is a count in view and bench)
+    p.add_argument("--frames", dest="frames", default="0:", help=argparse.SUPPRESS)
     p.add_argument("--fps", type=float, default=24.0, help="frames per second (default 24)")
     p.add_argument("--video", default=None, metavar="OUT.mp4", help="also encode the frames into an H.264 mp4")
     p.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",

@@ -51,19 +51,19 @@ class Run:
 
 
 def parse_frames(text: str, fps: float, path: CameraPath) -> range:
-    """--frames A:B: frames A..B-1 (B exclusive, as in Python); `A:` runs to the path's end."""
+    """--range A:B: frames A..B-1 (B exclusive, as in Python); `A:` runs to the path's end."""
     m = re.fullmatch(r"\s*(\d+)\s*:\s*(\d*)\s*", text or "")
     if not m:
-        raise UsageError(f"--frames {text!r}: expected A:B (frames A to B-1, e.g. 0:48) or A: (to the path's end)")
+        raise UsageError(f"--range {text!r}: expected A:B (frames A to B-1, e.g. 0:48) or A: (to the path's end)")
     last_on_path = int(np.floor(path.end * fps + 1e-6))
     a = int(m.group(1))
     b = int(m.group(2)) if m.group(2) else last_on_path + 1
     if b <= a:
-        raise UsageError(f"--frames {text!r}: B must be greater than A (B is exclusive)")
+        raise UsageError(f"--range {text!r}: B must be greater than A (B is exclusive)")
     if a / fps < path.start - 1e-9:
-        raise UsageError(f"--frames {text!r}: frame {a} at {a / fps:g} s is before the path starts ({path.start:g} s)")
+        raise UsageError(f"--range {text!r}: frame {a} at {a / fps:g} s is before the path starts ({path.start:g} s)")
     if b - 1 > last_on_path:
-        raise UsageError(f"--frames {text!r}: frame {b - 1} at {(b - 1) / fps:g} s is past the path's end "
+        raise UsageError(f"--range {text!r}: frame {b - 1} at {(b - 1) / fps:g} s is past the path's end "
                          f"({path.end:g} s; the last frame at {fps:g} fps is {last_on_path})")
     return range(a, b)
 
