@@ -79,7 +79,10 @@ def main() -> None:
         for size in a.sizes.split(","):
             w, hh = map(int, size.split("x"))
             panda, atoll = [], {p: [] for p in a.presets.split(",")}
-            for _ in range(a.runs):
+            for run in range(a.runs):
+                step = f"compare_panda3d: {size}, run {run + 1} of {a.runs}"
+                t0 = time.perf_counter()
+                print(f"{step}: Panda3D, {a.frames} frames ...", file=sys.stderr, flush=True)
                 out = subprocess.run(
                     [py, str(HERE / "peer_panda3d.py"), "--heightmap", str(hm), f"--zmin={zmin}", f"--zmax={zmax}",
                      # "=": a value starting with "-" would read as an option
@@ -89,6 +92,8 @@ def main() -> None:
                     capture_output=True, text=True, env={**os.environ, "DISPLAY": disp}, check=True)
                 panda.append(json.loads(out.stdout.strip().splitlines()[-1])["median_ms"])
                 for preset in atoll:
+                    print(f"{step}: atoll {preset}, {a.frames} frames ({time.perf_counter() - t0:.0f} s so far) ...",
+                          file=sys.stderr, flush=True)
                     js = tmp / f"atoll-{size}-{preset}.json"
                     subprocess.run([sys.executable, "-m", "atoll", "bench", "--width", str(w), "--height", str(hh),
                                     "--camera", a.camera, "--preset", preset, "--frames", str(a.frames),

@@ -27,6 +27,7 @@ from .gpu.objects import ObjectsGpu
 from .graph import FrameContext, FrameGraph, PassStats
 from .graph.params import resolve as resolve_params
 from .images import viewable, write_png
+from .progress import notify
 from .scene.clutter import MAX_CLUTTER, scatter
 from .scene.scene import Scene, build_scene
 from .scene.scene_file import load as load_scene_file
@@ -265,10 +266,15 @@ class Renderer:
             frame = r.render(atoll.Settings(width=640, height=360, camera="beach"))
 
     adapter: "auto" (a GPU, else lavapipe), "gpu" or "cpu"; None reads ATOLL_ADAPTER.
+    progress: a callable given the name of each slow stage as it starts (opening the device,
+    building the island, compiling pipelines...): the CLI's one-line status (progress.py).
     """
 
-    def __init__(self, adapter: str | None = None, gpu: Gpu | None = None):
+    def __init__(self, adapter: str | None = None, gpu: Gpu | None = None, progress=None):
         self.adapter_choice = adapter
+        self.progress = progress
+        if gpu is None:
+            notify(self, "opening the GPU device")
         self._start(gpu or create_gpu(adapter))
 
     def _start(self, gpu: Gpu) -> None:
@@ -326,6 +332,8 @@ class Renderer:
         preset = presets.get(s.quality or presets.default_preset(self.gpu.is_software))
         # parameters are checked (unknown names, limits) before the scene is built or uploaded
         params = resolve_params(self.graph.passes, presets.merge(presets.params_for(preset, self.graph.passes), s.params))
+        notify(self, "building the island" if s.scene is None or s.scene.terrain.heightmap is None
+               else "building the terrain")
         scene = build_scene(s.seed, s.sun(), s.scene)
         camera = scene.camera(s.camera, s.eye, s.look_at, aspect=s.width / s.height)
         if s.fov is not None:
@@ -337,6 +345,7 @@ class Renderer:
             self.ctx.scene_gpu = SceneGpu(upload_mesh(self.gpu.device, t.vertices, t.indices, "terrain"))
         if self._world != world or self._clutter != s.clutter:
             # hut, barrels, rocks, glTF, and the clutter (gpu/objects.py)
+            notify(self, "encoding and uploading the objects' textures")
             self.ctx.objects_gpu = ObjectsGpu(self.gpu, scene.placement, scatter(t, s.clutter) if s.clutter else None)
             self._world, self._clutter = world, s.clutter
         self.ctx.scene = scene
@@ -401,7 +410,9 @@ class Renderer:
         self.gpu.device.queue.write_buffer(
             self.ctx.frame_buffer, 0, pack_frame(camera, scene.sun, s.width, s.height, s.seconds, s.exposure,
                                                    s.snow, s.frozen_sea))
+        notify(self, "compiling pipelines, baking impostors, rendering" if self.last is None else "rendering")
         stats = self.graph.run(self.ctx, sync=sync)
+        notify(self, "reading the frame back")
         image = self.graph.capture("ldr_color") if readback else None
         frame = Frame(image, stats, s, camera, scene, (time.perf_counter() - t0) * 1e3, self.gpu.info)
         self.last = frame

@@ -33,13 +33,32 @@ def _progress(i: int, n: int, stream) -> None:
     stream.flush()
 
 
+class _nothing:
+    def __enter__(self):
+        return None
+
+    def __exit__(self, *exc):
+        return None
+
+
 def run(settings: Settings, frames: int = 20, warmup: int = 2, adapter: str | None = None,
         renderer: Renderer | None = None, progress=sys.stderr, sync: bool = False) -> dict:
     """sync: also time every pass alone (submitted and waited for), in alternate frames, as
     `sync_ms`; the plain frames keep the whole-frame wall time honest."""
-    r = renderer or Renderer(adapter)
-    for _ in range(warmup):
-        r.render(settings)
+    if renderer is None:
+        from .progress import FirstFrameStatus
+
+        with FirstFrameStatus(progress) if progress else _nothing() as status:   # the slow first frame
+            r = Renderer(adapter, progress=status)
+            for k in range(warmup):
+                if status:
+                    status(f"warm-up frame {k + 1} of {warmup}")
+                r.render(settings)
+            r.progress = None
+    else:
+        r = renderer
+        for _ in range(warmup):
+            r.render(settings)
     peak_gpu = _gpu_bytes()
     results, synced = [], []
     t0 = time.perf_counter()

@@ -17,7 +17,9 @@ from .errors import AtollError, UsageError
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # argparse prints usage + message; we print one line
-        raise UsageError(message)
+        from .cli_help import did_you_mean
+
+        raise UsageError(did_you_mean(self, message))
 
 
 def _triple(text: str) -> tuple[float, float, float]:
@@ -35,6 +37,7 @@ def _names(text: str) -> tuple[str, ...]:
 
 
 def _add_frame_options(p: argparse.ArgumentParser) -> None:
+    first = len(p._actions)
     p.add_argument("--scene", default=None, metavar="FILE.toml",
                    help="a scene file (terrain, objects, lights, sun, weather, cameras); options given "
                         "here win over its values")
@@ -79,6 +82,9 @@ def _add_frame_options(p: argparse.ArgumentParser) -> None:
                         "scale is --clutter 2000 (default 0)")
     p.add_argument("--adapter", default=None, choices=None,
                    help="auto (default: a GPU, else lavapipe), gpu or cpu; also ATOLL_ADAPTER")
+    from .cli_help import group_frame_options
+
+    group_frame_options(p, first)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -110,6 +116,9 @@ def build_parser() -> argparse.ArgumentParser:
     from .sequence import command as sequence_command
 
     sequence_command.add_parser(sub, _add_frame_options)
+    from .cli_help import decorate
+
+    decorate(parser)
     return parser
 
 
@@ -219,8 +228,11 @@ def cmd_render(args) -> int:
     settings = _settings(args)
     out = _writable_file(args.out)
     t0 = time.perf_counter()
-    renderer = Renderer(args.adapter)
-    frame = renderer.render(settings)
+    from .progress import FirstFrameStatus
+
+    with FirstFrameStatus() as status:   # a one-line status while the first frame is built (> 1 s)
+        renderer = Renderer(args.adapter, progress=status)
+        frame = renderer.render(settings)
     try:
         frame.save(out)
     except OSError as e:
@@ -237,12 +249,16 @@ def cmd_capture(args) -> int:
 
     settings = _settings(args)
     out = _writable_dir(args.out)
-    renderer = Renderer(args.adapter)
-    if args.report:  # the report shows resources between their writers: snapshot them in this frame
-        from .report import plan_snapshots
+    from .progress import FirstFrameStatus
 
-        plan_snapshots(renderer.prepare(settings))
-    frame = renderer.render(settings)
+    with FirstFrameStatus() as status:   # a one-line status while the first frame is built (> 1 s)
+        renderer = Renderer(args.adapter, progress=status)
+        if args.report:  # the report shows resources between their writers: snapshot them in this frame
+            from .report import plan_snapshots
+
+            plan_snapshots(renderer.prepare(settings))
+        frame = renderer.render(settings)
+        renderer.progress = None
     try:
         files = write_capture(renderer, frame, out)
     except OSError as e:
