@@ -484,9 +484,12 @@ def frame_report(renderer: Renderer, frame: Frame) -> dict:
     }
 
 
-def write_capture(renderer: Renderer, frame: Frame, out_dir: str | Path) -> list[Path]:
-    """DIR/frame.json plus, per resource, NAME.npy (raw) and NAME.png (viewable); a layered
-    resource gives NAME.npy of shape (layers, H, W, C) and one NAME.layerK.png per layer."""
+def write_capture(renderer: Renderer, frame: Frame, out_dir: str | Path, npy: bool = True,
+                  keep: dict | None = None) -> list[Path]:
+    """DIR/frame.json plus, per resource, NAME.npy (raw; not with npy=False) and NAME.png
+    (viewable); a layered resource gives NAME.npy of shape (layers, H, W, C) and one
+    NAME.layerK.png per layer. keep: a dict that receives each one-layer resource's array (the
+    report reads them from there when there are no .npy files)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     report = frame_report(renderer, frame)
@@ -499,10 +502,13 @@ def write_capture(renderer: Renderer, frame: Frame, out_dir: str | Path) -> list
             info["capture"] = f"not captured: {e}"
             continue
         pngs = [f"{name}.png"] if layers == 1 else [f"{name}.layer{k}.png" for k in range(layers)]
-        np.save(out / f"{name}.npy", data[0] if layers == 1 else np.stack(data))
+        if npy:
+            np.save(out / f"{name}.npy", data[0] if layers == 1 else np.stack(data))
+        if keep is not None and layers == 1:
+            keep[name] = data[0]
         for png, layer in zip(pngs, data):
             write_png(out / png, viewable(layer, info["format"], info["display"]))
-        info["files"] = [f"{name}.npy"] + pngs
+        info["files"] = ([f"{name}.npy"] if npy else []) + pngs
         written += [out / f for f in info["files"]]
     (out / "frame.json").write_text(json.dumps(report, indent=2))
     written.append(out / "frame.json")

@@ -98,6 +98,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--out", required=True, help="directory to write")
     c.add_argument("--report", action="store_true",
                    help="also write DIR/index.html: the frame pass by pass, self-contained, opens offline")
+    c.add_argument("--no-npy", action="store_true",
+                   help="PNGs and frame.json only: no raw NAME.npy per resource (a tenth of the size)")
     _add_frame_options(c)
     v = sub.add_parser("view", help="open a window: fly over the island, switch effects, inspect buffers")
     v.add_argument("--scale", type=float, default=1.0, help="render at this fraction of the window size (0.25..1)")
@@ -259,16 +261,20 @@ def cmd_capture(args) -> int:
             plan_snapshots(renderer.prepare(settings))
         frame = renderer.render(settings)
         renderer.progress = None
+    arrays: dict | None = {} if args.report and args.no_npy else None
     try:
-        files = write_capture(renderer, frame, out)
+        files = write_capture(renderer, frame, out, npy=not args.no_npy, keep=arrays)
     except OSError as e:
         raise AtollError(f"--out {args.out}: {e.strerror or e}") from None
-    _progress(f"wrote {len(files)} files to {out} (frame.json, {len(files) // 2} resources)")
+    size = sum(f.stat().st_size for f in files if f.is_file())
+    resources = len({f.name.split(".")[0] for f in files if f.name != "frame.json"})
+    _progress(f"wrote {len(files)} files to {out} (frame.json, {resources} resources"
+              f"{', no .npy' if args.no_npy else ''}; {size / 1e6:.1f} MB)")
     if args.report:
         from .report import write_report
 
         try:
-            page = write_report(out, renderer, settings)
+            page = write_report(out, renderer, settings, arrays=arrays)
         except OSError as e:
             raise AtollError(f"--out {args.out}: {e.strerror or e}") from None
         _progress(f"wrote {page}")

@@ -18,6 +18,17 @@ def viewable(array: np.ndarray, fmt: str, display: str = "auto") -> np.ndarray:
     farthest value, as depth buffers are shown in the report; "unit" shows 0..1 as is; "hdr" and
     "auto" pick by channel count (grey normalised to its range, or colour tone-mapped)."""
     a = np.asarray(array)
+    if display == "depth" and fmt.startswith("depth"):
+        # hardware depth (perspective z / w) crowds toward 1: stretch the drawn pixels' own range,
+        # nearest black to farthest light grey, by rank (equal steps of the sorted values); far white
+        x = a[..., 0].astype(np.float64)
+        far = x >= 1.0
+        if (~far).sum() > 1:
+            v = x[~far]
+            levels = np.unique(np.quantile(v, np.linspace(0, 1, 256)))
+            g = np.interp(x, levels, np.linspace(0, 1, len(levels))) if len(levels) > 1 else np.zeros_like(x)
+            return np.where(far, 255, np.round(g * 235)).astype(np.uint8)
+        return np.where(far, 255, 0).astype(np.uint8)
     if display == "depth":
         x = a[..., 0].astype(np.float64)
         far = x >= 1.0

@@ -1,7 +1,8 @@
 """The frame report: DIR/index.html, written by `atoll capture --report` from the capture in DIR.
 
-It walks the frame in pass order the way the reverse-engineering report does: each pass with its
-purpose, its cost (GPU ms, CPU ms, draw calls, triangles), its parameters, and its inputs and
+It shows the final image first, then walks the frame in pass order the way the
+reverse-engineering report does: each pass with what its technique does (the summary paragraph of
+its section in docs/, else its one-line purpose; report/docs.py) and links to its WGSL, its cost (GPU ms, CPU ms, draw calls, triangles), its parameters, and its inputs and
 outputs as pictures with format and size; resources whose channels hold different things are also
 shown one channel at a time (channels.py); a bar chart shows where the frame's time goes. It is one
 HTML file with inline CSS and no scripts, linking only the PNGs beside it: it opens offline.
@@ -17,6 +18,7 @@ from __future__ import annotations
 
 import html
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -88,9 +90,12 @@ class _Resources:
         self.dir = out / "report"
         self.snap_files = snap_files or {}
         self.snap_data = snap_data or {}
+        self.arrays: dict = {}   # resource -> array, when the capture kept them in memory (--no-npy)
         self._html: dict[str, str] = {}
 
     def _data(self, name: str, info: dict):
+        if name in self.arrays:
+            return self.arrays[name]
         npy = next((f for f in info.get("files", []) if f.endswith(".npy")), None)
         if npy and (self.out / npy).is_file():
             return np.load(self.out / npy)
@@ -99,15 +104,15 @@ class _Resources:
     def has_snapshot(self, name: str, after: str) -> bool:
         return (after, name) in self.snap_files
 
-    def figure(self, name: str, small: bool = False, after: str | None = None) -> str:
+    def figure(self, name: str, small: bool = False, after: str | None = None, big: bool = False) -> str:
         """The resource as the frame ends, or (after=PASS, where a snapshot exists) right after PASS."""
         after = after if after and self.has_snapshot(name, after) else None
-        key = (name, small, after)
+        key = (name, small, after, big)
         if key not in self._html:
-            self._html[key] = self._figure(name, small, after)
+            self._html[key] = self._figure(name, small, after, big)
         return self._html[key]
 
-    def _figure(self, name: str, small: bool, after: str | None) -> str:
+    def _figure(self, name: str, small: bool, after: str | None, big: bool = False) -> str:
         info = self.meta["resources"].get(name)
         if info is None:
             return f'<figure class="res missing"><figcaption>{_e(name)}: not in this capture</figcaption></figure>'
@@ -126,7 +131,7 @@ class _Resources:
         w, h = info["size"]
         if data is not None and w * h <= TINY and info.get("layers", 1) == 1:
             return f'<figure class="res">{self._table(data)}<figcaption>{cap}</figcaption></figure>'
-        cls = "thumb small" if small else "thumb"
+        cls = "thumb small" if small else "big" if big else "thumb"
         imgs = "".join(f'<a href="{_e(p)}"><img class="{cls}" src="{_e(p)}" alt="{_e(p)}"></a>' for p in pngs)
         body = f'<div class="layers">{imgs}</div>'
         if not small and data is not None and info.get("layers", 1) == 1 and \
@@ -194,6 +199,8 @@ section.pass.off{opacity:.6} section.pass h2{margin:4px 0} .cost{font-family:mon
 figure.res{margin:0;max-width:100%} figure.res figcaption{font-size:13px;max-width:520px}
 img.thumb{max-width:480px;max-height:300px;border:1px solid #ccc;image-rendering:pixelated;background:#888}
 img.thumb.small{max-width:240px;max-height:150px}
+img.big{max-width:100%;border:1px solid #ccc} section.final{margin:12px 0}
+.technique{max-width:900px} .wgsl{font-family:monospace;font-size:12px} a.more{font-size:12px}
 .layers,.channels{display:flex;flex-wrap:wrap;gap:6px} .chan{font-size:12px;max-width:240px}
 .chan.const{border:1px dashed #bbb;padding:6px;min-width:120px}
 table.values{border-collapse:collapse;font-family:monospace;font-size:12px} table.values td{border:1px solid #ccc;padding:2px 5px}
@@ -217,8 +224,15 @@ def warm_timings(renderer, settings, frames: int = 3) -> dict:
 
 
 def render_html(out: Path, meta: dict, snap_files: dict | None = None, snap_data: dict | None = None,
-                timing: dict | None = None) -> str:
+                timing: dict | None = None, docs: dict | None = None, wgsl: dict | None = None,
+                arrays: dict | None = None) -> str:
+    """docs: {pass: (summary, page)} (report/docs.py summaries); wgsl: {pass: [relative links]};
+    arrays: {resource: array} held in memory (a capture without .npy files)."""
+    from .docs import markdown_inline
+
+    docs, wgsl = docs or {}, wgsl or {}
     res = _Resources(out, meta, snap_files, snap_data)
+    res.arrays = arrays or {}
     passes = meta["passes"]
     if timing:  # warm medians replace the first frame's times; the first frame's stay as a note
         warm = timing["passes"]
@@ -243,7 +257,10 @@ def render_html(out: Path, meta: dict, snap_files: dict | None = None, snap_data
                  f'one (the captured frame, the renderer\'s first, builds its pipelines: GPU {_ms(first)} ms).</p>')
     toc = " &middot; ".join(f'<a href="#pass-{_e(p["name"])}">{i}. {_e(p["name"])}</a>'
                             for i, p in enumerate(passes, 1))
-    body = [head, f'<p>{toc}</p>', _bars(passes)]
+    final = next((n for n in ("ldr_color", "hdr_color") if n in meta["resources"]), None)
+    final_html = (f'<section class="final"><h2>The frame</h2>{res.figure(final, big=True)}</section>'
+                  if final else "")
+    body = [head, final_html, f'<p>{toc}</p>', _bars(passes)]
     writers = {n: r.get("writers", []) for n, r in meta["resources"].items()}
     order = {p["name"]: k for k, p in enumerate(passes)}
     for i, p in enumerate(passes, 1):
@@ -262,9 +279,17 @@ def render_html(out: Path, meta: dict, snap_files: dict | None = None, snap_data
         outs = "".join(res.figure(r, after=p["name"]) for r in p.get("writes", []))
         first = (f' <span class="note">(captured frame: GPU {_ms(p["first_gpu_ms"])} ms)</span>'
                  if "first_gpu_ms" in p else "")
+        summary, page = docs.get(p["name"], (None, None))
+        about = (f'<p class="technique">{markdown_inline(summary)}'
+                 + (f' <a class="more" href="report/docs/{_e(page.name)}">more in docs/{_e(page.name)}</a>' if page else "")
+                 + f'</p><p class="note">{_e(p.get("purpose", ""))}</p>') if summary else f'<p>{_e(p.get("purpose", ""))}</p>'
+        links = wgsl.get(p["name"], [])
+        if links:
+            about += ('<p class="wgsl">WGSL: ' + ", ".join(f'<a href="{_e(f)}">{_e(f.rsplit("/", 1)[-1])}</a>'
+                                                         for f in links) + "</p>")
         body.append(
             f'<section class="pass{"" if on else " off"}" id="pass-{_e(p["name"])}">'
-            f'<h2>{i}. {_e(p["name"])}{state}</h2><p>{_e(p.get("purpose", ""))}</p>'
+            f'<h2>{i}. {_e(p["name"])}{state}</h2>{about}'
             f'<p class="cost">GPU {_ms(p.get("gpu_ms"))} ms &middot; CPU {_ms(p.get("cpu_ms"))} ms &middot; '
             f'{p.get("draw_calls", 0)} draw calls &middot; {p.get("triangles", 0):,} triangles{first}</p>'
             + (f'<p class="params">params: {_e(params)}</p>' if params else "") + note +
@@ -289,13 +314,30 @@ def _last_writer_before(writers: list[str], order: dict[str, int], index: int) -
     return before[-1] if before else None
 
 
-def write_report(out_dir: str | Path, renderer=None, settings=None, timing_frames: int = 3) -> Path:
+def write_report(out_dir: str | Path, renderer=None, settings=None, timing_frames: int = 3,
+                 arrays: dict | None = None, docs_folder: Path | None = None) -> Path:
     """Write DIR/index.html (and DIR/report/*.png: channel pictures, snapshots between writers)
     from the capture in DIR. `renderer` (the one that rendered it) gives the graph's snapshots;
     with `settings` too, it renders `timing_frames` more frames for warm per-pass times
-    (DIR/report/timing.json)."""
+    (DIR/report/timing.json). arrays: the resources' data when no .npy files were written.
+    docs_folder: the technique pages (default: the repository's docs/, report/docs.py); the
+    pages quoted are copied into DIR/report/docs/, each pass's WGSL into DIR/report/wgsl/."""
+    from . import docs as docs_mod
+
     out = Path(out_dir)
     meta = json.loads((out / "frame.json").read_text())
+    docs = docs_mod.summaries(docs_folder)
+    if docs:
+        (out / "report" / "docs").mkdir(parents=True, exist_ok=True)
+        for page in {page for _, page in docs.values()}:
+            shutil.copyfile(page, out / "report" / "docs" / page.name)
+    if renderer is not None and renderer.graph is not None:
+        passes = renderer.graph.passes
+    else:
+        from ..frame.frame import build_passes
+
+        passes = build_passes()
+    wgsl = docs_mod.copy_wgsl(passes, out)
     snap_files, snap_data = write_snapshots(out, renderer, meta) if renderer is not None else ({}, {})
     timing = None
     if renderer is not None and settings is not None and timing_frames > 0:
@@ -304,6 +346,6 @@ def write_report(out_dir: str | Path, renderer=None, settings=None, timing_frame
         (out / "report" / "timing.json").write_text(json.dumps(timing, indent=2))
     page = out / "index.html"
     tmp = out / ".index.html.tmp"
-    tmp.write_text(render_html(out, meta, snap_files, snap_data, timing))
+    tmp.write_text(render_html(out, meta, snap_files, snap_data, timing, docs, wgsl, arrays))
     tmp.replace(page)
     return page
