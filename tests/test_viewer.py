@@ -272,3 +272,25 @@ def test_interactive_show_needs_jupyter_rfb(renderer):
     notebook._renderer = renderer
     with pytest.raises(AtollError, match="jupyter_rfb"):
         show(width=64, height=36, interactive=True)
+
+
+def test_viewer_fits_a_small_window_and_shows_what_runs(xdisplay, tmp_path):
+    """640x360, no --preset: the quality combo shows the preset that renders (medium on lavapipe,
+    not the list's first), both panel windows lie inside the window and take at most 40 % of its
+    width, and a key held 0.6 s moves the camera speed x 0.6 m whatever the frame rate."""
+    out = tmp_path / "fit.json"
+    r = subprocess.run([sys.executable, str(HERE / "viewer_fit_session.py"), str(out)],
+                       env=_env(DISPLAY=xdisplay), capture_output=True, text=True, timeout=240)
+    assert r.returncode == 0, r.stderr[-3000:]
+    rec = json.loads(out.read_text())
+    assert rec["shown_quality"] == rec["running"] and rec["running"] in ("medium", "very_high")
+    dw, dh = rec["display"]
+    assert (dw, dh) == (640, 360)
+    for name, (x, y, w, h) in rec["rects"].items():
+        assert x >= 0 and y >= 0 and x + w <= dw + 0.5 and y + h <= dh + 0.5, (name, rec["rects"])
+        assert w <= 0.4 * dw + 0.5, (name, w)
+    if rec["render_s"] > 0.25:
+        assert any(line.startswith("rendering...") for line in rec["lines"]), rec["lines"]
+    moved = np.linalg.norm(np.subtract(rec["eye1"], rec["eye0"]))
+    held = rec["w_up"] - rec["w_down"]
+    assert moved == pytest.approx(rec["speed"] * held, rel=0.1)

@@ -53,7 +53,10 @@ class Viewer:
         self.max_frames = max_frames
         self.disabled: set[str] = set(self.base.disable)
         self.hour = parse_time(self.base.time)
-        self.quality = getattr(self.base, "quality", None)
+        # the preset that runs: the given one, else the adapter's default (the combo shows it)
+        from ..frame import presets as _presets
+
+        self.quality = getattr(self.base, "quality", None) or _presets.default_preset(self.renderer.gpu.is_software)
         from ..scene.scene import build_scene
 
         scene = build_scene(self.base.seed, self.base.sun(), self.base.scene)
@@ -62,6 +65,11 @@ class Viewer:
         self.cam = FlyCamera.looking(cam.eye, cam.target)
         self.view = View(OUTPUT)
         self.keys: set[str] = set()
+        # fly keys: when each went down, and the presses released since the last frame, so the
+        # camera moves by the real time a key was held (slow software frames included)
+        self._down_at: dict[str, float] = {}
+        self._released: list[tuple[str, float, float]] = []
+        self.render_s = 0.0                      # wall seconds of the last render: the panel's "rendering..."
         self.fast = False
         self.cursor: tuple[float, float] | None = None
         self._drag: tuple[float, float] | None = None
@@ -165,8 +173,14 @@ class Viewer:
         if key == "Shift":
             self.fast = down
             return
+        # when the key changed: the event's own time_stamp (perf_counter seconds) where the backend
+        # gives one, else now (glfw: when the events are polled, between frames)
+        now = e.get("time_stamp") if isinstance(e.get("time_stamp"), float) else time.perf_counter()
         if not down:
-            self.keys.discard(key.lower())
+            k = key.lower()
+            if k in self._down_at:
+                self._released.append((k, self._down_at.pop(k), now))
+            self.keys.discard(k)
             return
         if key == "Escape":
             self.canvas.close()
@@ -177,7 +191,10 @@ class Viewer:
         elif key.isdigit() and 1 <= int(key) <= len(self.presets):
             self.use_preset(self.presets[int(key) - 1])
         else:
-            self.keys.add(key.lower())
+            k = key.lower()
+            if k not in self.keys:
+                self._down_at[k] = now
+            self.keys.add(k)
         self.fast = "Shift" in e.get("modifiers", ()) or self.fast
 
     def _on_pointer(self, e: dict) -> None:
@@ -206,7 +223,7 @@ class Viewer:
 
     def _draw(self) -> None:
         t0, c0 = time.perf_counter(), time.thread_time()
-        dt = 0.0 if self._last is None else min(t0 - self._last, 0.1)
+        since = t0 if self._last is None else self._last
         if self._last is not None:
             self.times["frame"].append((t0 - self._last) * 1e3)
         self._last = t0
@@ -214,12 +231,14 @@ class Viewer:
             self.on_frame(self)
             if self.canvas.get_closed():
                 return
-        self.cam.move(self.keys, dt, self.fast)
+        self._fly(since, time.perf_counter())
         self.watcher.poll()
         ratio = self.canvas.get_pixel_ratio()
         win_w, win_h = self.canvas.get_physical_size()
         try:
+            r0 = time.perf_counter()
             self.frame = self.renderer.render(self.settings(win_w, win_h), readback=False)
+            self.render_s = time.perf_counter() - r0
             self.error = ""
             self._good_disabled = set(self.disabled)
         except DeviceLostError:
@@ -268,6 +287,17 @@ class Viewer:
             self.canvas.close()
         else:
             self.canvas.request_draw()
+
+    def _fly(self, since: float, now: float) -> None:
+        """Move by each fly key for the real time it was held between `since` and `now` (a short
+        tap between two slow frames moves too), at most 2 s a frame (after a stall)."""
+        spans = [(k, max(t, since), now) for k, t in self._down_at.items()]
+        spans += [(k, max(a, since), b) for k, a, b in self._released]
+        self._released = []
+        for k, a, b in spans:
+            if b > a:
+                self.cam.move({k}, min(b - a, 2.0), self.fast)
+        self._down_at = {k: max(t, now) for k, t in self._down_at.items()}
 
     def _write_screenshot(self, target) -> None:
         self.screenshot_dir.mkdir(parents=True, exist_ok=True)

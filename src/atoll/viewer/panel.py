@@ -3,6 +3,13 @@ quality and resolution scale, the buffer inspector, timings and shader errors.
 
 It lists whatever the renderer's frame graph holds at run time (its passes, resources, formats and
 array layers): a pass that lands in frame.py appears here without a change to the viewer.
+
+Fitting the window: the text scales with the window (0.7x to 1x of a 720p window's), the main
+panel takes at most 40 % of the window's width and its height (it scrolls inside), the timing window
+the same on the right, both are clamped inside the window every frame and fold by their title bar
+(Tab hides both). Clicks at software frame rates: a frame can take a second, and imgui handles a
+click in the frame after it; the lines whose length varies (messages, errors, the frame line) are
+kept as drawn while a click is being handled, so every widget is where it was when clicked.
 """
 
 from __future__ import annotations
@@ -16,6 +23,8 @@ from .display import MODES
 
 CHANNELS = ["RGB", "R", "G", "B", "A"]
 RED = imgui.ImVec4(1.0, 0.45, 0.4, 1.0)
+YELLOW = imgui.ImVec4(1.0, 0.85, 0.35, 1.0)
+MARGIN = 8.0
 
 
 def quality_presets() -> list[str] | None:
@@ -48,6 +57,30 @@ class Panel:
         self.imgui.set_gui(self.gui)
         self.qualities = quality_presets()
         imgui.get_io().set_ini_filename("")  # no imgui.ini next to wherever the viewer was started
+        self.shown: dict = {}      # the variable lines as last drawn (see the module's docstring)
+        self._freeze = 0           # frames left that keep them, after a click
+        self.rects: dict[str, tuple] = {}   # window name -> (x, y, w, h) as last drawn, logical px
+        viewer.canvas.add_event_handler(self._on_click, "pointer_down", "pointer_up", order=-100)
+
+    def _on_click(self, e: dict) -> None:
+        self._freeze = 3   # imgui takes one button change a frame: the down, the up, and one more
+
+    def _content(self) -> dict:
+        v = self.v
+        lines = []
+        if v.frame is not None:
+            st = v.frame.settings
+            lines.append((f"{st.width}x{st.height}  eye {v.cam.eye[0]:.0f}, {v.cam.eye[1]:.0f}, "
+                          f"{v.cam.eye[2]:.1f} m", None))
+        if v.render_s > 0.25:   # slow frames: the next one is on its way while this one shows
+            lines.append((f"rendering... ({v.render_s:.1f} s a frame)", YELLOW))
+        if v.error:
+            lines.append((v.error[:300], RED))
+        if v.message:
+            lines.append((v.message[:200], None))
+        for name, err in v.watcher.errors.items():
+            lines.append((f"shader {name} (last good pipeline running): {err}"[:400], RED))
+        return {"lines": lines}
 
     def render(self) -> None:
         self.imgui.render()
@@ -63,35 +96,58 @@ class Panel:
             tex.set_tex_id(0)
             tex.set_status(imgui.ImTextureStatus.want_create)
 
+    def _fit(self, name: str) -> None:
+        """Keep the current window inside the display (after its begin()), and note its rect."""
+        io = imgui.get_io()
+        dw, dh = io.display_size.x, io.display_size.y
+        (x, y), (w, h) = imgui.get_window_pos(), imgui.get_window_size()
+        nx = min(max(x, 0.0), max(0.0, dw - w))
+        ny = min(max(y, 0.0), max(0.0, dh - h))
+        if (nx, ny) != (x, y):
+            imgui.set_window_pos((nx, ny))
+        self.rects[name] = (nx, ny, w, h)
+
     def gui(self) -> None:
         v = self.v
-        imgui.set_next_window_pos((8, 8), imgui.Cond_.first_use_ever)
-        imgui.set_next_window_size((380, 0), imgui.Cond_.first_use_ever)
+        io = imgui.get_io()
+        dw, dh = io.display_size.x, io.display_size.y
+        # text scales with the window: 1 at 1280x720 and up, down to 0.7 (imgui >= 1.92: style)
+        scale = max(0.7, min(1.0, dw / 1280.0, dh / 720.0))
+        imgui.get_style().font_scale_main = scale
+        if self._freeze > 0:
+            self._freeze -= 1
+        else:
+            self.shown = self._content()
+        width = max(160.0, min(380.0 * scale, 0.4 * dw))
+        tall = max(60.0, dh - 2 * MARGIN)
+        imgui.set_next_window_pos((MARGIN, MARGIN), imgui.Cond_.first_use_ever)
+        imgui.set_next_window_size((width, 0), imgui.Cond_.first_use_ever)
+        imgui.set_next_window_collapsed(dw < 400 or dh < 240, imgui.Cond_.first_use_ever)
+        imgui.set_next_window_size_constraints((min(160.0, 0.4 * dw), 0.0), (0.4 * dw, tall))
         imgui.set_next_window_bg_alpha(0.82)
         imgui.begin("atoll")
-        if v.frame is not None:
-            s = v.frame.settings
-            imgui.text(f"{s.width}x{s.height}  eye {v.cam.eye[0]:.0f}, {v.cam.eye[1]:.0f}, {v.cam.eye[2]:.1f} m")
-        if v.error:
-            _wrapped(v.error[:300], RED)
-        if v.message:
-            _wrapped(v.message[:200])
-        for name, err in v.watcher.errors.items():
-            _wrapped(f"shader {name} (last good pipeline running): {err}"[:400], RED)
+        self._fit("atoll")
+        for text, color in self.shown.get("lines", []):
+            _wrapped(text, color)
+        # items leave room for their label ("resolution scale" is the longest): nothing is cut
+        imgui.push_item_width(-imgui.calc_text_size("resolution scale").x - imgui.get_style().item_inner_spacing.x)
         if imgui.collapsing_header("Frame", imgui.TreeNodeFlags_.default_open):
             self._frame()
         if imgui.collapsing_header("Effects", imgui.TreeNodeFlags_.default_open):
             self._effects()
         if imgui.collapsing_header("Inspector", imgui.TreeNodeFlags_.default_open):
             self._inspector()
+        imgui.pop_item_width()
         imgui.end()
-        # timings in a second window at the top right, so both fit a 720p window
-        w = imgui.get_io().display_size.x
-        imgui.set_next_window_pos((max(8.0, w - 420), 8), imgui.Cond_.first_use_ever)
-        imgui.set_next_window_size((412, 0), imgui.Cond_.first_use_ever)
-        imgui.set_next_window_collapsed(w < 1000, imgui.Cond_.first_use_ever)  # small windows: folded
+        # timings in a second window at the top right, folded on small windows
+        tw = max(160.0, min(412.0 * scale, 0.4 * dw))
+        imgui.set_next_window_pos((max(MARGIN, dw - tw - MARGIN), MARGIN), imgui.Cond_.first_use_ever)
+        imgui.set_next_window_size((tw, 0), imgui.Cond_.first_use_ever)
+        imgui.set_next_window_collapsed(dw < 1000, imgui.Cond_.first_use_ever)
+        imgui.set_next_window_size_constraints((min(160.0, 0.4 * dw), 0.0), (0.4 * dw, tall))
         imgui.set_next_window_bg_alpha(0.82)
         imgui.begin("timing")
+        self._fit("timing")
         self._timing()
         imgui.end()
 
@@ -107,7 +163,10 @@ class Panel:
         if changed:
             v.cam.speed = speed
         if self.qualities:
-            cur = self.qualities.index(v.quality) if v.quality in self.qualities else 0
+            # what runs: the preset the last frame was rendered with (the renderer's), else the choice
+            running = getattr(getattr(v.renderer.ctx, "preset", None), "name", None) or v.quality
+            cur = self.qualities.index(running) if running in self.qualities else 0
+            self.shown_quality = self.qualities[cur]
             changed, i = imgui.combo("quality", cur, self.qualities)
             if changed:
                 v.quality = self.qualities[i]
