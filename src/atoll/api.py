@@ -273,6 +273,7 @@ class Renderer:
     def __init__(self, adapter: str | None = None, gpu: Gpu | None = None, progress=None):
         self.adapter_choice = adapter
         self.progress = progress
+        self._owns_gpu = gpu is None   # close() destroys only a device this renderer made
         if gpu is None:
             notify(self, "opening the GPU device")
         self._start(gpu or create_gpu(adapter))
@@ -293,8 +294,9 @@ class Renderer:
         self.last: Frame | None = None
 
     def close(self) -> None:
-        """Release the frame's textures, the scene's buffers and the device. The renderer cannot
-        render after it; closing twice is harmless."""
+        """Release the frame's textures and the device (when this renderer made it; one passed in
+        as `gpu` stays open for its other users). The renderer cannot render after it; closing
+        twice is harmless."""
         graph, self.graph, self.last = self.graph, None, None
         ctx = getattr(self, "ctx", None)
         if ctx is not None:
@@ -305,7 +307,7 @@ class Renderer:
                     pass
             self.ctx = None
         gpu = getattr(self, "gpu", None)
-        if gpu is not None:
+        if gpu is not None and getattr(self, "_owns_gpu", True):
             try:
                 gpu.device.destroy()
             except Exception:
@@ -382,6 +384,7 @@ class Renderer:
     def reset_device(self) -> None:
         """After a DeviceLostError: a new device from the same adapter choice, and everything on
         it rebuilt at the next render (the old device's objects are dropped with it)."""
+        self._owns_gpu = True
         self._start(create_gpu(self.adapter_choice))
 
     def render(self, settings: Settings | None = None, *, readback: bool = True, sync: bool = False) -> Frame:
