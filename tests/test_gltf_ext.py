@@ -170,3 +170,19 @@ def test_8bit_rgb_heightmap_renders_with_its_heights(renderer, tmp_path):
     p, hit = _positions(frame, renderer.capture)
     on = hit & (np.abs(p[..., 0]) < 120) & (np.abs(p[..., 1]) < 120)
     assert np.abs(p[on][:, 2] - (-4.0 + 200 / 255 * 32.0)).max() < 0.05
+
+
+def test_geotiff_dem_is_stretched_onto_height_range(tmp_path):
+    tifffile = pytest.importorskip("tifffile")
+    from atoll.scene.heightmap import read_values
+
+    dem = np.linspace(-20.0, 180.0, 40 * 50, dtype=np.float32).reshape(40, 50)
+    dem[0, 0] = -32768.0                                   # a no-data sample
+    tifffile.imwrite(tmp_path / "dem.tif", dem)
+    with warnings.catch_warnings(record=True) as notes:
+        warnings.simplefilter("always")
+        v = read_values(tmp_path / "dem.tif")
+    assert v.shape == (40, 50) and v.min() == 0.0 and v.max() == 1.0 and v[0, 0] == 0.0
+    assert np.allclose(v[20, 25], (dem[20, 25] - dem[0, 1]) / (180.0 - dem[0, 1]))
+    msg = " ".join(str(n.message) for n in notes)
+    assert "TIFF elevations" in msg and "1 no-data" in msg
