@@ -89,8 +89,10 @@ def _argv(line: str) -> tuple[list[str], dict]:
             out.append(w)
     if "sequence" in out and "--range" not in out:
         out += ["--range", "0:2"]
-    if any(w in ("render", "capture", "bench", "sequence") for w in out[2:3]) and "--width" not in out:
+    if any(w in ("render", "capture", "bench", "sequence") for w in out[3:4]) and "--width" not in out:
         out += ["--width", "160", "--height", "90"]
+    if any(w.endswith("soak.py") for w in out):   # 2 frames: sampled at 1 and 2, growth from 1
+        out += ["--at", "1,2", "--warmup", "1"]
     return out, env
 
 
@@ -125,7 +127,10 @@ def test_readme_command_runs(line, workdir):
     argv, env = _argv(line)
     r = subprocess.run(argv, cwd=workdir, capture_output=True, text=True, timeout=900,
                        env={**os.environ, **env})
-    assert r.returncode == 0, f"{argv}\n{r.stderr[-3000:]}"
+    if "soak.py" in line:   # two frames cannot judge growth (exit 1 past a bound): it ran and reported
+        assert r.returncode in (0, 1) and "2 frames at 160x90" in r.stdout + r.stderr, r.stderr[-3000:]
+    else:
+        assert r.returncode == 0, f"{argv}\n{r.stderr[-3000:]}"
     assert "Traceback" not in r.stderr
     if "make_assets.py" in line:   # the committed assets are what the script makes
         for name in ("hill.png", "crate.glb"):
