@@ -2,8 +2,9 @@
 the repository's docs/*.md (the technique pages), and the pass's own WGSL files.
 
 docs/ is found beside the package's source tree (<repo>/docs, i.e. Path(atoll.__file__).parents[2]
-/ "docs"), or where ATOLL_DOCS points; an installed wheel has none, and the report falls back to
-each pass's one-line `purpose`.
+/ "docs"), else in an installed wheel's data files (<prefix>/share/atoll/docs, pyproject's
+data-files), or where ATOLL_DOCS points; with none, the report falls back to each pass's one-line
+`purpose`.
 """
 
 from __future__ import annotations
@@ -22,8 +23,11 @@ def docs_dir() -> Path | None:
         return Path(env) if Path(env).is_dir() else None
     import atoll
 
-    d = Path(atoll.__file__).resolve().parents[2] / "docs"
-    return d if d.is_dir() else None
+    for d in (Path(atoll.__file__).resolve().parents[2] / "docs",     # a checkout (src layout)
+              Path(sys.prefix) / "share" / "atoll" / "docs"):          # a wheel's data-files
+        if d.is_dir() and any(d.glob("*.md")):
+            return d
+    return None
 
 
 def summaries(folder: Path | None = None) -> dict[str, tuple[str, Path]]:
