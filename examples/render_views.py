@@ -19,6 +19,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
     ap.add_argument("--width", type=int, default=640)
     ap.add_argument("--height", type=int, default=360)
     ap.add_argument("--out", default="out/examples")
+    ap.add_argument("--preset", default=None, help="quality preset (default: the adapter's)")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -26,7 +27,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
     with atoll.Renderer() as r:        # the island and the pipelines are built once, then reused
         for time in ("07:30", "12:00", "18:15"):
             frame = r.render(atoll.Settings(width=args.width, height=args.height, camera="beach", time=time,
-                                            preset="low"))
+                                            preset=args.preset))
             path = out / f"beach_{time.replace(':', '')}.png"
             frame.save(path)
             written.append(path)

@@ -339,7 +339,7 @@ def test_fuzzed_heightmap_arrays_load_or_refuse(tmp_path_factory, a, raw_dtype, 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             Image.fromarray(a.astype(np.uint16 if a.dtype.itemsize > 1 else np.uint8)).save(d / "fuzz.png")
-        fits = a.dtype.itemsize > 1 and min(a.shape) >= 2 and max(a.shape) <= H.MAX_SIDE
+        fits = min(a.shape) >= 2 and max(a.shape) <= H.MAX_SIDE   # 8-bit PNGs load too (with a note)
         assert _check_map(d / "fuzz.png") == ("loaded" if fits else "refused")
 
 

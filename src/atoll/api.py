@@ -448,6 +448,7 @@ class Renderer:
         return self.graph.capture(name, layer)
 
     def resources(self) -> dict[str, dict]:
+        """Every resource of the frame graph: format, size, writers, what it holds, display hint."""
         ctx = self.graph.ctx
         out = {}
         for name, tex in self.graph.resources.items():
