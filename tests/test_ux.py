@@ -175,7 +175,8 @@ def shared_renderer(renderer, monkeypatch):
 
 def test_readme_python_block_runs(shared_renderer, tmp_path, monkeypatch):
     code = re.search(r"```python\n(.*?)```", README, re.S).group(1)
-    code = code.replace("width=640, height=360", "width=160, height=90")
+    # tiny, and on the session renderer's preset (another preset compiles every pipeline again)
+    code = code.replace("width=640, height=360", "width=160, height=90").replace(', preset="low"', "")
     monkeypatch.chdir(tmp_path)
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
