@@ -257,7 +257,9 @@ def test_viewer_on_an_offscreen_canvas(renderer):
     for _ in range(2):  # imgui lays its windows out on the first frame, draws them on the next
         shown = np.asarray(canvas.draw())[..., :3].astype(int)
     out = renderer.capture("ldr_color")[..., :3].astype(int)
-    assert (np.abs(shown - out).max(axis=-1) > 8).mean() > 0.3
+    # a window this small starts with both panels folded to their title bars (the panel fits it)
+    covered = (np.abs(shown - out).max(axis=-1) > 8).mean()
+    assert 0.03 < covered < 0.3
     canvas.close()
 
 
