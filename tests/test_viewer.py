@@ -296,3 +296,31 @@ def test_viewer_fits_a_small_window_and_shows_what_runs(xdisplay, tmp_path):
     moved = np.linalg.norm(np.subtract(rec["eye1"], rec["eye0"]))
     held = rec["w_up"] - rec["w_down"]
     assert moved == pytest.approx(rec["speed"] * held, rel=0.1)
+
+
+def test_a_click_lands_on_the_widget_as_drawn(renderer):
+    """A click queued while the panel's content changes (a message of three lines appears before
+    the slow next frame) toggles the switch that was under the pointer when the panel was drawn,
+    not the one that moved there."""
+    from rendercanvas.offscreen import RenderCanvas
+
+    from atoll.viewer.app import Viewer
+
+    canvas = RenderCanvas(size=(640, 360))
+    v = Viewer(canvas, Settings(width=640, height=360, camera="beach"), renderer=renderer, scale=0.25)
+    for _ in range(2):   # imgui lays its windows out, then draws them
+        canvas.draw()
+    name = "ssao"
+    x0, y0, x1, y1 = v.panel.items[name]
+    x, y = (x0 + x1) / 2, (y0 + y1) / 2
+    v.message = "a message\nof three lines\nthat pushes the switches down"
+    base = {"button": 1, "modifiers": (), "ntouches": 0, "touches": {}}
+    canvas.submit_event({**base, "event_type": "pointer_move", "x": x, "y": y, "button": 0, "buttons": ()})
+    canvas.submit_event({**base, "event_type": "pointer_down", "x": x, "y": y, "buttons": (1,)})
+    canvas.submit_event({**base, "event_type": "pointer_up", "x": x, "y": y, "buttons": ()})
+    for _ in range(3):   # imgui takes the move and the press, then the release
+        canvas._process_events()   # the offscreen canvas's force_draw() does not poll
+        canvas.draw()
+    assert v.disabled == {name}
+    assert v.panel.items[name][1] > y1, "the switches did move down afterwards"
+    canvas.close()

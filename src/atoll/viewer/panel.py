@@ -60,6 +60,7 @@ class Panel:
         self.shown: dict = {}      # the variable lines as last drawn (see the module's docstring)
         self._freeze = 0           # frames left that keep them, after a click
         self.rects: dict[str, tuple] = {}   # window name -> (x, y, w, h) as last drawn, logical px
+        self.items: dict[str, tuple] = {}   # pass switch -> (x0, y0, x1, y1) as last drawn
         viewer.canvas.add_event_handler(self._on_click, "pointer_down", "pointer_up", order=-100)
 
     def _on_click(self, e: dict) -> None:
@@ -194,6 +195,8 @@ class Panel:
                 imgui.text_disabled(f"[x] {p.name}")
             else:
                 changed, on = imgui.checkbox(p.name, on)
+                lo, hi = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+                self.items[p.name] = (lo.x, lo.y, hi.x, hi.y)   # where it was drawn (tests, probes)
                 if changed:
                     v.set_enabled(p.name, on)
             if imgui.is_item_hovered() and p.purpose:
