@@ -322,5 +322,6 @@ def test_a_click_lands_on_the_widget_as_drawn(renderer):
         canvas._process_events()   # the offscreen canvas's force_draw() does not poll
         canvas.draw()
     assert v.disabled == {name}
+    canvas.draw()        # the click handled, the panel takes its new lines
     assert v.panel.items[name][1] > y1, "the switches did move down afterwards"
     canvas.close()
