@@ -257,7 +257,9 @@ def test_viewer_on_an_offscreen_canvas(renderer):
     for _ in range(2):  # imgui lays its windows out on the first frame, draws them on the next
         shown = np.asarray(canvas.draw())[..., :3].astype(int)
     out = renderer.capture("ldr_color")[..., :3].astype(int)
-    assert (np.abs(shown - out).max(axis=-1) > 8).mean() > 0.3
+    # a window this small starts with both panels folded to their title bars (the panel fits it)
+    covered = (np.abs(shown - out).max(axis=-1) > 8).mean()
+    assert 0.03 < covered < 0.3
     canvas.close()
 
 
@@ -272,3 +274,54 @@ def test_interactive_show_needs_jupyter_rfb(renderer):
     notebook._renderer = renderer
     with pytest.raises(AtollError, match="jupyter_rfb"):
         show(width=64, height=36, interactive=True)
+
+
+def test_viewer_fits_a_small_window_and_shows_what_runs(xdisplay, tmp_path):
+    """640x360, no --preset: the quality combo shows the preset that renders (medium on lavapipe,
+    not the list's first), both panel windows lie inside the window and take at most 40 % of its
+    width, and a key held 0.6 s moves the camera speed x 0.6 m whatever the frame rate."""
+    out = tmp_path / "fit.json"
+    r = subprocess.run([sys.executable, str(HERE / "viewer_fit_session.py"), str(out)],
+                       env=_env(DISPLAY=xdisplay), capture_output=True, text=True, timeout=240)
+    assert r.returncode == 0, r.stderr[-3000:]
+    rec = json.loads(out.read_text())
+    assert rec["shown_quality"] == rec["running"] and rec["running"] in ("medium", "very_high")
+    dw, dh = rec["display"]
+    assert (dw, dh) == (640, 360)
+    for name, (x, y, w, h) in rec["rects"].items():
+        assert x >= 0 and y >= 0 and x + w <= dw + 0.5 and y + h <= dh + 0.5, (name, rec["rects"])
+        assert w <= 0.4 * dw + 0.5, (name, w)
+    if rec["render_s"] > 0.25:
+        assert any(line.startswith("rendering...") for line in rec["lines"]), rec["lines"]
+    moved = np.linalg.norm(np.subtract(rec["eye1"], rec["eye0"]))
+    held = rec["w_up"] - rec["w_down"]
+    assert moved == pytest.approx(rec["speed"] * held, rel=0.1)
+
+
+def test_a_click_lands_on_the_widget_as_drawn(renderer):
+    """A click queued while the panel's content changes (a message of three lines appears before
+    the slow next frame) toggles the switch that was under the pointer when the panel was drawn,
+    not the one that moved there."""
+    from rendercanvas.offscreen import RenderCanvas
+
+    from atoll.viewer.app import Viewer
+
+    canvas = RenderCanvas(size=(640, 360))
+    v = Viewer(canvas, Settings(width=640, height=360, camera="beach"), renderer=renderer, scale=0.25)
+    for _ in range(2):   # imgui lays its windows out, then draws them
+        canvas.draw()
+    name = "ssao"
+    x0, y0, x1, y1 = v.panel.items[name]
+    x, y = (x0 + x1) / 2, (y0 + y1) / 2
+    v.message = "a message\nof three lines\nthat pushes the switches down"
+    base = {"button": 1, "modifiers": (), "ntouches": 0, "touches": {}}
+    canvas.submit_event({**base, "event_type": "pointer_move", "x": x, "y": y, "button": 0, "buttons": ()})
+    canvas.submit_event({**base, "event_type": "pointer_down", "x": x, "y": y, "buttons": (1,)})
+    canvas.submit_event({**base, "event_type": "pointer_up", "x": x, "y": y, "buttons": ()})
+    for _ in range(3):   # imgui takes the move and the press, then the release
+        canvas._process_events()   # the offscreen canvas's force_draw() does not poll
+        canvas.draw()
+    assert v.disabled == {name}
+    canvas.draw()        # the click handled, the panel takes its new lines
+    assert v.panel.items[name][1] > y1, "the switches did move down afterwards"
+    canvas.close()

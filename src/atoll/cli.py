@@ -17,7 +17,9 @@ from .errors import AtollError, UsageError
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # argparse prints usage + message; we print one line
-        raise UsageError(message)
+        from .cli_help import did_you_mean
+
+        raise UsageError(did_you_mean(self, message))
 
 
 def _triple(text: str) -> tuple[float, float, float]:
@@ -35,6 +37,7 @@ def _names(text: str) -> tuple[str, ...]:
 
 
 def _add_frame_options(p: argparse.ArgumentParser) -> None:
+    first = len(p._actions)
     p.add_argument("--scene", default=None, metavar="FILE.toml",
                    help="a scene file (terrain, objects, lights, sun, weather, cameras); options given "
                         "here win over its values")
@@ -79,6 +82,9 @@ def _add_frame_options(p: argparse.ArgumentParser) -> None:
                         "scale is --clutter 2000 (default 0)")
     p.add_argument("--adapter", default=None, choices=None,
                    help="auto (default: a GPU, else lavapipe), gpu or cpu; also ATOLL_ADAPTER")
+    from .cli_help import group_frame_options
+
+    group_frame_options(p, first)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -92,6 +98,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--out", required=True, help="directory to write")
     c.add_argument("--report", action="store_true",
                    help="also write DIR/index.html: the frame pass by pass, self-contained, opens offline")
+    c.add_argument("--no-npy", action="store_true",
+                   help="PNGs and frame.json only: no raw NAME.npy per resource (a tenth of the size)")
     _add_frame_options(c)
     v = sub.add_parser("view", help="open a window: fly over the island, switch effects, inspect buffers")
     v.add_argument("--scale", type=float, default=1.0, help="render at this fraction of the window size (0.25..1)")
@@ -110,6 +118,9 @@ def build_parser() -> argparse.ArgumentParser:
     from .sequence import command as sequence_command
 
     sequence_command.add_parser(sub, _add_frame_options)
+    from .cli_help import decorate
+
+    decorate(parser)
     return parser
 
 
@@ -219,8 +230,11 @@ def cmd_render(args) -> int:
     settings = _settings(args)
     out = _writable_file(args.out)
     t0 = time.perf_counter()
-    renderer = Renderer(args.adapter)
-    frame = renderer.render(settings)
+    from .progress import FirstFrameStatus
+
+    with FirstFrameStatus() as status:   # a one-line status while the first frame is built (> 1 s)
+        renderer = Renderer(args.adapter, progress=status)
+        frame = renderer.render(settings)
     try:
         frame.save(out)
     except OSError as e:
@@ -237,22 +251,30 @@ def cmd_capture(args) -> int:
 
     settings = _settings(args)
     out = _writable_dir(args.out)
-    renderer = Renderer(args.adapter, keep_transients=True)   # every pass's scratch captured too
-    if args.report:  # the report shows resources between their writers: snapshot them in this frame
-        from .report import plan_snapshots
+    from .progress import FirstFrameStatus
 
-        plan_snapshots(renderer.prepare(settings))
-    frame = renderer.render(settings)
+    with FirstFrameStatus() as status:   # a one-line status while the first frame is built (> 1 s)
+        renderer = Renderer(args.adapter, progress=status, keep_transients=True)   # every pass's scratch too
+        if args.report:  # the report shows resources between their writers: snapshot them in this frame
+            from .report import plan_snapshots
+
+            plan_snapshots(renderer.prepare(settings))
+        frame = renderer.render(settings)
+        renderer.progress = None
+    arrays: dict | None = {} if args.report and args.no_npy else None
     try:
-        files = write_capture(renderer, frame, out)
+        files = write_capture(renderer, frame, out, npy=not args.no_npy, keep=arrays)
     except OSError as e:
         raise AtollError(f"--out {args.out}: {e.strerror or e}") from None
-    _progress(f"wrote {len(files)} files to {out} (frame.json, {len(files) // 2} resources)")
+    size = sum(f.stat().st_size for f in files if f.is_file())
+    resources = len({f.name.split(".")[0] for f in files if f.name != "frame.json"})
+    _progress(f"wrote {len(files)} files to {out} (frame.json, {resources} resources"
+              f"{', no .npy' if args.no_npy else ''}; {size / 1e6:.1f} MB)")
     if args.report:
         from .report import write_report
 
         try:
-            page = write_report(out, renderer, settings)
+            page = write_report(out, renderer, settings, arrays=arrays)
         except OSError as e:
             raise AtollError(f"--out {args.out}: {e.strerror or e}") from None
         _progress(f"wrote {page}")
@@ -333,6 +355,9 @@ COMMANDS["view"] = cmd_view
 
 
 def main(argv: list[str] | None = None) -> int:
+    from .notes import print_notes_to_stderr
+
+    print_notes_to_stderr()
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

@@ -172,7 +172,8 @@ SCHEMA = {
     "terrain": {
         "seed": _int(0, 2**32 - 1, "a whole number 0..4294967295"),
         "size_m": POSITIVE,
-        "heightmap": _str("a file name (.png, .npy or .raw)"),
+        "heightmap": _str("a file name (.png, .tif, .npy or .raw)"),
+        "channel": _str("luminance, r, g, b or a", ("luminance", "r", "g", "b", "a")),
         "height_range": _vec(2, "[low, high] in metres"),
         "raw_width": _int(2, MAX_SIDE, f"a width in samples (2..{MAX_SIDE})"),
         "raw_height": _int(2, MAX_SIDE, f"a height in samples (2..{MAX_SIDE})"),
@@ -198,6 +199,7 @@ SCHEMA = {
         "rotation": _vec3_or_number("degrees about Z, or [x, y, z] degrees", lambda a: (0.0, 0.0, a)),
         "scale": _vec3_or_number("a scale, or [x, y, z] scales", lambda k: (k, k, k)),
         "tint": COLOUR,
+        "fit": _float(1e-4, 1e5, "a size in metres (the model's largest side)"),
     }],
     "lights": [{
         "position": _vec(3, "[x, y, z] in metres"),
@@ -293,8 +295,8 @@ def parse(text: str, path: Path) -> S.SceneSpec:
         t["heightmap"] = r.file(t["heightmap"], ("terrain", "heightmap"))
         st = Path(t["heightmap"]).stat()
         t["stamp"] = (st.st_mtime_ns, st.st_size)
-    elif any(k in t for k in ("height_range", "raw_width", "raw_height", "raw_dtype")):
-        r.fail(("terrain", next(k for k in t if k.startswith(("height_", "raw_")))), "only with a heightmap")
+    elif any(k in t for k in ("height_range", "raw_width", "raw_height", "raw_dtype", "channel")):
+        r.fail(("terrain", next(k for k in t if k.startswith(("height_", "raw_", "channel")))), "only with a heightmap")
     if "height_range" in t and not t["height_range"][0] < t["height_range"][1]:
         r.fail(("terrain", "height_range"), f"expected [low, high] with low < high, got {list(t['height_range'])}")
     terrain = S.TerrainSpec(**t)
@@ -304,7 +306,7 @@ def parse(text: str, path: Path) -> S.SceneSpec:
         from .heightmap import read_values
 
         try:
-            read_values(terrain.heightmap, terrain.raw_width, terrain.raw_height, terrain.raw_dtype)
+            read_values(terrain.heightmap, terrain.raw_width, terrain.raw_height, terrain.raw_dtype, terrain.channel)
         except UsageError as e:
             r.fail(("terrain", "heightmap"), str(e))
 
@@ -319,9 +321,19 @@ def parse(text: str, path: Path) -> S.SceneSpec:
             from .gltf import load_gltf
 
             try:
-                load_gltf(o["gltf"])
+                model = load_gltf(o["gltf"])
             except UsageError as e:
                 r.fail(("objects", i, "gltf"), str(e))
+            if "fit" in o:   # scale the model so its largest side is `fit` metres (times any scale)
+                from .gltf_ext import model_extent
+
+                extent = model_extent(model)
+                if not extent > 0:
+                    r.fail(("objects", i, "fit"), "the model has no extent to fit")
+                k = o.pop("fit") / extent
+                o["scale"] = tuple(float(v) * k for v in o.get("scale", (1.0, 1.0, 1.0)))
+        elif "fit" in o:
+            r.fail(("objects", i, "fit"), "only with gltf = \"...\" (a built-in kind has its own size)")
         objects.append(S.ObjectSpec(**o))
     lights = []
     for i, li in enumerate(d.get("lights", [])):
