@@ -84,15 +84,16 @@ class SceneGpu:
         ctx.count(draws=len(draws) + int(sea), triangles=tris)
 
 
-def geometry_pipeline(ctx, module, label: str, color_format: str, depth_write: bool, depth_compare: str):
-    """A render pipeline over the scene's vertex layout (shared by prepass, main pass, ...)."""
+def geometry_pipeline(ctx, prog, label: str, color_format: str, depth_write: bool, depth_compare: str):
+    """A render pipeline over the scene's vertex layout from a pass's declared program (its
+    module and generated layout; shared by prepass, main pass, ...)."""
     depth_fmt = ctx.formats["depth"]
     return ctx.pipeline((label, depth_fmt), lambda: ctx.device.create_render_pipeline(
-        label=label, layout="auto",
-        vertex={"module": module, "entry_point": "vs_main", "buffers": [VERTEX_LAYOUT]},
+        label=label, layout=prog.pipeline_layout,
+        vertex={"module": prog.module, "entry_point": "vs_main", "buffers": [VERTEX_LAYOUT]},
         primitive={"topology": "triangle-list", "cull_mode": "back", "front_face": "ccw"},
         depth_stencil={"format": depth_fmt, "depth_write_enabled": depth_write, "depth_compare": depth_compare},
-        fragment={"module": module, "entry_point": "fs_main", "targets": [{"format": color_format}]},
+        fragment={"module": prog.module, "entry_point": "fs_main", "targets": [{"format": color_format}]},
     ))
 
 

@@ -55,8 +55,9 @@ class BoundProgram:
             elif kind == "buffer":
                 buf = p.buffer_decl(name)
                 v = vis if buf.kind == "uniform" or self.stage == "compute" else wgpu.ShaderStage.FRAGMENT
+                extra = {"has_dynamic_offset": True} if buf.dynamic else {}
                 slots.append(Slot(use, kind, b, f"{decl}<{_STORAGE_KIND[buf.kind]}> {use.var}: {buf.wgsl};",
-                                  layout_entry(b, v, "buffer", type=_BUFFER_TYPE[buf.kind])))
+                                  layout_entry(b, v, "buffer", type=_BUFFER_TYPE[buf.kind], **extra)))
             elif kind == "sampler":
                 s = p.sampler_decl(name)
                 stype = "comparison" if s.compare else ("filtering" if s.filter == "linear" else "non-filtering")
@@ -157,7 +158,9 @@ class BoundProgram:
         if not _same(self._bind_key, objects):
             entries = []
             for s, obj in zip(self.slots, objects):
-                if s.kind in ("frame", "settings", "buffer"):
+                if s.kind == "buffer" and self.owner.buffer_decl(s.use.name).dynamic:
+                    res = {"buffer": obj, "offset": 0, "size": self.owner.buffer_decl(s.use.name).dynamic}
+                elif s.kind in ("frame", "settings", "buffer"):
                     res = {"buffer": obj}
                 elif s.kind == "sampler":
                     res = obj

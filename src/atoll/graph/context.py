@@ -145,6 +145,12 @@ class FrameContext:
         self.objects[name] = obj
 
     def get(self, name: str):
+        """An object resource the current pass reads; None for an optional read (Input(name,
+        optional=True)) that no pass of this frame writes."""
+        if name not in self.objects and self.graph is not None:
+            p = next((q for q in self.graph.passes if q.name == self.current), None)
+            if p is not None and name in p.optional_reads:
+                return None
         return self.objects[name]
 
     def texture_of(self, p, name: str):

@@ -115,6 +115,7 @@ class Buffer:
     data: Callable | None = None
     size: int = 0
     usage: int = 0                             # extra usages (e.g. INDIRECT, COPY_SRC)
+    dynamic: int = 0                           # > 0: bound at a dynamic offset, this many bytes a view
 
 
 @dataclass(frozen=True)
@@ -232,6 +233,7 @@ _STORAGE_KIND = {"uniform": "uniform", "storage": "storage, read", "storage_rw":
 _BUFFER_TYPE = {"uniform": "uniform", "storage": "read-only-storage", "storage_rw": "storage"}
 _COMMENT = re.compile(r"//[^\n]*")
 _BINDING = re.compile(r"@binding\s*\(")
+_GROUP_1_UP = re.compile(r"@group\s*\(\s*[1-9]")
 FRAME_WGSL = "frame.wgsl"
 
 
@@ -308,6 +310,10 @@ def check_no_hand_bindings(pass_name: str, source, uses_frame: bool) -> None:
         if _BINDING.search(_COMMENT.sub("", line)):
             where = source.where(i)
             if where.split(":")[0].endswith(FRAME_WGSL) and uses_frame:
+                continue
+            # Groups 1+ of the shared geometry includes (shaders/: the objects' materials), whose
+            # layouts the pass supplies through Pass.extra_layouts: not generated, so allowed there.
+            if where.startswith("shaders/") and _GROUP_1_UP.search(line):
                 continue
             raise DeclarationError(f"pass {pass_name}: {where}: @binding written by hand; declare it in "
                                    f"the pass and let #bindings generate it")

@@ -100,6 +100,12 @@ class FrameGraph:
             self.transient.update(t.name for t in getattr(p, "transients", ()))
             for r in p.modified:
                 self.writers[r].append(p.name)
+        later = {t.name: p.name for p in self.passes for t in tuple(p.creates) + tuple(p.creates_objects)}
+        for i, p in enumerate(self.passes):
+            for r in p.optional_reads:
+                writer = later.get(r)
+                if writer is not None and writer not in [q.name for q in self.passes[:i]]:
+                    raise GraphError(f"pass {p.name!r} reads {r!r}, which pass {writer!r} creates only after it")
         read_elsewhere = {r for p in self.passes for r in p.reads + p.modified if p is not self.owner.get(r)}
         shared = sorted(self.transient & read_elsewhere)
         if shared:

@@ -6,9 +6,9 @@
 #include "snow.wgsl"
 #include "terrain_albedo.wgsl"
 
-@group(0) @binding(1) var ao: texture_2d<f32>;            // R SSAO, G terrain AO; 1 = open
-@group(0) @binding(2) var shadow_mask: texture_2d<f32>;   // R sun, G/B/A point lights; 1 = lit
-@group(1) @binding(0) var<uniform> point_lights: PointLights;
+// ao: R SSAO, G terrain AO (1 = open); shadow_mask: R sun, G/B/A point lights (1 = lit);
+// point_lights: the scene's lamps (scene/lights.py pack_lights)
+#bindings
 
 @vertex
 fn vs_main(v: VertexIn) -> GeometryOut {

@@ -1,5 +1,6 @@
 // Z-prepass: hardware depth from the shared vertex stage, linear depth into the R32F target.
 #include "geometry.wgsl"
+#bindings
 
 @vertex
 fn vs_main(v: VertexIn) -> GeometryOut {

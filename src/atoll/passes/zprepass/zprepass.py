@@ -6,26 +6,25 @@ Every later effect reads `linear_depth` (r32float, sky exactly 1.0); the main pa
 
 from __future__ import annotations
 
-from ...gpu.mesh import frame_bind_group, geometry_pipeline
+from ...gpu.mesh import geometry_pipeline
 from ...gpu.objects import draw_objects
 from ...gpu.vegetation import draw as draw_vegetation
-from ...graph import Pass, Tex
-from ...graph.pass_base import DEPTH_STENCIL
+from ...graph import DEPTH_STENCIL, Pass, Program, Tex
 
 
 class ZPrepass(Pass):
     name = "zprepass"
     purpose = "depth, stencil and camera-space linear depth (R32F) of all opaque geometry"
-    creates = (
+    outputs = (
         Tex("depth", DEPTH_STENCIL, neutral=(1.0,), display="depth",
             about="hardware depth + stencil (depth test only after this)"),
         Tex("linear_depth", "r32float", neutral=(1.0, 0, 0, 0), display="depth", about="z_view / far; sky = 1.0"),
     )
+    programs = {"terrain": Program("zprepass.wgsl", ("frame",))}
 
     def setup(self, ctx) -> None:
-        module = ctx.shader(__file__, "zprepass.wgsl")
-        self.pipeline = geometry_pipeline(ctx, module, self.name, "r32float", depth_write=True, depth_compare="less")
-        self.bind = frame_bind_group(ctx, self.pipeline)
+        self.pipeline = geometry_pipeline(ctx, ctx.program(self, "terrain"), self.name, "r32float",
+                                          depth_write=True, depth_compare="less")
 
     def encode(self, ctx, encoder) -> None:
         rp = ctx.render_pass(
@@ -37,7 +36,7 @@ class ZPrepass(Pass):
                                       "stencil_clear_value": 0, "stencil_load_op": "clear",
                                       "stencil_store_op": "store"})
         rp.set_pipeline(self.pipeline)
-        rp.set_bind_group(0, self.bind)
+        rp.set_bind_group(0, ctx.program(self, "terrain").bind_group(ctx))
         ctx.inputs.scene_gpu.draw(ctx, rp)
         draw_vegetation(ctx, rp, "prepass")
         draw_objects(ctx, rp, "prepass")
