@@ -15,7 +15,7 @@ import pytest
 
 from atoll.api import Settings, run_passes, write_capture
 from atoll.frame.frame import _pass
-from atoll.gpu.mesh import SceneGpu, sea_mesh, upload_mesh
+from atoll.draw.terrain import TerrainDrawable, sea_mesh, upload_mesh
 from atoll.scene import terrain_info as ti
 from atoll.scene.camera import Camera
 from atoll.scene.scene import SEA_EXTENT, build_scene
@@ -277,7 +277,7 @@ def _terrain_ao(renderer, scene, terrain_mesh, extra, camera, params=None, size=
     ones = np.full((size[1], size[0], 4), 255, np.uint8)
     g = run_passes(renderer, [_pass("zprepass", "ZPrepass"), _pass("terrain_ao", "TerrainAoPass")],
                    {"ao": (ones, "rgba8unorm")}, Settings(params={"terrain_ao": params or {}}),
-                   camera=camera, scene=scene, scene_gpu=SceneGpu(terrain_mesh, mesh))
+                   camera=camera, scene=scene, terrain=TerrainDrawable(terrain_mesh, mesh))
     return g
 
 

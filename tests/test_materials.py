@@ -326,7 +326,7 @@ def test_objects_are_instanced_and_drawn(render, renderer):
     from atoll.scene.objects import place_objects
 
     frame, cap = render(eye=(351.1, -120.7, 3.8), look_at=(338.6, -122.3, 2.8), time="12:00")
-    objects = renderer.ctx.inputs.objects_gpu
+    objects = renderer.ctx.inputs.drawables.objects
     placed = place_objects(frame.scene.terrain)
     draws, drawn, _ = objects.drawn["zprepass"]
     assert placed.count() > 50 and 0 < draws < drawn

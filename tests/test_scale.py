@@ -50,7 +50,7 @@ def test_boulders_are_distinct_closed_meshes():
 
 def test_clutter_scene_draws_every_visible_object(renderer, clutter):
     frame = renderer.render(Settings(width=160, height=90, clutter=N, camera="overview", quality="low"))
-    objects = renderer.ctx.inputs.objects_gpu
+    objects = renderer.ctx.inputs.drawables.objects
     assert objects.clutter.count == N and objects.count == N + objects.placement.count()
     visible = int(_in_view(frame.camera, _world_vertices(clutter)).sum())
     assert visible > 0.5 * N                          # the overview sees most of the island
@@ -70,7 +70,7 @@ def test_objects_outside_the_view_are_not_drawn(renderer, clutter):
     frame = renderer.render(Settings(width=160, height=90, clutter=N, quality="low",
                                      eye=(3000.0, 0.0, 20.0), look_at=(6000.0, 0.0, 20.0)))
     assert not _in_view(frame.camera, _world_vertices(clutter)).any()
-    assert renderer.ctx.inputs.objects_gpu.drawn.get("zprepass", (0, 0, 0))[1] == 0
+    assert renderer.ctx.inputs.drawables.objects.drawn.get("zprepass", (0, 0, 0))[1] == 0
 
 
 def test_a_boulder_renders_where_it_stands(renderer, clutter):
@@ -114,7 +114,7 @@ def test_direct_draws_give_the_same_image(renderer):
     without indirect-first-instance) draw the same thing."""
     s = Settings(width=160, height=90, clutter=300, camera="beach", quality="low")
     a = renderer.render(s).image.copy()
-    objects = renderer.ctx.inputs.objects_gpu
+    objects = renderer.ctx.inputs.drawables.objects
     try:
         objects.indirect_first_instance = False
         b = renderer.render(s).image
@@ -134,7 +134,7 @@ def test_cull_and_merge_match_brute_force():
     """DrawTable.visible against a per-object numpy check: the same objects survive, and runs of
     consecutive rows of one mesh come out as one instanced draw each. A light's pre-cull (near)
     keeps exactly the objects within its reach."""
-    from atoll.gpu.objects import DrawTable
+    from atoll.draw.objects import DrawTable
     from atoll.scene.light_space import frustum_planes
     from atoll.scene.camera import Camera
 

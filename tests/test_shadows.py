@@ -17,7 +17,7 @@ import wgpu
 
 from atoll.api import Settings, run_passes
 from atoll.frame.frame import build_passes
-from atoll.gpu.mesh import SceneGpu, upload_mesh
+from atoll.draw.terrain import TerrainDrawable, upload_mesh
 from atoll.gpu.wgsl import compile_wgsl
 from atoll.scene.camera import Camera
 from atoll.scene.light_space import fit_cascades, major_face, scene_bounds
@@ -103,7 +103,7 @@ def crafted(renderer, parts, sun_dir=(0.35, 0.25, 0.9), lights=()):
     lo, hi = v["position"].min(0), v["position"].max(0)
     sea_v, sea_i = merge([plane_mesh(1.0, -500.0)])
     dev = renderer.gpu.device
-    gpu = SceneGpu(upload_mesh(dev, v, i, "crafted"), upload_mesh(dev, sea_v, sea_i, "crafted-sea"))
+    gpu = TerrainDrawable(upload_mesh(dev, v, i, "crafted"), upload_mesh(dev, sea_v, sea_i, "crafted-sea"))
     scene = Scene(terrain=CraftedTerrain(len(i), tuple(lo), tuple(hi)), sun=FixedSun(sun_dir), lights=list(lights))
     return scene, gpu
 
@@ -113,7 +113,7 @@ def run(renderer, scene, gpu, camera, params=None, disable=(), shadow_pass=None)
     if shadow_pass is not None:
         ps = [shadow_pass if p.name == "sun_shadows" else p for p in ps]
     return run_passes(renderer, ps, {}, Settings(params=params or {}), camera=camera, scene=scene,
-                      scene_gpu=gpu, size=(W, H), disable=disable)
+                      terrain=gpu, size=(W, H), disable=disable)
 
 
 def world_points(graph, camera):

@@ -243,7 +243,7 @@ def test_impostor_atlas_covers_every_view(renderer, grove):
     renderer.render(Settings(**dict(grove, width=160, height=90)))
     veg = renderer.ctx.vegetation
     albedo, normal = veg.atlas_images
-    from atoll.gpu.vegetation import IMPOSTOR_SPECIES, TILE, VIEWS
+    from atoll.draw.vegetation import IMPOSTOR_SPECIES, TILE, VIEWS
     cover = albedo[..., 3].reshape(len(IMPOSTOR_SPECIES), TILE, VIEWS, TILE).mean(axis=(1, 3)) / 255
     assert (cover > 0.05).all() and (cover < 0.9).all()
     # the normal atlas: unit normals where covered, leaves translucent, the palm trunk not

@@ -12,7 +12,7 @@ import wgpu
 
 from atoll.api import Settings, run_passes
 from atoll.frame.frame import _pass
-from atoll.gpu.mesh import SceneGpu, upload_mesh
+from atoll.draw.terrain import TerrainDrawable, upload_mesh
 from atoll.gpu.wgsl import compile_wgsl
 from atoll.scene.camera import Camera
 from atoll.scene.ocean_spectrum import N, TILE, OceanSpectrum
@@ -142,12 +142,12 @@ def test_reflection_shows_mirror_images_and_nothing_below_the_plane(renderer):
     below = _wall(9.0, 16.0, 0.0, -8.0, -1.0)
     verts = np.concatenate([above[0], below[0]])
     idx = np.concatenate([above[1], below[1] + 4])
-    gpu = SceneGpu(upload_mesh(renderer.gpu.device, verts, idx, "test-walls"), None)
+    gpu = TerrainDrawable(upload_mesh(renderer.gpu.device, verts, idx, "test-walls"), None)
     base = build_scene(1, Settings().sun())
     scene = replace(base, terrain=_stub_terrain(len(idx)))
     camera = Camera(eye=(4.0, -25.0, 10.0), target=(4.0, 0.0, -3.0), aspect=2.0)
     graph = run_passes(renderer, [_pass("reflection", "ReflectionPass")], {}, camera=camera, scene=scene,
-                       scene_gpu=gpu, size=(240, 120))
+                       terrain=gpu, size=(240, 120))
     depth = graph.capture("reflection_depth")[..., 0]
     color = graph.capture("reflection").astype(np.float64)
     h, w = depth.shape

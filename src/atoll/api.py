@@ -21,9 +21,10 @@ from .errors import AtollError, DeviceLostError, UsageError
 from .frame import presets
 from .frame.frame import build_passes
 from .frame.uniforms import SIZE as FRAME_UNIFORM_SIZE, pack_frame
+from .draw import Drawables
+from .draw.objects import ObjectsDrawable
+from .draw.terrain import TerrainDrawable, upload_mesh
 from .gpu.device import Gpu, create_gpu, is_device_lost
-from .gpu.mesh import SceneGpu, upload_mesh
-from .gpu.objects import ObjectsGpu
 from .graph import FrameContext, FrameGraph, PassStats
 from .graph.context import FrameInputs
 from .graph.settings import resolve as resolve_params
@@ -183,7 +184,7 @@ class Renderer:
         import wgpu
 
         self.gpu = gpu
-        self.ctx = FrameContext(gpu=self.gpu)
+        self.ctx = FrameContext(gpu=self.gpu, inputs=FrameInputs(drawables=Drawables()))
         self.ctx.frame_buffer = self.gpu.device.create_buffer(
             label="frame-uniforms", size=FRAME_UNIFORM_SIZE,
             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
@@ -214,10 +215,10 @@ class Renderer:
         t = scene.terrain
         if self._world != world:   # a new seed or scene: new terrain on the GPU
             # No opaque sea: passes/ocean draws the water after the opaque pass.
-            self.ctx.inputs.scene_gpu = SceneGpu(upload_mesh(self.gpu.device, t.vertices, t.indices, "terrain"))
+            self.ctx.inputs.drawables.terrain = TerrainDrawable(upload_mesh(self.gpu.device, t.vertices, t.indices, "terrain"))
         if self._world != world or self._clutter != s.clutter:
-            # hut, barrels, rocks, glTF, and the clutter (gpu/objects.py)
-            self.ctx.inputs.objects_gpu = ObjectsGpu(self.gpu, scene.placement, scatter(t, s.clutter) if s.clutter else None)
+            # hut, barrels, rocks, glTF, and the clutter (draw/objects.py)
+            self.ctx.inputs.drawables.objects = ObjectsDrawable(self.gpu, scene.placement, scatter(t, s.clutter) if s.clutter else None)
             self._world, self._clutter = world, s.clutter
         self.ctx.inputs.scene = scene
         self.ctx.inputs.preset = preset
@@ -273,8 +274,7 @@ class Renderer:
         scene, camera = self._prepare(s)
         self.ctx.inputs.settings = s
         self.ctx.inputs.camera = camera
-        self.ctx.inputs.terrain_draws = scene.terrain.select_draws(camera.eye, camera.frustum_planes(), self.ctx.inputs.terrain_lod_m)
-        self.ctx.inputs.objects_gpu.encode_ms, self.ctx.inputs.objects_gpu.drawn = {}, {}
+        self.ctx.inputs.drawables.begin_frame(scene.terrain, camera, self.ctx.inputs.terrain_lod_m)
         self.gpu.device.queue.write_buffer(
             self.ctx.frame_buffer, 0, pack_frame(camera, scene.sun, s.width, s.height, s.seconds, s.exposure,
                                                    s.snow, s.frozen_sea))
@@ -346,7 +346,7 @@ def frame_report(renderer: Renderer, frame: Frame) -> dict:
         "preset": renderer.ctx.inputs.preset.name if renderer.ctx.inputs.preset else None,
         "terrain": frame.scene.terrain.to_dict(),
         # objects and clutter: counts, per pass draws/objects/triangles and Python encode ms
-        "objects": renderer.ctx.inputs.objects_gpu.report() if renderer.ctx.inputs.objects_gpu is not None else None,
+        "objects": renderer.ctx.inputs.drawables.objects.report() if renderer.ctx.inputs.drawables.objects is not None else None,
     }
 
 
@@ -376,13 +376,13 @@ def write_capture(renderer: Renderer, frame: Frame, out_dir: str | Path) -> list
 
 
 def run_passes(renderer: Renderer, passes: list, inputs: dict, settings: Settings | None = None,
-               camera=None, scene: Scene | None = None, scene_gpu=None,
+               camera=None, scene: Scene | None = None, terrain=None,
                size: tuple[int, int] | None = None, disable: tuple[str, ...] = ()) -> FrameGraph:
     """Run some passes alone on crafted inputs ({name: (array, format)}), on the renderer's device.
 
     The frame uniforms come from `settings` (and `camera`, else the settings' camera); returns the
     graph, whose capture(name) reads any resource back. For pass tests: see graph/feed.py.
-    A crafted `scene` (with its `scene_gpu`) replaces the island for geometry passes; `size`
+    A crafted `scene` (with its `terrain`, a draw.terrain.TerrainDrawable) replaces the island for geometry passes; `size`
     (width, height) stands in when no input gives it; `disable` names passes left at neutral.
     """
     from .graph.feed import Feed
@@ -394,9 +394,9 @@ def run_passes(renderer: Renderer, passes: list, inputs: dict, settings: Setting
     camera = camera or scene.camera(s.camera, s.eye, s.look_at, aspect=w / h)
     graph = FrameGraph([Feed(inputs)] + list(passes), frozenset(disable))
     ctx = FrameContext(gpu=renderer.gpu, cache=renderer.ctx.cache, frame_buffer=renderer.ctx.frame_buffer,
-                       inputs=FrameInputs(scene=scene, scene_gpu=scene_gpu or renderer.ctx.inputs.scene_gpu,
-                                          settings=s, camera=camera))
-    ctx.inputs.terrain_draws = scene.terrain.select_draws(camera.eye, camera.frustum_planes())
+                       inputs=FrameInputs(scene=scene, settings=s, camera=camera,
+                                          drawables=Drawables(terrain or renderer.ctx.inputs.drawables.terrain)))
+    ctx.inputs.drawables.begin_frame(scene.terrain, camera, ctx.inputs.terrain_lod_m)
     ctx.inputs.params = resolve_params(graph.passes, s.params)
     renderer.gpu.device.queue.write_buffer(ctx.frame_buffer, 0,
                                            pack_frame(camera, scene.sun, w, h, s.seconds, s.exposure,

@@ -22,7 +22,7 @@ OPTIONAL_FEATURES = (
     "float32-blendable",
     "texture-compression-bc",
     "depth32float-stencil8",
-    "indirect-first-instance",   # gpu/objects.py: each indirect draw picks its objects' rows
+    "indirect-first-instance",   # draw/objects.py: each indirect draw picks its objects' rows
 )
 
 INSTALL_HINT = (

@@ -40,9 +40,7 @@ class FrameInputs:
     params: dict = field(default_factory=dict)   # pass -> {setting: value} in force
     preset: object = None            # frame/presets.Preset in force
     terrain_lod_m: float = 96.0      # full-detail terrain distance (the preset's)
-    scene_gpu: object = None         # the terrain's GPU mesh (gpu/mesh.py SceneGpu)
-    objects_gpu: object = None       # placed objects on the GPU (gpu/objects.py ObjectsGpu), or None
-    terrain_draws: list = field(default_factory=list)  # this frame's (first_index, count) ranges
+    drawables: object = None         # draw.Drawables: the terrain, the objects and this frame's camera view
 
 
 class GpuCache:

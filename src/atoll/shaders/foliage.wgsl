@@ -1,7 +1,7 @@
 // Vegetation shared by every pass that draws it (prepass, sun shadows, main): the per-instance
 // vertex maths with wind (wind.wgsl), the impostor quads, the near/far cross-fade, the alpha test
 // and the two-sided + translucent foliage lighting. Group 0 belongs to the calling pass (frame
-// uniforms at binding 0); group 1 is the vegetation's own data (gpu/vegetation.py).
+// uniforms at binding 0); group 1 is the vegetation's own data (draw/vegetation.py).
 #include "frame.wgsl"
 #include "wind.wgsl"
 #include "foliage_light.wgsl"

@@ -22,7 +22,8 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from ...gpu.mesh import VERTEX_LAYOUT
+from ...draw import View
+from ...draw.terrain import VERTEX_LAYOUT
 from ...graph import Pass, Tex
 from ...scene.water import WATER_LEVEL
 
@@ -79,7 +80,8 @@ class CausticsPass(Pass):
         eye = np.asarray(ctx.inputs.camera.eye, dtype=np.float64)
         draws = []
         wet = self._wet(ctx.inputs.scene.terrain)
-        for d in ctx.inputs.terrain_draws:
+        camera = ctx.inputs.drawables.camera
+        for d in camera.patches:
             box = wet.get(tuple(d))
             if box is not None and box[1][2] > deepest and \
                     np.linalg.norm(np.maximum(np.maximum(box[0] - eye, 0), eye - box[1])) < farthest:
@@ -93,10 +95,5 @@ class CausticsPass(Pass):
                                       "stencil_read_only": True})
         rp.set_pipeline(self.pipeline)
         rp.set_bind_group(0, self.bind)
-        mesh = ctx.inputs.scene_gpu.terrain
-        rp.set_vertex_buffer(0, mesh.vertices)
-        rp.set_index_buffer(mesh.indices, wgpu.IndexFormat.uint32)
-        for first, count in draws:
-            rp.draw_indexed(count, 1, first, 0, 0)
+        ctx.inputs.drawables.terrain.draw(ctx, rp, View(camera.planes, camera.eye, draws), "caustics")
         rp.end()
-        ctx.count(draws=len(draws), triangles=sum(c for _, c in draws) // 3)

@@ -9,9 +9,9 @@ Metals, vegetation, the ocean and fog arrive with their own issues.
 
 from __future__ import annotations
 
-from ...gpu.mesh import geometry_pipeline
-from ...gpu.objects import draw_objects
-from ...gpu.vegetation import draw as draw_vegetation
+from ...draw import draw_scene
+from ...draw.terrain import geometry_pipeline
+from ...draw.vegetation import prepared
 from ...graph import Buffer, Pass, Program
 from ...scene.lights import pack_lights
 
@@ -39,7 +39,5 @@ class MainPass(Pass):
                                       "stencil_read_only": True})
         rp.set_pipeline(self.pipeline)
         rp.set_bind_group(0, ctx.program(self, "terrain").bind_group(ctx))
-        ctx.inputs.scene_gpu.draw(ctx, rp)
-        draw_vegetation(ctx, rp, "main")
-        draw_objects(ctx, rp, "main")
+        draw_scene(ctx, rp, ctx.inputs.drawables.camera, "main", prepared(ctx))
         rp.end()

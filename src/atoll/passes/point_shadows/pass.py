@@ -18,8 +18,8 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from ...gpu.mesh import LIGHT_SLOT, light_view_bind_group, light_view_pipeline
-from ...gpu.objects import draw_objects
+from ...draw import View, draw_scene
+from ...draw.terrain import LIGHT_SLOT, light_view_bind_group, light_view_pipeline
 from ...graph import Pass, Tex
 from ...scene.light_space import ATLAS_COLUMNS, cube_face_matrix, frustum_planes
 from ...scene.lights import MAX_POINT_LIGHTS
@@ -94,9 +94,9 @@ class PointShadowPass(Pass):
                 planes = frustum_planes(m)
                 draws = ctx.inputs.scene.terrain.select_draws(ctx.inputs.camera.eye, planes)
                 keep = set(near_patches)
-                ctx.inputs.scene_gpu.draw(ctx, rp, terrain_draws=[d for d in draws if d in keep], sea=False)
-                draw_objects(ctx, rp, "point_shadow", light=(self.bind, [(6 * i + f) * LIGHT_SLOT], m,
-                                                             (*light.position, light.radius)))
+                view = View.light(ctx.inputs.camera.eye, m, (self.bind, [(6 * i + f) * LIGHT_SLOT]),
+                                  [d for d in draws if d in keep], reach=(*light.position, light.radius))
+                draw_scene(ctx, rp, view, "point_shadow")
         rp.end()
 
     def report(self, ctx) -> dict:

@@ -19,8 +19,8 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from ...gpu.mesh import VERTEX_LAYOUT, light_view_bind_group
-from ...gpu.objects import draw_objects
+from ...draw import View
+from ...draw.terrain import VERTEX_LAYOUT, light_view_bind_group
 from ...graph import Pass, Tex
 from ...graph.compute import uniform_buffer
 from ...graph.pass_base import DEPTH_STENCIL
@@ -94,13 +94,10 @@ class ReflectionPass(Pass):
             depth_stencil_attachment=_depth_attachment(ctx))
         rp.set_pipeline(self.terrain)
         rp.set_bind_group(0, self.binds[0])
-        mesh = ctx.inputs.scene_gpu.terrain
-        rp.set_vertex_buffer(0, mesh.vertices)
-        rp.set_index_buffer(mesh.indices, wgpu.IndexFormat.uint32)
-        for first, count in draws:
-            rp.draw_indexed(count, 1, first, 0, 0)
-        ctx.count(draws=len(draws), triangles=sum(c for _, c in draws) // 3)
-        draw_objects(ctx, rp, "reflection", light=(self.object_bind, [0], mirror))   # the large objects
+        view = View.light(cam.eye, mirror, (self.object_bind, [0]), draws)
+        ctx.inputs.drawables.terrain.draw(ctx, rp, view, "reflection")
+        if ctx.inputs.drawables.objects is not None:   # the large objects
+            ctx.inputs.drawables.objects.draw(ctx, rp, view, "reflection")
         rp.set_pipeline(self.sky)
         rp.set_bind_group(0, self.binds[1])
         rp.draw(3)

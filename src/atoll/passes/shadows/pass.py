@@ -30,9 +30,9 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from ...gpu.mesh import LIGHT_SLOT, light_view_bind_group, light_view_pipeline
-from ...gpu.objects import draw_objects
-from ...gpu.vegetation import draw as draw_vegetation
+from ...draw import View, draw_scene
+from ...draw.terrain import LIGHT_SLOT, light_view_bind_group, light_view_pipeline
+from ...draw.vegetation import prepared
 from ...graph import Pass, Tex
 from ...scene.light_space import columns, fit_cascades, frustum_planes, scene_bounds
 
@@ -109,10 +109,10 @@ class SunShadowPass(Pass):
             if sun_up:  # below the horizon the sun casts nothing: the cleared map says lit, N.L says dark
                 rp.set_pipeline(pipeline)
                 rp.set_bind_group(0, self.bind, [k * LIGHT_SLOT])
-                draws = ctx.inputs.scene.terrain.select_draws(ctx.inputs.camera.eye, frustum_planes(c.view_proj))
-                ctx.inputs.scene_gpu.draw(ctx, rp, terrain_draws=draws, sea=False)
-                draw_vegetation(ctx, rp, "shadow", light=(self.bind, [k * LIGHT_SLOT], c.view_proj))
-                draw_objects(ctx, rp, "sun_shadow", light=(self.bind, [k * LIGHT_SLOT], c.view_proj))
+                eye = ctx.inputs.camera.eye
+                view = View.light(eye, c.view_proj, (self.bind, [k * LIGHT_SLOT]),
+                                  ctx.inputs.scene.terrain.select_draws(eye, frustum_planes(c.view_proj)))
+                draw_scene(ctx, rp, view, "shadow", prepared(ctx))
             rp.end()
 
     def report(self, ctx) -> dict:

@@ -165,7 +165,7 @@ class TerrainAoPass(Pass):
 
     def patches_drawn(self, ctx) -> list[int]:
         """Indices of the patches this frame draws (and whose terrain rises above -2 m)."""
-        ks = (self.patch_of.get(first) for first, _ in ctx.inputs.terrain_draws)
+        ks = (self.patch_of.get(first) for first, _ in ctx.inputs.drawables.camera.patches)
         return [k for k in ks if k is not None and k not in self.skip]
 
     def encode(self, ctx, encoder) -> None:

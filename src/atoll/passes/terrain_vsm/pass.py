@@ -22,7 +22,8 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from ...gpu.mesh import LIGHT_SLOT, light_view_bind_group, light_view_pipeline
+from ...draw import View
+from ...draw.terrain import LIGHT_SLOT, light_view_bind_group, light_view_pipeline
 from ...graph import Pass, Tex
 from ...graph.context import unchanged
 from ...scene.light_space import columns, scene_bounds, terrain_box
@@ -71,7 +72,7 @@ class TerrainVsmPass(Pass):
         p = ctx.inputs.params[self.name]
         ctx.params_buffer(self.name)  # refresh this frame's blur radius
         sun = ctx.inputs.scene.sun.direction()
-        key = (ctx.inputs.scene.terrain, ctx.inputs.scene_gpu,
+        key = (ctx.inputs.scene.terrain, ctx.inputs.drawables.terrain,
                (tuple(np.round(sun, 9)), p["blur_radius"], p["lod"], p["min_sigma_m"]))
         if self.key is not None and unchanged(self.key[:2], key[:2]) and self.key[2] == key[2]:
             return  # the terrain and the sun stand still: last frame's map is still right
@@ -99,7 +100,8 @@ class TerrainVsmPass(Pass):
             rp.set_bind_group(0, self.bind, [0])
             lod = int(np.clip(p["lod"], 0, len(ctx.inputs.scene.terrain.patches[0].lod_ranges) - 1))
             draws = [q.lod_ranges[lod] for q in ctx.inputs.scene.terrain.patches if q.aabb_max[2] > UNDER_SEA_FLOOR]
-            ctx.inputs.scene_gpu.draw(ctx, rp, terrain_draws=draws, sea=False)
+            ctx.inputs.drawables.terrain.draw(ctx, rp, View.light(ctx.inputs.camera.eye, m, (self.bind, [0]), draws),
+                                              "shadow")
         rp.end()
         cp = ctx.compute_pass(encoder)
         for entry in ("blur_h", "blur_v"):

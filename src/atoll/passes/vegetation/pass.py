@@ -1,7 +1,7 @@
 """Vegetation: this frame's instance batches (near meshes, far impostors), wind and presets.
 
 Draws nothing itself: it runs first, splits the island's instances by distance and view into
-the batches of gpu/vegetation.py and uploads them with the wind, and the geometry passes
+the batches of draw/vegetation.py and uploads them with the wind, and the geometry passes
 (sun_shadows, zprepass, main) then draw them with one call each, so the same wind moves the
 plants in every pass. Disabled (`--disable vegetation`), no pass draws any vegetation.
 
@@ -16,7 +16,7 @@ are in its own units; ours are scaled for metre-sized plants); Settings.seconds 
 
 from __future__ import annotations
 
-from ...gpu.vegetation import vegetation_for
+from ...draw.vegetation import vegetation_for
 from ...graph import Pass
 
 

@@ -21,7 +21,7 @@ import math
 import numpy as np
 import wgpu
 
-from ...gpu.objects import OBJECT_VERTEX_LAYOUT, material_defines, material_entries
+from ...draw.objects import OBJECT_VERTEX_LAYOUT, material_defines, material_entries
 from ...graph import Pass, Tex
 from ...scene.lights import pack_lights
 
@@ -86,7 +86,7 @@ class WeaponPass(Pass):
         return self._binds[1]
 
     def visible(self, ctx) -> bool:
-        return bool(getattr(ctx.inputs.settings, "weapon", False)) and ctx.inputs.objects_gpu is not None
+        return bool(getattr(ctx.inputs.settings, "weapon", False)) and ctx.inputs.drawables.objects is not None
 
     def encode(self, ctx, encoder) -> None:
         on = self.visible(ctx)
@@ -100,7 +100,7 @@ class WeaponPass(Pass):
                                       "depth_load_op": "clear", "depth_store_op": "store"})
         if on:
             p = ctx.inputs.params[self.name]
-            objects = ctx.inputs.objects_gpu
+            objects = ctx.inputs.drawables.objects
             proj = perspective(p["fov_deg"], ctx.width / ctx.height, p["near"], p["far"])
             mv = weapon_model_view(p["x"], p["y"], p["z"])
             ctx.device.queue.write_buffer(self.uniform, 0, np.concatenate(

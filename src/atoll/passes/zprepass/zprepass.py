@@ -6,9 +6,9 @@ Every later effect reads `linear_depth` (r32float, sky exactly 1.0); the main pa
 
 from __future__ import annotations
 
-from ...gpu.mesh import geometry_pipeline
-from ...gpu.objects import draw_objects
-from ...gpu.vegetation import draw as draw_vegetation
+from ...draw import draw_scene
+from ...draw.terrain import geometry_pipeline
+from ...draw.vegetation import prepared
 from ...graph import DEPTH_STENCIL, Pass, Program, Tex
 
 
@@ -37,7 +37,5 @@ class ZPrepass(Pass):
                                       "stencil_store_op": "store"})
         rp.set_pipeline(self.pipeline)
         rp.set_bind_group(0, ctx.program(self, "terrain").bind_group(ctx))
-        ctx.inputs.scene_gpu.draw(ctx, rp)
-        draw_vegetation(ctx, rp, "prepass")
-        draw_objects(ctx, rp, "prepass")
+        draw_scene(ctx, rp, ctx.inputs.drawables.camera, "prepass", prepared(ctx))
         rp.end()

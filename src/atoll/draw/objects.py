@@ -1,19 +1,18 @@
-"""The objects on the GPU: one vertex and one index buffer for every mesh (the placed kinds and
-the --clutter boulders), every object's model matrix and tint in one storage buffer uploaded once,
-the material texture arrays (BC on GPUs, decoded rgba8 on the software adapter) and the
+"""The objects as a drawable: one vertex and one index buffer for every mesh (the placed kinds
+and the --clutter boulders), every object's model matrix and tint in one storage buffer uploaded
+once, the material texture arrays (BC on GPUs, decoded rgba8 on the software adapter) and the
 Cook-Torrance lookup textures.
 
-`ObjectsGpu.draw(ctx, rp, geometry_pass)` is the one line each geometry pass adds: it sets its
-own pipeline (the pass re-sets nothing afterwards, so call it last), culls every object's bounding
-sphere against the pass's view in numpy, writes the survivors' draw records (consecutive objects
-of one mesh merged into one instanced draw; `first_instance` picks their rows of the storage
-buffer) into the pass's slot of an indirect buffer, and issues ONE multi-draw-indirect: Python's
-cost per pass does not grow with the number of objects beyond the vectorised cull. Geometry passes:
+`ObjectsDrawable.draw(ctx, rp, view, phase)` (draw/__init__.py) sets its own pipeline (the pass
+re-sets nothing afterwards, so it comes last), culls every object's bounding sphere against the
+view in numpy, writes the survivors' draw records (consecutive objects of one mesh merged into
+one instanced draw; `first_instance` picks their rows of the storage buffer) into the pass's slot
+of an indirect buffer, and issues ONE multi-draw-indirect: Python's cost per pass does not grow
+with the number of objects beyond the vectorised cull. Phases:
 - "prepass": depth + linear depth (zprepass), "main": materials (main pass, depth EQUAL),
-- "sun_shadow": depth from a sun cascade, "point_shadow": distance / radius into a cube face,
+- "shadow": depth from a sun cascade, "point_shadow": distance / radius into a cube face,
 - "reflection": the mirrored camera (passes/reflection).
-Light views pass their group 0 (Frame + LightView at a dynamic offset) and their view-projection
-as light=(bind, offsets, view_proj).
+Light views bring their group 0 (Frame + LightView at a dynamic offset) and view-projection.
 """
 
 from __future__ import annotations
@@ -28,11 +27,9 @@ from wgpu.backends.wgpu_native.extras import multi_draw_indexed_indirect
 from ..scene import brdf
 from ..scene.lights import pack_lights
 from ..scene.clutter import Clutter
-from ..scene.light_space import frustum_planes
 from ..scene.objects import OBJECT_VERTEX, Placement
 from ..scene.textures import MATERIALS, METAL, add_albedo_layers, build_textures, upload
-from ..graph.context import unchanged
-from .mesh import light_view_layout
+from .terrain import light_view_layout
 
 OBJECT_VERTEX_LAYOUT = {
     "array_stride": OBJECT_VERTEX.itemsize,
@@ -181,7 +178,7 @@ class DrawTable:
         return out
 
 
-class ObjectsGpu:
+class ObjectsDrawable:
     """The placed objects (and the clutter, if any) in merged buffers. Each geometry pass culls the
     objects against its own view in numpy and draws the survivors with ONE multi-draw-indirect
     call: Python's cost per pass is a cull, a small upload into that pass's slot of the indirect
@@ -295,7 +292,7 @@ class ObjectsGpu:
         can come back for its successor, and a bind group on a destroyed texture aborts the submit."""
         uses = (pipeline, ctx.textures["ao"], ctx.textures["shadow_mask"]) if kind == "main" else (pipeline,)
         cached = self._binds.get(kind)
-        if not unchanged(cached and cached[0], uses):
+        if cached is None or len(cached[0]) != len(uses) or any(a is not b for a, b in zip(cached[0], uses)):
             dev = ctx.device
             inst = {"binding": 0, "resource": {"buffer": self.instances}}
             if kind == "prepass":
@@ -317,43 +314,38 @@ class ObjectsGpu:
         return self._binds[kind][1]
 
     # ------------------------------------------------------------ the draw every geometry pass calls
-    def draw(self, ctx, rp, geometry_pass: str, light=None) -> None:
-        """light: (group 0 bind group, dynamic offsets, view_proj[, (x, y, z, reach)]) of a light
-        view; None for the frame's camera. The view_proj culls (the camera's when light has only
-        two items); a point light's reach pre-culls once for all its faces."""
+    def draw(self, ctx, rp, view, phase: str) -> None:
+        """The objects in the view (draw/__init__.py View): the camera's, or a light view's, whose
+        group 0 bind group this sets; a lamp's reach pre-culls once for all its faces."""
         t0 = time.perf_counter()
-        if geometry_pass in ("prepass", "main"):
-            pipeline = self._camera_pipeline(ctx, geometry_pass)
-            if geometry_pass == "main":
+        if phase in ("prepass", "main"):
+            pipeline = self._camera_pipeline(ctx, phase)
+            if phase == "main":
                 ctx.device.queue.write_buffer(self.lights, 0, pack_lights(ctx.inputs.scene.lights))
-        elif geometry_pass in ("sun_shadow", "point_shadow"):
-            pipeline = self._light_pipeline(ctx, geometry_pass, "depth32float")
-        elif geometry_pass == "reflection":
-            pipeline = self._light_pipeline(ctx, geometry_pass, ctx.formats["reflection_depth"])
+        elif phase in ("shadow", "point_shadow"):
+            pipeline = self._light_pipeline(ctx, phase, "depth32float")
+        elif phase == "reflection":
+            pipeline = self._light_pipeline(ctx, phase, ctx.formats["reflection_depth"])
         else:
-            raise ValueError(f"unknown geometry pass {geometry_pass!r}")
+            return
         among = None
-        if light is not None and len(light) > 2:
-            planes = frustum_planes(light[2])
-            if len(light) > 3:   # a bounding sphere of the light's reach: one pre-cull per light
-                key = tuple(np.asarray(light[3], np.float64).ravel())
-                if self._near[0] != key:
-                    self._near = (key, self.table.near(key[:3], key[3]))
-                among = self._near[1]
-        else:
-            planes = ctx.inputs.camera.frustum_planes()
-        records = self.table.visible(planes, among)
+        if view.reach is not None:   # a bounding sphere of the light's reach: one pre-cull per light
+            key = tuple(np.asarray(view.reach, np.float64).ravel())
+            if self._near[0] != key:
+                self._near = (key, self.table.near(key[:3], key[3]))
+            among = self._near[1]
+        records = self.table.visible(view.planes, among)
         if len(records):
             rp.set_pipeline(pipeline)
-            for g, bg in enumerate(self._bind(ctx, pipeline, geometry_pass)):
+            for g, bg in enumerate(self._bind(ctx, pipeline, phase)):
                 if bg is not None:
                     rp.set_bind_group(g, bg)
-            if light is not None:   # the light pass's group 0 (Frame + LightView) at its dynamic offsets
-                rp.set_bind_group(0, light[0], list(light[1]))
+            if view.group0 is not None:   # the light pass's group 0 (Frame + LightView) at its dynamic offsets
+                rp.set_bind_group(0, view.group0[0], list(view.group0[1]))
             rp.set_vertex_buffer(0, self.vertices)
             rp.set_index_buffer(self.indices, wgpu.IndexFormat.uint32)
             if self.indirect_first_instance:
-                key = (ctx.current, geometry_pass, tuple(light[1]) if light is not None else ())
+                key = (ctx.current, phase, tuple(view.group0[1]) if view.group0 is not None else ())
                 offset = self._slot(ctx.device, key) * self._slot_bytes
                 ctx.device.queue.write_buffer(self._indirect, offset, records.tobytes())
                 multi_draw_indexed_indirect(rp, self._indirect, offset=offset, count=len(records))
@@ -372,10 +364,3 @@ class ObjectsGpu:
                 "drawn": {k: dict(zip(("draws", "objects", "triangles"), v)) for k, v in self.drawn.items()},
                 "textures": self.materials.stats}
 
-
-def draw_objects(ctx, rp, geometry_pass: str, light=None) -> None:
-    """The geometry passes' one line: draw the objects if this frame has any (crafted-scene pass
-    tests have none)."""
-    objects = ctx.inputs.objects_gpu
-    if objects is not None:
-        objects.draw(ctx, rp, geometry_pass, light)

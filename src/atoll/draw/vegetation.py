@@ -1,5 +1,5 @@
-"""Vegetation on the GPU: plant meshes, leaf textures, the impostor atlas, per-frame instance
-batches and the one draw function the geometry passes call.
+"""Vegetation as a drawable: plant meshes, leaf textures, the impostor atlas and the per-frame
+instance batches the geometry passes draw.
 
 Batching (the report: near vegetation in small detailed batches, far vegetation as screen-aligned
 quads in huge batches): every frame the CPU (numpy, no per-instance Python) splits the instances
@@ -13,8 +13,9 @@ The impostor atlas is rendered at start-up from the real meshes: VIEWS direction
 species (our choice: 8, the technique does not give the count), albedo x baked AO with coverage,
 and the visible side's normal with translucency, so impostors are lit like the meshes.
 
-Passes call `draw(ctx, rp, "prepass" | "main" | "shadow", light=...)` with one line; the
-vegetation pass (passes/vegetation) prepares the frame's batches before any of them runs.
+The vegetation pass (passes/vegetation) prepares the frame's batches before any geometry pass
+runs; those then call `draw(ctx, rp, view, phase)` (draw/__init__.py) in the phases "prepass",
+"main" and "shadow" (the sun's cascades); other phases draw no vegetation.
 """
 
 from __future__ import annotations
@@ -24,14 +25,16 @@ import wgpu
 
 from ..scene import vegetation as veg_cpu
 from ..scene.vegetation import INSTANCE_DTYPE, SPECIES, VERTEX_DTYPE
-from .textures import read_texture
-from .wgsl import SHADER_DIR, compile_wgsl
+from pathlib import Path
+
+from ..gpu.textures import read_texture
+from ..gpu.wgsl import compile_wgsl
 
 HERE = __file__
 VIEWS = 8            # impostor views per species
 TILE = 128           # atlas texels per view
 IMPOSTOR_MARGIN = 1.05
-SHADOW_RANGE_M = 500.0  # the sun cascades reach ~486 m (passes/shadows)
+SHADOW_RANGE_M = 500.0  # the sun cascades reach ~486 m (passes/sun_shadows)
 SHADOW_VIEWS = 5     # light views per frame the shadow instance buffer has room for (sun cascades)
 FAR_M = {"palm": 1800.0, "bush": 450.0, "fern": 260.0}     # impostors fade out beyond (our choice)
 SWITCH_RATIO = {"palm": 1.0, "bush": 0.55, "fern": 0.45}   # of the switch distance
@@ -99,7 +102,7 @@ def _in_planes(centre: np.ndarray, radius: np.ndarray, planes: np.ndarray) -> np
     return keep
 
 
-class VegetationGpu:
+class VegetationDrawable:
     """GPU data of one island's vegetation at one density."""
 
     def __init__(self, device, terrain, seed: int, density: float, species_scale: dict | None = None):
@@ -152,7 +155,7 @@ class VegetationGpu:
         albedo = dev.create_texture(size=(w, h, 1), format="rgba8unorm", usage=usage)
         normal = dev.create_texture(size=(w, h, 1), format="rgba8unorm", usage=usage)
         depth = dev.create_texture(size=(w, h, 1), format="depth32float", usage=wgpu.TextureUsage.RENDER_ATTACHMENT)
-        module = compile_wgsl(dev, SHADER_DIR.parent / "gpu" / "impostor_bake.wgsl", label="impostor-bake")
+        module = compile_wgsl(dev, Path(__file__).with_name("impostor_bake.wgsl"), label="impostor-bake")
         vis = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
         layout = dev.create_bind_group_layout(entries=[
             {"binding": 0, "visibility": vis, "buffer": {"type": "uniform", "has_dynamic_offset": True}},
@@ -370,7 +373,7 @@ class VegetationGpu:
 
     def _pipelines(self, ctx, kind: str):
         """(mesh pipeline, impostor pipeline) for a geometry pass kind."""
-        from .mesh import light_view_layout
+        from .terrain import light_view_layout
 
         depth_fmt = "depth32float" if kind == "shadow" else ctx.formats["depth"]
         key = ("vegetation-pipelines", kind, depth_fmt)
@@ -378,7 +381,7 @@ class VegetationGpu:
         def build():
             file = {"prepass": "vegetation_prepass.wgsl", "main": "vegetation_main.wgsl",
                     "shadow": "vegetation_shadow.wgsl"}[kind]
-            module = compile_wgsl(ctx.device, SHADER_DIR.parent / "gpu" / file, label=f"vegetation-{kind}")
+            module = compile_wgsl(ctx.device, Path(__file__).with_name(file), label=f"vegetation-{kind}")
             g0 = light_view_layout(ctx) if kind == "shadow" else self._camera_layout(ctx, kind == "main")
             layout = ctx.device.create_pipeline_layout(bind_group_layouts=[g0, self._group1_layout(ctx)])
             depth = {"format": depth_fmt, "depth_write_enabled": kind != "main",
@@ -402,11 +405,13 @@ class VegetationGpu:
 
         return ctx.pipeline(key, build)
 
-    def draw(self, ctx, rp, kind: str, light=None) -> None:
+    def draw(self, ctx, rp, view, phase: str) -> None:
+        if phase not in ("prepass", "main", "shadow"):
+            return
+        kind = phase
         mesh_pipe, imp_pipe = self._pipelines(ctx, kind)
         if kind == "shadow":
-            group0, offsets = light[0], light[1]
-            group0_args = (group0, list(offsets))
+            group0_args = (view.group0[0], list(view.group0[1]))
         else:
             entries = [{"binding": 0, "resource": {"buffer": ctx.frame_buffer}}]
             if kind == "main":
@@ -417,8 +422,8 @@ class VegetationGpu:
         batches, inst_buf = self.batches["camera"], self.instance_buf
         if kind == "shadow":
             batches = self.batches["shadow"]
-            if len(light) > 2:   # the light's view-projection given: cull to it
-                batches = self.shadow_batches(light[2])
+            if view.view_proj is not None:   # the light's view-projection given: cull to it
+                batches = self.shadow_batches(view.view_proj)
                 if batches is not self.batches["shadow"]:
                     inst_buf = self.shadow_buf
         for batch_kind, s, first, count in batches:
@@ -445,7 +450,7 @@ class VegetationGpu:
         self.drawn[ctx.current] = (d + draws, t + tris)
 
 
-def vegetation_for(ctx, params: dict) -> VegetationGpu:
+def vegetation_for(ctx, params: dict) -> VegetationDrawable:
     """The island's vegetation at the density the params ask for (rebuilt when either changes)."""
     density, _, _ = preset(params)
     seed = ctx.inputs.settings.seed if ctx.inputs.settings is not None else ctx.inputs.scene.terrain.seed
@@ -454,17 +459,13 @@ def vegetation_for(ctx, params: dict) -> VegetationGpu:
     v = getattr(ctx, "vegetation", None)
     if (v is None or v.seed != seed or v.density != density or v.terrain is not ctx.inputs.scene.terrain
             or v.species_scale != species):
-        v = VegetationGpu(ctx.device, ctx.inputs.scene.terrain, seed, density, species)
+        v = VegetationDrawable(ctx.device, ctx.inputs.scene.terrain, seed, density, species)
         ctx.vegetation = v
     return v
 
 
-def draw(ctx, rp, kind: str, light=None) -> None:
-    """Draw this frame's vegetation in a geometry pass: kind "prepass", "main" or "shadow"
-    (light = (the light pass's group-0 bind group, its dynamic offsets[, its view-projection to
-    cull the plants to])). Nothing when the
-    vegetation pass is disabled (or did not run this frame)."""
+def prepared(ctx):
+    """This frame's vegetation drawable, or None when the vegetation pass is disabled (or did
+    not run this frame)."""
     v = getattr(ctx, "vegetation", None)
-    if v is None or v.token is not ctx.draws:
-        return
-    v.draw(ctx, rp, kind, light)
+    return v if v is not None and v.token is ctx.draws else None

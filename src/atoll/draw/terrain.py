@@ -1,5 +1,7 @@
-"""The scene's geometry on the GPU: indexed vertex buffers (lavapipe reuses shaded vertices only
-for indexed draws), and the draw loop every geometry pass shares so their depths match exactly."""
+"""The terrain as a drawable: its indexed vertex buffers (lavapipe reuses shaded vertices only for
+indexed draws) and the draw loop every geometry pass shares so their depths match exactly; the
+pipelines of the passes that draw it (their own shaders over its vertex layout) and the group 0
+layout of light views (Frame + one LightView at a dynamic offset)."""
 
 from __future__ import annotations
 
@@ -56,26 +58,25 @@ def sea_mesh(extent: float, level: float = 0.0, n: int = 97) -> tuple[np.ndarray
 
 
 @dataclass
-class SceneGpu:
+class TerrainDrawable:
     terrain: Mesh
     sea: Mesh | None = None  # an extra opaque mesh (tests); the ocean is not opaque geometry
 
-    def draw(self, ctx, rp, terrain_draws=None, sea: bool = True) -> None:
-        """Draw terrain patches chosen for this frame, then the `sea` mesh if there is one
-        (pipeline already set). The renderer leaves it None: the water is drawn as water by
-        passes/ocean after the opaque pass, so the sea floor shows through (tests still put
-        extra opaque meshes in that slot).
-
-        Light views (shadow maps) pass their own patch selection (Terrain.select_draws with the
-        light's frustum planes) and leave out the sea, which receives shadows but casts none."""
-        draws = ctx.inputs.terrain_draws if terrain_draws is None else terrain_draws
+    def draw(self, ctx, rp, view, phase: str) -> None:
+        """Draw the view's terrain patches (the pass has set its pipeline), then, in the camera's
+        phases, the `sea` mesh if there is one. The renderer leaves it None: the water is drawn
+        as water by passes/ocean after the opaque pass, so the sea floor shows through (tests
+        still put extra opaque meshes in that slot). Light views pass their own patch selection
+        (Terrain.select_draws with the light's frustum planes); the sea receives shadows but
+        casts none."""
+        draws = view.patches
         rp.set_vertex_buffer(0, self.terrain.vertices)
         rp.set_index_buffer(self.terrain.indices, wgpu.IndexFormat.uint32)
         tris = 0
         for first, count in draws:
             rp.draw_indexed(count, 1, first, 0, 0)
             tris += count // 3
-        sea = sea and self.sea is not None
+        sea = phase in ("prepass", "main") and self.sea is not None
         if sea:
             rp.set_vertex_buffer(0, self.sea.vertices)
             rp.set_index_buffer(self.sea.indices, wgpu.IndexFormat.uint32)
@@ -138,8 +139,3 @@ def light_view_pipeline(ctx, module, label: str, depth_format: str, cull_mode: s
         desc["fragment"] = {"module": module, "entry_point": "fs_main", "targets": targets}
     return ctx.pipeline(key, lambda: ctx.device.create_render_pipeline(**desc))
 
-
-def frame_bind_group(ctx, pipeline):
-    return ctx.device.create_bind_group(
-        layout=pipeline.get_bind_group_layout(0),
-        entries=[{"binding": 0, "resource": {"buffer": ctx.frame_buffer}}])
