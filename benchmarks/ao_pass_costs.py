@@ -17,7 +17,7 @@ import time
 
 from atoll.api import Renderer, Settings, run_passes
 from atoll.frame.frame import _pass
-from atoll.gpu.mesh import SceneGpu, sea_mesh, upload_mesh
+from atoll.draw.terrain import TerrainDrawable, sea_mesh, upload_mesh
 from atoll.scene.scene import SEA_EXTENT, island
 
 PASSES = [("zprepass", "ZPrepass"), ("ssao", "SsaoPass"), ("ssao_blur", "SsaoBlurPass"),
@@ -31,13 +31,13 @@ def main() -> None:
     r = Renderer()
     t = island(1)
     sv, si = sea_mesh(SEA_EXTENT)
-    scene_gpu = SceneGpu(upload_mesh(r.gpu.device, t.vertices, t.indices, "terrain"),
+    terrain = TerrainDrawable(upload_mesh(r.gpu.device, t.vertices, t.indices, "terrain"),
                          upload_mesh(r.gpu.device, sv, si, "sea"))
     cpu = {}
     for k in range(1, len(PASSES) + 1):
         names = [n for n, _ in PASSES[:k]]
         s = Settings(camera=cam, params={p: v for p, v in params.items() if p in names})
-        g = run_passes(r, [_pass(*p) for p in PASSES[:k]], {}, s, size=(w, h), scene_gpu=scene_gpu)
+        g = run_passes(r, [_pass(*p) for p in PASSES[:k]], {}, s, size=(w, h), terrain=terrain)
         times = []
         for _ in range(9):
             c0 = time.process_time()

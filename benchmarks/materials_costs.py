@@ -4,7 +4,7 @@
 
 Objects are drawn inside the geometry passes (zprepass, main, sun_shadows, point_shadows), so
 their cost is the difference of those passes' median GPU ms with and without the objects
-(renderer.ctx.inputs.objects_gpu set to None), in the same process and view. The weapon and the
+(renderer.ctx.inputs.drawables.objects set to None), in the same process and view. The weapon and the
 particles are passes of their own.
 """
 
@@ -41,14 +41,14 @@ def main() -> None:
     r = Renderer()
     print(f"adapter: {r.gpu.info['device']} ({r.gpu.info['backend_type']})")
     r.render(Settings(width=64, height=36))
-    print(f"objects: {r.ctx.inputs.objects_gpu.report()}")
+    print(f"objects: {r.ctx.inputs.drawables.objects.report()}")
     for size in args.sizes.split(","):
         w, h = map(int, size.split("x"))
         s = Settings(width=w, height=h, time=args.time, weapon=True, **HUT_VIEW)
         with_objects = medians(r, s, args.frames)
-        keep, r.ctx.inputs.objects_gpu = r.ctx.inputs.objects_gpu, None
+        keep, r.ctx.inputs.drawables.objects = r.ctx.inputs.drawables.objects, None
         without = medians(r, s, args.frames)
-        r.ctx.inputs.objects_gpu = keep
+        r.ctx.inputs.drawables.objects = keep
         objects = {k: with_objects[k] - without[k] for k in GEOMETRY}
         print(f"{size}: objects {sum(objects.values()):.2f} ms ("
               + ", ".join(f"{k} {v:+.2f}" for k, v in objects.items()) + f"); weapon {with_objects['weapon']:.2f} ms;"

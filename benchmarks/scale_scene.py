@@ -23,16 +23,16 @@ from atoll.api import Renderer, Settings
 
 def measure(r: Renderer, s: Settings, frames: int, indirect: bool) -> dict:
     r.render(s)
-    r.ctx.inputs.objects_gpu.indirect_first_instance = indirect and r.gpu.has("indirect-first-instance")
+    r.ctx.inputs.drawables.objects.indirect_first_instance = indirect and r.gpu.has("indirect-first-instance")
     rows = []
     for _ in range(frames):
         f = r.render(s, readback=False)
-        o = r.ctx.inputs.objects_gpu
+        o = r.ctx.inputs.drawables.objects
         d = [sum(v[i] for v in o.drawn.values()) for i in range(3)]
         rows.append({"objects_ms": sum(o.encode_ms.values()), "encode_ms": sum(st.cpu_ms for st in f.stats),
                      "wall_ms": f.wall_ms, "draws": d[0], "drawn": d[1], "object_tris": d[2],
                      "frame_tris": f.totals()["triangles"]})
-    r.ctx.inputs.objects_gpu.indirect_first_instance = r.gpu.has("indirect-first-instance")
+    r.ctx.inputs.drawables.objects.indirect_first_instance = r.gpu.has("indirect-first-instance")
     return {k: statistics.median(x[k] for x in rows) for k in rows[0]}
 
 
