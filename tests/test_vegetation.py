@@ -241,7 +241,7 @@ def test_draw_calls_bounded_when_instances_grow_tenfold(renderer, grove):
 
 def test_impostor_atlas_covers_every_view(renderer, grove):
     renderer.render(Settings(**dict(grove, width=160, height=90)))
-    veg = renderer.ctx.vegetation
+    veg = renderer.ctx.get("vegetation_batches")
     albedo, normal = veg.atlas_images
     from atoll.draw.vegetation import IMPOSTOR_SPECIES, TILE, VIEWS
     cover = albedo[..., 3].reshape(len(IMPOSTOR_SPECIES), TILE, VIEWS, TILE).mean(axis=(1, 3)) / 255
@@ -250,3 +250,15 @@ def test_impostor_atlas_covers_every_view(renderer, grove):
     n = normal[albedo[..., 3] > 0][:, :3] / 127.5 - 1
     assert np.abs(np.linalg.norm(n, axis=1) - 1).mean() < 0.05
     assert 0 < (normal[:TILE][albedo[:TILE, :, 3] > 0][:, 3] < 128).mean() < 0.5
+
+
+def test_geometry_pass_before_the_vegetation_is_refused():
+    """The batches are a declared output: a geometry pass placed before the vegetation pass would
+    silently draw no plants, so the graph refuses the order."""
+    from atoll.graph import FrameGraph, GraphError
+    from atoll.passes.vegetation.vegetation import VegetationPass
+    from atoll.passes.zprepass.zprepass import ZPrepass
+
+    FrameGraph([VegetationPass(), ZPrepass()])
+    with pytest.raises(GraphError, match="vegetation_batches"):
+        FrameGraph([ZPrepass(), VegetationPass()])

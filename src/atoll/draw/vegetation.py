@@ -135,7 +135,6 @@ class VegetationDrawable:
         self.instance_buf = None
         self.bake_ms = 0.0
         self._bake_impostors()
-        self.token = None          # the frame this data was prepared for (see draw())
         self.batches = {"camera": [], "shadow": []}
 
     # -- impostor atlas -------------------------------------------------------------------------
@@ -286,7 +285,6 @@ class VegetationDrawable:
         self.device.queue.write_buffer(self.uniform, 0, self.pack_uniform(params, switch_m, grass_m))
         self.batches = batches
         self.drawn = {}          # pass -> (vegetation draw calls, triangles) this frame
-        self.token = ctx.draws   # a fresh dict every frame: draw() ignores data from an earlier frame
 
     def _fit_buffer(self, buf, nbytes: int, label: str):
         if buf is not None and buf.size >= nbytes:
@@ -450,22 +448,15 @@ class VegetationDrawable:
         self.drawn[ctx.current] = (d + draws, t + tris)
 
 
-def vegetation_for(ctx, params: dict) -> VegetationDrawable:
-    """The island's vegetation at the density the params ask for (rebuilt when either changes)."""
+def vegetation_for(ctx, params: dict, kept: VegetationDrawable | None) -> VegetationDrawable:
+    """The island's vegetation at the density the params ask for: `kept` if it is of this seed,
+    density, terrain and per-species scale, else built anew."""
     density, _, _ = preset(params)
     seed = ctx.inputs.settings.seed if ctx.inputs.settings is not None else ctx.inputs.scene.terrain.seed
     spec = getattr(ctx.inputs.scene, "spec", None)
     species = spec.vegetation_scale() if spec is not None else None   # a scene file's density per species
-    v = getattr(ctx, "vegetation", None)
+    v = kept
     if (v is None or v.seed != seed or v.density != density or v.terrain is not ctx.inputs.scene.terrain
             or v.species_scale != species):
         v = VegetationDrawable(ctx.device, ctx.inputs.scene.terrain, seed, density, species)
-        ctx.vegetation = v
     return v
-
-
-def prepared(ctx):
-    """This frame's vegetation drawable, or None when the vegetation pass is disabled (or did
-    not run this frame)."""
-    v = getattr(ctx, "vegetation", None)
-    return v if v is not None and v.token is ctx.draws else None

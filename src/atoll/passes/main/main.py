@@ -11,15 +11,14 @@ from __future__ import annotations
 
 from ...draw import draw_scene
 from ...draw.terrain import geometry_pipeline
-from ...draw.vegetation import prepared
-from ...graph import Buffer, Pass, Program
+from ...graph import Buffer, Input, Pass, Program
 from ...scene.lights import pack_lights
 
 
 class MainPass(Pass):
     name = "main"
     purpose = "HDR lighting of all geometry, depth test EQUAL against the prepass, no depth writes"
-    inputs = ("depth", "linear_depth", "ao", "shadow_mask")
+    inputs = ("depth", "linear_depth", "ao", "shadow_mask", Input("vegetation_batches", optional=True))
     modifies = ("hdr_color",)
     buffers = (Buffer("point_lights", "PointLights", size=len(pack_lights([]))),)
     programs = {"terrain": Program("main.wgsl", ("frame", "ao", "shadow_mask", "point_lights"))}
@@ -39,5 +38,5 @@ class MainPass(Pass):
                                       "stencil_read_only": True})
         rp.set_pipeline(self.pipeline)
         rp.set_bind_group(0, ctx.program(self, "terrain").bind_group(ctx))
-        draw_scene(ctx, rp, ctx.inputs.drawables.camera, "main", prepared(ctx))
+        draw_scene(ctx, rp, ctx.inputs.drawables.camera, "main", ctx.get("vegetation_batches"))
         rp.end()

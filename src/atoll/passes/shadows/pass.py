@@ -32,8 +32,7 @@ import wgpu
 
 from ...draw import View, draw_scene
 from ...draw.terrain import LIGHT_SLOT, light_view_bind_group, light_view_pipeline
-from ...draw.vegetation import prepared
-from ...graph import Pass, Tex
+from ...graph import Input, Pass, Tex
 from ...scene.light_space import columns, fit_cascades, frustum_planes, scene_bounds
 
 CASCADES = 5
@@ -44,6 +43,7 @@ TABLE_WIDTH = 8
 class SunShadowPass(Pass):
     name = "sun_shadows"
     purpose = "sun cascaded shadow maps: 5 texel-snapped boxes around slices of the view frustum"
+    inputs = (Input("vegetation_batches", optional=True),)   # this frame's plants (passes/vegetation)
     creates = (
         Tex("sun_shadow_maps", "depth32float", fixed=(RESOLUTION, RESOLUTION), layers=CASCADES, neutral=(1.0,),
             display="unit", about="sun cascades: light-space depth, one array layer per cascade"),
@@ -112,7 +112,7 @@ class SunShadowPass(Pass):
                 eye = ctx.inputs.camera.eye
                 view = View.light(eye, c.view_proj, (self.bind, [k * LIGHT_SLOT]),
                                   ctx.inputs.scene.terrain.select_draws(eye, frustum_planes(c.view_proj)))
-                draw_scene(ctx, rp, view, "shadow", prepared(ctx))
+                draw_scene(ctx, rp, view, "shadow", ctx.get("vegetation_batches"))
             rp.end()
 
     def report(self, ctx) -> dict:

@@ -8,13 +8,13 @@ from __future__ import annotations
 
 from ...draw import draw_scene
 from ...draw.terrain import geometry_pipeline
-from ...draw.vegetation import prepared
-from ...graph import DEPTH_STENCIL, Pass, Program, Tex
+from ...graph import DEPTH_STENCIL, Input, Pass, Program, Tex
 
 
 class ZPrepass(Pass):
     name = "zprepass"
     purpose = "depth, stencil and camera-space linear depth (R32F) of all opaque geometry"
+    inputs = (Input("vegetation_batches", optional=True),)   # this frame's plants (passes/vegetation)
     outputs = (
         Tex("depth", DEPTH_STENCIL, neutral=(1.0,), display="depth",
             about="hardware depth + stencil (depth test only after this)"),
@@ -37,5 +37,5 @@ class ZPrepass(Pass):
                                       "stencil_store_op": "store"})
         rp.set_pipeline(self.pipeline)
         rp.set_bind_group(0, ctx.program(self, "terrain").bind_group(ctx))
-        draw_scene(ctx, rp, ctx.inputs.drawables.camera, "prepass", prepared(ctx))
+        draw_scene(ctx, rp, ctx.inputs.drawables.camera, "prepass", ctx.get("vegetation_batches"))
         rp.end()
