@@ -29,7 +29,7 @@ from atoll.scene.terrain import VERTEX_DTYPE, Patch
 from conftest import view_vectors
 
 W, H = 320, 180
-SUN_PASS = import_module("atoll.passes.shadows.pass")   # `pass` is a keyword: no plain import
+SUN_PASS = import_module("atoll.passes.sun_shadows.sun_shadows")
 MASK_PASS = import_module("atoll.passes.shadow_mask.pass")
 SHADOW_PASSES = ("sun_shadows", "point_shadows", "terrain_vsm", "zprepass", "shadow_mask")
 
@@ -303,7 +303,7 @@ def test_subtexel_camera_move_leaves_mask_unchanged(renderer, plate_scene):
     CASCADES, RESOLUTION, SunShadowPass = SUN_PASS.CASCADES, SUN_PASS.RESOLUTION, SUN_PASS.SunShadowPass
     scene, gpu = plate_scene
     cam = Camera((0.0, -30.0, 22.0), (0.0, 0.0, 0.0), aspect=W / H)
-    defaults = SunShadowPass.params
+    defaults = SunShadowPass().defaults()
     fit = lambda c, snap: fit_cascades(c, scene.sun.direction(), scene_bounds(scene), RESOLUTION,  # noqa: E731
                                        defaults["first_split"], defaults["split_ratio"], CASCADES, snap)
     texel = fit(cam, True)[0].texel

@@ -4,6 +4,8 @@
 
 #include "light_view.wgsl"
 
+@group(0) @binding(1) var<uniform> light: LightView;   // draw/terrain.py light_view_layout
+
 struct LightOut {
     @builtin(position) clip: vec4f,
     @location(0) world: vec3f,

@@ -110,25 +110,26 @@ def light_view_layout(ctx):
         {"binding": 1, "visibility": vis, "buffer": {"type": "uniform", "has_dynamic_offset": True}}]))
 
 
-def light_view_bind_group(ctx, views_buffer, view_size: int):
+def light_view_bind_group(ctx, views_buffer, view_size: int = 80):
+    """Group 0 of a light view for the drawables' own pipelines (a pass whose shaders do not bind
+    the view itself: the water reflection's objects)."""
     return ctx.device.create_bind_group(layout=light_view_layout(ctx), entries=[
         {"binding": 0, "resource": {"buffer": ctx.frame_buffer}},
         {"binding": 1, "resource": {"buffer": views_buffer, "offset": 0, "size": view_size}}])
 
 
-def light_view_pipeline(ctx, module, label: str, depth_format: str, cull_mode: str = "back",
+def light_view_pipeline(ctx, prog, label: str, depth_format: str, cull_mode: str = "back",
                         depth_bias: int = 0, slope_bias: float = 0.0, color_format: str | None = None,
                         fragment: bool = False):
-    """A pipeline that draws the scene from a light (shadow maps): the shared vertex stage
-    (vs_main over VERTEX_LAYOUT, so later vertex animation moves shadows too), rasteriser depth
-    and slope bias, and no fragment stage unless a colour target (e.g. VSM moments) or a
-    fragment-written depth (`fragment=True`) is asked for. Bind group: light_view_bind_group."""
+    """A pipeline that draws the terrain from a light (shadow maps) with a pass's declared
+    program (its module and generated layout: Frame + `light` at a dynamic offset): the shared
+    vertex stage (vs_main over VERTEX_LAYOUT, so later vertex animation moves shadows too),
+    rasteriser depth and slope bias, and no fragment stage unless a colour target (e.g. VSM
+    moments) or a fragment-written depth (`fragment=True`) is asked for."""
     key = (label, depth_format, cull_mode, depth_bias, slope_bias, color_format, fragment)
-    layout = ctx.pipeline("light-view-pipeline-layout", lambda: ctx.device.create_pipeline_layout(
-        bind_group_layouts=[light_view_layout(ctx)]))
     desc = dict(
-        label=label, layout=layout,
-        vertex={"module": module, "entry_point": "vs_main", "buffers": [VERTEX_LAYOUT]},
+        label=label, layout=prog.pipeline_layout,
+        vertex={"module": prog.module, "entry_point": "vs_main", "buffers": [VERTEX_LAYOUT]},
         primitive={"topology": "triangle-list", "cull_mode": cull_mode, "front_face": "ccw"},
         depth_stencil={"format": depth_format, "depth_write_enabled": True, "depth_compare": "less",
                        "depth_bias": int(depth_bias), "depth_bias_slope_scale": float(slope_bias),
@@ -136,6 +137,5 @@ def light_view_pipeline(ctx, module, label: str, depth_format: str, cull_mode: s
     )
     if color_format or fragment:
         targets = [{"format": color_format}] if color_format else []
-        desc["fragment"] = {"module": module, "entry_point": "fs_main", "targets": targets}
+        desc["fragment"] = {"module": prog.module, "entry_point": "fs_main", "targets": targets}
     return ctx.pipeline(key, lambda: ctx.device.create_render_pipeline(**desc))
-

@@ -24,7 +24,7 @@ def build_passes() -> list:
     return [
         _pass("reflection", "ReflectionPass"),  # the scene mirrored about the water, half size HDR
         _pass("vegetation", "VegetationPass"),  # this frame's plant batches + wind (drawn by the geometry passes)
-        _pass("shadows", "SunShadowPass"),  # sun cascades: 5 texel-snapped boxes in a depth array
+        _pass("sun_shadows", "SunShadowPass"),  # sun cascades: 5 texel-snapped boxes in a depth array
         _pass("point_shadows", "PointShadowPass"),  # lamps' cube faces unfolded into a 2D atlas
         _pass("terrain_vsm", "TerrainVsmPass"),  # terrain depth moments from the sun, blurred
         _pass("zprepass", "ZPrepass"),     # depth + stencil, R32F linear depth

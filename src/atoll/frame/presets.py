@@ -36,10 +36,6 @@ def _bloom(scale: float) -> dict:
             **{k: {"scale": scale / 2} for k in ("bloom_far", "bloom_far_tmp")}}
 
 
-def _shadow_maps(size: int) -> dict:
-    return {"sun_shadow_maps": {"fixed": (size, size)}}
-
-
 # What each preset sets, pass by pass (the defaults of the passes are medium's):
 #   SSAO taps and the size of its depth input; sun cascades (count, map size); the reflection,
 #   bloom and sun-shaft resolutions; the ocean's projected-grid tessellation (grid_x x grid_y
@@ -47,27 +43,21 @@ def _shadow_maps(size: int) -> dict:
 PRESETS: dict[str, Preset] = {p.name: p for p in (
     Preset("low", "software adapter, small windows: quarter-size AO taps, 8 taps, 3 cascades of 512, "
                   "quarter-size reflection, 1/8 bloom, coarse ocean grid and terrain",
-           params={"sun_shadows": {"cascades": 3},
-                   "ocean": {"grid_x": 96.0, "grid_y": 64.0}},
-           resources={**_shafts(0.125), **_shadow_maps(512),
+           params={"ocean": {"grid_x": 96.0, "grid_y": 64.0}},
+           resources={**_shafts(0.125),
                       "reflection": {"scale": 0.25}, "reflection_depth": {"scale": 0.25}, **_bloom(0.125)},
            terrain_lod_m=48.0),
     Preset("medium", "the software adapter's default: half-size AO taps, 16 taps, 5 cascades of 1024, "
                      "half-size reflection, 1/4 bloom",
-           params={"sun_shadows": {"cascades": 5},
-                   "ocean": {"grid_x": 192.0, "grid_y": 128.0}},
-           resources={**_shadow_maps(1024)},
+           params={"ocean": {"grid_x": 192.0, "grid_y": 128.0}},
            terrain_lod_m=96.0),
     Preset("high", "a modest GPU: half-size AO taps, 5 cascades of 2048, finer ocean grid and terrain",
-           params={"sun_shadows": {"cascades": 5},
-                   "ocean": {"grid_x": 256.0, "grid_y": 160.0}},
-           resources={**_shadow_maps(2048)},
+           params={"ocean": {"grid_x": 256.0, "grid_y": 160.0}},
            terrain_lod_m=160.0),
     Preset("very_high", "the report's Ultra High, a real GPU's default: full-size AO taps, 5 cascades of 2048, "
                         "full-size reflection, half-size shafts, fine ocean grid and terrain",
-           params={"sun_shadows": {"cascades": 5},
-                   "ocean": {"grid_x": 384.0, "grid_y": 256.0}},
-           resources={**_shafts(0.5), **_shadow_maps(2048),
+           params={"ocean": {"grid_x": 384.0, "grid_y": 256.0}},
+           resources={**_shafts(0.5),
                       "reflection": {"scale": 1.0}, "reflection_depth": {"scale": 1.0}},
            terrain_lod_m=256.0),
 )}

@@ -3,6 +3,7 @@
 // shadow mask compares distances (as CryEngine's cube lookups do) with a bias in metres.
 // light.position_radius: xyz the light, w its radius (distance 1.0 in the atlas)
 #include "light_depth.wgsl"
+#bindings
 
 @fragment
 fn fs_main(in: LightOut) -> @builtin(frag_depth) f32 {

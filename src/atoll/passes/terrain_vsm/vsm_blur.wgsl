@@ -1,21 +1,12 @@
 // Terrain VSM, steps 2 and 3: a separable Gaussian over the moments (the report: a simple blur
 // where summed-area tables would be the alternative). blur_h reads the raw moments, blur_v the
 // horizontal result. Radius 0 copies.
-struct Params {
-    blur_radius: f32,   // texels; sigma = radius / 2
-    lod: f32,
-    min_sigma_m: f32,
-    _pad: f32,
-}
-
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var src: texture_2d<f32>;
-@group(0) @binding(2) var dst: texture_storage_2d<rg32float, write>;
+#bindings
 
 fn blur(p: vec2i, step: vec2i) -> vec2f {
     let size = vec2i(textureDimensions(src));
-    let r = i32(params.blur_radius);
-    let sigma = max(params.blur_radius * 0.5, 1e-3);
+    let r = i32(settings.blur_radius);
+    let sigma = max(settings.blur_radius * 0.5, 1e-3);
     var sum = vec2f(0.0);
     var weight = 0.0;
     for (var k = -r; k <= r; k++) {

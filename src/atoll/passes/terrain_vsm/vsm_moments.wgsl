@@ -2,6 +2,7 @@
 // (z, z^2) of the nearest surface; z is the light box's clip depth (0 toward the sun, 1 away).
 #include "geometry.wgsl"
 #include "light_view.wgsl"
+#bindings
 
 struct LightOut {
     @builtin(position) clip: vec4f,

@@ -15,24 +15,24 @@ those lie behind the lit surface, which then cannot shadow itself: no acne); a s
 depth + slope bias covers the terminator, where front and back faces meet. The shadow mask adds
 a receiver bias of a fraction of a texel.
 
-Quality presets (frame/presets.py) choose the cascade count (`cascades`, 1-5: fewer cascades end
-the sun's shadows nearer, as CryEngine's lower specs do) and the map size (a `fixed` override of
-sun_shadow_maps); the layers past the count are cleared and marked invalid in the table.
+Quality presets choose the cascade count (`cascades`, 1-5: fewer cascades end the sun's shadows
+nearer, as CryEngine's lower specs do; 3 at low) and the map size (`map_size`: 512 at low, 2048
+at high and very_high); the layers past the count are cleared and marked invalid in the table.
 
 Writes `sun_shadow_maps` (depth32float, 1024^2 by default, one layer per cascade) and `sun_cascades`
 (rgba32float, 8 x 5: per cascade its view-projection as 4 column texels, then (valid, metres per
 texel, depth range in metres, slice far end), then the slice sphere (centre, radius)); the shadow
 mask reads both. A disabled pass leaves the maps at depth 1 and the table at 0 = no cascade: lit.
+See docs/shadows.md.
 """
 
 from __future__ import annotations
 
 import numpy as np
-import wgpu
 
 from ...draw import View, draw_scene
-from ...draw.terrain import LIGHT_SLOT, light_view_bind_group, light_view_pipeline
-from ...graph import Input, Pass, Tex
+from ...draw.terrain import LIGHT_SLOT, light_view_pipeline
+from ...graph import Buffer, Input, Pass, Program, Setting, Tex
 from ...scene.light_space import columns, fit_cascades, frustum_planes, scene_bounds
 
 CASCADES = 5
@@ -44,36 +44,35 @@ class SunShadowPass(Pass):
     name = "sun_shadows"
     purpose = "sun cascaded shadow maps: 5 texel-snapped boxes around slices of the view frustum"
     inputs = (Input("vegetation_batches", optional=True),)   # this frame's plants (passes/vegetation)
-    creates = (
-        Tex("sun_shadow_maps", "depth32float", fixed=(RESOLUTION, RESOLUTION), layers=CASCADES, neutral=(1.0,),
+    outputs = (
+        Tex("sun_shadow_maps", "depth32float", fixed=("map_size", "map_size"), layers=CASCADES, neutral=(1.0,),
             display="unit", about="sun cascades: light-space depth, one array layer per cascade"),
         Tex("sun_cascades", "rgba32float", fixed=(TABLE_WIDTH, CASCADES),
             about="per cascade: view-projection columns, (valid, texel m, depth range m, far m), sphere"),
     )
-    params = {
-        "first_split": 6.0,    # metres: camera depth where cascade 0 ends
-        "split_ratio": 3.0,    # each slice ends this many times farther than the last
-        "depth_bias": 40,      # rasteriser constant bias (depth32float units of 2^-23 scaled)
-        "slope_bias": 1.5,     # rasteriser slope-scaled bias
-        "snap": 1,             # 1: snap boxes to whole texels (0 shows the shimmer it prevents)
-        "cascades": CASCADES,  # how many of the array's layers are fitted and drawn (1..5)
+    settings = {
+        "first_split": Setting(6.0, "metres: camera depth where cascade 0 ends", range=(0.01, 1e4)),
+        "split_ratio": Setting(3.0, "each slice ends this many times farther than the last (they must grow)",
+                               range=(1.01, 100)),
+        "depth_bias": Setting(40, "rasteriser constant bias (depth32float units)", range=(-100000, 100000)),
+        "slope_bias": Setting(1.5, "rasteriser slope-scaled bias", range=(-100, 100)),
+        "snap": Setting(1, "1: snap boxes to whole texels (0 shows the shimmer it prevents)", choices=(0, 1)),
+        "cascades": Setting(CASCADES, "how many of the array's layers are fitted and drawn",
+                            choices=(1, 2, 3, 4, 5), presets={"low": 3}),
+        "map_size": Setting(RESOLUTION, "texels a side of each cascade's map", choices=(256, 512, 1024, 2048, 4096),
+                            presets={"low": 512, "high": 2048, "very_high": 2048}),
     }
-    limits = {"first_split": (0.01, 1e4), "split_ratio": (1.01, 100)}  # cascades must grow
+    buffers = (Buffer("light", "LightView", size=LIGHT_SLOT * CASCADES, dynamic=80),)   # one view per cascade
+    programs = {"depth": Program("shadow_map.wgsl", ("frame", "light"))}
 
     def __init__(self, focus=None):
         self.focus = focus     # fit the cascades to this camera instead of the frame's (tests, debugging)
         self.cascades = []
 
-    def setup(self, ctx) -> None:
-        self.module = ctx.shader(__file__, "shadow_map.wgsl")
-        self.views = ctx.device.create_buffer(label="sun-light-views", size=LIGHT_SLOT * CASCADES,
-                                              usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
-        self.bind = light_view_bind_group(ctx, self.views, 80)
-
     def _fit(self, ctx) -> list:
         camera = self.focus or ctx.inputs.camera
-        p = ctx.inputs.params[self.name]
-        count = int(min(max(p["cascades"], 1), CASCADES))
+        p = self.values(ctx)
+        count = int(p["cascades"])
         return fit_cascades(camera, ctx.inputs.scene.sun.direction(), scene_bounds(ctx.inputs.scene), self.resolution(ctx),
                             p["first_split"], p["split_ratio"], count, snap=bool(p["snap"]))
 
@@ -82,10 +81,12 @@ class SunShadowPass(Pass):
         return ctx.textures["sun_shadow_maps"].size[0]
 
     def encode(self, ctx, encoder) -> None:
-        p = ctx.inputs.params[self.name]
+        p = self.values(ctx)
         self.cascades = self._fit(ctx)
-        pipeline = light_view_pipeline(ctx, self.module, self.name, "depth32float", cull_mode="front",
+        prog = ctx.program(self, "depth")
+        pipeline = light_view_pipeline(ctx, prog, self.name, "depth32float", cull_mode="front",
                                        depth_bias=int(p["depth_bias"]), slope_bias=float(p["slope_bias"]))
+        bind = prog.bind_group(ctx)
         slots = np.zeros((CASCADES, LIGHT_SLOT // 4), np.float32)
         table = np.zeros((CASCADES, TABLE_WIDTH, 4), np.float32)
         for k, c in enumerate(self.cascades):
@@ -93,7 +94,7 @@ class SunShadowPass(Pass):
             table[k, :4] = columns(c.view_proj)
             table[k, 4] = (1.0, c.texel, c.depth_range, c.far)
             table[k, 5] = (*c.center, c.radius)
-        ctx.device.queue.write_buffer(self.views, 0, slots.tobytes())
+        ctx.write_buffer(self, "light", slots.tobytes())
         ctx.device.queue.write_texture({"texture": ctx.textures["sun_cascades"], "mip_level": 0, "origin": (0, 0, 0)},
                                        table.tobytes(), {"offset": 0, "bytes_per_row": TABLE_WIDTH * 16,
                                                          "rows_per_image": CASCADES}, (TABLE_WIDTH, CASCADES, 1))
@@ -108,15 +109,15 @@ class SunShadowPass(Pass):
                 "depth_load_op": "clear", "depth_store_op": "store"})
             if sun_up:  # below the horizon the sun casts nothing: the cleared map says lit, N.L says dark
                 rp.set_pipeline(pipeline)
-                rp.set_bind_group(0, self.bind, [k * LIGHT_SLOT])
+                rp.set_bind_group(0, bind, [k * LIGHT_SLOT])
                 eye = ctx.inputs.camera.eye
-                view = View.light(eye, c.view_proj, (self.bind, [k * LIGHT_SLOT]),
+                view = View.light(eye, c.view_proj, (bind, [k * LIGHT_SLOT]),
                                   ctx.inputs.scene.terrain.select_draws(eye, frustum_planes(c.view_proj)))
                 draw_scene(ctx, rp, view, "shadow", ctx.get("vegetation_batches"))
             rp.end()
 
     def report(self, ctx) -> dict:
-        p = ctx.inputs.params[self.name]
+        p = self.values(ctx)
         return {"resolution": self.resolution(ctx), "count": len(self.cascades), "splits_m": [self.cascades[0].near] + [c.far for c in self.cascades]
                 if self.cascades else [], "cascades": [c.to_dict() for c in self.cascades],
                 "split_ratio": p["split_ratio"]}

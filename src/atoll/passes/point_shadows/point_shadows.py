@@ -11,16 +11,16 @@ Depth is linear distance / radius, written by the fragment stage (CryEngine comp
 Writes `point_shadow_atlas` (depth32float) and `point_shadow_lights` (rgba32float, 32 x 3: per
 light 6 face view-projections as 4 column texels each, then (position, radius), then (valid,
 face texels, border texels, tile texels)). Disabled: atlas at 1 and table at 0: lit.
+See docs/shadows.md.
 """
 
 from __future__ import annotations
 
 import numpy as np
-import wgpu
 
 from ...draw import View, draw_scene
-from ...draw.terrain import LIGHT_SLOT, light_view_bind_group, light_view_pipeline
-from ...graph import Pass, Tex
+from ...draw.terrain import LIGHT_SLOT, light_view_pipeline
+from ...graph import Buffer, Pass, Program, Tex
 from ...scene.light_space import ATLAS_COLUMNS, cube_face_matrix, frustum_planes
 from ...scene.lights import MAX_POINT_LIGHTS
 
@@ -45,18 +45,17 @@ def light_box_planes(position, radius: float) -> np.ndarray:
 class PointShadowPass(Pass):
     name = "point_shadows"
     purpose = "point-light cube shadows: six faces per light unfolded into one 2D atlas with borders"
-    creates = (
+    outputs = (
         Tex("point_shadow_atlas", "depth32float", fixed=(ATLAS_COLUMNS * TILE, 2 * TILE * MAX_POINT_LIGHTS),
             neutral=(1.0,), display="unit", about="cube faces 3 x 2 per light: distance / radius"),
         Tex("point_shadow_lights", "rgba32float", fixed=(TABLE_WIDTH, MAX_POINT_LIGHTS),
             about="per light: 6 face view-projections, (position, radius), (valid, face, border, tile)"),
     )
 
-    def setup(self, ctx) -> None:
-        self.module = ctx.shader(__file__, "point_shadow.wgsl")
-        self.views = ctx.device.create_buffer(label="point-light-views", size=LIGHT_SLOT * 6 * MAX_POINT_LIGHTS,
-                                              usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
-        self.bind = light_view_bind_group(ctx, self.views, 80)
+    buffers = (Buffer("light", "LightView", size=LIGHT_SLOT * 6 * MAX_POINT_LIGHTS, dynamic=80),)  # one per face
+    programs = {"depth": Program("point_shadow.wgsl", ("frame", "light"))}
+
+    def __init__(self):
         self.faces = []
 
     def encode(self, ctx, encoder) -> None:
@@ -74,7 +73,7 @@ class PointShadowPass(Pass):
                 table[i, 4 * f:4 * f + 4] = m.T
             table[i, 24] = (*light.position, light.radius)
             table[i, 25] = (1.0, FACE, BORDER, TILE)
-        ctx.device.queue.write_buffer(self.views, 0, slots.tobytes())
+        ctx.write_buffer(self, "light", slots.tobytes())
         ctx.device.queue.write_texture(
             {"texture": ctx.textures["point_shadow_lights"], "mip_level": 0, "origin": (0, 0, 0)}, table.tobytes(),
             {"offset": 0, "bytes_per_row": TABLE_WIDTH * 16, "rows_per_image": MAX_POINT_LIGHTS},
@@ -82,19 +81,21 @@ class PointShadowPass(Pass):
         rp = ctx.render_pass(encoder, color_attachments=[], depth_stencil_attachment={
             "view": ctx.view("point_shadow_atlas"), "depth_clear_value": 1.0,
             "depth_load_op": "clear", "depth_store_op": "store"})
-        terrain_pipe = light_view_pipeline(ctx, self.module, self.name, "depth32float", cull_mode="front", fragment=True)
+        prog = ctx.program(self, "depth")
+        terrain_pipe = light_view_pipeline(ctx, prog, self.name, "depth32float", cull_mode="front", fragment=True)
+        bind = prog.bind_group(ctx)
         for i, light in enumerate(lights):
             near_patches = ctx.inputs.scene.terrain.select_draws(ctx.inputs.camera.eye, light_box_planes(light.position, light.radius))
             for f, m in enumerate(self.faces[i]):
                 x, y = (f % ATLAS_COLUMNS) * TILE, (2 * i + f // ATLAS_COLUMNS) * TILE
                 rp.set_viewport(x, y, TILE, TILE, 0.0, 1.0)
                 rp.set_pipeline(terrain_pipe)   # per face: the objects' draw below sets its own
-                rp.set_bind_group(0, self.bind, [(6 * i + f) * LIGHT_SLOT])
+                rp.set_bind_group(0, bind, [(6 * i + f) * LIGHT_SLOT])
                 # Patches in this face's frustum only: the light's box is cut by the face planes.
                 planes = frustum_planes(m)
                 draws = ctx.inputs.scene.terrain.select_draws(ctx.inputs.camera.eye, planes)
                 keep = set(near_patches)
-                view = View.light(ctx.inputs.camera.eye, m, (self.bind, [(6 * i + f) * LIGHT_SLOT]),
+                view = View.light(ctx.inputs.camera.eye, m, (bind, [(6 * i + f) * LIGHT_SLOT]),
                                   [d for d in draws if d in keep], reach=(*light.position, light.radius))
                 draw_scene(ctx, rp, view, "point_shadow")
         rp.end()
