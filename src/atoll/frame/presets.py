@@ -37,15 +37,15 @@ def _bloom(scale: float) -> dict:
 
 
 # What each preset sets, pass by pass (the defaults of the passes are medium's):
-#   SSAO taps and the size of its depth input; sun cascades (count, map size); the reflection,
-#   bloom and sun-shaft resolutions; the ocean's projected-grid tessellation (grid_x x grid_y
-#   cells); vegetation quality; terrain detail (terrain_lod_m).
+#   SSAO taps and the size of its depth input; the bloom and sun-shaft resolutions; the ocean's
+#   projected-grid tessellation (grid_x x grid_y cells); terrain detail (terrain_lod_m). The sun
+#   cascades (count, map size), the reflection's size and the vegetation quality are the passes'
+#   own settings' per-preset values (Setting(..., presets=...)).
 PRESETS: dict[str, Preset] = {p.name: p for p in (
     Preset("low", "software adapter, small windows: quarter-size AO taps, 8 taps, 3 cascades of 512, "
                   "quarter-size reflection, 1/8 bloom, coarse ocean grid and terrain",
            params={"ocean": {"grid_x": 96.0, "grid_y": 64.0}},
-           resources={**_shafts(0.125),
-                      "reflection": {"scale": 0.25}, "reflection_depth": {"scale": 0.25}, **_bloom(0.125)},
+           resources={**_shafts(0.125), **_bloom(0.125)},
            terrain_lod_m=48.0),
     Preset("medium", "the software adapter's default: half-size AO taps, 16 taps, 5 cascades of 1024, "
                      "half-size reflection, 1/4 bloom",
@@ -57,8 +57,7 @@ PRESETS: dict[str, Preset] = {p.name: p for p in (
     Preset("very_high", "the report's Ultra High, a real GPU's default: full-size AO taps, 5 cascades of 2048, "
                         "full-size reflection, half-size shafts, fine ocean grid and terrain",
            params={"ocean": {"grid_x": 384.0, "grid_y": 256.0}},
-           resources={**_shafts(0.5),
-                      "reflection": {"scale": 1.0}, "reflection_depth": {"scale": 1.0}},
+           resources={**_shafts(0.5)},
            terrain_lod_m=256.0),
 )}
 NAMES = tuple(PRESETS)

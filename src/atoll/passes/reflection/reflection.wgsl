@@ -11,7 +11,7 @@ struct Reflection {
     view_proj: mat4x4f,   // camera view-projection x mirror about z = level
     plane: vec4f,         // x: water level, zw: 1 / target size
 }
-@group(0) @binding(1) var<uniform> refl: Reflection;
+#bindings
 
 struct ReflOut {
     @builtin(position) clip: vec4f,

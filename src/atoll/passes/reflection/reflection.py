@@ -1,9 +1,10 @@
-"""Water reflection texture: the frame's first pass (crysis-techniques.md section 8).
+"""Water reflection texture: the frame's first pass (docs/water.md#reflection).
 
 The camera's view-projection composed with the mirror about z = level (scene/water.py), so a point
 above the water lands at the screen position of its mirror image and the ocean fetches a flat
-pixel's reflection at its own screen UV. Half screen size, rgba16float ([GDC08]: half res; the
-format is unconfirmed). Simplified shaders: terrain base colour lit by the unshadowed sun and the
+pixel's reflection at its own screen UV. Half screen size, rgba16float (Crytek's GDC 2008 talk
+(docs/water.md#reflection): half res; the format is unconfirmed); `scale` sets the size (a
+quarter at the low preset, full size at very_high). Simplified shaders: terrain base colour lit by the unshadowed sun and the
 sky ambient, then the sky dome (shaders/sky_color.wgsl) along the reflected rays. Objects join
 when the objects issue brings a draw function (the report's "large objects").
 
@@ -17,34 +18,44 @@ report's time-sliced "reflection update" is unconfirmed and not needed at this s
 from __future__ import annotations
 
 import numpy as np
-import wgpu
 
 from ...draw import View
 from ...draw.terrain import VERTEX_LAYOUT, light_view_bind_group
-from ...graph import Pass, Tex
-from ...graph.compute import uniform_buffer
-from ...graph.pass_base import DEPTH_STENCIL
+from ...graph import DEPTH_STENCIL, Buffer, Pass, Program, Setting, Tex
 from ...scene.water import WATER_LEVEL, mirrored_eye, reflection_frustum_planes, reflection_view_proj
 
 
 class ReflectionPass(Pass):
     name = "reflection"
     purpose = "scene mirrored about the water plane (sky, terrain) into a half-size HDR target"
-    creates = (
-        Tex("reflection", "rgba16float", scale=0.5, display="hdr",
+    outputs = (
+        Tex("reflection", "rgba16float", scale="scale", display="hdr",
             about="mirrored scene for the water (half size, HDR)"),
-        Tex("reflection_depth", DEPTH_STENCIL, scale=0.5, neutral=(1.0,), display="depth",
+    )
+    transients = (
+        Tex("reflection_depth", DEPTH_STENCIL, scale="scale", neutral=(1.0,), display="depth",
             about="depth of the mirrored scene"),
     )
-    params = {"lod_distance": 48.0}  # metres per LOD step: coarser than the camera's 96
+    settings = {
+        "lod_distance": Setting(48.0, "metres per terrain LOD step: coarser than the camera's 96", range=(1, 1e4)),
+        "scale": Setting(0.5, "size relative to the screen", range=(0.125, 1), presets={"low": 0.25, "very_high": 1.0}),
+    }
+    buffers = (
+        Buffer("refl", "Reflection", size=80),   # the mirrored view-projection, the water level, 1 / size
+        # The objects draw the mirrored view through their light-view pipeline: a LightView
+        # (view_proj, position_radius.w = the water level) at dynamic offset 0 (not bound here).
+        Buffer("object_view", "LightView", size=256),
+    )
+    programs = {"mirror": Program("reflection.wgsl", ("frame", "refl"))}
 
     def setup(self, ctx) -> None:
-        module = ctx.shader(__file__, "reflection.wgsl")
+        prog = ctx.program(self, "mirror")
+        module = prog.module
         fmt = ctx.formats["reflection_depth"]
 
         def pipe(label, vs, fs, buffers, cull, compare):
             return ctx.device.create_render_pipeline(
-                label=label, layout="auto",
+                label=label, layout=prog.pipeline_layout,
                 vertex={"module": module, "entry_point": vs, "buffers": buffers},
                 primitive={"topology": "triangle-list", "cull_mode": cull, "front_face": "ccw"},
                 depth_stencil={"format": fmt, "depth_write_enabled": True, "depth_compare": compare},
@@ -55,15 +66,7 @@ class ReflectionPass(Pass):
         self.sky = ctx.pipeline(("reflection-sky", fmt), lambda: pipe(
             "reflection-sky", "vs_sky", "fs_sky", [], "none", "less-equal"))
         self.size = ctx.size_of("reflection")
-        self.uniform = uniform_buffer(ctx, "reflection", bytes(80))
-        # The objects draw the mirrored view through their light-view pipeline: a LightView
-        # (view_proj, position_radius.w = the water level) at dynamic offset 0.
-        self.object_view = ctx.pipeline(("reflection", "object-view"), lambda: ctx.device.create_buffer(
-            label="reflection-object-view", size=256, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST))
-        self.object_bind = light_view_bind_group(ctx, self.object_view, 80)
-        self.binds = [ctx.device.create_bind_group(layout=p.get_bind_group_layout(0), entries=[
-            {"binding": 0, "resource": {"buffer": ctx.frame_buffer}},
-            {"binding": 1, "resource": {"buffer": self.uniform}}]) for p in (self.terrain, self.sky)]
+        self.object_bind = light_view_bind_group(ctx, ctx.pass_buffer(self, "object_view"), 80)
         self._terrain = None   # the patches above the water: picked per terrain in encode
 
     def _above(self, terrain) -> set:
@@ -80,26 +83,27 @@ class ReflectionPass(Pass):
         mirror = reflection_view_proj(cam, WATER_LEVEL)
         mirror_vp = mirror.T.ravel()
         data = np.concatenate([mirror_vp, [WATER_LEVEL, 0.0, 1.0 / w, 1.0 / h]]).astype(np.float32)
-        ctx.device.queue.write_buffer(self.uniform, 0, data.tobytes())
+        ctx.write_buffer(self, "refl", data.tobytes())
         view = np.concatenate([mirror_vp, [0.0, 0.0, 0.0, WATER_LEVEL]]).astype(np.float32)
-        ctx.device.queue.write_buffer(self.object_view, 0, view.tobytes())
+        ctx.write_buffer(self, "object_view", view.tobytes())
         terrain = ctx.inputs.scene.terrain
         draws = [d for d in terrain.select_draws(mirrored_eye(cam, WATER_LEVEL), reflection_frustum_planes(cam),
-                                                 lod_distance=ctx.param("lod_distance"))
+                                                 lod_distance=self.value(ctx, "lod_distance"))
                  if tuple(d) in self._above(terrain)]
         rp = ctx.render_pass(
             encoder,
             color_attachments=[{"view": ctx.view("reflection"), "clear_value": (0, 0, 0, 1),
                                 "load_op": "clear", "store_op": "store"}],
             depth_stencil_attachment=_depth_attachment(ctx))
+        bind = ctx.program(self, "mirror").bind_group(ctx)
         rp.set_pipeline(self.terrain)
-        rp.set_bind_group(0, self.binds[0])
+        rp.set_bind_group(0, bind)
         view = View.light(cam.eye, mirror, (self.object_bind, [0]), draws)
         ctx.inputs.drawables.terrain.draw(ctx, rp, view, "reflection")
         if ctx.inputs.drawables.objects is not None:   # the large objects
             ctx.inputs.drawables.objects.draw(ctx, rp, view, "reflection")
         rp.set_pipeline(self.sky)
-        rp.set_bind_group(0, self.binds[1])
+        rp.set_bind_group(0, bind)
         rp.draw(3)
         rp.end()
         ctx.count(draws=1, triangles=1)   # the sky
