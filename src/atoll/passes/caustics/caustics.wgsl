@@ -7,19 +7,8 @@
 #include "geometry.wgsl"
 #include "water.wgsl"
 
-struct Params {           // CausticsPass.params, in declared order
-    strength: f32,
-    sharpness: f32,
-    scale: f32,
-    focus: f32,
-    depth_fade: f32,
-    distance_k: f32,
-}
-@group(0) @binding(1) var<uniform> params: Params;
-@group(0) @binding(2) var shadow_mask: texture_2d<f32>;  // R: sun
-@group(0) @binding(3) var wave_disp: texture_2d<f32>;    // w: d2h/dxdy
-@group(0) @binding(4) var wave_slope: texture_2d<f32>;   // z, w: d2h/dx2, d2h/dy2
-@group(0) @binding(5) var wrap_s: sampler;
+// shadow_mask R: the sun; wave_disp w: d2h/dxdy; wave_slope z, w: d2h/dx2, d2h/dy2
+#bindings
 
 struct CausticsOut {
     @location(0) color: vec4f,     // added to hdr_color
@@ -34,11 +23,11 @@ fn vs_main(v: VertexIn) -> GeometryOut {
 // Height Hessian of the wave field at world xy, the FFT tile shrunk to `scale` metres (two
 // copies, rotated and scaled apart, so the 64-texel tile does not repeat visibly).
 fn hessian(q: vec2f) -> mat2x2f {
-    let u0 = q / params.scale;
+    let u0 = q / settings.scale;
     let a0 = textureSampleLevel(wave_disp, wrap_s, u0, 0.0).w;
     let b0 = textureSampleLevel(wave_slope, wrap_s, u0, 0.0);
     let rot = mat2x2f(0.6, -0.8, 0.8, 0.6);
-    let u1 = rot * q / (params.scale * 0.71) + 0.5;
+    let u1 = rot * q / (settings.scale * 0.71) + 0.5;
     let a1 = textureSampleLevel(wave_disp, wrap_s, u1, 0.0).w;
     let b1 = textureSampleLevel(wave_slope, wrap_s, u1, 0.0);
     let h0 = mat2x2f(b0.z, a0, a0, b0.w);
@@ -62,17 +51,17 @@ fn caustic_light(world: vec3f, n: vec3f) -> vec3f {
     let lr = refract(-l, vec3f(0.0, 0.0, 1.0), 1.0 / 1.333);
     let dwater = max(depth, 0.0) + 0.5;
     let entry = world.xy + lr.xy * (max(depth, 0.0) / min(lr.z, -0.05));
-    let h = hessian(entry) * (params.focus * min(dwater, 3.0));
+    let h = hessian(entry) * (settings.focus * min(dwater, 3.0));
     let k = vec3f(0.249, 0.262, 0.274);   // 1 - 1/eta, spread per channel (exaggerated dispersion)
     var c: vec3f;
     for (var i = 0; i < 3; i++) {
         let j = mat2x2f(1.0, 0.0, 0.0, 1.0) - h * k[i];
         let intensity = 1.0 / max(abs(determinant(j)), 0.1);   // 0.1 .. 10
-        c[i] = pow(intensity * 0.1, params.sharpness) * 10.0;
+        c[i] = pow(intensity * 0.1, settings.sharpness) * 10.0;
     }
     let dist = length(world - frame.cam_pos.xyz);
-    let fade = exp(-max(depth, 0.0) / params.depth_fade) * clamp(params.distance_k / (0.075 * dist * dist), 0.0, 1.0);
-    return c * frame.sun_color.rgb * (ndl * atten * fade * params.strength);
+    let fade = exp(-max(depth, 0.0) / settings.depth_fade) * clamp(settings.distance_k / (0.075 * dist * dist), 0.0, 1.0);
+    return c * frame.sun_color.rgb * (ndl * atten * fade * settings.strength);
 }
 
 @fragment

@@ -1,4 +1,4 @@
-"""Water caustics (crysis-techniques.md section 4) in the terrain's second pass.
+"""Water caustics (docs/water.md#caustics) in the terrain's second pass.
 
 The report's two-pass terrain: the main pass lays down the base colour, then this pass draws the
 terrain patches that reach below (or up to 2 m above) the water again with the same vertex maths,
@@ -20,11 +20,10 @@ focus depth capped at 3 m. The caustic light alone goes to `caustics` (captured,
 from __future__ import annotations
 
 import numpy as np
-import wgpu
 
 from ...draw import View
 from ...draw.terrain import VERTEX_LAYOUT
-from ...graph import Pass, Tex
+from ...graph import Pass, Program, Sampler, Setting, Tex, Use
 from ...scene.water import WATER_LEVEL
 
 MAX_HEIGHT = 2.0  # metres above the water where steep faces still catch caustics
@@ -33,34 +32,35 @@ MAX_HEIGHT = 2.0  # metres above the water where steep faces still catch caustic
 class CausticsPass(Pass):
     name = "caustics"
     purpose = "terrain second pass: FFT-wave caustics added on underwater terrain (depth EQUAL)"
-    reads = ("depth", "shadow_mask", "wave_displacement", "wave_slope")
-    creates = (Tex("caustics", "rgba16float", display="hdr",
+    inputs = ("depth", "shadow_mask", "wave_displacement", "wave_slope")
+    outputs = (Tex("caustics", "rgba16float", display="hdr",
                    about="caustic light on the terrain (before its albedo)"),)
     modifies = ("hdr_color",)
-    params = {"strength": 0.6, "sharpness": 2.0, "scale": 8.0, "focus": 100.0,
-              "depth_fade": 6.0, "distance_k": 400.0}
+    settings = {
+        "strength": Setting(0.6, "caustic light x the sun's, at its brightest", range=(0, 100)),
+        "sharpness": Setting(2.0, "power the focusing is raised to", range=(0, 16)),
+        "scale": Setting(8.0, "metres the FFT tile is shrunk to", range=(0.01, 1e4)),
+        "focus": Setting(100.0, "focusing gain of the wave curvature", range=(0, 1e4)),
+        "depth_fade": Setting(6.0, "metres of water over which the caustics fade", range=(0.01, 1e4)),
+        "distance_k": Setting(400.0, "distance fade k / (0.075 d^2)", range=(0, 1e6)),
+    }
+    samplers = (Sampler("wrap_s", address=("repeat", "repeat")),)
+    programs = {"caustics": Program("caustics.wgsl", ("frame", "settings", "shadow_mask",
+                                                      Use("wave_displacement", "wave_disp"), "wave_slope", "wrap_s"))}
 
     def setup(self, ctx) -> None:
-        module = ctx.shader(__file__, "caustics.wgsl")
+        prog = ctx.program(self, "caustics")
+        module = prog.module
         dfmt = ctx.formats["depth"]
         add = {"color": {"src_factor": "dst", "dst_factor": "one", "operation": "add"},  # dst (1 + src)
                "alpha": {"src_factor": "zero", "dst_factor": "one", "operation": "add"}}
         self.pipeline = ctx.pipeline(("caustics", dfmt), lambda: ctx.device.create_render_pipeline(
-            label="caustics", layout="auto",
+            label="caustics", layout=prog.pipeline_layout,
             vertex={"module": module, "entry_point": "vs_main", "buffers": [VERTEX_LAYOUT]},
             primitive={"topology": "triangle-list", "cull_mode": "back", "front_face": "ccw"},
             depth_stencil={"format": dfmt, "depth_write_enabled": False, "depth_compare": "equal"},
             fragment={"module": module, "entry_point": "fs_main",
                       "targets": [{"format": "rgba16float", "blend": add}, {"format": "rgba16float"}]}))
-        sampler = ctx.pipeline(("sampler", "linear-repeat"), lambda: ctx.device.create_sampler(
-            mag_filter="linear", min_filter="linear", address_mode_u="repeat", address_mode_v="repeat"))
-        self.bind = ctx.device.create_bind_group(layout=self.pipeline.get_bind_group_layout(0), entries=[
-            {"binding": 0, "resource": {"buffer": ctx.frame_buffer}},
-            {"binding": 1, "resource": {"buffer": ctx.params_buffer()}},
-            {"binding": 2, "resource": ctx.view("shadow_mask")},
-            {"binding": 3, "resource": ctx.view("wave_displacement")},
-            {"binding": 4, "resource": ctx.view("wave_slope")},
-            {"binding": 5, "resource": sampler}])
         self._terrain = None   # the patches near the water: picked per terrain in encode
 
     def _wet(self, terrain) -> dict:
@@ -72,11 +72,10 @@ class CausticsPass(Pass):
         return self.wet
 
     def encode(self, ctx, encoder) -> None:
-        ctx.params_buffer()
         # lavapipe shades vertices on one thread: skip patches where the caustics have faded below
         # 2% anyway (deeper than 3.9 depth_fade, or farther than k / (0.075 d^2) = 0.02).
-        deepest = WATER_LEVEL - 3.9 * ctx.param("depth_fade")
-        farthest = float(np.sqrt(ctx.param("distance_k") / (0.075 * 0.02)))
+        deepest = WATER_LEVEL - 3.9 * self.value(ctx, "depth_fade")
+        farthest = float(np.sqrt(self.value(ctx, "distance_k") / (0.075 * 0.02)))
         eye = np.asarray(ctx.inputs.camera.eye, dtype=np.float64)
         draws = []
         wet = self._wet(ctx.inputs.scene.terrain)
@@ -94,6 +93,6 @@ class CausticsPass(Pass):
             depth_stencil_attachment={"view": ctx.view("depth"), "depth_read_only": True,
                                       "stencil_read_only": True})
         rp.set_pipeline(self.pipeline)
-        rp.set_bind_group(0, self.bind)
+        rp.set_bind_group(0, ctx.program(self, "caustics").bind_group(ctx))
         ctx.inputs.drawables.terrain.draw(ctx, rp, View(camera.planes, camera.eye, draws), "caustics")
         rp.end()
