@@ -87,6 +87,19 @@ def material_textures(gpu, albedo_layers=()) -> MaterialTextures:
                             lut_sampler, use_bc, stats)
 
 
+def material_layout(ctx):
+    """The layout of material_entries (group 2 of objects_shading.wgsl), for pipelines with
+    explicit layouts (the weapon)."""
+    f = wgpu.ShaderStage.FRAGMENT
+    arr = {"sample_type": "float", "view_dimension": "2d-array"}
+    return ctx.pipeline("objects-material-layout", lambda: ctx.device.create_bind_group_layout(entries=[
+        {"binding": 1, "visibility": f, "texture": arr}, {"binding": 2, "visibility": f, "texture": arr},
+        {"binding": 3, "visibility": f, "texture": arr}, {"binding": 4, "visibility": f, "sampler": {"type": "filtering"}},
+        {"binding": 5, "visibility": f, "texture": {"sample_type": "float"}},
+        {"binding": 6, "visibility": f, "texture": {"sample_type": "float"}},
+        {"binding": 7, "visibility": f, "sampler": {"type": "filtering"}}]))
+
+
 def material_entries(mt: MaterialTextures) -> list:
     """Group 2 bindings 1-7 of objects_shading.wgsl."""
     arr = {"dimension": "2d-array"}

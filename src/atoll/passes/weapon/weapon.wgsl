@@ -10,8 +10,9 @@ struct Weapon {
     model_view: mat4x4f,  // weapon space -> view space
 }
 
-@group(0) @binding(1) var<uniform> weapon: Weapon;
-@group(1) @binding(0) var<uniform> point_lights: PointLights;
+// weapon: its projection and placement; point_lights: the scene's lamps (scene/lights.py);
+// the materials are group 2 (shaders/objects_shading.wgsl, supplied by Pass.extra_layouts)
+#bindings
 
 struct WeaponVertex {
     @location(0) position: vec3f,
