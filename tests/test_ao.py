@@ -25,8 +25,8 @@ from conftest import view_vectors
 W, H = 320, 180
 FAR = 8000.0
 SSAO = import_module("atoll.passes.ssao.ssao")
-TAO = import_module("atoll.passes.terrain_ao.pass")
-BOX_HEIGHT = TAO.TerrainAoPass.params["box_height"]
+TAO = import_module("atoll.passes.terrain_ao.terrain_ao")
+BOX_HEIGHT = TAO.TerrainAoPass().defaults()["box_height"]
 
 
 # -- SSAO: crafted depth -----------------------------------------------------------------------
@@ -336,7 +336,7 @@ def _expected_g(scene, k, world, dist_m, params):
 def test_terrain_ao_under_the_canopy_darker_the_deeper_and_open_above(renderer, island_scene, terrain_mesh):
     x, y, zt = _grove(island_scene)
     cam = Camera((x, y + 0.5, zt + 60.0), (x, y, zt), aspect=W / H, far=FAR)
-    params = dict(TAO.TerrainAoPass.params)
+    params = dict(TAO.TerrainAoPass().defaults())
     k = int(_patch_at(island_scene, x, y))
     values = {}
     for above in (13.0, 8.0, 5.0, 2.5):   # canopy top is about 11 m above the ground here
@@ -400,7 +400,7 @@ def test_stencil_mask_and_terrain_ao_match_numpy_on_the_island(renderer, island_
     assert mask.sum() > 0.2 * (d < 1.0).sum()
     assert (mask == inside).mean() > 0.995, "stencil == 6 exactly where the surface is inside a drawn box"
     assert (ao_g[~mask] == 1.0).all(), "outside the mask G stays open"
-    params = dict(TAO.TerrainAoPass.params)
+    params = dict(TAO.TerrainAoPass().defaults())
     ref = _expected_g(island_scene, k[mask], world[mask], d[mask] * FAR, params)
     err = np.abs(ao_g[mask] - ref)
     assert (ao_g >= 0).all() and (ao_g <= 1).all() and (ref >= 0).all() and (ref <= 1).all()

@@ -54,7 +54,8 @@ class BoundProgram:
                                   layout_entry(b, vis, "buffer", type="uniform")))
             elif kind == "buffer":
                 buf = p.buffer_decl(name)
-                v = vis if buf.kind == "uniform" or self.stage == "compute" else wgpu.ShaderStage.FRAGMENT
+                # read-only storage is visible to the vertex stage too (terrain AO's patch boxes)
+                v = vis if buf.kind in ("uniform", "storage") or self.stage == "compute" else wgpu.ShaderStage.FRAGMENT
                 extra = {"has_dynamic_offset": True} if buf.dynamic else {}
                 slots.append(Slot(use, kind, b, f"{decl}<{_STORAGE_KIND[buf.kind]}> {use.var}: {buf.wgsl};",
                                   layout_entry(b, v, "buffer", type=_BUFFER_TYPE[buf.kind], **extra)))

@@ -217,23 +217,25 @@ class FrameContext:
     def sampler(self, decl):
         return self.cache.sampler(decl)
 
-    def pass_buffer(self, p, name: str):
+    def pass_buffer(self, p, name: str, size: int | None = None):
         key = (p.name, name)
         buf = self._buffers.get(key)
-        if buf is None:
+        if buf is None or (size is not None and size > buf.size):
             decl = p.buffer_decl(name)
             usage = {"uniform": wgpu.BufferUsage.UNIFORM}.get(decl.kind, wgpu.BufferUsage.STORAGE)
             usage |= wgpu.BufferUsage.COPY_DST | decl.usage
-            if decl.data is not None:
+            if decl.data is not None and size is None:
                 data = decl.data(p, self)
                 buf = self.device.create_buffer_with_data(label=f"{p.name}:{name}", data=data, usage=usage)
             else:
-                buf = self.device.create_buffer(label=f"{p.name}:{name}", size=decl.size, usage=usage)
+                buf = self.device.create_buffer(label=f"{p.name}:{name}", size=max(decl.size, size or 0), usage=usage)
             self._buffers[key] = buf
         return buf
 
     def write_buffer(self, p, name: str, data: bytes, offset: int = 0) -> None:
-        self.device.queue.write_buffer(self.pass_buffer(p, name), offset, data)
+        """Write into a declared buffer; one written past its size grows (a storage table whose
+        length follows the scene), and the bind groups over it are rebuilt."""
+        self.device.queue.write_buffer(self.pass_buffer(p, name, offset + len(data)), offset, data)
 
     def settings_buffer(self, p):
         """The pass's Settings uniform; rewritten only when the values change."""

@@ -1,14 +1,7 @@
-// Terrain AO (crysis-techniques.md section 3), into the AO target's G channel.
+// Terrain AO (docs/ambient-occlusion.md#terrain_ao), into the AO target's G channel.
 // vs_box/fs_box: a patch's stretched AABB, drawn twice for the stencil (no colour writes).
 // vs_rect/fs_rect: the patch's screen rectangle, stencil EQUAL 6, writing G and the mask.
 #include "depth.wgsl"
-
-struct Params {
-    canopy_darkening: f32,   // TerrainAOInfo.g: 1 / metres under the vegetation top to go dark
-    fade_distance: f32,      // metres (view depth) where the effect has faded out (Crysis: 1024)
-    strength: f32,           // 1 - TerrainAOInfo.r
-    box_height: f32,         // metres the AABB is stretched above the patch's highest point
-}
 
 struct Patch {
     lo: vec4f,     // x0, y0, z_min, 1 / patch size
@@ -16,12 +9,7 @@ struct Patch {
     tile: vec4f,   // tile origin in the TerrainInfo atlases (texels)
 }
 
-@group(0) @binding(1) var<uniform> params: Params;
-@group(0) @binding(2) var<storage, read> patches: array<Patch>;
-@group(0) @binding(3) var linear_depth: texture_2d<f32>;
-@group(0) @binding(4) var info0: texture_2d<f32>;
-@group(0) @binding(5) var info1: texture_2d<f32>;
-@group(0) @binding(6) var bilinear: sampler;
+#bindings
 
 const TILE_INTERVALS = 64.0;   // texels per patch side - 1 (scene/terrain_info.py TILE)
 const VEG_UNIT_M = 32.0;       // TerrainInfo1.G * 32 m = vegetation height
@@ -33,7 +21,7 @@ const BOX_MARGIN_M = 0.05;
 
 fn box_corner(p: Patch, unit: vec3f) -> vec3f {
     let lo = vec3f(p.lo.xy, p.lo.z) - BOX_MARGIN_M;                        // bottom at the lowest point
-    let hi = vec3f(p.hi.xy + BOX_MARGIN_M, p.hi.z + params.box_height);    // stretched upward
+    let hi = vec3f(p.hi.xy + BOX_MARGIN_M, p.hi.z + settings.box_height);    // stretched upward
     return mix(lo, hi, unit);
 }
 
@@ -104,11 +92,11 @@ fn fs_rect(in: RectOut) -> Targets {
     let z_terrain = s1.a * (p.hi.z - p.lo.z) + p.lo.z;
     let z_veg = z_terrain + VEG_UNIT_M * s1.g;
 
-    var a = saturate(1.0 - params.canopy_darkening * (z_veg - world.z));   // darker deeper under the canopy
+    var a = saturate(1.0 - settings.canopy_darkening * (z_veg - world.z));   // darker deeper under the canopy
     let s = s0.a * saturate(1.0 - 0.025 * (z_terrain - world.z));         // static sky, gone 40 m underground
     a = mix(a, 1.0, s);
     a = mix(s, a, saturate(0.5 * (world.z - z_terrain)));                 // the ground itself: static AO
-    let f = saturate(pow(d * frame.cam.y / params.fade_distance, 3.0));   // distance fade
-    a = mix(1.0, a, params.strength * (1.0 - f));
+    let f = saturate(pow(d * frame.cam.y / settings.fade_distance, 3.0));   // distance fade
+    a = mix(1.0, a, settings.strength * (1.0 - f));
     return Targets(vec4f(0.0, a, 0.0, 0.0), vec4f(1.0));
 }

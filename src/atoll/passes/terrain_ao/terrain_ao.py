@@ -1,4 +1,4 @@
-"""Terrain AO as the report describes it (crysis-techniques.md section 3), into the AO target's G.
+"""Terrain AO as the report describes it (docs/ambient-occlusion.md#terrain_ao), into the AO target's G.
 
 Per terrain patch the frame draws, in one render pass over the prepass depth-stencil (depth read
 only): its AABB, bottom at the patch's lowest point and stretched `box_height` m upward, twice with
@@ -32,7 +32,7 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from ...graph import Pass, Tex
+from ...graph import Buffer, Pass, Program, Sampler, Setting, Tex, Use
 from ...scene.terrain_info import ATLAS, bake as bake_terrain_info
 
 _STENCIL_MARK = 6
@@ -66,9 +66,11 @@ def _stencil(compare: str, depth_fail: str = "keep", pass_op: str = "keep") -> d
 class TerrainAoPass(Pass):
     name = "terrain_ao"
     purpose = "terrain AO into the AO target's G: per-patch stencil boxes, screen rectangle, TerrainInfo"
-    reads = ("depth", "linear_depth")
+    inputs = ("depth", "linear_depth")
     modifies = ("ao",)
-    creates = (
+    # The TerrainInfo atlases are uploaded once per terrain, so they live across frames (outputs,
+    # which the frame report captures), though no later pass reads them.
+    outputs = (
         Tex("terrain_info0", "rgba8unorm", fixed=(ATLAS, ATLAS), neutral=(1.0, 1.0, 0.0, 1.0),
             about="TerrainInfo0 atlas (65x65 texels a patch): R = A = static AO, G = terrain sky access, B = canopy"),
         Tex("terrain_info1", "rgba16float", fixed=(ATLAS, ATLAS), display="unit",
@@ -76,11 +78,23 @@ class TerrainAoPass(Pass):
         Tex("terrain_ao_mask", "r8unorm", display="unit",
             about="the Terrain AO stencil mask (stencil == 6 inside the patch boxes), made visible"),
     )
-    params = {"canopy_darkening": 0.1, "fade_distance": 1024.0, "strength": 1.0, "box_height": 40.0}
+    settings = {
+        "canopy_darkening": Setting(0.1, "TerrainAOInfo.g: 1 / metres under the vegetation top to go dark",
+                                    range=(0, 100)),
+        "fade_distance": Setting(1024.0, "metres (view depth) where the effect has faded out", range=(1, 1e6)),
+        "strength": Setting(1.0, "1 - TerrainAOInfo.r", range=(0, 4)),
+        "box_height": Setting(40.0, "metres the AABB is stretched above the patch's highest point", range=(0, 1e4)),
+    }
+    buffers = (Buffer("patches", "array<Patch>", kind="storage", size=48),)   # per patch: lo, hi, tile (grows)
+    samplers = (Sampler("bilinear"),)
+    programs = {"terrain_ao": Program("terrain_ao.wgsl", ("frame", "settings", "patches", "linear_depth",
+                                                          Use("terrain_info0", "info0"), Use("terrain_info1", "info1"),
+                                                          "bilinear"))}
 
     def setup(self, ctx) -> None:
         dev = ctx.device
-        module = ctx.shader(__file__, "terrain_ao.wgsl")
+        prog = ctx.program(self, "terrain_ao")
+        module, self.layout = prog.module, prog.pipeline_layout
         depth_fmt = ctx.formats["depth"]
         silent = [{"format": "rgba8unorm", "write_mask": 0}, {"format": "r8unorm", "write_mask": 0}]
 
@@ -97,7 +111,6 @@ class TerrainAoPass(Pass):
                                "stencil_read_mask": 0xFF, "stencil_write_mask": 0xFF},
                 fragment={"module": module, "entry_point": "fs_box", "targets": silent}))
 
-        self.bgl, self.layout = ctx.pipeline((self.name, "layout"), lambda: self._layout(dev))
         self.box_back = box("front")    # rasterises the back faces: reference 6
         self.box_front = box("back")    # rasterises the front faces: reference 0
         st = _stencil("equal", pass_op="zero")
@@ -111,26 +124,9 @@ class TerrainAoPass(Pass):
             fragment={"module": module, "entry_point": "fs_rect", "targets": [
                 {"format": "rgba8unorm", "write_mask": wgpu.ColorWrite.GREEN},
                 {"format": "r8unorm", "write_mask": wgpu.ColorWrite.RED}]}))
-        self.box_vb = ctx.pipeline(("terrain-ao-box", id(dev)), lambda: dev.create_buffer_with_data(
+        self.box_vb = ctx.pipeline(("terrain-ao-box",), lambda: dev.create_buffer_with_data(
             label="terrain-ao-box", data=_unit_box().tobytes(), usage=wgpu.BufferUsage.VERTEX))
-        self.sampler = ctx.pipeline(("terrain-ao-sampler", id(dev)), lambda: dev.create_sampler(
-            mag_filter="linear", min_filter="linear", address_mode_u="clamp-to-edge", address_mode_v="clamp-to-edge"))
-        self.params_buf = ctx.params_buffer(self.name)
         self._terrain = None      # the terrain whose patches and TerrainInfo are on the GPU
-
-    def _layout(self, dev):
-        vis_vf = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
-        f = wgpu.ShaderStage.FRAGMENT
-        bgl = dev.create_bind_group_layout(entries=[
-            {"binding": 0, "visibility": vis_vf, "buffer": {"type": "uniform"}},
-            {"binding": 1, "visibility": vis_vf, "buffer": {"type": "uniform"}},
-            {"binding": 2, "visibility": vis_vf, "buffer": {"type": "read-only-storage"}},
-            {"binding": 3, "visibility": f, "texture": {"sample_type": "unfilterable-float"}},
-            {"binding": 4, "visibility": f, "texture": {"sample_type": "float"}},
-            {"binding": 5, "visibility": f, "texture": {"sample_type": "float"}},
-            {"binding": 6, "visibility": f, "sampler": {"type": "filtering"}},
-        ])
-        return bgl, dev.create_pipeline_layout(bind_group_layouts=[bgl])
 
     def _upload_terrain(self, ctx, terrain) -> None:
         """Patch records and the TerrainInfo atlases, once per terrain (and per allocation)."""
@@ -144,8 +140,7 @@ class TerrainAoPass(Pass):
             rec[k, 0] = (p.aabb_min[0], p.aabb_min[1], p.aabb_min[2], 1.0 / size)
             rec[k, 1] = (p.aabb_max[0], p.aabb_max[1], p.aabb_max[2], 0.0)
             rec[k, 2, :2] = info.tiles[k]
-        self.patch_buf = dev.create_buffer_with_data(label="terrain-ao-patches", data=rec.tobytes(),
-                                                     usage=wgpu.BufferUsage.STORAGE)
+        ctx.write_buffer(self, "patches", rec.tobytes())
         # Which patch a terrain draw belongs to: its LOD ranges' first indices.
         self.patch_of = {first: k for k, p in enumerate(terrain.patches) for first, _ in p.lod_ranges}
         self.skip = {k for k, p in enumerate(terrain.patches) if p.aabb_max[2] < _SKIP_BELOW_M}
@@ -153,14 +148,6 @@ class TerrainAoPass(Pass):
             dev.queue.write_texture({"texture": ctx.textures[name], "mip_level": 0, "origin": (0, 0, 0)},
                                     data.tobytes(), {"offset": 0, "bytes_per_row": data.shape[1] * data.strides[1],
                                                      "rows_per_image": data.shape[0]}, (data.shape[1], data.shape[0], 1))
-        self.bind = dev.create_bind_group(layout=self.bgl, entries=[
-            {"binding": 0, "resource": {"buffer": ctx.frame_buffer}},
-            {"binding": 1, "resource": {"buffer": self.params_buf}},
-            {"binding": 2, "resource": {"buffer": self.patch_buf}},
-            {"binding": 3, "resource": ctx.view("linear_depth")},
-            {"binding": 4, "resource": ctx.view("terrain_info0")},
-            {"binding": 5, "resource": ctx.view("terrain_info1")},
-            {"binding": 6, "resource": self.sampler}])
         self._terrain = terrain
 
     def patches_drawn(self, ctx) -> list[int]:
@@ -172,7 +159,6 @@ class TerrainAoPass(Pass):
         terrain = ctx.inputs.scene.terrain
         if self._terrain is not terrain:
             self._upload_terrain(ctx, terrain)
-        ctx.params_buffer(self.name)
         rp = ctx.render_pass(
             encoder,
             color_attachments=[
@@ -181,7 +167,7 @@ class TerrainAoPass(Pass):
                  "store_op": "store"}],
             depth_stencil_attachment={"view": ctx.view("depth"), "depth_read_only": True,
                                       "stencil_load_op": "load", "stencil_store_op": "store"})
-        rp.set_bind_group(0, self.bind)
+        rp.set_bind_group(0, ctx.program(self, "terrain_ao").bind_group(ctx))
         rp.set_vertex_buffer(0, self.box_vb)
         drawn = self.patches_drawn(ctx)
         for k in drawn:
