@@ -371,6 +371,14 @@ class ObjectsDrawable:
         self.drawn[ctx.current] = (d + len(records), n + int(records[:, 1].sum()), t + tris)
         self.encode_ms[ctx.current] = self.encode_ms.get(ctx.current, 0.0) + (time.perf_counter() - t0) * 1e3
 
+    def material_group(self, ctx):
+        """The materials as a bind group over material_layout (group 2 of objects_shading.wgsl)
+        for a pass's own pipeline (the weapon)."""
+        if getattr(self, "_material_group", None) is None:
+            self._material_group = ctx.device.create_bind_group(layout=material_layout(ctx),
+                                                                entries=material_entries(self.materials))
+        return self._material_group
+
     def report(self) -> dict:
         return {"objects": self.count, "clutter": self.clutter.count if self.clutter is not None else 0,
                 "kinds": len(self.placement.instances), "python_encode_ms": dict(self.encode_ms),

@@ -22,7 +22,7 @@ import math
 import numpy as np
 import wgpu
 
-from ...draw.objects import OBJECT_VERTEX_LAYOUT, material_defines, material_entries, material_layout
+from ...draw.objects import OBJECT_VERTEX_LAYOUT, material_defines, material_layout
 from ...graph import Buffer, Pass, Program, Setting, Tex
 from ...scene.lights import pack_lights
 
@@ -73,7 +73,7 @@ class WeaponPass(Pass):
     programs = {"weapon": Program("weapon.wgsl", ("frame", "weapon", "point_lights"), defines=material_defines(2, 0))}
 
     def extra_layouts(self, ctx, program: str) -> list:
-        """Group 1 unused, group 2 the objects' materials (shaders/objects_shading.wgsl)."""
+        """Group 1 unused (empty), group 2 the objects' materials (shaders/objects_shading.wgsl)."""
         empty = ctx.pipeline("empty-layout", lambda: ctx.device.create_bind_group_layout(entries=[]))
         return [empty, material_layout(ctx)]
 
@@ -86,15 +86,7 @@ class WeaponPass(Pass):
             depth_stencil={"format": "depth32float", "depth_write_enabled": True, "depth_compare": "less"},
             fragment={"module": prog.module, "entry_point": "fs_main", "targets": [
                 {"format": "rgba16float"}, {"format": "r32float"}, {"format": "r8unorm"}]}))
-        self._binds = None
-
-    def _groups(self, ctx, objects):
-        """Groups 1 (empty) and 2 (the materials of the scene's objects)."""
-        if self._binds is None or self._binds[0] is not objects:
-            dev, layouts = ctx.device, self.extra_layouts(ctx, "weapon")
-            self._binds = (objects, [dev.create_bind_group(layout=layouts[0], entries=[]),
-                                     dev.create_bind_group(layout=layouts[1], entries=material_entries(objects.materials))])
-        return self._binds[1]
+        self.empty = ctx.device.create_bind_group(layout=self.extra_layouts(ctx, "weapon")[0], entries=[])
 
     def active(self, ctx) -> bool:
         return bool(getattr(ctx.inputs.settings, "weapon", False)) and ctx.inputs.drawables.objects is not None
@@ -118,8 +110,8 @@ class WeaponPass(Pass):
         objects = ctx.inputs.drawables.objects
         rp.set_pipeline(self.pipeline)
         rp.set_bind_group(0, ctx.program(self, "weapon").bind_group(ctx))
-        for g, bg in enumerate(self._groups(ctx, objects), 1):
-            rp.set_bind_group(g, bg)
+        rp.set_bind_group(1, self.empty)
+        rp.set_bind_group(2, objects.material_group(ctx))
         first, count, base = objects.placement.meshes.kinds["weapon"]
         rp.set_vertex_buffer(0, objects.vertices)
         rp.set_index_buffer(objects.indices, wgpu.IndexFormat.uint32)
