@@ -162,10 +162,15 @@ def test_locate_finds_keys_in_tables_arrays_and_inline_tables():
     ('[[objects]]\nkind = "crate"\nscale = [1, 2]\n', "s.toml:3: objects[0].scale: expected a scale, or [x, y, z]"),
     ('\n[[objects]]\nkind = "crate"\n', "s.toml:2: objects[0]: needs a position"),
     ('[sun\ntime = "10:00"\n', "s.toml: invalid TOML: Expected ']' at the end of a table declaration (at line 1, column 5)"),
+    ('\nquality = "ultra"\n', "s.toml:2: quality: expected a quality preset (low, medium, high, very_high), got 'ultra'"),
 ])
 def test_scene_file_errors_name_file_line_and_key(tmp_path, text, want):
+    """The file's own checks (scene/scene_file.py) and those against the passes and presets,
+    which api.py makes (the scene layer imports neither)."""
+    path = tmp_path / "s.toml"
+    path.write_text(text, encoding="utf-8")
     with pytest.raises(UsageError) as e:
-        parse(text, tmp_path / "s.toml")
+        Settings.from_scene(path)
     assert want in str(e.value) and "\n" not in str(e.value)
 
 

@@ -39,6 +39,24 @@ MAX_SIZE = 8192
 MAX_SEED = 2**32 - 1
 
 
+def _check_scene(spec: SceneSpec) -> None:
+    """What a scene file gives that only the frame can check (scene/ imports neither the frame
+    nor the graph): its quality preset's name and each [passes.*] value, one line naming file,
+    line and key."""
+    places = dict(spec.places)
+    quality = spec.settings_dict().get("quality")
+    if quality is not None and quality not in presets.NAMES:
+        raise UsageError(f"{places.get(('quality',), spec.path)}: expected a quality preset "
+                         f"({', '.join(presets.NAMES)}), got {quality!r}")
+    passes, params = build_passes(), spec.params_dict()
+    for key, where in places.items():
+        if key[0] == "passes":
+            try:
+                resolve_params(passes, {key[1]: {key[2]: params[key[1]][key[2]]}})
+            except UsageError as e:
+                raise UsageError(f"{where}: {str(e).split(': ', 1)[-1]}") from None
+
+
 def _whole(v) -> bool:
     return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
 
@@ -91,6 +109,7 @@ class Settings:
         """Settings for a scene file (or spec): its values over the defaults, `overrides` over
         its values; its pass parameters under overrides["params"]."""
         spec = scene if isinstance(scene, SceneSpec) else load_scene_file(scene)
+        _check_scene(spec)
         params = presets.merge(spec.params_dict(), overrides.pop("params", {}))
         return cls(**{**spec.settings_dict(), **overrides, "params": params, "scene": spec})
 

@@ -153,9 +153,9 @@ def _time(v):
 
 
 def _quality(v):
-    from ..frame.presets import NAMES
-
-    return _str(f"a quality preset ({', '.join(NAMES)})", NAMES)(v)
+    # the preset's name is checked against frame/presets.py by api.py (the scene layer does not
+    # import the frame): Settings.from_scene
+    return _str("a quality preset name")(v)
 
 
 POSITIVE = _float(1e-6, 1e7, "a positive number")
@@ -229,11 +229,15 @@ class _Reader:
     path: Path
     lines: dict
 
-    def fail(self, key: tuple, why: str):
+    def where(self, key: tuple) -> str:
+        """"FILE:LINE: key" of a key path, as errors name it."""
         line = next((self.lines[key[:k]] for k in range(len(key), 0, -1) if key[:k] in self.lines), 1)
         shown = "".join(f"[{p}]" if isinstance(p, int) else (f".{_shown(p)}" if i else _shown(p))
                         for i, p in enumerate(key))
-        raise UsageError(f"{self.path}:{line}: {shown}: {why}")
+        return f"{self.path}:{line}: {shown}"
+
+    def fail(self, key: tuple, why: str):
+        raise UsageError(f"{self.where(key)}: {why}")
 
     def check(self, value, schema, key: tuple = ()):
         """The value with every leaf converted; unknown keys and wrong types fail."""
@@ -353,8 +357,9 @@ def parse(text: str, path: Path) -> S.SceneSpec:
             params.setdefault(pass_name, {})[param] = w[k]
     if "wind" in w:
         params.setdefault("vegetation", {}).update(wind_x=w["wind"][0], wind_y=w["wind"][1])
-    for pass_name, values in d.get("passes", {}).items():
-        _check_params(r, pass_name, values)
+    places = [(("quality",), r.where(("quality",)))] if "quality" in d else []
+    for pass_name, values in d.get("passes", {}).items():   # checked against the passes by api.py
+        places += [(("passes", pass_name, key), r.where(("passes", pass_name, key))) for key in values]
         params.setdefault(pass_name, {}).update(values)
 
     veg = {s: 1.0 for s in S.SPECIES} | d.get("vegetation", {})
@@ -369,7 +374,7 @@ def parse(text: str, path: Path) -> S.SceneSpec:
         vegetation=tuple(veg.items()), island_objects=d.get("island_objects", True), objects=tuple(objects),
         island_lights=d.get("island_lights", True), lights=tuple(lights), cameras=tuple(cameras),
         settings=tuple(settings.items()),
-        params=tuple((k, tuple(v.items())) for k, v in params.items()))
+        params=tuple((k, tuple(v.items())) for k, v in params.items()), places=tuple(places))
 
 
 def _procedural_size(r: _Reader, size_m: float) -> None:
@@ -379,14 +384,3 @@ def _procedural_size(r: _Reader, size_m: float) -> None:
     if not (size_m.is_integer() and int(size_m) % step == 0 and step <= size_m <= 1024):
         r.fail(("terrain", "size_m"), f"a procedural island's size must be {step}, {2 * step}, ... up to 1024 "
                                       f"metres (1 m grid), got {size_m:g}")
-
-
-def _check_params(r: _Reader, pass_name: str, values: dict) -> None:
-    from ..frame.frame import build_passes
-    from ..graph.settings import resolve
-
-    for key, value in values.items():
-        try:
-            resolve(build_passes(), {pass_name: {key: value}})
-        except UsageError as e:
-            r.fail(("passes", pass_name, key), str(e).split(": ", 1)[-1])

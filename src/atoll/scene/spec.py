@@ -61,6 +61,9 @@ class SceneSpec:
     # exposure) and pass parameters (weather and [passes]): applied under the command line's.
     settings: tuple[tuple[str, object], ...] = ()
     params: tuple[tuple[str, tuple[tuple[str, float], ...]], ...] = ()
+    # Where the file gives the values only the frame can check (the quality preset's name, each
+    # [passes.*] value): (key path, "FILE:LINE: key") for api.py's errors; not part of the scene.
+    places: tuple[tuple[tuple, str], ...] = field(default=(), compare=False)
 
     def vegetation_scale(self) -> dict[str, float]:
         return dict(self.vegetation)
