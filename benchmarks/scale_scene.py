@@ -4,7 +4,7 @@
 
 One renderer; for the default scene and the scene with `--clutter N`, the median over `--frames`
 frames (after a warm-up) of
-- objects ms: Python time inside ObjectsGpu.draw summed over every geometry pass of the frame
+- objects ms: Python time inside ObjectsDrawable.draw summed over every geometry pass of the frame
   (numpy cull of every object per view, the indirect upload, the draw call),
 - encode ms: the whole frame's Python encode time (every pass's CPU ms),
 - draws / objects drawn / triangles of the objects, and the frame's triangles and wall time.

@@ -347,7 +347,7 @@ class VegetationDrawable:
             {"binding": 4, "visibility": frag, "texture": {"sample_type": "float"}}]))
 
     def _group1(self, ctx):
-        # kept on self, not in ctx's cache: a rebuilt VegetationGpu (new density) must not find
+        # kept on self, not in ctx's cache: a rebuilt VegetationDrawable (new density) must not find
         # the old one's bind group under a recycled id()
         if getattr(self, "_bind1", None) is None:
             self._bind1 = self._make_group1(ctx)
