@@ -46,8 +46,8 @@ def plan_snapshots(graph) -> dict[str, tuple[str, ...]]:
     last (readable colour formats; depth stays as the frame ends), for the frame about to render."""
     plan: dict[str, list[str]] = {}
     for name, writers in graph.writers.items():
-        tex = graph.resources[name]
-        if len(writers) < 2 or tex.format == DEPTH_STENCIL or is_depth(tex.format) or not readable(tex.format):
+        tex = graph.resources.get(name)   # None: an object resource (vegetation_batches)
+        if tex is None or len(writers) < 2 or tex.format == DEPTH_STENCIL or is_depth(tex.format) or not readable(tex.format):
             continue
         for w in writers[:-1]:
             plan.setdefault(w, []).append(name)
