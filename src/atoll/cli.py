@@ -291,7 +291,7 @@ def cmd_passes(args) -> int:
             print(f"    params: {', '.join(f'{k}={v}' for k, v in params.items())}")
     print("\nresources:")
     for name, t in graph.resources.items():
-        size = f"{t.fixed[0]}x{t.fixed[1]}" if t.fixed else f"{t.scale:g} x screen"
+        size = f"{t.fixed[0]}x{t.fixed[1]}" if t.fixed else f"{t.scale if isinstance(t.scale, str) else f'{t.scale:g}'} x screen"
         print(f"  {name:<13} {t.format:<14} {size:<11} {t.about}")
     return 0
 

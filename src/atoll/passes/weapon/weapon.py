@@ -52,11 +52,11 @@ class WeaponPass(Pass):
     name = "weapon"
     purpose = "first-person weapon: own projection and depth range, over the scene; writes weapon_mask"
     modifies = ("hdr_color", "linear_depth")
+    # weapon_depth is read by no other pass, but an output rather than pooled scratch: while the
+    # weapon is off (the pass inactive) the graph clears it, and captures show it so
     outputs = (
         Tex("weapon_mask", "r8unorm", neutral=(0.0, 0, 0, 0), display="unit",
             about="1 where the first-person weapon covers the pixel (camera effects keep it sharp)"),
-    )
-    transients = (
         Tex("weapon_depth", "depth32float", neutral=(1.0,), display="unit",
             about="the weapon's own depth buffer (its own near/far range), cleared every frame"),
     )
