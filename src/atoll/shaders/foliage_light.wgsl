@@ -1,6 +1,6 @@
 // Foliage lighting as a pure function (foliage.wgsl's passes and the tests share it).
 
-// Two-sided leaf lighting with translucency (CE5 shadeLib's leaf shading as section 16 gives it):
+// Two-sided leaf lighting with translucency (CE5 shadeLib's leaf shading as docs/vegetation.md#vegetation gives it):
 // n is the normal of the side the camera sees (back faces flipped by the caller); l toward the
 // sun, v toward the eye. Front: N.L diffuse + a weak Blinn highlight. Back: light through the
 // leaf, strongest looking into the sun, E = saturate(V.-L): E^4 k + (1 - k) saturate(0.6 (-N.L) + 0.4),

@@ -1,4 +1,4 @@
-// Vegetation wind (GPU Gems 3 ch. 16, as crysis-techniques.md section 16 states it): detail
+// Vegetation wind (GPU Gems 3 ch. 16, as docs/vegetation.md#vegetation states it): detail
 // bending of branches and leaf edges from the stiffness vertex colours, then main bending of the
 // whole plant. Pure functions of their arguments, so the prepass, the shadow maps, the main pass
 // and the tests run the identical maths. `p` is relative to the plant's base, world-oriented, Z up.
