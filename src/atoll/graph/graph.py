@@ -104,7 +104,7 @@ class FrameGraph:
         for i, p in enumerate(self.passes):
             for r in p.optional_reads:
                 writer = later.get(r)
-                if writer is not None and writer not in [q.name for q in self.passes[:i]]:
+                if writer is not None and writer != p.name and writer not in [q.name for q in self.passes[:i]]:
                     raise GraphError(f"pass {p.name!r} reads {r!r}, which pass {writer!r} creates only after it")
         read_elsewhere = {r for p in self.passes for r in p.reads + p.modified if p is not self.owner.get(r)}
         shared = sorted(self.transient & read_elsewhere)
