@@ -12,15 +12,16 @@ from atoll.graph import FrameGraph
 from atoll.graph.settings import preset_values, resolve
 
 
-@pytest.mark.parametrize("name", presets.NAMES)
-def test_preset_names_real_parameters_and_resources(name):
-    p = presets.get(name)
+def test_presets_are_settings_values_only():
+    """Every per-preset value names a real preset and passes its setting's own checks; the
+    presets themselves hold no pass parameters or resources."""
     passes = build_passes()
-    resolve(passes, presets.params_for(p, passes))  # raises on an unknown pass or key
-    graph = FrameGraph(passes)
-    for res, over in p.resources.items():
-        assert res in graph.resources, f"{name}: no resource {res!r}"
-        assert set(over) <= {"scale", "fixed"}
+    for p in passes:
+        for key, st in getattr(p, "settings", {}).items():
+            assert set(st.presets) <= set(presets.NAMES), f"{p.name}.{key}: {set(st.presets)}"
+    for name in presets.NAMES:
+        resolve(passes, {}, name)   # raises on a value outside its range or choices
+        assert set(vars(presets.get(name))) == {"name", "about", "terrain_lod_m"}
 
 
 @pytest.mark.parametrize("name", presets.NAMES)
@@ -28,14 +29,15 @@ def test_preset_takes_effect_in_the_frame(renderer, name):
     s = Settings(width=160, height=96, camera="beach", quality=name)
     frame = renderer.render(s)
     p = presets.get(name)
-    for pass_name, values in presets.params_for(p, renderer.graph.passes).items():
-        for key, value in values.items():
+    values = preset_values(renderer.graph.passes, name)
+    for pass_name, kv in values.items():
+        for key, value in kv.items():
             assert renderer.ctx.inputs.params[pass_name][key] == value
-    for res, over in p.resources.items():
-        if "scale" in over:
-            assert renderer.ctx.size_of(res) == (max(1, round(160 * over["scale"])), max(1, round(96 * over["scale"])))
-        else:
-            assert renderer.ctx.size_of(res) == tuple(over["fixed"])
+    for res, t in renderer.graph.resources.items():   # sizes that follow a setting follow the preset
+        if isinstance(t.scale, (str, tuple)) or (t.fixed and any(isinstance(x, str) for x in t.fixed)):
+            assert renderer.ctx.size_of(res) == renderer.graph.size_of(res, 160, 96)
+    ssao_scale = {"low": 0.25, "very_high": 1.0}.get(name, 0.5)
+    assert renderer.ctx.size_of("ao_depth") == (round(160 * ssao_scale), round(96 * ssao_scale))
     assert renderer.ctx.inputs.terrain_lod_m == p.terrain_lod_m
     assert frame.image.std() > 5
 

@@ -21,9 +21,10 @@ from .errors import AtollError, DeviceLostError, UsageError
 from .frame import presets
 from .frame.frame import build_passes
 from .frame.uniforms import SIZE as FRAME_UNIFORM_SIZE, pack_frame
+from .draw import Drawables
+from .draw.objects import ObjectsDrawable
+from .draw.terrain import TerrainDrawable, upload_mesh
 from .gpu.device import Gpu, create_gpu, is_device_lost
-from .gpu.mesh import SceneGpu, upload_mesh
-from .gpu.objects import ObjectsGpu
 from .graph import FrameContext, FrameGraph, PassStats
 from .graph.context import FrameInputs
 from .graph.settings import resolve as resolve_params
@@ -37,6 +38,24 @@ from .scene.sun import Sun, parse_time
 
 MAX_SIZE = 8192
 MAX_SEED = 2**32 - 1
+
+
+def _check_scene(spec: SceneSpec) -> None:
+    """What a scene file gives that only the frame can check (scene/ imports neither the frame
+    nor the graph): its quality preset's name and each [passes.*] value, one line naming file,
+    line and key."""
+    places = dict(spec.places)
+    quality = spec.settings_dict().get("quality")
+    if quality is not None and quality not in presets.NAMES:
+        raise UsageError(f"{places.get(('quality',), spec.path)}: expected a quality preset "
+                         f"({', '.join(presets.NAMES)}), got {quality!r}")
+    passes, params = build_passes(), spec.params_dict()
+    for key, where in places.items():
+        if key[0] == "passes":
+            try:
+                resolve_params(passes, {key[1]: {key[2]: params[key[1]][key[2]]}})
+            except UsageError as e:
+                raise UsageError(f"{where}: {str(e).split(': ', 1)[-1]}") from None
 
 
 def _whole(v) -> bool:
@@ -121,6 +140,7 @@ class Settings:
         """Settings for a scene file (or spec): its values over the defaults, `overrides` over
         its values; its pass parameters under overrides["params"]."""
         spec = scene if isinstance(scene, SceneSpec) else load_scene_file(scene)
+        _check_scene(spec)
         params = presets.merge(spec.params_dict(), overrides.pop("params", {}))
         return cls(**{**spec.settings_dict(), **overrides, "params": params, "scene": spec})
 
@@ -288,7 +308,7 @@ class Renderer:
         import wgpu
 
         self.gpu = gpu
-        self.ctx = FrameContext(gpu=self.gpu)
+        self.ctx = FrameContext(gpu=self.gpu, inputs=FrameInputs(drawables=Drawables()))
         self.ctx.frame_buffer = self.gpu.device.create_buffer(
             label="frame-uniforms", size=FRAME_UNIFORM_SIZE,
             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
@@ -337,7 +357,7 @@ class Renderer:
         self.graph.keep_transients = self.keep_transients
         preset = presets.get(s.quality or presets.default_preset(self.gpu.is_software))
         # parameters are checked (unknown names, limits) before the scene is built or uploaded
-        params = resolve_params(self.graph.passes, presets.merge(presets.params_for(preset, self.graph.passes), s.params),
+        params = resolve_params(self.graph.passes, s.params,
                                 preset.name)
         notify(self, "building the island" if s.scene is None or s.scene.terrain.heightmap is None
                else "building the terrain")
@@ -349,19 +369,19 @@ class Renderer:
         t = scene.terrain
         if self._world != world:   # a new seed or scene: new terrain on the GPU
             # No opaque sea: passes/ocean draws the water after the opaque pass.
-            self.ctx.inputs.scene_gpu = SceneGpu(upload_mesh(self.gpu.device, t.vertices, t.indices, "terrain"))
+            self.ctx.inputs.drawables.terrain = TerrainDrawable(upload_mesh(self.gpu.device, t.vertices, t.indices, "terrain"))
         if self._world != world or self._clutter != s.clutter:
-            # hut, barrels, rocks, glTF, and the clutter (gpu/objects.py)
+            # hut, barrels, rocks, glTF, and the clutter (draw/objects.py)
             notify(self, "encoding and uploading the objects' textures")
-            self.ctx.inputs.objects_gpu = ObjectsGpu(self.gpu, scene.placement, scatter(t, s.clutter) if s.clutter else None)
+            self.ctx.inputs.drawables.objects = ObjectsDrawable(self.gpu, scene.placement, scatter(t, s.clutter) if s.clutter else None)
             self._world, self._clutter = world, s.clutter
         self.ctx.inputs.scene = scene
         self.ctx.inputs.preset = preset
         self.ctx.inputs.terrain_lod_m = preset.terrain_lod_m
         self.ctx.inputs.params = params
-        if self.graph.needs_allocation(self.ctx, s.width, s.height, preset.resources):
+        if self.graph.needs_allocation(self.ctx, s.width, s.height):
             self._check_budget(s, preset)
-            self.graph.allocate(self.ctx, s.width, s.height, preset.resources)
+            self.graph.allocate(self.ctx, s.width, s.height)
         return scene, camera
 
     def _check_budget(self, s: Settings, preset) -> None:
@@ -372,7 +392,7 @@ class Renderer:
 
         from .gpu.textures import texel_bytes
 
-        need = self.graph.texture_bytes(self.ctx, s.width, s.height, preset.resources)
+        need = self.graph.texture_bytes(self.ctx, s.width, s.height)
         widest = max(texel_bytes(f) for f in self.ctx.formats.values()) if self.ctx.formats else 16
         row = -(-s.width * max(widest, 16) // 256) * 256  # rgba32float rows, padded to 256 bytes
         limit = int(self.gpu.device.limits.get("max-buffer-size", 2**31))
@@ -414,8 +434,7 @@ class Renderer:
         scene, camera = self._prepare(s)
         self.ctx.inputs.settings = s
         self.ctx.inputs.camera = camera
-        self.ctx.inputs.terrain_draws = scene.terrain.select_draws(camera.eye, camera.frustum_planes(), self.ctx.inputs.terrain_lod_m)
-        self.ctx.inputs.objects_gpu.encode_ms, self.ctx.inputs.objects_gpu.drawn = {}, {}
+        self.ctx.inputs.drawables.begin_frame(scene.terrain, camera, self.ctx.inputs.terrain_lod_m)
         self.gpu.device.queue.write_buffer(
             self.ctx.frame_buffer, 0, pack_frame(camera, scene.sun, s.width, s.height, s.seconds, s.exposure,
                                                    s.snow, s.frozen_sea))
@@ -492,7 +511,7 @@ def frame_report(renderer: Renderer, frame: Frame) -> dict:
         "preset": renderer.ctx.inputs.preset.name if renderer.ctx.inputs.preset else None,
         "terrain": frame.scene.terrain.to_dict(),
         # objects and clutter: counts, per pass draws/objects/triangles and Python encode ms
-        "objects": renderer.ctx.inputs.objects_gpu.report() if renderer.ctx.inputs.objects_gpu is not None else None,
+        "objects": renderer.ctx.inputs.drawables.objects.report() if renderer.ctx.inputs.drawables.objects is not None else None,
     }
 
 
@@ -528,14 +547,14 @@ def write_capture(renderer: Renderer, frame: Frame, out_dir: str | Path, npy: bo
 
 
 def run_passes(renderer: Renderer, passes: list, inputs: dict, settings: Settings | None = None,
-               camera=None, scene: Scene | None = None, scene_gpu=None,
+               camera=None, scene: Scene | None = None, terrain=None,
                size: tuple[int, int] | None = None, disable: tuple[str, ...] = (),
                keep_transients: bool = False) -> FrameGraph:
     """Run some passes alone on crafted inputs ({name: (array, format)}), on the renderer's device.
 
     The frame uniforms come from `settings` (and `camera`, else the settings' camera); returns the
     graph, whose capture(name) reads any resource back. For pass tests: see graph/feed.py.
-    A crafted `scene` (with its `scene_gpu`) replaces the island for geometry passes; `size`
+    A crafted `scene` (with its `terrain`, a draw.terrain.TerrainDrawable) replaces the island for geometry passes; `size`
     (width, height) stands in when no input gives it; `disable` names passes left at neutral.
     """
     from .graph.feed import Feed
@@ -548,9 +567,9 @@ def run_passes(renderer: Renderer, passes: list, inputs: dict, settings: Setting
     graph = FrameGraph([Feed(inputs)] + list(passes), frozenset(disable))
     graph.keep_transients = keep_transients
     ctx = FrameContext(gpu=renderer.gpu, cache=renderer.ctx.cache, frame_buffer=renderer.ctx.frame_buffer,
-                       inputs=FrameInputs(scene=scene, scene_gpu=scene_gpu or renderer.ctx.inputs.scene_gpu,
-                                          settings=s, camera=camera))
-    ctx.inputs.terrain_draws = scene.terrain.select_draws(camera.eye, camera.frustum_planes())
+                       inputs=FrameInputs(scene=scene, settings=s, camera=camera,
+                                          drawables=Drawables(terrain or renderer.ctx.inputs.drawables.terrain)))
+    ctx.inputs.drawables.begin_frame(scene.terrain, camera, ctx.inputs.terrain_lod_m)
     ctx.inputs.params = resolve_params(graph.passes, s.params)
     renderer.gpu.device.queue.write_buffer(ctx.frame_buffer, 0,
                                            pack_frame(camera, scene.sun, w, h, s.seconds, s.exposure,

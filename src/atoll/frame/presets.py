@@ -1,18 +1,18 @@
-"""Quality presets: plain data that set the reduced passes' resolutions, tap counts, shadow
-cascades (count and map size), ocean tessellation and terrain detail. `medium` keeps the software adapter usable; `very_high` (the report's
-"Ultra High") is what a real GPU gets by default.
+"""Quality presets: a name, one line about it, and the terrain detail distance.
 
-Each preset holds
-- params:    pass parameter overrides (graph/settings.py), applied to the passes the frame has;
-- resources: resource overrides, {"name": {"scale": s}} for screen-relative targets or
-             {"name": {"fixed": (w, h)}} for fixed-size ones (shadow maps);
-- terrain_lod_m: the distance within which terrain patches are drawn at full detail (each
-             doubling of distance halves the vertex density).
+What a preset changes in the passes (tap counts, texture sizes, cascade count and size, ocean
+tessellation, vegetation quality) is each pass's own business: its typed settings carry
+per-preset values (graph/declare.py Setting(..., presets={"low": ...})), so a preset never names
+another pass's resources. `atoll passes` lists them. `medium` keeps the software adapter usable;
+`very_high` (the report's "Ultra High") is what a real GPU gets by default.
+
+terrain_lod_m: the distance within which terrain patches are drawn at full detail (each doubling
+of distance halves the vertex density); the terrain is a drawable, not a pass.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from ..errors import UsageError
 
@@ -21,40 +21,20 @@ from ..errors import UsageError
 class Preset:
     name: str
     about: str
-    params: dict = field(default_factory=dict)
-    resources: dict = field(default_factory=dict)
     terrain_lod_m: float = 96.0
 
 
-def _shadow_maps(size: int) -> dict:
-    return {"sun_shadow_maps": {"fixed": (size, size)}}
-
-
-# What each preset sets, pass by pass (the defaults of the passes are medium's):
-#   SSAO taps and the size of its depth input; sun cascades (count, map size); the reflection,
-#   bloom and sun-shaft resolutions; the ocean's projected-grid tessellation (grid_x x grid_y
-#   cells); vegetation quality; terrain detail (terrain_lod_m).
 PRESETS: dict[str, Preset] = {p.name: p for p in (
     Preset("low", "software adapter, small windows: quarter-size AO taps, 8 taps, 3 cascades of 512, "
                   "quarter-size reflection, 1/8 bloom, coarse ocean grid and terrain",
-           params={"vegetation": {"quality": 0}, "sun_shadows": {"cascades": 3}},
-           resources={**_shadow_maps(512),
-                      "reflection": {"scale": 0.25}, "reflection_depth": {"scale": 0.25}},
            terrain_lod_m=48.0),
     Preset("medium", "the software adapter's default: half-size AO taps, 16 taps, 5 cascades of 1024, "
                      "half-size reflection, 1/4 bloom",
-           params={"vegetation": {"quality": 1}, "sun_shadows": {"cascades": 5}},
-           resources={**_shadow_maps(1024)},
            terrain_lod_m=96.0),
     Preset("high", "a modest GPU: half-size AO taps, 5 cascades of 2048, finer ocean grid and terrain",
-           params={"vegetation": {"quality": 2}, "sun_shadows": {"cascades": 5}},
-           resources={**_shadow_maps(2048)},
            terrain_lod_m=160.0),
     Preset("very_high", "the report's Ultra High, a real GPU's default: full-size AO taps, 5 cascades of 2048, "
                         "full-size reflection, half-size shafts, fine ocean grid and terrain",
-           params={"vegetation": {"quality": 3}, "sun_shadows": {"cascades": 5}},
-           resources={**_shadow_maps(2048),
-                      "reflection": {"scale": 1.0}, "reflection_depth": {"scale": 1.0}},
            terrain_lod_m=256.0),
 )}
 NAMES = tuple(PRESETS)
@@ -68,12 +48,6 @@ def get(name: str) -> Preset:
     if not isinstance(name, str) or name not in PRESETS:
         raise UsageError(f"unknown preset {name!r} (presets: {', '.join(NAMES)})")
     return PRESETS[name]
-
-
-def params_for(preset: Preset, passes) -> dict[str, dict]:
-    """The preset's parameter overrides for the passes this frame has."""
-    names = {p.name for p in passes}
-    return {k: dict(v) for k, v in preset.params.items() if k in names}
 
 
 def merge(base: dict, over: dict) -> dict:

@@ -40,9 +40,7 @@ class FrameInputs:
     params: dict = field(default_factory=dict)   # pass -> {setting: value} in force
     preset: object = None            # frame/presets.Preset in force
     terrain_lod_m: float = 96.0      # full-detail terrain distance (the preset's)
-    scene_gpu: object = None         # the terrain's GPU mesh (gpu/mesh.py SceneGpu)
-    objects_gpu: object = None       # placed objects on the GPU (gpu/objects.py ObjectsGpu), or None
-    terrain_draws: list = field(default_factory=list)  # this frame's (first_index, count) ranges
+    drawables: object = None         # draw.Drawables: the terrain, the objects and this frame's camera view
 
 
 class GpuCache:
@@ -146,6 +144,12 @@ class FrameContext:
         self.objects[name] = obj
 
     def get(self, name: str):
+        """An object resource the current pass reads; None for an optional read (Input(name,
+        optional=True)) that no pass of this frame writes."""
+        if name not in self.objects and self.graph is not None:
+            p = next((q for q in self.graph.passes if q.name == self.current), None)
+            if p is not None and name in p.optional_reads:
+                return None
         return self.objects[name]
 
     def texture_of(self, p, name: str):
@@ -219,24 +223,26 @@ class FrameContext:
     def sampler(self, decl):
         return self.cache.sampler(decl)
 
-    def pass_buffer(self, p, name: str):
+    def pass_buffer(self, p, name: str, size: int | None = None):
         key = (p.name, name)
         buf = self._buffers.get(key)
-        if buf is None:
+        if buf is None or (size is not None and size > buf.size):
             decl = p.buffer_decl(name)
             usage = {"uniform": wgpu.BufferUsage.UNIFORM, "vertex": wgpu.BufferUsage.VERTEX}.get(
                 decl.kind, wgpu.BufferUsage.STORAGE)
             usage |= wgpu.BufferUsage.COPY_DST | decl.usage
-            if decl.data is not None:
+            if decl.data is not None and size is None:
                 data = decl.data(p, self)
                 buf = self.device.create_buffer_with_data(label=f"{p.name}:{name}", data=data, usage=usage)
             else:
-                buf = self.device.create_buffer(label=f"{p.name}:{name}", size=decl.size, usage=usage)
+                buf = self.device.create_buffer(label=f"{p.name}:{name}", size=max(decl.size, size or 0), usage=usage)
             self._buffers[key] = buf
         return buf
 
     def write_buffer(self, p, name: str, data: bytes, offset: int = 0) -> None:
-        self.device.queue.write_buffer(self.pass_buffer(p, name), offset, data)
+        """Write into a declared buffer; one written past its size grows (a storage table whose
+        length follows the scene), and the bind groups over it are rebuilt."""
+        self.device.queue.write_buffer(self.pass_buffer(p, name, offset + len(data)), offset, data)
 
     def settings_buffer(self, p):
         """The pass's Settings uniform; rewritten only when the values change."""

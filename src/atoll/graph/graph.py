@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import wgpu
 
@@ -100,6 +100,12 @@ class FrameGraph:
             self.transient.update(t.name for t in getattr(p, "transients", ()))
             for r in p.modified:
                 self.writers[r].append(p.name)
+        later = {t.name: p.name for p in self.passes for t in tuple(p.creates) + tuple(p.creates_objects)}
+        for i, p in enumerate(self.passes):
+            for r in p.optional_reads:
+                writer = later.get(r)
+                if writer is not None and writer != p.name and writer not in [q.name for q in self.passes[:i]]:
+                    raise GraphError(f"pass {p.name!r} reads {r!r}, which pass {writer!r} creates only after it")
         read_elsewhere = {r for p in self.passes for r in p.reads + p.modified if p is not self.owner.get(r)}
         shared = sorted(self.transient & read_elsewhere)
         if shared:
@@ -113,11 +119,9 @@ class FrameGraph:
 
     # -- allocation ---------------------------------------------------------------------------
 
-    def _sized(self, ctx: FrameContext, width: int, height: int, overrides: dict | None):
-        """(resource, format, w, h) of every resource at this output size, preset overrides applied."""
+    def _sized(self, ctx: FrameContext, width: int, height: int):
+        """(resource, format, w, h) of every resource at this output size, with the settings in force."""
         for t in self.resources.values():
-            if overrides and t.name in overrides:
-                t = replace(t, **overrides[t.name])
             fmt = ctx.gpu.depth_format if t.format == DEPTH_STENCIL else t.format
             yield (t, fmt, *t.size(width, height, ctx.inputs.params.get(self.owner[t.name].name, {})))
 
@@ -128,10 +132,10 @@ class FrameGraph:
     def _pooled(self, t: Tex) -> bool:
         return t.name in self.transient and not self.keep_transients and self.owner[t.name].name not in self.disabled
 
-    def texture_bytes(self, ctx: FrameContext, width: int, height: int, overrides: dict | None = None) -> int:
+    def texture_bytes(self, ctx: FrameContext, width: int, height: int) -> int:
         """What allocate() would create, in bytes (pooled transients counted once per pool
         texture, copies of modified resources included): checked against the adapter first."""
-        sized = list(self._sized(ctx, width, height, overrides))
+        sized = list(self._sized(ctx, width, height))
         own = sum(w * h * t.layers * texel_bytes(fmt) for t, fmt, w, h in sized if not self._pooled(t))
         pool = TexturePool()
         for t, fmt, w, h in sized:
@@ -148,10 +152,8 @@ class FrameGraph:
         t, fmt, w, h = next(x for x in sized if x[0].name == name)
         return fmt, w, h, t.layers
 
-    def allocate(self, ctx: FrameContext, width: int, height: int, overrides: dict | None = None) -> None:
-        """(Re)create every resource for an output size and let each pass build its bindings.
-
-        overrides: {resource: {"scale": s} or {"fixed": (w, h)}} from the quality preset."""
+    def allocate(self, ctx: FrameContext, width: int, height: int) -> None:
+        """(Re)create every resource for an output size and let each pass build its bindings."""
         ctx.width, ctx.height = width, height
         ctx.graph = self
         destroyed = set()
@@ -160,7 +162,7 @@ class FrameGraph:
                 destroyed.add(id(tex))
                 tex.destroy()
         ctx.textures, ctx.formats, self._copies = {}, {}, {}
-        sized = list(self._sized(ctx, width, height, overrides))
+        sized = list(self._sized(ctx, width, height))
         self.pool = TexturePool()
         for t, fmt, w, h in sized:
             storage = t.storage
@@ -173,7 +175,7 @@ class FrameGraph:
         for r in self._copied():
             fmt, w, h, layers = self._copy_key(r, sized)
             self._copies[r] = self._create(ctx, f"{r}_before", (fmt, w, h, layers, False))
-        self._size_key = self.size_key(ctx, width, height, overrides)
+        self._size_key = self.size_key(ctx, width, height)
         if ctx.timer is None and ctx.gpu.has("timestamp-query"):
             ctx.timer = GpuTimer(ctx.device)
         self.ctx = ctx
@@ -182,14 +184,14 @@ class FrameGraph:
                 self._setup(ctx, p)
         ctx.current = ""
 
-    def size_key(self, ctx: FrameContext, width: int, height: int, overrides: dict | None = None) -> tuple:
+    def size_key(self, ctx: FrameContext, width: int, height: int) -> tuple:
         """What the allocation depends on: a change (a new size, a setting that scales a
         texture, capture mode) means allocate() again."""
         return (width, height, self.keep_transients,
-                tuple((t.name, fmt, w, h) for t, fmt, w, h in self._sized(ctx, width, height, overrides)))
+                tuple((t.name, fmt, w, h) for t, fmt, w, h in self._sized(ctx, width, height)))
 
-    def needs_allocation(self, ctx: FrameContext, width: int, height: int, overrides: dict | None = None) -> bool:
-        return self.ctx is not ctx or self._size_key != self.size_key(ctx, width, height, overrides)
+    def needs_allocation(self, ctx: FrameContext, width: int, height: int) -> bool:
+        return self.ctx is not ctx or self._size_key != self.size_key(ctx, width, height)
 
     @staticmethod
     def _create(ctx: FrameContext, label: str, key: tuple):

@@ -1,5 +1,7 @@
-"""The scene's geometry on the GPU: indexed vertex buffers (lavapipe reuses shaded vertices only
-for indexed draws), and the draw loop every geometry pass shares so their depths match exactly."""
+"""The terrain as a drawable: its indexed vertex buffers (lavapipe reuses shaded vertices only for
+indexed draws) and the draw loop every geometry pass shares so their depths match exactly; the
+pipelines of the passes that draw it (their own shaders over its vertex layout) and the group 0
+layout of light views (Frame + one LightView at a dynamic offset)."""
 
 from __future__ import annotations
 
@@ -56,26 +58,25 @@ def sea_mesh(extent: float, level: float = 0.0, n: int = 97) -> tuple[np.ndarray
 
 
 @dataclass
-class SceneGpu:
+class TerrainDrawable:
     terrain: Mesh
     sea: Mesh | None = None  # an extra opaque mesh (tests); the ocean is not opaque geometry
 
-    def draw(self, ctx, rp, terrain_draws=None, sea: bool = True) -> None:
-        """Draw terrain patches chosen for this frame, then the `sea` mesh if there is one
-        (pipeline already set). The renderer leaves it None: the water is drawn as water by
-        passes/ocean after the opaque pass, so the sea floor shows through (tests still put
-        extra opaque meshes in that slot).
-
-        Light views (shadow maps) pass their own patch selection (Terrain.select_draws with the
-        light's frustum planes) and leave out the sea, which receives shadows but casts none."""
-        draws = ctx.inputs.terrain_draws if terrain_draws is None else terrain_draws
+    def draw(self, ctx, rp, view, phase: str) -> None:
+        """Draw the view's terrain patches (the pass has set its pipeline), then, in the camera's
+        phases, the `sea` mesh if there is one. The renderer leaves it None: the water is drawn
+        as water by passes/ocean after the opaque pass, so the sea floor shows through (tests
+        still put extra opaque meshes in that slot). Light views pass their own patch selection
+        (Terrain.select_draws with the light's frustum planes); the sea receives shadows but
+        casts none."""
+        draws = view.patches
         rp.set_vertex_buffer(0, self.terrain.vertices)
         rp.set_index_buffer(self.terrain.indices, wgpu.IndexFormat.uint32)
         tris = 0
         for first, count in draws:
             rp.draw_indexed(count, 1, first, 0, 0)
             tris += count // 3
-        sea = sea and self.sea is not None
+        sea = phase in ("prepass", "main") and self.sea is not None
         if sea:
             rp.set_vertex_buffer(0, self.sea.vertices)
             rp.set_index_buffer(self.sea.indices, wgpu.IndexFormat.uint32)
@@ -84,15 +85,16 @@ class SceneGpu:
         ctx.count(draws=len(draws) + int(sea), triangles=tris)
 
 
-def geometry_pipeline(ctx, module, label: str, color_format: str, depth_write: bool, depth_compare: str):
-    """A render pipeline over the scene's vertex layout (shared by prepass, main pass, ...)."""
+def geometry_pipeline(ctx, prog, label: str, color_format: str, depth_write: bool, depth_compare: str):
+    """A render pipeline over the scene's vertex layout from a pass's declared program (its
+    module and generated layout; shared by prepass, main pass, ...)."""
     depth_fmt = ctx.formats["depth"]
     return ctx.pipeline((label, depth_fmt), lambda: ctx.device.create_render_pipeline(
-        label=label, layout="auto",
-        vertex={"module": module, "entry_point": "vs_main", "buffers": [VERTEX_LAYOUT]},
+        label=label, layout=prog.pipeline_layout,
+        vertex={"module": prog.module, "entry_point": "vs_main", "buffers": [VERTEX_LAYOUT]},
         primitive={"topology": "triangle-list", "cull_mode": "back", "front_face": "ccw"},
         depth_stencil={"format": depth_fmt, "depth_write_enabled": depth_write, "depth_compare": depth_compare},
-        fragment={"module": module, "entry_point": "fs_main", "targets": [{"format": color_format}]},
+        fragment={"module": prog.module, "entry_point": "fs_main", "targets": [{"format": color_format}]},
     ))
 
 
@@ -108,25 +110,26 @@ def light_view_layout(ctx):
         {"binding": 1, "visibility": vis, "buffer": {"type": "uniform", "has_dynamic_offset": True}}]))
 
 
-def light_view_bind_group(ctx, views_buffer, view_size: int):
+def light_view_bind_group(ctx, views_buffer, view_size: int = 80):
+    """Group 0 of a light view for the drawables' own pipelines (a pass whose shaders do not bind
+    the view itself: the water reflection's objects)."""
     return ctx.device.create_bind_group(layout=light_view_layout(ctx), entries=[
         {"binding": 0, "resource": {"buffer": ctx.frame_buffer}},
         {"binding": 1, "resource": {"buffer": views_buffer, "offset": 0, "size": view_size}}])
 
 
-def light_view_pipeline(ctx, module, label: str, depth_format: str, cull_mode: str = "back",
+def light_view_pipeline(ctx, prog, label: str, depth_format: str, cull_mode: str = "back",
                         depth_bias: int = 0, slope_bias: float = 0.0, color_format: str | None = None,
                         fragment: bool = False):
-    """A pipeline that draws the scene from a light (shadow maps): the shared vertex stage
-    (vs_main over VERTEX_LAYOUT, so later vertex animation moves shadows too), rasteriser depth
-    and slope bias, and no fragment stage unless a colour target (e.g. VSM moments) or a
-    fragment-written depth (`fragment=True`) is asked for. Bind group: light_view_bind_group."""
+    """A pipeline that draws the terrain from a light (shadow maps) with a pass's declared
+    program (its module and generated layout: Frame + `light` at a dynamic offset): the shared
+    vertex stage (vs_main over VERTEX_LAYOUT, so later vertex animation moves shadows too),
+    rasteriser depth and slope bias, and no fragment stage unless a colour target (e.g. VSM
+    moments) or a fragment-written depth (`fragment=True`) is asked for."""
     key = (label, depth_format, cull_mode, depth_bias, slope_bias, color_format, fragment)
-    layout = ctx.pipeline("light-view-pipeline-layout", lambda: ctx.device.create_pipeline_layout(
-        bind_group_layouts=[light_view_layout(ctx)]))
     desc = dict(
-        label=label, layout=layout,
-        vertex={"module": module, "entry_point": "vs_main", "buffers": [VERTEX_LAYOUT]},
+        label=label, layout=prog.pipeline_layout,
+        vertex={"module": prog.module, "entry_point": "vs_main", "buffers": [VERTEX_LAYOUT]},
         primitive={"topology": "triangle-list", "cull_mode": cull_mode, "front_face": "ccw"},
         depth_stencil={"format": depth_format, "depth_write_enabled": True, "depth_compare": "less",
                        "depth_bias": int(depth_bias), "depth_bias_slope_scale": float(slope_bias),
@@ -134,11 +137,5 @@ def light_view_pipeline(ctx, module, label: str, depth_format: str, cull_mode: s
     )
     if color_format or fragment:
         targets = [{"format": color_format}] if color_format else []
-        desc["fragment"] = {"module": module, "entry_point": "fs_main", "targets": targets}
+        desc["fragment"] = {"module": prog.module, "entry_point": "fs_main", "targets": targets}
     return ctx.pipeline(key, lambda: ctx.device.create_render_pipeline(**desc))
-
-
-def frame_bind_group(ctx, pipeline):
-    return ctx.device.create_bind_group(
-        layout=pipeline.get_bind_group_layout(0),
-        entries=[{"binding": 0, "resource": {"buffer": ctx.frame_buffer}}])
