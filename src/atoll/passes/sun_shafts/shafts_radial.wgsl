@@ -21,10 +21,9 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     for (var i = 0; i < 8; i++) {
         acc += textureSampleLevel(src, lin, uv + f32(i) * dir, 0.0) * (1.0 - f32(i) / 8.0);
     }
-    var atten = 1.0;
-    if (r.atten_on > 0.5) {
-        let t = saturate(1.0 - r.attenuation * length(to_sun * vec2f(r.aspect, 1.0)));
-        atten = t * t;   // squared: no crease (a visible ring) where it reaches 0
-    }
+    // a select, not an if on the uniform: lavapipe compiles (and keeps) a shader variant for the
+    // values of uniforms that control flow depends on, a new one every frame here (~0.7 MB a frame)
+    let t = saturate(1.0 - r.attenuation * length(to_sun * vec2f(r.aspect, 1.0)));
+    let atten = select(1.0, t * t, r.atten_on > 0.5);   // squared: no crease (a visible ring) where it reaches 0
     textureStore(dst, id.xy, acc * (2.0 / 8.0) * atten);
 }
