@@ -1,11 +1,11 @@
-"""Soak: N frames in one process (every effect on, the camera moving, the time of day advancing,
-dt set), host RSS and live GPU objects/bytes sampled along the way; prints the curve and exits 1
+"""Soak: N frames in one process (every pass doing its work: every effect on, the camera moving
+toward the sun, the time of day advancing, dt set), host RSS and live GPU objects/bytes sampled along the way; prints the curve and exits 1
 if anything grew past its bound after the warm-up.
 
     PYTHONPATH=src .venv/bin/python benchmarks/soak.py --frames 2000 --width 64 --height 36
 
 Bounds (after warm-up): no more live GPU objects, no more GPU bytes, no more pipeline-cache
-entries, and host RSS within --host-mb (allocator noise: lavapipe's threads and numpy's
+entries, and host RSS growth per frame within --host-mb-per-frame (allocator noise: lavapipe's threads and numpy's
 temporaries leave freed memory in the process's malloc arenas).
 """
 
@@ -28,7 +28,8 @@ def main(argv=None) -> int:
     ap.add_argument("--height", type=int, default=36)
     ap.add_argument("--at", default="100,500,1000,2000", help="frame counts to sample at")
     ap.add_argument("--warmup", type=int, default=100, help="growth is measured from this frame's sample on")
-    ap.add_argument("--host-mb", type=float, default=256.0, help="allowed host RSS growth after warm-up (MB)")
+    ap.add_argument("--host-mb-per-frame", type=float, default=0.2,
+                    help="allowed host RSS growth per frame after warm-up (MB; a shader variant kept per frame is ~0.7)")
     ap.add_argument("--json", default=None, help="also write the samples as JSON")
     a = ap.parse_args(argv)
     at = tuple(sorted({int(x) for x in a.at.split(",") if int(x) <= a.frames} | {a.warmup}))
@@ -40,15 +41,18 @@ def main(argv=None) -> int:
               flush=True)
 
     result = soak.run(a.frames, at, a.width, a.height, progress=show)
+    if result.idle:
+        print(f"soak: passes that did no work in some frame: {result.idle}", file=sys.stderr)
     g = result.growth(a.warmup)
+    per_frame = g["host_mb"] / max(g["to"] - g["from"], 1)
     print(f"{a.frames} frames at {a.width}x{a.height} in {result.seconds:.0f} s; growth from frame {g['from']} "
-          f"to {g['to']}: host {g['host_mb']:+.1f} MB, GPU objects {g['gpu_objects']:+d}, GPU {g['gpu_mb']:+.3f} MB, "
+          f"to {g['to']}: host {g['host_mb']:+.1f} MB ({per_frame:+.3f} MB/frame), GPU objects {g['gpu_objects']:+d}, GPU {g['gpu_mb']:+.3f} MB, "
           f"cache entries {g['cache_entries']:+d}")
     if a.json:
-        Path(a.json).write_text(json.dumps({"samples": [s.to_dict() for s in result.samples], "growth": g,
+        Path(a.json).write_text(json.dumps({"samples": [s.to_dict() for s in result.samples], "growth": g, "host_mb_per_frame": per_frame,
                                             "seconds": result.seconds}, indent=2))
     over = [what for what, bad in (("GPU objects", g["gpu_objects"] > 0), ("GPU bytes", g["gpu_mb"] > 0),
-                                   ("pipeline cache", g["cache_entries"] > 0), ("host RSS", g["host_mb"] > a.host_mb))
+                                   ("pipeline cache", g["cache_entries"] > 0), ("host RSS", per_frame > a.host_mb_per_frame))
             if bad]
     if over:
         print(f"soak: grew past its bound: {', '.join(over)}", file=sys.stderr)

@@ -57,13 +57,15 @@ def test_short_soak_does_not_grow_after_warm_up(renderer):
     from atoll import soak
 
     result = soak.run(40, (10, 40), renderer=Renderer(gpu=renderer.gpu))
+    assert result.idle == {}, "every pass does its work in every soak frame"
     g = result.growth(10)
     assert g["gpu_objects"] == 0, result.samples[-1].by_kind
     assert g["gpu_mb"] == 0
     assert g["cache_entries"] == 0
     # host RSS: ~0.08 MB a frame here (allocator noise, the sky-state cache filling); lavapipe's
-    # per-frame shader variants for motion blur (1.3 MB a frame) or the shadow mask (0.55) fail it
-    assert g["host_mb"] < 0.4 * 30
+    # per-frame shader variants for motion blur (1.3 MB a frame), the shadow mask (0.55) or the
+    # sun shafts' attenuation switch (0.7) fail it, as would any 1 MB a frame
+    assert g["host_mb"] / (g["to"] - g["from"]) < 0.4
 
 
 def test_pipeline_cache_is_bounded_and_least_recently_used_goes_first(renderer):

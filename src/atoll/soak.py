@@ -8,30 +8,58 @@ short version. Growth is measured from the first sample after warm-up to the las
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+
+import numpy as np
 
 from .api import Renderer, Settings
 from .memory import MemorySample, sample
 
 EFFECTS = {"dof": {"amount": 0.6}, "chroma_shift": {"amount": 1.5}, "radial_blur": {"amount": 0.2},
-           "wet_screen": {"amount": 0.5, "auto": 0.0}, "ui": {"hud": 1, "timings": 1}}
+           "wet_screen": {"amount": 0.5, "auto": 0.0, "since": 0.0, "duration": 1e6}, "ui": {"hud": 1, "timings": 1}}
 
 
 def frame_settings(i: int, width: int, height: int, fps: float = 30.0) -> Settings:
-    """Frame i of the soak: a circle around the island at 60..100 m, the sun from 06:00 on by a
-    minute every 4 frames (wrapping at 18:00), seconds advancing by dt."""
+    """Frame i of the soak: a circle around the island at 60..100 m looking toward
+    the sun (so the sun shafts run), the sun from 15:00 on by a minute every 4 frames (wrapping at
+    17:30), seconds advancing by dt, the camera's velocity given (motion blur), every
+    off-by-default effect on (depth of field, chroma shift, radial blur, wet screen, snow, HUD,
+    weapon): every pass does its work in every frame (idle_passes() says which did not)."""
     a = i * 0.01
-    eye = (300.0 * math.cos(a), 300.0 * math.sin(a), 80.0 + 20.0 * math.sin(a * 3))
-    minutes = 6 * 60 + (i // 4) % (12 * 60)
-    return Settings(width=width, height=height, eye=eye, look_at=(0.0, 0.0, 10.0), time=f"{minutes // 60:02d}:{minutes % 60:02d}",
-                    seconds=i / fps, dt=1 / fps, params={k: dict(v) for k, v in EFFECTS.items()},
-                    snow=0.5, weapon=True)
+    eye = np.array([300.0 * math.cos(a), 300.0 * math.sin(a), 80.0 + 20.0 * math.sin(a * 3)])
+    minutes = 15 * 60 + (i // 4) % (150)
+    time = f"{minutes // 60:02d}:{minutes % 60:02d}"
+    sun = Settings(time=time).sun().direction()
+    flat = np.array([sun[0], sun[1], 0.0]) / max(float(np.hypot(sun[0], sun[1])), 1e-6)
+    pitch = min(math.asin(float(sun[2])), math.radians(20.0))  # the sun within the view's upper half
+    look_at = eye + 200.0 * (math.cos(pitch) * flat + np.array([0.0, 0.0, math.sin(pitch)]))
+    velocity = 300.0 * 0.01 * fps * np.array([-math.sin(a), math.cos(a), 0.0])   # d eye / d frame, per second
+    return Settings(width=width, height=height, eye=tuple(float(x) for x in eye),
+                    look_at=tuple(float(x) for x in look_at), time=time, seconds=i / fps, dt=1 / fps,
+                    params={k: dict(v) for k, v in EFFECTS.items()}, snow=0.5, weapon=True,
+                    camera_velocity=tuple(float(x) for x in velocity))
+
+
+def idle_passes(r: Renderer) -> list[str]:
+    """The passes that did no work in the renderer's last frame (disabled, or skipped by their
+    own condition: the sun shafts with the sun off screen, motion blur with a still camera, an
+    effect at amount 0)."""
+    out = [s.name for s in r.last.stats if not s.enabled]
+    for p in r.graph.passes:
+        info = getattr(p, "info", None) or {}
+        if (p.name == "sun_shafts" and info.get("skipped", True)) or \
+                (p.name == "motion_blur" and info.get("previous_eye") is None) or \
+                (p.name == "wet_screen" and not getattr(p, "effective", 0) > 0) or \
+                (p.name in ("dof", "chroma_shift", "radial_blur") and not r.ctx.params[p.name].get("amount", 0) > 0):
+            out.append(p.name)
+    return out
 
 
 @dataclass
 class SoakResult:
     samples: list[MemorySample]
     seconds: float
+    idle: dict = field(default_factory=dict)   # pass -> frames in which it did no work (idle_passes)
 
     def growth(self, after: int) -> dict:
         """Growth from the first sample at or after frame `after` to the last one."""
@@ -51,10 +79,13 @@ def run(frames: int, at: tuple[int, ...], width: int = 64, height: int = 36, ren
     marks = set(at) | {frames}
     samples = [sample(0)]
     t0 = time.perf_counter()
+    idle: dict[str, int] = {}
     for i in range(1, frames + 1):
         r.render(frame_settings(i, width, height), readback=i in marks)
+        for name in idle_passes(r):
+            idle[name] = idle.get(name, 0) + 1
         if i in marks:
             samples.append(sample(i, r.ctx))
             if progress:
                 progress(samples[-1])
-    return SoakResult(samples, time.perf_counter() - t0)
+    return SoakResult(samples, time.perf_counter() - t0, idle)
