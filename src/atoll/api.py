@@ -9,8 +9,10 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import math
+import threading
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -85,10 +87,11 @@ class Settings:
     scene: SceneSpec | None = None
 
     @classmethod
-    def from_scene(cls, scene: "str | Path | SceneSpec", **overrides) -> "Settings":
+    def from_scene(cls, scene: "str | Path | SceneSpec", assets: "str | Path | None" = None, **overrides) -> "Settings":
         """Settings for a scene file (or spec): its values over the defaults, `overrides` over
-        its values; its pass parameters under overrides["params"]."""
-        spec = scene if isinstance(scene, SceneSpec) else load_scene_file(scene)
+        its values; its pass parameters under overrides["params"]. The file's heightmap and glTF
+        files must lie in its folder, or in `assets` (--assets DIR)."""
+        spec = scene if isinstance(scene, SceneSpec) else load_scene_file(scene, assets)
         params = presets.merge(spec.params_dict(), overrides.pop("params", {}))
         return cls(**{**spec.settings_dict(), **overrides, "params": params, "scene": spec})
 
@@ -127,8 +130,8 @@ class Settings:
             raise UsageError(f"--latitude {self.latitude}: must be within -90..90")
         if not 1 <= self.day_of_year <= 366:
             raise UsageError(f"--day {self.day_of_year}: must be within 1..366")
-        if not self.exposure > 0:  # (finite: checked above)
-            raise UsageError(f"--exposure {self.exposure}: must be a positive number")
+        if not 1e-6 <= self.exposure <= 1e4:  # (finite: checked above) the scene file's bounds
+            raise UsageError(f"--exposure {self.exposure}: must be within 1e-06..1e4")
         if self.dt is not None and not (_finite(self.dt) and self.dt >= 0):
             raise UsageError(f"dt {self.dt}: must be a non-negative number of seconds (or None)")
         if not _whole(self.clutter) or not 0 <= self.clutter <= MAX_CLUTTER:
@@ -167,11 +170,26 @@ class Frame:
                 "wall_ms": self.wall_ms}
 
 
+def _locked(method):
+    """One frame at a time: the method holds the renderer's lock (see Renderer)."""
+    @functools.wraps(method)
+    def run(self, *a, **kw):
+        with self._lock:
+            return method(self, *a, **kw)
+    return run
+
+
 class Renderer:
-    """Owns the device, the scene's GPU data and the frame graph; renders frames on demand."""
+    """Owns the device, the scene's GPU data and the frame graph; renders frames on demand.
+
+    Thread safety: a Renderer may be shared between threads, but it renders one frame at a time
+    (a lock around each frame, and around capture, prepare and the resets): a second thread
+    waits. capture() reads the last frame rendered, whichever thread rendered it. To render in
+    parallel, make one Renderer per thread (each with its own device)."""
 
     def __init__(self, adapter: str | None = None, gpu: Gpu | None = None):
         self.adapter_choice = adapter
+        self._lock = threading.RLock()
         self._start(gpu or create_gpu(adapter))
 
     def _start(self, gpu: Gpu) -> None:
@@ -246,11 +264,13 @@ class Renderer:
                 raise AtollError(f"{s.width}x{s.height}: the frame's textures need {need / 2**30:.1f} GiB; the "
                                  f"software adapter has {free / 2**30:.1f} GiB of host memory free (try a smaller size)")
 
+    @_locked
     def reset_device(self) -> None:
         """After a DeviceLostError: a new device from the same adapter choice, and everything on
         it rebuilt at the next render (the old device's objects are dropped with it)."""
         self._start(create_gpu(self.adapter_choice))
 
+    @_locked
     def render(self, settings: Settings | None = None, *, readback: bool = True, sync: bool = False) -> Frame:
         """Render one frame. readback=False leaves Frame.image None (the viewer shows the output
         on the GPU and skips the copy back). sync=True submits pass by pass and waits for each,
@@ -281,18 +301,21 @@ class Renderer:
         self.last = frame
         return frame
 
+    @_locked
     def reset_history(self) -> None:
         """Forget what passes carry from frame to frame (eye adaptation, the motion-blur camera,
         reused cloud impostors, the water-exit tracking): the next frame renders exactly as a fresh
         Renderer's first. Rebuilds the frame graph; sequences start each chunk so (sequence/plan.py)."""
         self.graph = None
 
+    @_locked
     def prepare(self, settings: Settings) -> FrameGraph:
         """Build (or keep) the frame graph for these settings without rendering: a caller can
         set graph.snapshot_after before the frame it wants to take apart (the frame report)."""
         self._prepare(settings)
         return self.graph
 
+    @_locked
     def reload_pass(self, name: str) -> None:
         """Recompile one pass from its WGSL files now (hot reload); on failure the last good
         pipeline stays and the error (a ShaderError naming file and line) is raised."""
@@ -300,6 +323,7 @@ class Renderer:
             raise UsageError("render a frame before reloading a pass")
         self.graph.reload_pass(name)
 
+    @_locked
     def capture(self, name: str, layer: int = 0) -> np.ndarray:
         """A resource of the last rendered frame as numpy, (H, W, C) in its own dtype (one array
         layer of a layered resource)."""
@@ -307,6 +331,7 @@ class Renderer:
             raise UsageError("render a frame before capturing its resources")
         return self.graph.capture(name, layer)
 
+    @_locked
     def resources(self) -> dict[str, dict]:
         ctx = self.graph.ctx
         out = {}
@@ -350,8 +375,14 @@ def frame_report(renderer: Renderer, frame: Frame) -> dict:
 def write_capture(renderer: Renderer, frame: Frame, out_dir: str | Path) -> list[Path]:
     """DIR/frame.json plus, per resource, NAME.npy (raw) and NAME.png (viewable); a layered
     resource gives NAME.npy of shape (layers, H, W, C) and one NAME.layerK.png per layer."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    from .io_safety import atomic_dir
+
+    with atomic_dir(out_dir) as tmp:   # a temporary folder, renamed into place when complete
+        written = _write_capture(renderer, frame, tmp)
+    return [Path(out_dir) / p.relative_to(tmp) for p in written]
+
+
+def _write_capture(renderer: Renderer, frame: Frame, out: Path) -> list[Path]:
     report = frame_report(renderer, frame)
     written = []
     for name, info in report["resources"].items():

@@ -38,6 +38,9 @@ def _add_frame_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scene", default=None, metavar="FILE.toml",
                    help="a scene file (terrain, objects, lights, sun, weather, cameras); options given "
                         "here win over its values")
+    p.add_argument("--assets", default=None, metavar="DIR",
+                   help="a folder the scene file's heightmap and glTF files may also come from (by default "
+                        "they must lie in the scene file's own folder)")
     p.add_argument("--width", type=int, default=1280, help="output width in pixels (default 1280)")
     p.add_argument("--height", type=int, default=720, help="output height in pixels (default 720)")
     p.add_argument("--seed", type=int, default=1, help="island seed (default 1)")
@@ -156,9 +159,11 @@ def _settings(args):
     values["weapon"] = args.weapon == "on"
     if args.scene:   # the file's values over the defaults, the options given here over the file's
         given = _given(args)
-        s = Settings.from_scene(args.scene, params=params,
+        s = Settings.from_scene(args.scene, params=params, assets=args.assets,
                                 **{f: v for f, v in values.items() if _DEST_OF[f] in given})
     else:
+        if args.assets is not None:
+            raise UsageError("--assets goes with --scene")
         s = Settings(params=params, **values)
     s.validate()
     from .frame.frame import build_passes, pass_names
@@ -201,12 +206,9 @@ def _probe_write(folder: Path, shown: str, option: str = "--out") -> None:
 
 
 def _writable_dir(path: str) -> Path:
-    p = Path(path)
-    if p.exists() and not p.is_dir():
-        raise UsageError(f"--out {path}: exists and is not a directory")
-    parent = p if p.exists() else next((q for q in p.parents if q.exists()), Path("."))
-    _probe_write(parent, path)
-    return p
+    from .io_safety import check_out_dir
+
+    return check_out_dir(path)
 
 
 def _progress(msg: str) -> None:
@@ -243,18 +245,19 @@ def cmd_capture(args) -> int:
 
         plan_snapshots(renderer.prepare(settings))
     frame = renderer.render(settings)
-    try:
-        files = write_capture(renderer, frame, out)
+    from .io_safety import atomic_dir
+
+    try:   # everything into a temporary folder beside DIR, renamed into place when complete
+        with atomic_dir(out) as tmp:
+            files = write_capture(renderer, frame, tmp)
+            if args.report:
+                from .report import write_report
+
+                page = out / write_report(tmp, renderer, settings).relative_to(tmp)
     except OSError as e:
         raise AtollError(f"--out {args.out}: {e.strerror or e}") from None
     _progress(f"wrote {len(files)} files to {out} (frame.json, {len(files) // 2} resources)")
     if args.report:
-        from .report import write_report
-
-        try:
-            page = write_report(out, renderer, settings)
-        except OSError as e:
-            raise AtollError(f"--out {args.out}: {e.strerror or e}") from None
         _progress(f"wrote {page}")
     return 0
 
@@ -329,13 +332,24 @@ def main(argv: list[str] | None = None) -> int:
         if not args.command:
             parser.print_help()
             return 2
-        return COMMANDS[args.command](args)
+        from .io_safety import guarded_stdout, signals_as_errors
+
+        with signals_as_errors(), guarded_stdout():
+            return COMMANDS[args.command](args)
     except AtollError as e:
         print(f"atoll: error: {e}", file=sys.stderr)
         return e.exit_code
-    except KeyboardInterrupt:
-        print("atoll: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as e:   # SIGINT, SIGTERM, SIGHUP (io_safety): temporaries removed on the way
+        import signal
+
+        from .io_safety import signal_number
+
+        n = signal_number(e)
+        print(f"atoll: error: interrupted ({signal.Signals(n).name})", file=sys.stderr)
+        return 128 + n
+    except OSError as e:   # anything the commands did not name: still one line
+        print(f"atoll: error: {e.strerror or e}" + (f": {e.filename}" if e.filename else ""), file=sys.stderr)
+        return 1
     except MemoryError:
         print("atoll: error: out of memory (try a smaller --width/--height)", file=sys.stderr)
         return 1

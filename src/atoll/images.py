@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
+
+from .io_safety import atomic_output  # noqa: F401  (re-exported: sequences, videos, captures)
 
 
 def viewable(array: np.ndarray, fmt: str, display: str = "auto") -> np.ndarray:
@@ -38,24 +37,6 @@ def viewable(array: np.ndarray, fmt: str, display: str = "auto") -> np.ndarray:
     rgb = 1.0 - np.exp(-np.maximum(rgb, 0))      # display only: the same curve as the placeholder resolve
     srgb = np.where(rgb <= 0.0031308, rgb * 12.92, 1.055 * np.power(rgb, 1 / 2.4) - 0.055)
     return np.round(np.clip(srgb, 0, 1) * 255).astype(np.uint8)
-
-
-@contextmanager
-def atomic_output(path: str | Path):
-    """Yield a temporary path beside `path`; when the block ends without an error it is renamed
-    into place (readable as any new file), else removed: a crash never leaves a partial output."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        yield Path(tmp)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)   # mkstemp makes 0600; an output is as readable as any file
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def write_png(path: str | Path, pixels: np.ndarray) -> None:

@@ -23,7 +23,7 @@ import numpy as np
 
 from ..gpu.textures import channel_count, is_depth, readable
 from ..graph.pass_base import DEPTH_STENCIL
-from ..images import viewable, write_png
+from ..images import atomic_output, viewable, write_png
 from .channels import channel_display, channel_plan, should_split
 
 TINY = 128  # resources of at most this many texels are shown as a table of values
@@ -301,9 +301,9 @@ def write_report(out_dir: str | Path, renderer=None, settings=None, timing_frame
     if renderer is not None and settings is not None and timing_frames > 0:
         timing = warm_timings(renderer, settings, timing_frames)
         (out / "report").mkdir(exist_ok=True)
-        (out / "report" / "timing.json").write_text(json.dumps(timing, indent=2))
+        with atomic_output(out / "report" / "timing.json") as tmp:
+            tmp.write_text(json.dumps(timing, indent=2))
     page = out / "index.html"
-    tmp = out / ".index.html.tmp"
-    tmp.write_text(render_html(out, meta, snap_files, snap_data, timing))
-    tmp.replace(page)
+    with atomic_output(page) as tmp:   # removed on any failure (a full disk), renamed into place when whole
+        tmp.write_text(render_html(out, meta, snap_files, snap_data, timing))
     return page

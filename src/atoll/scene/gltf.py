@@ -68,6 +68,27 @@ class _Bad(Exception):
     pass
 
 
+MAX_FILE_BYTES = 1 << 30        # a .gltf/.glb, and each .bin buffer (read up to its byteLength)
+MAX_TEXTURE_PIXELS = 8192 * 8192   # a base-colour image's width x height (the GPU's texture limit)
+MAX_DECODED_BYTES = 1 << 30     # every decoded image of one model together (each decoded once)
+
+
+def _file(path: Path, uri: str, what: str) -> Path:
+    """A buffer's or image's URI (percent-encoded, relative) as a file beside the model: inside
+    its folder once symlinks are resolved."""
+    from urllib.parse import unquote
+
+    from ..io_safety import inside
+
+    name = unquote(uri)
+    f = path.parent / name
+    if Path(name).is_absolute() or not inside(f, [path.parent]):
+        raise _Bad(f"{what} {uri!r} lies outside the model's folder")
+    if not f.is_file():
+        raise _Bad(f"{what} {uri!r} not found beside it")
+    return f
+
+
 def load_gltf(path: str | Path) -> GltfModel:
     """The model at `path` (cached per file and modification time)."""
     p = Path(path)
@@ -101,7 +122,9 @@ def _read(path: Path) -> GltfModel:
 
     import pygltflib
 
-    data = path.read_bytes()
+    from ..io_safety import read_regular
+
+    data = read_regular(path, f"glTF {path}", MAX_FILE_BYTES)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         if data[:4] == b"glTF":
@@ -154,15 +177,22 @@ def _buffer(g, b, path: Path) -> bytes:
             return base64.b64decode(b.uri.split(",", 1)[1], validate=True)
         except (IndexError, ValueError):
             raise _Bad("a buffer's data URI is not base64") from None
-    f = path.parent / b.uri
-    if not f.is_file():
-        raise _Bad(f"buffer file {b.uri!r} not found beside it")
-    return f.read_bytes()
+    f = _file(path, b.uri, "buffer file")
+    if not _whole(b.byteLength):
+        raise _Bad(f"buffer {b.uri!r}: byteLength must be a whole number >= 0")
+    from ..io_safety import read_regular
+
+    try:   # its byteLength, not the whole file (which may be far larger)
+        return read_regular(f, f"buffer file {b.uri!r}", MAX_FILE_BYTES, length=b.byteLength)
+    except UsageError as e:
+        raise _Bad(str(e)) from None
 
 
 class _Accessors:
     def __init__(self, g, buffers):
         self.g, self.buffers = g, buffers
+        self.images: dict[int, np.ndarray] = {}   # image index -> decoded RGB: each decoded once
+        self.decoded = 0                          # bytes of self.images
 
     def view_bytes(self, index: int) -> tuple[bytes, int, int]:
         if index is None or not 0 <= index < len(self.g.bufferViews):
@@ -290,28 +320,47 @@ def _material(reader, index, path: Path) -> tuple[str, tuple, tuple | None]:
 
 def _texture(reader, tex_index, path: Path) -> tuple[np.ndarray, int]:
     """(the base-colour texture's RGB as uint8, its image index)."""
-    from PIL import Image
-
     g = reader.g
     try:
         source = g.textures[tex_index].source
         img = g.images[source]
     except (IndexError, TypeError):
         raise _Bad(f"texture {tex_index} or its image does not exist") from None
+    if source in reader.images:   # several textures (materials) of one image: decoded once
+        return reader.images[source], source
     if img.bufferView is not None:
         buf, start, _ = reader.view_bytes(img.bufferView)
         raw = buf[start:start + g.bufferViews[img.bufferView].byteLength]
     elif img.uri and img.uri.startswith("data:"):
         raw = base64.b64decode(img.uri.split(",", 1)[1])
-    elif img.uri and (path.parent / img.uri).is_file():
-        raw = (path.parent / img.uri).read_bytes()
+    elif img.uri:
+        from ..io_safety import read_regular
+
+        try:
+            raw = read_regular(_file(path, img.uri, "image"), f"image {img.uri!r}", MAX_FILE_BYTES)
+        except UsageError as e:
+            raise _Bad(str(e)) from None
     else:
         raise _Bad(f"image {img.uri!r} not found")
+    from ..io_safety import open_image
+
     try:
-        with Image.open(io.BytesIO(raw)) as im:
+        with open_image(io.BytesIO(raw)) as im:
+            w, h = im.size
+            if w * h > MAX_TEXTURE_PIXELS:
+                raise _Bad(f"image of texture {tex_index} is {w} x {h}: more than {MAX_TEXTURE_PIXELS} pixels")
+            if reader.decoded + w * h * 3 > MAX_DECODED_BYTES:
+                raise _Bad(f"image of texture {tex_index} ({w} x {h}): the model's images need more than "
+                           f"{MAX_DECODED_BYTES >> 20} MB decoded")
             rgb = np.asarray(im.convert("RGB"), np.uint8)
+    except _Bad:
+        raise
+    except MemoryError:
+        raise _Bad(f"image of texture {tex_index}: out of memory decoding it") from None
     except Exception as e:
-        raise _Bad(f"image of texture {tex_index} is unreadable ({e})") from None
+        raise _Bad(f"image of texture {tex_index} is unreadable ({' '.join(str(e).split())[:200] or type(e).__name__})") from None
+    reader.images[source] = rgb
+    reader.decoded += rgb.nbytes
     return rgb, source
 
 

@@ -22,24 +22,45 @@ RAW_DTYPES = ("uint8", "uint16", "float32")
 GRID_STEP = 256       # cells: one 4x4 block of 64-cell patches
 MAX_CELLS = 1024      # 16 x 16 patches: Terrain AO's atlas (scene/terrain_info.ATLAS_TILES)
 MAX_SIDE = 16385      # samples a side a map may have (16 x the finest grid; it is resampled down)
+MAX_FILE_BYTES = MAX_SIDE * MAX_SIDE * 8 + (1 << 20)   # a float64 .npy of MAX_SIDE^2 and its header
 
 
 def _fail(path, why: str):
     raise UsageError(f"heightmap {path}: {why}")
 
 
+_CACHE: dict = {}          # the last map read (scene files check it, the scene builds from it)
+_CACHE_BYTES = 256 << 20  # maps up to this size are kept
+
+
 def read_values(path: str | Path, width: int | None = None, height: int | None = None,
                 dtype: str | None = None) -> np.ndarray:
-    """The map as float64 in 0..1, (rows, columns), row 0 north. Bad files raise UsageError."""
+    """The map as float64 in 0..1, (rows, columns), row 0 north. Bad files raise UsageError.
+    Read once: the same unchanged file is not read again (the array is shared: do not modify it)."""
+    import os
+
+    from ..io_safety import check_regular
+
+    check_regular(path, f"heightmap {path}", MAX_FILE_BYTES)   # not a FIFO or a device: no hang, no endless read
+    st = os.stat(path)
+    key = (os.path.realpath(path), st.st_mtime_ns, st.st_size, width, height, dtype)
+    if key in _CACHE:
+        return _CACHE[key]
+    v = _read_values(path, width, height, dtype)
+    _CACHE.clear()
+    if v.nbytes <= _CACHE_BYTES:
+        _CACHE[key] = v
+    return v
+
+
+def _read_values(path, width, height, dtype) -> np.ndarray:
     p = Path(path)
-    if not p.is_file():
-        _fail(path, "no such file")
     ext = p.suffix.lower()
     if ext == ".png":
-        from PIL import Image
+        from ..io_safety import open_image
 
         try:
-            with Image.open(p) as im:   # lazy: the header's size is checked before the pixels are read
+            with open_image(p) as im:   # lazy: the header's size is checked before the pixels are read
                 mode = im.mode
                 _check_size(path, im.size[::-1])
                 if mode not in ("I;16", "I;16B", "I;16L", "I"):

@@ -228,6 +228,7 @@ def _shown(key: str) -> str:
 class _Reader:
     path: Path
     lines: dict
+    assets: Path | None = None     # a folder resources may also come from (--assets)
 
     def fail(self, key: tuple, why: str):
         line = next((self.lines[key[:k]] for k in range(len(key), 0, -1) if key[:k] in self.lines), 1)
@@ -265,27 +266,41 @@ class _Reader:
             self.fail(key, f"cannot use file name {name!r} ({getattr(e, 'strerror', None) or e})")
         if not found:
             self.fail(key, f"no such file {str(p)!r}")
+        from ..io_safety import inside
+
+        roots = [self.path.parent] + ([self.assets] if self.assets is not None else [])
+        if not inside(p, roots):   # symlinks resolved: a scene file reads only its own folder's files
+            where = f"the scene file's folder {str(self.path.parent.resolve())!r}" + \
+                (f" or the assets folder {str(Path(self.assets).resolve())!r}" if self.assets is not None else "")
+            self.fail(key, f"{name!r} lies outside {where} (give --assets DIR to allow a folder elsewhere)")
         return str(p.resolve())
 
 
-def load(path: str | Path) -> S.SceneSpec:
-    """Read and check a scene file; any problem is one UsageError line naming file and line."""
+MAX_SCENE_BYTES = 16 << 20
+
+
+def load(path: str | Path, assets: str | Path | None = None) -> S.SceneSpec:
+    """Read and check a scene file; any problem is one UsageError line naming file and line.
+    Its heightmap and glTF files must lie in its folder (symlinks resolved), or in `assets`."""
+    from ..io_safety import read_regular
+
     p = Path(path)
+    data = read_regular(p, f"--scene {path}", MAX_SCENE_BYTES)   # a regular file, read once, bounded
     try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise UsageError(f"--scene {path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise UsageError(f"--scene {path}: cannot read it ({getattr(e, 'strerror', None) or e})") from None
-    return parse(text, p)
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise UsageError(f"--scene {path}: cannot read it ({e})") from None
+    if assets is not None and not Path(assets).is_dir():
+        raise UsageError(f"--assets {assets}: not a directory")
+    return parse(text, p, assets)
 
 
-def parse(text: str, path: Path) -> S.SceneSpec:
+def parse(text: str, path: Path, assets: str | Path | None = None) -> S.SceneSpec:
     try:
         data = tomllib.loads(text)
     except (tomllib.TOMLDecodeError, ValueError) as e:   # ValueError: an integer over Python's 4300 digits
         raise UsageError(f"{path}: invalid TOML: {e}") from None
-    r = _Reader(path, locate(text))
+    r = _Reader(path, locate(text), Path(assets) if assets is not None else None)
     d = r.check(data, SCHEMA)
 
     t = d.get("terrain", {})

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import math
 import sys
-from pathlib import Path
+
+import numpy as np
 
 from ..errors import AtollError, UsageError
 from .plan import CHUNK, WARMUP
@@ -30,7 +31,8 @@ def add_parser(sub, add_frame_options) -> None:
 
 
 def run(args, settings, writable_file) -> int:
-    from .path import load_path
+    from ..io_safety import check_out_dir
+    from .path import read_path
     from .plan import parse_frames
     from .run import Job, run_sequence
 
@@ -48,14 +50,12 @@ def run(args, settings, writable_file) -> int:
         from .ray_pool import check_reachable  # a socket probe: Ray itself is imported later
 
         check_reachable(args.ray)
-    path = load_path(args.path)
+    path, text = read_path(args.path)   # read once: a pipe or /dev/stdin is refused, not read twice
     frames = parse_frames(args.frames, args.fps, path)
     video = writable_file(args.video, "--video", ".mp4") if args.video else None
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {args.out}: exists and is not a directory")
-    job = Job(path, Path(args.path).read_text(encoding="utf-8"), args.fps, frames, out, settings,
-              args.chunk, args.warmup)
+    out = check_out_dir(args.out)
+    job = Job(path, text, args.fps, frames, out, settings, args.chunk, args.warmup)
+    check_frames(job, args.path)
     try:
         report = run_sequence(job, adapter=args.adapter, ray_address=args.ray, workers=args.workers)
     except OSError as e:  # a full disk, a folder made read-only meanwhile: the frames so far stay
@@ -70,3 +70,23 @@ def run(args, settings, writable_file) -> int:
             raise AtollError(f"--video {args.video}: {e.strerror or e}") from None
         print(f"atoll: wrote {video} ({len(frames)} frames at {args.fps:g} fps)", file=sys.stderr, flush=True)
     return 0
+
+
+def check_frames(job, shown: str) -> None:
+    """Every frame the job renders (warm-up included) checked before anything is written: a path
+    that only fails at render time would leave a sequence.json and frames behind."""
+    from ..frame.frame import build_passes
+    from ..graph.params import resolve
+    from .plan import plan_runs
+
+    for run in plan_runs(job.frames, job.chunk, job.warmup):
+        for i, (n, s) in enumerate(zip(run.frames, job.settings(run))):
+            at = f"--path {shown}: frame {n} ({n / job.fps:g} s)"
+            if np.allclose(s.eye, s.look_at):
+                raise UsageError(f"{at}: the camera's position reaches its look_at (the path must keep them apart)")
+            try:
+                s.validate()
+                if i == 0:   # the parameters differ between frames only in dof.focus (bounded by the path)
+                    resolve(build_passes(), s.params)
+            except UsageError as e:
+                raise UsageError(f"{at}: {e}") from None

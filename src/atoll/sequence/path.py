@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import UsageError
+from ..graph.params import MAX_MAGNITUDE as MAX_FOCUS  # dof.focus has no tighter limit
 from ..scene.scene_file import finite_number
 from ..scene.sun import parse_time
 
@@ -94,18 +95,29 @@ def catmull_rom(times: np.ndarray, points: np.ndarray, t: np.ndarray, alpha: flo
     return lerp(b1, b2, t1, t2)
 
 
+MAX_PATH_BYTES = 16 << 20
+
+
 def load_path(file: str | Path) -> CameraPath:
     """Read and check a path file; every problem is one UsageError line naming the keyframe and key."""
+    return read_path(file)[0]
+
+
+def read_path(file: str | Path) -> tuple[CameraPath, str]:
+    """(the path, the file's text): a regular file, read once (its text is what the sequence's
+    manifest hashes), at most MAX_PATH_BYTES."""
+    from ..io_safety import read_regular
+
     file = Path(file)
+    raw = read_regular(file, f"--path {file}", MAX_PATH_BYTES)
     try:
-        data = tomllib.loads(file.read_text(encoding="utf-8"))
-    except OSError as e:
-        raise UsageError(f"--path {file}: cannot read ({e.strerror or e})") from None
+        text = raw.decode("utf-8")
+        data = tomllib.loads(text)
     except UnicodeDecodeError:
         raise UsageError(f"--path {file}: not a text (UTF-8 TOML) file") from None
     except (tomllib.TOMLDecodeError, ValueError) as e:   # ValueError: an integer over Python's 4300 digits
         raise UsageError(f"--path {file}: not valid TOML: {e}") from None
-    return parse_path(data, str(file))
+    return parse_path(data, str(file)), text
 
 
 def parse_path(data: dict, where: str = "path") -> CameraPath:
@@ -146,7 +158,8 @@ def parse_path(data: dict, where: str = "path") -> CameraPath:
         if "focus" in key:
             optional.setdefault("focus", ([], []))
             optional["focus"][0].append(t)
-            optional["focus"][1].append(_number(key["focus"], f"{at}: focus", "metres, above 0", lo=0.0, open_lo=True))
+            optional["focus"][1].append(_number(key["focus"], f"{at}: focus", f"metres, above 0 and at most {MAX_FOCUS:g}",
+                                                lo=0.0, hi=MAX_FOCUS, open_lo=True))
         if "fov" in key:
             optional.setdefault("fov", ([], []))
             optional["fov"][0].append(t)
