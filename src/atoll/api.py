@@ -10,6 +10,7 @@
 from __future__ import annotations
 
 import functools
+import io
 import json
 import math
 import threading
@@ -393,7 +394,9 @@ def _write_capture(renderer: Renderer, frame: Frame, out: Path) -> list[Path]:
             info["capture"] = f"not captured: {e}"
             continue
         pngs = [f"{name}.png"] if layers == 1 else [f"{name}.layer{k}.png" for k in range(layers)]
-        np.save(out / f"{name}.npy", data[0] if layers == 1 else np.stack(data))
+        raw = io.BytesIO()   # np.save to a file hides a full disk's errno ("... requested and ... written")
+        np.save(raw, data[0] if layers == 1 else np.stack(data))
+        (out / f"{name}.npy").write_bytes(raw.getbuffer())
         for png, layer in zip(pngs, data):
             write_png(out / png, viewable(layer, info["format"], info["display"]))
         info["files"] = [f"{name}.npy"] + pngs

@@ -30,12 +30,13 @@ from .errors import UsageError
 _TEMP = re.compile(r"^\.(?P<name>.*)\.atoll-(?P<pid>\d+)-[A-Za-z0-9_]+\.tmp$")
 
 
-def _kind(mode: int) -> str:
+def kind_of(mode: int) -> str:
     for test, what in ((stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
                        (stat.S_ISSOCK, "a socket"), (stat.S_ISDIR, "a directory")):
         if test(mode):
             return what
     return "not a regular file"
+
 
 
 def read_regular(path: str | Path, shown: str, limit: int, length: int | None = None) -> bytes:
@@ -50,7 +51,7 @@ def read_regular(path: str | Path, shown: str, limit: int, length: int | None = 
     try:
         st = os.fstat(fd)
         if not stat.S_ISREG(st.st_mode):
-            raise UsageError(f"{shown}: {_kind(st.st_mode)}, expected a regular file")
+            raise UsageError(f"{shown}: {kind_of(st.st_mode)}, expected a regular file")
         want = st.st_size if length is None else length
         if want > limit:
             raise UsageError(f"{shown}: {want} bytes, more than the {limit} allowed")
@@ -80,7 +81,7 @@ def check_regular(path: str | Path, shown: str, limit: int) -> int:
     except OSError as e:
         raise UsageError(f"{shown}: cannot read it ({e.strerror or e})") from None
     if not stat.S_ISREG(st.st_mode):
-        raise UsageError(f"{shown}: {_kind(st.st_mode)}, expected a regular file")
+        raise UsageError(f"{shown}: {kind_of(st.st_mode)}, expected a regular file")
     if st.st_size > limit:
         raise UsageError(f"{shown}: {st.st_size} bytes, more than the {limit} allowed")
     return st.st_size

@@ -264,9 +264,12 @@ class _Reader:
             found = p.is_file()
         except (OSError, RuntimeError) as e:   # a name too long, ~user of no such user
             self.fail(key, f"cannot use file name {name!r} ({getattr(e, 'strerror', None) or e})")
+        from ..io_safety import inside, kind_of
+
+        if not found and p.exists():   # a FIFO or a device: refused, never opened
+            self.fail(key, f"{str(p)!r} is {kind_of(p.stat().st_mode)}, expected a regular file")
         if not found:
             self.fail(key, f"no such file {str(p)!r}")
-        from ..io_safety import inside
 
         roots = [self.path.parent] + ([self.assets] if self.assets is not None else [])
         if not inside(p, roots):   # symlinks resolved: a scene file reads only its own folder's files
