@@ -29,8 +29,6 @@ from atoll.errors import UsageError
 
 ROOT = Path(__file__).resolve().parents[1]
 PATH = ROOT / "examples" / "beach_path.toml"   # 2 s, 3 keys
-LIGHT = ["--width", "32", "--height", "18", "--preset", "low", "--disable",
-         "reflection,vegetation,point_shadows,ssao,ssao_blur,terrain_ao,caustics,low_clouds,particles,bloom"]
 
 
 def _thin() -> tuple[str, ...]:
@@ -39,7 +37,8 @@ def _thin() -> tuple[str, ...]:
     return tuple(n for n in pass_names() if n not in ("zprepass", "main", "sky", "sun_shadows", "tonemap"))
 
 
-THIN = _thin()   # the thread tests: the frame's core only (each new device compiles what is on)
+THIN = _thin()   # the frame's core only: a new device compiles what is on, and signals are the subject
+LIGHT = ["--width", "32", "--height", "18", "--preset", "low", "--disable", ",".join(THIN)]
 
 
 def _env():
@@ -205,24 +204,47 @@ def test_sigterm_during_render_is_one_error_line_and_no_file(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_sigint_while_capture_writes_leaves_no_folder(tmp_path):
-    p = start("capture", *LIGHT, "--out", str(tmp_path / "cap"), "--report")
-    wait_for(lambda: any(".cap.atoll-" in q.name for q in tmp_path.iterdir()), p)   # writing its temp folder
-    p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=60)
-    assert p.returncode == 130
+def signal_when(test, sig, argv, capsys):
+    """cli.main(argv) in this process, sent `sig` by a watcher thread once test() is true: the
+    real handler and the real cleanup, without a subprocess's start-up (island, imports)."""
+    late: list[int] = []
+    old = {n: signal.signal(n, lambda signum, _f: late.append(signum)) for n in (signal.SIGINT, signal.SIGTERM)}
+    done = threading.Event()
+
+    def watch():
+        while not done.is_set():
+            if test():
+                os.kill(os.getpid(), sig)
+                return
+            time.sleep(0.005)
+
+    watcher = threading.Thread(target=watch)
+    watcher.start()
+    try:
+        rc = cli.main(argv)
+    finally:
+        done.set()
+        watcher.join()
+        for n, h in old.items():
+            signal.signal(n, h)
+    assert not late, "the signal came after the command had finished"
+    return rc, capsys.readouterr().err
+
+
+def test_sigint_while_capture_writes_leaves_no_folder(tmp_path, capsys):
+    rc, err = signal_when(lambda: any(".cap.atoll-" in q.name for q in tmp_path.iterdir()), signal.SIGINT,
+                          ["capture", *LIGHT, "--out", str(tmp_path / "cap"), "--report"], capsys)
+    assert rc == 130
     assert one_error_line(err) == "atoll: error: interrupted (SIGINT)"
     assert list(tmp_path.iterdir()) == []
 
 
-def test_sigterm_during_a_sequence_keeps_whole_frames_only(tmp_path):
+def test_sigterm_during_a_sequence_keeps_whole_frames_only(tmp_path, capsys):
     out = tmp_path / "seq"
-    p = start("sequence", "--path", str(PATH), "--fps", "4", "--frames", "0:8", "--chunk", "4", "--warmup", "0",
-              *LIGHT, "--out", str(out))
-    wait_for(lambda: (out / "frame_00000.png").exists(), p)
-    p.send_signal(signal.SIGTERM)
-    _, err = p.communicate(timeout=60)
-    assert p.returncode == 128 + signal.SIGTERM
+    rc, err = signal_when(lambda: (out / "frame_00000.png").exists(), signal.SIGTERM,
+                          ["sequence", "--path", str(PATH), "--fps", "4", "--frames", "0:8", "--chunk", "4",
+                           "--warmup", "0", *LIGHT, "--out", str(out)], capsys)
+    assert rc == 128 + signal.SIGTERM
     assert one_error_line(err) == "atoll: error: interrupted (SIGTERM)"
     assert temporaries(tmp_path) == []
     frames = sorted(out.glob("frame_*.png"))
@@ -234,7 +256,7 @@ def test_sigterm_during_a_sequence_keeps_whole_frames_only(tmp_path):
 
 def test_video_sigint_then_sigkill_then_a_rerun_cleans_up(tmp_path):
     seq, video = tmp_path / "seq", tmp_path / "v.mp4"
-    fake_frames(seq, 24, (320, 180))
+    fake_frames(seq, 24, (192, 108))
     args = ("sequence", *VIDEO, "--frames", "0:24", "--out", str(seq), "--video", str(video))
 
     def encoding():
