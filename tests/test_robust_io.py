@@ -475,3 +475,31 @@ def test_capture_into_a_symlink_loop_is_refused_before_rendering(tmp_path, capsy
     for out in (tmp_path / "loop", tmp_path / "loop" / "sub"):
         assert cli.main(["capture", "--out", str(out), "--width", "16", "--height", "16"]) == 2
         assert "Too many levels of symbolic links" in one_error_line(capsys.readouterr().err)
+
+
+def test_atomic_dir_places_the_whole_folder_or_nothing(tmp_path):
+    from atoll.io_safety import atomic_dir
+
+    def fill(out):
+        with atomic_dir(out) as tmp:
+            (tmp / "a.npy").write_text("a")
+            (tmp / "report").mkdir()
+            (tmp / "report" / "p.png").write_text("p")
+            (tmp / "frame.json").write_text("{}")
+
+    fill(tmp_path / "new" / "deep")   # absent (and its parents)
+    (tmp_path / "empty").mkdir()
+    fill(tmp_path / "empty")
+    (tmp_path / "full").mkdir()
+    (tmp_path / "full" / "mine.txt").write_text("kept")
+    fill(tmp_path / "full")            # an existing folder: files moved in, others kept
+    os.symlink(tmp_path / "full", tmp_path / "link")
+    fill(tmp_path / "link")            # a link to a folder stays a link
+    for d in ("new/deep", "empty", "full", "link"):
+        assert sorted(str(p.relative_to(tmp_path / d)) for p in (tmp_path / d).rglob("*") if p.is_file()) == \
+            sorted(["a.npy", "frame.json", "report/p.png"] + (["mine.txt"] if d in ("full", "link") else []))
+    assert (tmp_path / "link").is_symlink()
+    with pytest.raises(ZeroDivisionError), atomic_dir(tmp_path / "gone" / "cap") as tmp:
+        (tmp / "a.npy").write_text("a")
+        1 / 0
+    assert not (tmp_path / "gone").exists() and temporaries(tmp_path) == []

@@ -179,16 +179,22 @@ def atomic_dir(out: str | Path):
             q.mkdir()
             made.append(q)
     clean_stale(out.parent, out.name)
-    tmp = Path(tempfile.mkdtemp(prefix=_prefix(out.name), suffix=".tmp", dir=out.parent))
+    try:
+        tmp = Path(tempfile.mkdtemp(prefix=_prefix(out.name), suffix=".tmp", dir=out.parent))
+    except OSError:   # a folder that exists in one we may not write: the temporary goes inside it
+        if not out.is_dir():
+            raise
+        clean_stale(out)
+        tmp = Path(tempfile.mkdtemp(prefix=_prefix(out.name), suffix=".tmp", dir=out))
     try:
         yield tmp
         _readable(str(tmp), 0o777)
         try:
-            if out.is_symlink():            # a link to a folder: filled, not replaced
-                raise OSError(errno.EEXIST, "a symbolic link")
+            if out.is_symlink() or tmp.parent == out:   # a link to a folder: filled, not replaced
+                raise OSError(errno.EEXIST, "a symbolic link, or the temporary inside")
             os.rename(tmp, out)             # absent, or an empty folder: replaced at once
         except OSError as e:
-            if e.errno not in (errno.ENOTEMPTY, errno.EEXIST) or not out.is_dir():
+            if e.errno not in (errno.ENOTEMPTY, errno.EEXIST, errno.EBUSY) or not out.is_dir():
                 raise
             _merge(tmp, out)
             shutil.rmtree(tmp, ignore_errors=True)
