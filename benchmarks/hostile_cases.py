@@ -25,9 +25,11 @@ import numpy as np
 from PIL import Image
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "src"))
+SRC = Path(os.environ.get("ATOLL_CASES_SRC", ROOT / "src"))   # another tree's src/: its numbers (before a fix)
+sys.path.insert(0, str(SRC))
 PY = sys.executable
-ENV = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+ENV = {**os.environ, "PYTHONPATH": str(SRC)}
+TIMEOUT = float(os.environ.get("ATOLL_CASES_TIMEOUT", 240))   # seconds before a case counts as a hang
 PATH = ROOT / "examples" / "beach_path.toml"
 CORE = ("zprepass", "main", "sky", "sun_shadows", "tonemap")
 
@@ -67,6 +69,12 @@ def fake_frames(out: Path, n: int, size=(160, 90)) -> None:
         Image.fromarray(rng.integers(0, 255, (size[1], size[0], 3), np.uint8)).save(out / f"frame_{i:05d}.png")
 
 
+def gltf_scene(d: Path, model: Path) -> list[str]:
+    """`atoll render --scene` of a scene with the model: a bad model is refused before rendering."""
+    (d / "g.toml").write_text(f'island_objects = false\n[[objects]]\ngltf = "{model.name}"\nposition = [0, 0]\n')
+    return ["render", "--scene", str(d / "g.toml"), "--out", str(d / "x.png")]
+
+
 def scene(d: Path, body: str) -> str:
     (d / "s.toml").write_text(body)
     return str(d / "s.toml")
@@ -95,7 +103,7 @@ def cases(L):
     def bomb(d):
         Image.new("1", (9500, 9500)).save(d / "big.png")
         m = gltf(d, "b.bin", ["big.png"])
-        return {"argv": api + [f"from atoll.scene.gltf import load_gltf; load_gltf({str(m)!r})"], "expect_text": "9500 x 9500"}
+        return {"argv": gltf_scene(d, m), "expect_text": "9500 x 9500", "absent": [d / "x.png"]}
 
     def sparse(d):
         m = gltf(d, "my%20b.bin")
@@ -179,16 +187,13 @@ def cases(L):
         def setup(d):
             (d / "sub").mkdir()
             m = gltf(d / "sub", "b.bin", [uri] if image else []) if image else gltf(d / "sub", uri, write_buffer=False)
-            if not image:
-                pass
-            return {"argv": api + [f"from atoll.scene.gltf import load_gltf; load_gltf({str(m)!r})"],
-                    "expect_text": "outside the model's folder"}
+            return {"argv": gltf_scene(d / "sub", m), "expect_text": "outside the model's folder"}
         return setup
 
     def gltf_fifo(d):
         os.mkfifo(d / "b.bin")
         m = gltf(d, "b.bin", write_buffer=False)
-        return {"argv": api + [f"from atoll.scene.gltf import load_gltf; load_gltf({str(m)!r})"], "expect_text": "FIFO"}
+        return {"argv": gltf_scene(d, m), "expect_text": "FIFO"}
 
     def path_file(body):
         def setup(d):
@@ -293,7 +298,7 @@ def run_case(name, expect, setup, d: Path) -> dict:
     hang = False
     if "signal" in spec:
         sig, when = spec["signal"]
-        while p.poll() is None and time.monotonic() - t0 < 240:
+        while p.poll() is None and time.monotonic() - t0 < TIMEOUT:
             if when == "handler":
                 try:
                     status = Path(f"/proc/{p.pid}/status").read_text()
@@ -310,15 +315,15 @@ def run_case(name, expect, setup, d: Path) -> dict:
     try:
         if spec.get("stdout") == "closed":
             err = p.stderr.read()
-            p.wait(240)
+            p.wait(TIMEOUT)
         else:
-            err = p.communicate(input=spec.get("stdin"), timeout=240)[1]
+            err = p.communicate(input=spec.get("stdin"), timeout=TIMEOUT)[1]
     except subprocess.TimeoutExpired:
         p.kill()
         err, hang = p.communicate()[1], True
     rc = p.returncode
     if spec.get("rerun"):
-        r = subprocess.run(argv, capture_output=True, text=True, env=ENV, cwd=d, timeout=240)
+        r = subprocess.run(argv, capture_output=True, text=True, env=ENV, cwd=d, timeout=TIMEOUT)
         rc, err = r.returncode, r.stderr
     lines = [ln for ln in (err or "").splitlines() if ln.strip()]
     errors = [ln for ln in lines if ln.startswith("atoll: error: ")]

@@ -85,7 +85,10 @@ def _file(path: Path, uri: str, what: str) -> Path:
     if Path(name).is_absolute() or not inside(f, [path.parent]):
         raise _Bad(f"{what} {uri!r} lies outside the model's folder")
     if not f.is_file():
-        raise _Bad(f"{what} {uri!r} not found beside it")
+        from ..io_safety import kind_of
+
+        raise _Bad(f"{what} {uri!r} is {kind_of(f.stat().st_mode)}, expected a regular file" if f.exists()
+                   else f"{what} {uri!r} not found beside it")
     return f
 
 
