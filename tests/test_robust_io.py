@@ -137,8 +137,8 @@ def test_one_renderer_shared_by_two_threads_renders_whole_frames(renderer):
     """A lock around a frame: the threads take turns, each frame is right (before: rc 134, a
     wgpu-native panic on a destroyed texture, or wrong pixels)."""
     r = Renderer(gpu=renderer.gpu)
-    jobs = {"a": Settings(width=64, height=36, camera="beach", disable=THIN),
-            "b": Settings(width=48, height=27, camera="summit", disable=THIN)}
+    jobs = {"a": Settings(width=48, height=27, camera="beach", disable=THIN),
+            "b": Settings(width=32, height=18, camera="summit", disable=THIN)}
     ref = {k: r.render(s).image.copy() for k, s in jobs.items()}
     got: dict[str, list] = {k: [] for k in jobs}
     errors: list[BaseException] = []
@@ -176,13 +176,13 @@ def test_one_renderer_per_thread_renders_in_parallel(renderer):
 def test_capture_and_report_on_a_full_disk_leave_nothing(renderer, small_disk):
     from atoll.report import write_report
 
-    frame = renderer.render(Settings(width=32, height=18))
+    frame = renderer.render(Settings(width=32, height=18, quality="low", disable=THIN))
     disk = small_disk(64)
     with pytest.raises(OSError):
         write_capture(renderer, frame, disk / "cap")
     assert list(disk.iterdir()) == []
     # the report: a capture that fits, then a disk too full for index.html
-    big = small_disk(256 << 10)   # KB: the capture (shadow maps included) fits
+    big = small_disk(64 << 10)   # KB: the capture (a low preset's shadow maps included) fits
     write_capture(renderer, frame, big / "cap")
     free = os.statvfs(big).f_bavail * os.statvfs(big).f_frsize
     (big / "filler").write_bytes(b"\0" * (free - 4096))
@@ -254,7 +254,7 @@ def test_sigterm_during_a_sequence_keeps_whole_frames_only(tmp_path, capsys):
             im.load()
 
 
-def test_video_sigint_then_sigkill_then_a_rerun_cleans_up(tmp_path):
+def test_video_sigint_then_sigkill_then_a_rerun_cleans_up(tmp_path, capsys):
     seq, video = tmp_path / "seq", tmp_path / "v.mp4"
     fake_frames(seq, 24, (192, 108))
     args = ("sequence", *VIDEO, "--frames", "0:24", "--out", str(seq), "--video", str(video))
@@ -262,20 +262,16 @@ def test_video_sigint_then_sigkill_then_a_rerun_cleans_up(tmp_path):
     def encoding():
         return any(q.name.startswith(".v.mp4.atoll-") for q in tmp_path.iterdir())
 
-    p = start(*args)
-    wait_for(encoding, p)
-    p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=60)
-    assert p.returncode == 130 and "interrupted (SIGINT)" in one_error_line(err.split("\n", 1)[1])
+    rc, err = signal_when(encoding, signal.SIGINT, list(args), capsys)   # in-process: ffmpeg killed, temporary removed
+    assert rc == 130 and "interrupted (SIGINT)" in one_error_line(err.split("\n", 1)[1])
     assert not video.exists() and temporaries(tmp_path) == []
     p = start(*args)
     wait_for(encoding, p)
     p.kill()   # SIGKILL: nothing runs, the temporary stays ...
     p.communicate(timeout=60)
     assert temporaries(tmp_path)
-    r = atoll(*args)   # ... until the next write of that video removes it
-    assert r.returncode == 0, r.stderr
-    assert "wrote" in r.stderr and temporaries(tmp_path) == []
+    assert cli.main(list(args)) == 0   # ... until the next write of that video removes it
+    assert "wrote" in capsys.readouterr().err and temporaries(tmp_path) == []
     from atoll.sequence.video import count_frames
 
     assert count_frames(video) == 24
