@@ -26,8 +26,10 @@ def main(argv=None) -> int:
     ap.add_argument("--frames", type=int, default=2000)
     ap.add_argument("--width", type=int, default=64)
     ap.add_argument("--height", type=int, default=36)
-    ap.add_argument("--at", default="100,500,1000,2000", help="frame counts to sample at")
-    ap.add_argument("--warmup", type=int, default=100, help="growth is measured from this frame's sample on")
+    ap.add_argument("--at", default="100,650,1000,2000", help="frame counts to sample at")
+    ap.add_argument("--warmup", type=int, default=650,
+                    help="growth is measured from this frame's sample on (default 650: the camera's first orbit, "
+                         "over which the vegetation-instance and HUD buffers grow to fit the largest view)")
     ap.add_argument("--host-mb-per-frame", type=float, default=0.2,
                     help="allowed host RSS growth per frame after warm-up (MB; a shader variant kept per frame is ~0.7)")
     ap.add_argument("--json", default=None, help="also write the samples as JSON")
