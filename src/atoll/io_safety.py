@@ -44,6 +44,8 @@ def read_regular(path: str | Path, shown: str, limit: int, length: int | None = 
     or a file over `limit` bytes, with one UsageError line that starts with `shown`."""
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except ValueError as e:   # an embedded NUL
+        raise UsageError(f"{shown}: not a usable file name ({e})") from None
     except FileNotFoundError:
         raise UsageError(f"{shown}: no such file") from None
     except OSError as e:
@@ -76,6 +78,8 @@ def check_regular(path: str | Path, shown: str, limit: int) -> int:
     """Refuse what read_regular() would, without reading: the file's size."""
     try:
         st = os.stat(path)
+    except ValueError as e:   # an embedded NUL
+        raise UsageError(f"{shown}: not a usable file name ({e})") from None
     except FileNotFoundError:
         raise UsageError(f"{shown}: no such file") from None
     except OSError as e:
@@ -252,6 +256,13 @@ def signal_number(e: KeyboardInterrupt) -> int:
 def check_out_dir(path: str | Path, option: str = "--out") -> Path:
     """Before any work: `path` is a folder or can be made one (a symlink loop, a dangling link, a
     file in the way or an unwritable parent are refused now, not after the render)."""
+    try:
+        return _check_out_dir(path, option)
+    except ValueError as e:   # an embedded NUL
+        raise UsageError(f"{option} {path}: not a usable name ({e})") from None
+
+
+def _check_out_dir(path, option: str) -> Path:
     p = Path(path)
     try:
         st = os.stat(p)
