@@ -280,6 +280,14 @@ def temporaries(d: Path) -> list[str]:
     return out
 
 
+def _limit_memory() -> None:
+    """At most 8 GB of address space per case: an unbounded read (of /dev/zero, before the fix)
+    fails there instead of taking a shared machine's memory."""
+    import resource
+
+    resource.setrlimit(resource.RLIMIT_AS, (8 << 30, 8 << 30))
+
+
 def run_case(name, expect, setup, d: Path) -> dict:
     spec = setup(d)
     if spec is None:
@@ -292,7 +300,7 @@ def run_case(name, expect, setup, d: Path) -> dict:
         stdout = open("/dev/full", "w")
     t0 = time.monotonic()
     p = subprocess.Popen(argv, stdin=subprocess.PIPE if "stdin" in spec else subprocess.DEVNULL, stdout=stdout,
-                         stderr=subprocess.PIPE, text=True, env=ENV, cwd=d)
+                         stderr=subprocess.PIPE, text=True, env=ENV, cwd=d, preexec_fn=_limit_memory)
     if spec.get("stdout") == "closed":
         p.stdout.close()
     hang = False
