@@ -112,6 +112,7 @@ def table(result: dict) -> str:
 
 
 def write_json(result: dict, path) -> None:
-    from pathlib import Path
+    from .io_safety import atomic_output
 
-    Path(path).write_text(json.dumps(result, indent=2))
+    with atomic_output(path) as tmp:   # whole or absent (a full disk, a signal)
+        tmp.write_text(json.dumps(result, indent=2))

@@ -276,7 +276,10 @@ def cmd_view(args) -> int:
     if stats:
         import json
 
-        stats.write_text(json.dumps(v.summary(), indent=2))
+        from .io_safety import atomic_output
+
+        with atomic_output(stats) as tmp:
+            tmp.write_text(json.dumps(v.summary(), indent=2))
     return 0
 
 
