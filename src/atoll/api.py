@@ -9,8 +9,11 @@
 
 from __future__ import annotations
 
+import functools
+import io
 import json
 import math
+import threading
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -136,10 +139,11 @@ class Settings:
     built-in island with `seed`. Settings.from_scene applies the file's own settings under explicit ones."""
 
     @classmethod
-    def from_scene(cls, scene: "str | Path | SceneSpec", **overrides) -> "Settings":
+    def from_scene(cls, scene: "str | Path | SceneSpec", assets: "str | Path | None" = None, **overrides) -> "Settings":
         """Settings for a scene file (or spec): its values over the defaults, `overrides` over
-        its values; its pass parameters under overrides["params"]."""
-        spec = scene if isinstance(scene, SceneSpec) else load_scene_file(scene)
+        its values; its pass parameters under overrides["params"]. The file's heightmap and glTF
+        files must lie in its folder, or in `assets` (--assets DIR)."""
+        spec = scene if isinstance(scene, SceneSpec) else load_scene_file(scene, assets)
         _check_scene(spec)
         params = presets.merge(spec.params_dict(), overrides.pop("params", {}))
         return cls(**{**spec.settings_dict(), **overrides, "params": params, "scene": spec})
@@ -179,8 +183,8 @@ class Settings:
             raise UsageError(f"--latitude {self.latitude}: must be within -90..90")
         if not 1 <= self.day_of_year <= 366:
             raise UsageError(f"--day {self.day_of_year}: must be within 1..366")
-        if not self.exposure > 0:  # (finite: checked above)
-            raise UsageError(f"--exposure {self.exposure}: must be a positive number")
+        if not 1e-6 <= self.exposure <= 1e4:  # (finite: checked above) the scene file's bounds
+            raise UsageError(f"--exposure {self.exposure}: must be within 1e-06..1e4")
         if self.dt is not None and not (_finite(self.dt) and self.dt >= 0):
             raise UsageError(f"dt {self.dt}: must be a non-negative number of seconds (or None)")
         if not _whole(self.clutter) or not 0 <= self.clutter <= MAX_CLUTTER:
@@ -280,8 +284,22 @@ class Frame:
                 "wall_ms": self.wall_ms}
 
 
+def _locked(method):
+    """One frame at a time: the method holds the renderer's lock (see Renderer)."""
+    @functools.wraps(method)
+    def run(self, *a, **kw):
+        with self._lock:
+            return method(self, *a, **kw)
+    return run
+
+
 class Renderer:
     """Owns the device, the scene's GPU data and the frame graph; renders frames on demand.
+
+    Thread safety: a Renderer may be shared between threads, but it renders one frame at a time
+    (a lock around each frame, and around capture, prepare and the resets): a second thread
+    waits. capture() reads the last frame rendered, whichever thread rendered it. To render in
+    parallel, make one Renderer per thread (each with its own device).
 
         with atoll.Renderer() as r:          # close() on leaving
             frame = r.render(atoll.Settings(width=640, height=360, camera="beach"))
@@ -301,6 +319,7 @@ class Renderer:
         self._owns_gpu = gpu is None   # close() destroys only a device this renderer made
         if gpu is None:
             notify(self, "opening the GPU device")
+        self._lock = threading.RLock()
         self._start(gpu or create_gpu(adapter))
 
     def _start(self, gpu: Gpu) -> None:
@@ -405,12 +424,14 @@ class Renderer:
                 raise AtollError(f"{s.width}x{s.height}: the frame's textures need {need / 2**30:.1f} GiB; the "
                                  f"software adapter has {free / 2**30:.1f} GiB of host memory free (try a smaller size)")
 
+    @_locked
     def reset_device(self) -> None:
         """After a DeviceLostError: a new device from the same adapter choice, and everything on
         it rebuilt at the next render (the old device's objects are dropped with it)."""
         self._owns_gpu = True
         self._start(create_gpu(self.adapter_choice))
 
+    @_locked
     def render(self, settings: Settings | None = None, *, readback: bool = True, sync: bool = False,
                timings: bool | None = None) -> Frame:
         """Render one frame. readback=False leaves Frame.image None (the viewer shows the output
@@ -448,18 +469,21 @@ class Renderer:
         self.last = frame
         return frame
 
+    @_locked
     def reset_history(self) -> None:
         """Forget what passes carry from frame to frame (eye adaptation, the motion-blur camera,
         reused cloud impostors, the water-exit tracking): the next frame renders exactly as a fresh
         Renderer's first. Rebuilds the frame graph; sequences start each chunk so (sequence/plan.py)."""
         self.graph = None
 
+    @_locked
     def prepare(self, settings: Settings) -> FrameGraph:
         """Build (or keep) the frame graph for these settings without rendering: a caller can
         set graph.snapshot_after before the frame it wants to take apart (the frame report)."""
         self._prepare(settings)
         return self.graph
 
+    @_locked
     def reload_pass(self, name: str) -> None:
         """Recompile one pass from its WGSL files now (hot reload); on failure the last good
         pipeline stays and the error (a ShaderError naming file and line) is raised."""
@@ -467,6 +491,7 @@ class Renderer:
             raise UsageError("render a frame before reloading a pass")
         self.graph.reload_pass(name)
 
+    @_locked
     def capture(self, name: str, layer: int = 0) -> np.ndarray:
         """A resource of the last rendered frame as numpy, (H, W, C) in its own dtype (one array
         layer of a layered resource)."""
@@ -474,6 +499,7 @@ class Renderer:
             raise UsageError("render a frame before capturing its resources")
         return self.graph.capture(name, layer)
 
+    @_locked
     def resources(self) -> dict[str, dict]:
         """Every resource of the frame graph: format, size, writers, what it holds, display hint."""
         ctx = self.graph.ctx
@@ -520,9 +546,16 @@ def write_capture(renderer: Renderer, frame: Frame, out_dir: str | Path, npy: bo
     """DIR/frame.json plus, per resource, NAME.npy (raw; not with npy=False) and NAME.png
     (viewable); a layered resource gives NAME.npy of shape (layers, H, W, C) and one
     NAME.layerK.png per layer. keep: a dict that receives each one-layer resource's array (the
-    report reads them from there when there are no .npy files)."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    report reads them from there when there are no .npy files). Written into a temporary folder
+    renamed into place when complete."""
+    from .io_safety import atomic_dir
+
+    with atomic_dir(out_dir) as tmp:
+        written = _write_capture(renderer, frame, tmp, npy, keep)
+    return [Path(out_dir) / p.relative_to(tmp) for p in written]
+
+
+def _write_capture(renderer: Renderer, frame: Frame, out: Path, npy: bool, keep: dict | None) -> list[Path]:
     report = frame_report(renderer, frame)
     written = []
     for name, info in report["resources"].items():
@@ -534,7 +567,9 @@ def write_capture(renderer: Renderer, frame: Frame, out_dir: str | Path, npy: bo
             continue
         pngs = [f"{name}.png"] if layers == 1 else [f"{name}.layer{k}.png" for k in range(layers)]
         if npy:
-            np.save(out / f"{name}.npy", data[0] if layers == 1 else np.stack(data))
+            raw = io.BytesIO()   # np.save to a file hides a full disk's errno ("... requested and ... written")
+            np.save(raw, data[0] if layers == 1 else np.stack(data))
+            (out / f"{name}.npy").write_bytes(raw.getbuffer())
         if keep is not None and layers == 1:
             keep[name] = data[0]
         for png, layer in zip(pngs, data):

@@ -131,9 +131,10 @@ def table(result: dict) -> str:
 
 
 def write_json(result: dict, path) -> None:
-    from pathlib import Path
+    from .io_safety import atomic_output
 
-    Path(path).write_text(json.dumps(result, indent=2))
+    with atomic_output(path) as tmp:   # whole or absent (a full disk, a signal)
+        tmp.write_text(json.dumps(result, indent=2))
 
 
 def throughput(settings: Settings, frames: int = 30, warmup: int = 3, adapter: str | None = None,
