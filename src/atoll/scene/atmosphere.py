@@ -343,6 +343,15 @@ SUN_DISC_MAX = 3.0e4   # the disc's radiance is capped (hue kept) to stay well i
 SKY_STATE_BYTES = 13 * 16   # the size of pack_sky_state's block
 
 
+def write_lut(queue, texture, state: SkyState) -> None:
+    """Upload the state's sky LUT into an rgba16float texture of (LUT_WIDTH, 4 LUT_HEIGHT): the
+    sky pass's and the reflection's copies (the reflection runs before the sky pass)."""
+    a = np.ascontiguousarray(state.lut.astype(np.float16))
+    queue.write_texture({"texture": texture, "mip_level": 0, "origin": (0, 0, 0)}, a.tobytes(),
+                        {"offset": 0, "bytes_per_row": a.shape[1] * a.shape[2] * a.itemsize,
+                         "rows_per_image": a.shape[0]}, (a.shape[1], a.shape[0], 1))
+
+
 def pack_sky_state(state: SkyState, moon_scale: float = 1.0, sun_scale: float = 1.0) -> bytes:
     """The SkyState uniform block: 13 vec4s, float32."""
     disc = state.sun_light / (SUN_RADIUS * sun_scale) ** 2

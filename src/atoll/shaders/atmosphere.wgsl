@@ -38,3 +38,41 @@ fn sky_model(lut: texture_2d<f32>, samp: sampler, st: SkyState, dir: vec3f, g: f
     let mm = textureSampleLevel(lut, samp, sky_lut_uv(dir, 3.0, size), 0.0).rgb;
     return sr * phase_rayleigh(cs) + sm * phase_mie(cs, g) + mr * phase_rayleigh(cm) + mm * phase_mie(cm, g);
 }
+
+fn hash33(p: vec3f) -> vec3f {
+    var q = fract(p * vec3f(0.1031, 0.1030, 0.0973));
+    q += dot(q, q.yxz + 33.33);
+    return fract((q.xxy + q.yxx) * q.zyx);
+}
+
+// Stars that turn with sidereal time (st.stars: world -> celestial), a spot of `px` radians, and
+// fade out as the sky brightens (sky_lum: the sky's luminance in that direction).
+fn sky_stars(st: SkyState, dir: vec3f, px: f32, sky_lum: f32) -> vec3f {
+    let cel = vec3f(dot(st.stars[0].xyz, dir), dot(st.stars[1].xyz, dir), dot(st.stars[2].xyz, dir));
+    let density = 180.0;
+    let cell = floor(cel * density);
+    let h = hash33(cell);
+    if (h.x < 0.985) { return vec3f(0.0); }
+    let centre = normalize((cell + 0.25 + 0.5 * hash33(cell + 17.0)) / density);
+    let a = length(cross(cel, centre));
+    let spot = exp(-(a * a) / (px * px * 0.6));
+    let mag = pow(h.y, 6.0) * 0.6 + 0.01;
+    let tint = mix(vec3f(0.75, 0.85, 1.0), vec3f(1.0, 0.85, 0.65), h.z);
+    let through = exp(-0.25 / max(dir.z, 0.03));                   // extinction toward the horizon
+    let fade = clamp(1.0 - sky_lum * 60.0, 0.0, 1.0);             // drowned by a bright sky
+    return tint * mag * spot * through * fade;
+}
+
+
+// The moon as the reflection sees it (no texture): its disc lit by its phase, and its corona
+// C / (1.05 + m k) as the sky pass draws it (passes/sky/sky.wgsl moon()).
+fn sky_moon_simple(st: SkyState, dir: vec3f, glow: f32, k_inner: f32, k_outer: f32) -> vec3f {
+    let m = st.moon_dir.xyz;
+    let cosd = dot(dir, m);
+    let gm = 1.0 - cosd;
+    var c = st.moon_light.rgb * glow * (1.0 / (1.05 + gm * k_inner) + 0.25 / (1.05 + gm * k_outer));
+    let r = sqrt(max(1.0 - cosd * cosd, 0.0)) / max(cosd, 1e-4) / st.moon_disc.w;   // 0..1 across the disc
+    let disc = select(0.0, clamp((1.0 - r) * 8.0, 0.0, 1.0), cosd > 0.0);
+    c += st.moon_disc.rgb * 0.8 * (st.moon_dir.w + 0.02) * disc;
+    return c * smoothstep(-0.02, 0.02, m.z);
+}

@@ -6,6 +6,11 @@ fn water_fresnel(n_dot_v: f32, gloss: f32) -> f32 {
     return mix(0.02, 1.0, pow(1.0 - clamp(n_dot_v, 0.0, 1.0), 5.0) / (40.0 - 39.0 * gloss));
 }
 
+// Schlick's Fresnel of flat water (F0 = 0.02) seen at cos(angle) = n_dot_v: 1 at grazing.
+fn flat_fresnel(n_dot_v: f32) -> f32 {
+    return 0.02 + 0.98 * pow(1.0 - clamp(n_dot_v, 0.0, 1.0), 5.0);
+}
+
 // Chromatic refraction (the report's section on the ocean; docs/water.md#ocean): one screen
 // offset, scaled per channel R x1.025, G x1.0, B x0.985.
 // Columns: the R, G and B sample positions; with a zero offset (flat normal) they coincide.

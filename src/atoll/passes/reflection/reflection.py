@@ -5,8 +5,12 @@ above the water lands at the screen position of its mirror image and the ocean f
 pixel's reflection at its own screen UV. Half screen size, rgba16float (Crytek's GDC 2008 talk
 (docs/water.md#reflection): half res; the format is unconfirmed); `scale` sets the size (a
 quarter at the low preset, full size at very_high). Simplified shaders: terrain base colour lit by the unshadowed sun and the
-sky ambient, then the sky dome (shaders/sky_color.wgsl) along the reflected rays. Objects join
-when the objects issue brings a draw function (the report's "large objects").
+sky ambient, then the sky along the reflected rays: the sky pass's own model (the atmosphere
+LUT with the phase functions applied per pixel, shaders/atmosphere.wgsl sky_model, with the sky
+pass's mie_g), so a mirrored direction matches the sky pass's pixel; the moon and its corona at
+reduced cost (an untextured disc, sky_moon_simple) and the stars. The reflection runs before the
+sky pass, so it keeps its own copy of the LUT (`sky_table`, re-uploaded when the sun or the moon
+moved, from the same cached state). The large objects are drawn by their drawable.
 
 Choices where the reference is silent: geometry below the plane is clipped by a fragment discard
 (Crysis's method is unconfirmed; an oblique near plane would also cull, but the discard is exact
@@ -18,10 +22,13 @@ report's time-sliced "reflection update" is unconfirmed and not needed at this s
 from __future__ import annotations
 
 import numpy as np
+import wgpu
 
 from ...draw import View
 from ...draw.terrain import VERTEX_LAYOUT, light_view_bind_group
-from ...graph import DEPTH_STENCIL, Buffer, Pass, Program, Setting, Tex
+from ...graph import DEPTH_STENCIL, Buffer, Image, Pass, Program, Sampler, Setting, Tex
+from ...graph.context import unchanged
+from ...scene import atmosphere
 from ...scene.water import WATER_LEVEL, mirrored_eye, reflection_frustum_planes, reflection_view_proj
 
 
@@ -41,12 +48,16 @@ class ReflectionPass(Pass):
         "scale": Setting(0.5, "size relative to the screen", range=(0.125, 1), presets={"low": 0.25, "very_high": 1.0}),
     }
     buffers = (
-        Buffer("refl", "Reflection", size=80),   # the mirrored view-projection, the water level, 1 / size
+        Buffer("refl", "Reflection", size=96),   # the mirrored view-projection, the water level, 1 / size, the moon's corona
+        Buffer("sky", "SkyState", size=atmosphere.SKY_STATE_BYTES),   # this frame's sun, moon, stars
         # The objects draw the mirrored view through their light-view pipeline: a LightView
         # (view_proj, position_radius.w = the water level) at dynamic offset 0 (not bound here).
         Buffer("object_view", "LightView", size=256),
     )
-    programs = {"mirror": Program("reflection.wgsl", ("frame", "refl"))}
+    # the sky LUT (the sky pass's, uploaded here too: this pass runs first)
+    images = (Image("sky_table", texture=lambda p, ctx: _lut_texture(ctx)),)
+    samplers = (Sampler("lut_sampler", address=("repeat", "clamp-to-edge")),)
+    programs = {"mirror": Program("reflection.wgsl", ("frame", "refl", "sky", "sky_table", "lut_sampler"))}
 
     def setup(self, ctx) -> None:
         prog = ctx.program(self, "mirror")
@@ -68,6 +79,17 @@ class ReflectionPass(Pass):
         self.size = ctx.size_of("reflection")
         self.object_bind = light_view_bind_group(ctx, ctx.pass_buffer(self, "object_view"), 80)
         self._terrain = None   # the patches above the water: picked per terrain in encode
+        self._lut_key = None
+
+    def update(self, ctx) -> None:
+        state = atmosphere.state_for(ctx.inputs.scene.sun)
+        tex = ctx.texture_of(self, "sky_table")
+        if not unchanged(self._lut_key, (tex, state)):
+            atmosphere.write_lut(ctx.device.queue, tex, state)
+            self._lut_key = (tex, state)
+        sky = {**SKY_DEFAULTS, **ctx.inputs.params.get("sky", {})}
+        ctx.write_buffer(self, "sky", atmosphere.pack_sky_state(state, sky["moon_size"], sky["sun_size"]))
+        self._moon = [sky["moon_glow"], sky["glow_inner"], sky["glow_outer"], sky["mie_g"]]
 
     def _above(self, terrain) -> set:
         """LOD ranges of patches that rise above the water (the rest is clipped away entirely),
@@ -82,7 +104,7 @@ class ReflectionPass(Pass):
         w, h = self.size
         mirror = reflection_view_proj(cam, WATER_LEVEL)
         mirror_vp = mirror.T.ravel()
-        data = np.concatenate([mirror_vp, [WATER_LEVEL, 0.0, 1.0 / w, 1.0 / h]]).astype(np.float32)
+        data = np.concatenate([mirror_vp, [WATER_LEVEL, 0.0, 1.0 / w, 1.0 / h], self._moon]).astype(np.float32)
         ctx.write_buffer(self, "refl", data.tobytes())
         view = np.concatenate([mirror_vp, [0.0, 0.0, 0.0, WATER_LEVEL]]).astype(np.float32)
         ctx.write_buffer(self, "object_view", view.tobytes())
@@ -107,6 +129,17 @@ class ReflectionPass(Pass):
         rp.draw(3)
         rp.end()
         ctx.count(draws=1, triangles=1)   # the sky
+
+
+# the sky pass's settings the reflected sky follows, where the sky pass is not in the frame
+SKY_DEFAULTS = {"moon_size": 3.0, "sun_size": 1.0, "moon_glow": 0.04, "glow_inner": 4000.0, "glow_outer": 60.0,
+                "mie_g": atmosphere.MIE_G}
+
+
+def _lut_texture(ctx):
+    return ctx.device.create_texture(label="reflection:sky_table", format="rgba16float",
+                                     size=(atmosphere.LUT_WIDTH, atmosphere.LUT_HEIGHT * atmosphere.LUT_BLOCKS, 1),
+                                     usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST)
 
 
 def _depth_attachment(ctx) -> dict:

@@ -1,15 +1,17 @@
 // Water reflection texture: the scene mirrored about the water plane with cheap shaders.
 // Terrain: base colour x (unshadowed sun + sky ambient); geometry below the plane is discarded
-// (it would stand above the plane in the mirror). Sky: sky_dome along the reflected view ray.
+// (it would stand above the plane in the mirror). Sky: the sky pass's model (atmosphere LUT x
+// phases) along the reflected view ray, with the moon, its corona and the stars at reduced cost.
 #include "geometry.wgsl"
 #include "depth.wgsl"
-#include "sky_color.wgsl"
+#include "atmosphere.wgsl"
 #include "terrain_albedo.wgsl"
 #include "water.wgsl"
 
 struct Reflection {
     view_proj: mat4x4f,   // camera view-projection x mirror about z = level
     plane: vec4f,         // x: water level, zw: 1 / target size
+    moon: vec4f,          // the sky pass's corona C, k inner, k outer, and its Mie g
 }
 #bindings
 
@@ -56,5 +58,10 @@ fn fs_sky(@builtin(position) frag: vec4f) -> @location(0) vec4f {
     let v = normalize(view_vector(frag.xy * refl.plane.zw));
     // The reflected ray; rays that look up (never seen in flat water) keep the sky above them.
     let r = vec3f(v.xy, abs(v.z));
-    return vec4f(sky_dome(r), 1.0);
+    var c = sky_model(sky_table, lut_sampler, sky, r, refl.moon.w);
+    // a reflection pixel's angular size: the far plane's width over its distance, per texel
+    let px = length(frame.far_corners[1].xyz - frame.far_corners[0].xyz) * refl.plane.z / frame.cam.y;
+    let lum = dot(c, vec3f(0.2126, 0.7152, 0.0722));
+    c += sky_moon_simple(sky, r, refl.moon.x, refl.moon.y, refl.moon.z) + sky_stars(sky, r, px, lum);
+    return vec4f(c, 1.0);
 }

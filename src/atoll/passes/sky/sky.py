@@ -22,8 +22,6 @@ too; at 60 degrees field of view the true moon is 5 pixels wide at 720p); 0.26 d
 
 from __future__ import annotations
 
-import numpy as np
-
 from ...graph import Buffer, Compute, Image, Pass, Sampler, Setting, Tex, Use, write
 from ...graph.context import unchanged
 from ...scene import atmosphere
@@ -71,10 +69,7 @@ class SkyPass(Pass):
         key = (tex, state)
         if unchanged(self._key, key):
             return
-        a = np.ascontiguousarray(state.lut.astype(np.float16))
-        ctx.device.queue.write_texture({"texture": tex, "mip_level": 0, "origin": (0, 0, 0)}, a.tobytes(),
-                                       {"offset": 0, "bytes_per_row": a.shape[1] * a.shape[2] * a.itemsize,
-                                        "rows_per_image": a.shape[0]}, (a.shape[1], a.shape[0], 1))
+        atmosphere.write_lut(ctx.device.queue, tex, state)
         self._key = key
         self.uploads += 1
 

@@ -5,12 +5,6 @@
 
 #bindings
 
-fn hash33(p: vec3f) -> vec3f {
-    var q = fract(p * vec3f(0.1031, 0.1030, 0.0973));
-    q += dot(q, q.yxz + 33.33);
-    return fract((q.xxy + q.yxx) * q.zyx);
-}
-
 // Limb-darkened sun disc; `px` is the angular size of a pixel (anti-aliased edge).
 fn sun_disc(dir: vec3f, px: f32) -> vec3f {
     let mu = dot(dir, sky.sun_dir.xyz);
@@ -50,22 +44,6 @@ fn moon(dir: vec3f, px: f32, up_hint: vec3f) -> vec3f {
     return c;
 }
 
-fn stars(dir: vec3f, px: f32, sky_lum: f32) -> vec3f {
-    let cel = vec3f(dot(sky.stars[0].xyz, dir), dot(sky.stars[1].xyz, dir), dot(sky.stars[2].xyz, dir));
-    let density = 180.0;
-    let cell = floor(cel * density);
-    let h = hash33(cell);
-    if (h.x < 0.985) { return vec3f(0.0); }
-    let centre = normalize((cell + 0.25 + 0.5 * hash33(cell + 17.0)) / density);
-    let a = length(cross(cel, centre));
-    let spot = exp(-(a * a) / (px * px * 0.6));
-    let mag = pow(h.y, 6.0) * 0.6 + 0.01;
-    let tint = mix(vec3f(0.75, 0.85, 1.0), vec3f(1.0, 0.85, 0.65), h.z);
-    let through = exp(-0.25 / max(dir.z, 0.03));                   // extinction toward the horizon
-    let fade = clamp(1.0 - sky_lum * 60.0, 0.0, 1.0);             // drowned by a bright sky
-    return tint * mag * spot * through * fade * settings.stars;
-}
-
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3u) {
     let size = textureDimensions(hdr_out);
@@ -81,7 +59,7 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     var c = sky_model(sky_lut, lut_sampler, sky, dir, settings.mie_g);
     let lum = luminance_sky(c);
     let above = smoothstep(-0.01, 0.0, dir.z);    // the sea's haze hides what sets below the horizon
-    c += (sun_disc(dir, px) + stars(dir, px, lum)) * above;
+    c += (sun_disc(dir, px) + sky_stars(sky, dir, px, lum) * settings.stars) * above;
     let up_hint = select(vec3f(0.0, 0.0, 1.0), vec3f(0.0, 1.0, 0.0), abs(sky.moon_dir.z) > 0.999);
     c += moon(dir, px, up_hint) * above;
     textureStore(hdr_out, id.xy, vec4f(c, 0.0));

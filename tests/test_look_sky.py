@@ -1,0 +1,23 @@
+"""Issue #21 [look-sky] targets on the real adapter at 320x180 (measures: tests/look_metrics.py;
+all of them for the four presets and four hours: benchmarks/look_sky.py)."""
+
+from __future__ import annotations
+
+import pytest
+
+from atoll.api import Settings
+from conftest import SMALL
+from look_metrics import frame_metrics, reflection_error, zenith_blue_red
+
+
+@pytest.mark.parametrize("time", ["12:00", "08:00", "16:30"])
+def test_reflection_sky_is_the_sky_model(renderer, time):
+    # the mirrored direction's radiance is the sky pass's model (sky_dome was off by 2-4x)
+    assert reflection_error(renderer, time=time) < 0.10
+
+
+@pytest.mark.parametrize("camera,time", [("sea", "12:00"), ("overview", "12:00"), ("summit", "12:00"),
+                                         ("sea", "06:30"), ("overview", "17:30")])
+def test_horizon_is_seamless(renderer, camera, time):
+    m = frame_metrics(renderer, Settings(**SMALL, camera=camera, time=time))
+    assert abs(m["horizon_step"] - 1.0) <= 0.15, m
