@@ -21,3 +21,15 @@ def test_reflection_sky_is_the_sky_model(renderer, time):
 def test_horizon_is_seamless(renderer, camera, time):
     m = frame_metrics(renderer, Settings(**SMALL, camera=camera, time=time))
     assert abs(m["horizon_step"] - 1.0) <= 0.15, m
+
+
+@pytest.mark.parametrize("camera", ["sea", "overview", "summit"])
+def test_open_sea_at_noon_reads_blue_and_sunlit_clouds_near_white(renderer, camera):
+    m = frame_metrics(renderer, Settings(**SMALL, camera=camera, time="12:00"))
+    assert m["sea_blue_red"] >= 1.4, m
+    assert m["cloud_max"] >= 220, m
+
+
+@pytest.mark.parametrize("time", ["12:00", "10:30", "14:00"])
+def test_noon_zenith_is_saturated_blue(renderer, time):
+    assert zenith_blue_red(renderer, time=time) >= 2.2

@@ -137,7 +137,8 @@ fn fs_main(in: OceanOut) -> WaterOut {
     // Far out the waves fade (wave_normal) and the view grazes the plane: CE5's gloss-limited
     // Fresnel gives way to the flat plane's Schlick term, which reaches 1 at the horizon, so the
     // far sea mirrors the horizon's haze and meets the sky without a step (docs/water.md#horizon).
-    let far = clamp(dist / settings.fade_distance, 0.0, 1.0);
+    // The same within 1.5 degrees of the horizon, however near: there the view grazes every wave.
+    let far = max(clamp(dist / settings.fade_distance, 0.0, 1.0), 1.0 - smoothstep(0.0, 0.025, v.z));
     let f = mix(water_fresnel(dot(n, v), settings.gloss), flat_fresnel(v.z), far);
     let l = frame.sun_dir.xyz;
     let sun = frame.sun_color.rgb * sun_highlight(n, v, l, settings.gloss) * settings.specular * step(0.0, l.z);

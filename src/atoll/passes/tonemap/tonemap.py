@@ -1,7 +1,8 @@
 """Tone-map resolve, HDR -> LDR (docs/post.md#tonemap).
 
     x = hdr * exposure + bloom_amount * bloom        (bloom is in exposed units already)
-    ldr = sRGB(filmic(bias * x, white))
+    x = Y + saturation (x - Y)                       (Y: Rec. 709 luminance; clamped at 0)
+    ldr = sRGB(grade(filmic(bias * x, white)))       grade(y) = y^contrast / 0.18^(contrast - 1)
 
 exposure = adapted_luminance.g (the luminance pass: clamp(k / L_a) with CryEngine's scene key
 k = 1.03 - 2 / (2 + log2(L_a + 1))) times the manual --exposure (frame.post.x). With the
@@ -13,7 +14,10 @@ blends into that LDR image (passes/sun_shafts).
 Choices where the sources are silent (Crysis's operator is unconfirmed): the filmic curve rather
 than Reinhard or 1 - e^-x, for its toe and its soft shoulder that keeps a bright sky off the
 clip; bias 2 (the curve's linear segment has slope ~0.28 / f(white), so a key of 0.18 lands near
-mid-grey), white 11.2, bloom amount 0.6.
+mid-grey), white 11.2, bloom amount 0.6. The tropical grade (#21: saturation 1.55, contrast 1.5
+about mid-grey 0.18, both chosen to give noon Crysis's saturated blue zenith and the beach's
+contrast: docs/sky.md#tone) is a colour-grading step after the curve, as CryEngine's post
+colour correction is.
 """
 
 from __future__ import annotations
@@ -31,6 +35,8 @@ class TonemapPass(Pass):
         "bloom": Setting(0.4, "how much of the bloom texture is added (exposed units)", range=(0, 16)),
         "bias": Setting(2.5, "exposure multiplier before the filmic curve", range=(0, 100)),
         "white": Setting(11.2, "the input the curve maps to 1", range=(0.01, 1000)),
+        "saturation": Setting(1.55, "chroma about the luminance before the curve (1: none)", range=(0, 4)),
+        "contrast": Setting(1.5, "power of the graded curve about mid-grey 0.18 (1: none)", range=(0.25, 4)),
     }
     samplers = (Sampler("lin"),)
     programs = {"resolve": Compute("tonemap.wgsl", (

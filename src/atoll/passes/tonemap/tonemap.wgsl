@@ -12,5 +12,6 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     let exposure = textureLoad(adapted, vec2u(0u), 0).g * frame.post.x;
     // Bloom is already in exposed units (the bright pass applied the same exposure).
     let x = textureLoad(hdr, id.xy, 0).rgb * exposure + settings.bloom * textureSampleLevel(bloom, lin, uv, 0.0).rgb;
-    textureStore(ldr, id.xy, vec4f(linear_to_srgb(filmic(x * settings.bias, settings.white)), 1.0));
+    let y = filmic(saturate_about_luminance(x, settings.saturation) * settings.bias, settings.white);
+    textureStore(ldr, id.xy, vec4f(linear_to_srgb(grade_contrast(y, settings.contrast)), 1.0));
 }
