@@ -35,10 +35,22 @@ def soft_light(a, b):
     return 2 * a * b + a * a * (1 - 2 * b)
 
 
-def resolve(hdr, bloom, exposure, bloom_amount, bias, white):
-    """The tonemap pass: sRGB(filmic(bias (hdr exposure + amount bloom)))."""
+def saturate(x, s):
+    """Chroma scaled by s about the Rec. 709 luminance, kept non-negative (grey input: unchanged)."""
+    x = np.asarray(x, np.float64)
+    y = (x @ LUMA)[..., None] if x.ndim and x.shape[-1] == 3 else x
+    return np.maximum(y + (x - y) * s, 0.0)
+
+
+def grade(y, contrast):
+    """The grade's contrast: y^k / 0.18^(k - 1), clamped to 0..1."""
+    return np.clip(np.maximum(y, 0.0) ** contrast / 0.18 ** (contrast - 1.0), 0.0, 1.0)
+
+
+def resolve(hdr, bloom, exposure, bloom_amount, bias, white, saturation=1.0, contrast=1.0):
+    """The tonemap pass: sRGB(grade(filmic(bias saturate(hdr exposure + amount bloom))))."""
     x = np.asarray(hdr, np.float64) * exposure + bloom_amount * np.asarray(bloom, np.float64)
-    return srgb(filmic(bias * x, white))
+    return srgb(grade(filmic(bias * saturate(x, saturation), white), contrast))
 
 
 def bilinear_up(src, h, w):

@@ -16,7 +16,7 @@ from atoll.frame.frame import _pass
 from atoll.gpu.wgsl import compile_wgsl
 from atoll.scene.camera import Camera
 from atoll.scene.scene import build_scene
-from hdr_reference import LUMA, auto_exposure, bilinear_up, filmic, resolve, scene_key, soft_light, srgb
+from hdr_reference import LUMA, auto_exposure, bilinear_up, filmic, grade, resolve, scene_key, soft_light, srgb
 
 N = 4096  # values per WGSL kernel run
 
@@ -274,14 +274,14 @@ def test_resolve_is_monotonic_and_exposure_falls_as_average_rises(renderer):
 
 def test_uniform_image_maps_to_the_scene_key(renderer):
     """Adapted to a uniform image of luminance L, the resolve shows L as the key k(L) through the
-    curve: sRGB(filmic(bias * k(L) * --exposure))."""
+    curve and the grade: sRGB(grade(filmic(bias * k(L) * --exposure))) (grey: saturation leaves it)."""
     for y, manual in ((0.05, 1.0), (0.5, 1.0), (4.0, 0.5)):
         g = _resolve_chain(renderer, _gray(32, 48, y), exposure=manual)
         p = g.ctx.inputs.params["tonemap"]
         lum = float(np.float16(y)) + 1e-6
         k = scene_key(lum) * manual if auto_exposure(lum, 0.05, 8.0) < 8.0 else None
         assert k is not None
-        ref = srgb(filmic(p["bias"] * k * (float(np.float16(y)) / lum), p["white"]))
+        ref = srgb(grade(filmic(p["bias"] * k * (float(np.float16(y)) / lum), p["white"]), p["contrast"]))
         out = g.capture("ldr_color")[..., 0].astype(np.float64) / 255
         assert np.abs(out - ref).max() <= 0.5 / 255 + 1e-3
 
