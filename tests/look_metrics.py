@@ -112,3 +112,23 @@ def reflection_error(r, width: int = 320, height: int = 180, time: str = "12:00"
     got = refl[down][keep]
     err = np.abs(got - model) / np.maximum(model, 1e-4)
     return float(np.percentile(err.max(-1), 95))
+
+
+def turn_shimmer(r, camera: str = "sea", time: str = "12:00", pixels: float = 0.3,
+                 width: int = 320, height: int = 180) -> float:
+    """Mean absolute change (0..1) of the sky's LDR pixels when the camera turns `pixels` of a
+    pixel about the vertical: a prefiltered sky changes by a fraction of its local gradient."""
+    s = Settings(width=width, height=height, camera=camera, time=time)
+    f0 = r.render(s)
+    d0 = r.capture("linear_depth")[..., 0]
+    cam = f0.camera
+    eye, look = np.array(cam.eye, np.float64), np.array(cam.target, np.float64)
+    a = math.radians(cam.fov_y_deg) / height * pixels
+    v = look - eye
+    c, si = math.cos(a), math.sin(a)
+    turned = eye + np.array([c * v[0] - si * v[1], si * v[0] + c * v[1], v[2]])
+    f1 = r.render(Settings(width=width, height=height, time=time, eye=tuple(eye), look_at=tuple(turned)))
+    d1 = r.capture("linear_depth")[..., 0]
+    sky = (d0 >= 0.9999) & (d1 >= 0.9999)
+    diff = np.abs(f0.image[..., :3].astype(np.float64) - f1.image[..., :3]) / 255
+    return float(diff[sky].mean())

@@ -11,17 +11,22 @@ height (so the clouds stay lit for a while after sunset on the ground).
 
 Choices (unconfirmed): CryEngine's step 0.004, attenuation 0.6 and saturation 2; the colour
 multipliers differ from CE5's 4 and 1.5 because atoll's light is in E/pi units (sun_mul 0.5,
-sky_mul 1.5 as CE); 6 km up, one texture tile per 9 km; alpha fades out near the horizon, where the
-plane's texels shrink below a pixel and would alias.
+sky_mul 1.5 as CE); 6 km up, one texture tile per 9 km. Prefilter: the density is also kept with
+its full box-filtered mip chain (`density_mips`, 256 to 1) and every tap of the trace is a
+trilinear textureSampleGrad with the plane's own uv derivatives per pixel, so far away, where a
+pixel covers many texels, the clouds average into a thin haze (the chain's coarse levels)
+instead of sparkling; alpha still fades over the last `horizon_fade` of dir.z.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ...graph import Buffer, Fullscreen, Pass, Sampler, Setting, Tex, Use
+import wgpu
+
+from ...graph import Buffer, Fullscreen, Image, Pass, Sampler, Setting, Tex, Use
 from ...scene import atmosphere
-from .texture import cirrus_density
+from .texture import cirrus_density, density_mips
 
 DENSITY_SIZE = 256
 # premultiplied over the sky, the HDR target's alpha kept
@@ -46,11 +51,15 @@ class HighCloudsPass(Pass):
         "sky_mul": Setting(1.5, "multiplier of the sky light's colour", range=(0, 100)),
         "wind_x": Setting(12.0, "wind, metres per second (x)", range=(-1000, 1000)),
         "wind_y": Setting(4.0, "wind, metres per second (y)", range=(-1000, 1000)),
+        "prefilter": Setting(3.0, "the trace's texture footprint, in pixels (the mip chain's filter width)",
+                             range=(0.25, 16)),
         "horizon_fade": Setting(0.12, "dir.z over which alpha fades in above the horizon", range=(0, 1)),
     }
     buffers = (Buffer("sky", "SkyState", size=atmosphere.SKY_STATE_BYTES),)   # this frame's lights
-    samplers = (Sampler("wrap_sampler", address=("repeat", "repeat")),)
-    programs = {"plane": Fullscreen("high_clouds.wgsl", ("frame", "linear_depth", Use("cloud_density", "density_tex"),
+    # the density with its mip chain (written in update, from the same array as cloud_density)
+    images = (Image("density_mips", texture=lambda p, ctx: _mipped_texture(ctx)),)
+    samplers = (Sampler("wrap_sampler", address=("repeat", "repeat"), mipmap="linear"),)
+    programs = {"plane": Fullscreen("high_clouds.wgsl", ("frame", "linear_depth", Use("density_mips", "density_tex"),
                                                          "wrap_sampler", "sky", "settings"),
                                     targets=(("hdr_color", OVER_KEEP_ALPHA),))}
 
@@ -60,12 +69,20 @@ class HighCloudsPass(Pass):
         self._uploaded = None
 
     def update(self, ctx) -> None:
-        tex = ctx.textures["cloud_density"]
-        if self._uploaded is not tex:   # once per allocation: the density is static
+        tex, mipped = ctx.textures["cloud_density"], ctx.texture_of(self, "density_mips")
+        if self._uploaded != (tex, mipped, id(self.density)):   # once per allocation: the density is static
             d = cirrus_density(DENSITY_SIZE) if self.density is None else np.asarray(self.density, np.uint8)
-            ctx.device.queue.write_texture({"texture": tex, "mip_level": 0, "origin": (0, 0, 0)},
-                                           np.ascontiguousarray(d).tobytes(),
-                                           {"offset": 0, "bytes_per_row": DENSITY_SIZE, "rows_per_image": DENSITY_SIZE},
-                                           (DENSITY_SIZE, DENSITY_SIZE, 1))
-            self._uploaded = tex
+            for target, levels in ((tex, [d]), (mipped, density_mips(d))):
+                for m, lv in enumerate(levels):
+                    n = lv.shape[0]
+                    ctx.device.queue.write_texture({"texture": target, "mip_level": m, "origin": (0, 0, 0)},
+                                                   np.ascontiguousarray(lv).tobytes(),
+                                                   {"offset": 0, "bytes_per_row": n, "rows_per_image": n}, (n, n, 1))
+            self._uploaded = (tex, mipped, id(self.density))
         ctx.write_buffer(self, "sky", atmosphere.pack_sky_state(atmosphere.state_for(ctx.inputs.scene.sun)))
+
+
+def _mipped_texture(ctx):
+    return ctx.device.create_texture(label="high_clouds:density_mips", size=(DENSITY_SIZE, DENSITY_SIZE, 1),
+                                     format="r8unorm", mip_level_count=DENSITY_SIZE.bit_length(),
+                                     usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST)

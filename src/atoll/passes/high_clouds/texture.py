@@ -21,3 +21,14 @@ def cirrus_density(size: int = 256, seed: int = 3, coverage: float = 0.6, stretc
     n = (n - n.mean()) / n.std()
     d = np.clip((n * 0.35 + 0.5 - coverage) * 2.2, 0.0, 1.0)
     return np.round(d * 255).astype(np.uint8)
+
+
+def density_mips(d: np.ndarray) -> list[np.ndarray]:
+    """The box-filtered mip chain of a square, power-of-two uint8 density (it tiles, so 2x2
+    averages need no edge rule), down to 1x1: the plane's prefilter (docs/sky.md#high_clouds)."""
+    out, cur = [np.asarray(d, np.uint8)], np.asarray(d, np.float64)
+    while cur.shape[0] > 1:
+        n = cur.shape[0] // 2
+        cur = cur.reshape(n, 2, n, 2).mean(axis=(1, 3))
+        out.append(np.round(cur).astype(np.uint8))
+    return out
