@@ -39,6 +39,6 @@ def test_noon_zenith_is_saturated_blue(renderer, time):
 
 @pytest.mark.parametrize("camera", ["sea", "summit", "overview"])
 def test_a_subpixel_turn_barely_changes_the_sky(renderer, camera):
-    # the high clouds are prefiltered (mip chain, footprint 3 px): a 0.3 px turn changes sky
+    # the high clouds are prefiltered (mip chain, footprint 3.5 px): a 0.3 px turn changes sky
     # pixels by at most 1/255 on average (point-sampled mip 0: 1.2-2.2/255)
     assert turn_shimmer(renderer, camera) <= 1.0 / 255

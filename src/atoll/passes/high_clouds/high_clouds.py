@@ -47,11 +47,11 @@ class HighCloudsPass(Pass):
         "step": Setting(0.004, "texture-space step of the 8-tap trace", range=(0, 1)),
         "attenuation": Setting(0.6, "A of c = 2^-(A sum)", range=(0, 100)),
         "alpha_saturation": Setting(2.0, "alpha = opacity^saturation", range=(0, 100)),
-        "sun_mul": Setting(4.0, "multiplier of the key light's colour", range=(0, 100)),
+        "sun_mul": Setting(5.0, "multiplier of the key light's colour", range=(0, 100)),
         "sky_mul": Setting(1.5, "multiplier of the sky light's colour", range=(0, 100)),
         "wind_x": Setting(12.0, "wind, metres per second (x)", range=(-1000, 1000)),
         "wind_y": Setting(4.0, "wind, metres per second (y)", range=(-1000, 1000)),
-        "prefilter": Setting(3.0, "the trace's texture footprint, in pixels (the mip chain's filter width)",
+        "prefilter": Setting(3.5, "the trace's texture footprint, in pixels (the mip chain's filter width)",
                              range=(0.25, 16)),
         "horizon_fade": Setting(0.12, "dir.z over which alpha fades in above the horizon", range=(0, 1)),
     }
