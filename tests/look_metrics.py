@@ -132,3 +132,30 @@ def turn_shimmer(r, camera: str = "sea", time: str = "12:00", pixels: float = 0.
     sky = (d0 >= 0.9999) & (d1 >= 0.9999)
     diff = np.abs(f0.image[..., :3].astype(np.float64) - f1.image[..., :3]) / 255
     return float(diff[sky].mean())
+
+
+def moon_glint(r, time: str = "21:00", width: int = 320, height: int = 180) -> tuple[float, float]:
+    """Looking out to sea toward the moon's azimuth (the horizon across the middle): (the sea's
+    mean luma in the moon's column band over the brighter of the bands a quarter-screen to
+    either side, the horizon step of horizon_step)."""
+    s = Settings(width=width, height=height, time=time)
+    m = A.state_for(s.sun()).moon_dir
+    az = m[:2] / np.linalg.norm(m[:2])
+    eye = np.array(OPEN_SEA[0])
+    f, depth, behind = _frame(r, Settings(width=width, height=height, time=time, eye=tuple(eye),
+                                          look_at=(eye[0] + 1000 * az[0], eye[1] + 1000 * az[1], eye[2])))
+    lum = luma(f.image)
+    water = depth < behind - 1e-6
+    v = view_vectors(f.camera, width, height)
+    v /= np.linalg.norm(v, axis=-1, keepdims=True)
+    cols = np.arange(width)
+    cx = int(np.argmax((v[height // 2] @ m)))        # the moon's column (centre when it is in view)
+    band = width // 20
+
+    def mean_band(c):
+        sel = (np.abs(cols - c) <= band)[None, :] & water
+        return lum[sel].mean()
+
+    centre = mean_band(cx)
+    side = max(mean_band(cx - width // 4), mean_band(cx + width // 4))
+    return float(centre / max(side, 1e-6)), horizon_step(f.image, depth, behind)

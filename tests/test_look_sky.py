@@ -7,7 +7,7 @@ import pytest
 
 from atoll.api import Settings
 from conftest import SMALL
-from look_metrics import frame_metrics, reflection_error, turn_shimmer, zenith_blue_red
+from look_metrics import frame_metrics, moon_glint, reflection_error, turn_shimmer, zenith_blue_red
 
 
 @pytest.mark.parametrize("time", ["12:00", "08:00", "16:30"])
@@ -42,3 +42,12 @@ def test_a_subpixel_turn_barely_changes_the_sky(renderer, camera):
     # the high clouds are prefiltered (mip chain, footprint 3.5 px): a 0.3 px turn changes sky
     # pixels by at most 1/255 on average (point-sampled mip 0: 1.2-2.2/255)
     assert turn_shimmer(renderer, camera) <= 1.0 / 255
+
+
+@pytest.mark.parametrize("time", ["19:30", "20:15", "21:00"])
+def test_full_moon_lays_a_glint_path_and_the_night_sea_meets_the_sky(renderer, time):
+    # looking out to sea toward the rising full moon (before: no moon glint, the sea under the
+    # horizon 32-45 % of the sky over it)
+    glint, step = moon_glint(renderer, time)
+    assert glint >= 2.0
+    assert step >= 0.35

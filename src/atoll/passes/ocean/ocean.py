@@ -17,7 +17,9 @@ the deep-water colour scattered in, CE5's Fresnel with gloss 0.9, two normalised
 lobes, soft shores by thickness, and the camera under water (Snell's window with total internal
 reflection on the surface, distance fog on everything behind). Choices where the reference is
 silent: extinction (0.45, 0.075, 0.045)/m x density, a finer rotated copy of the FFT slopes as
-the detail normal layer (CE5 uses normal-map textures), no sun shadow on the highlight.
+the detail normal layer (CE5 uses normal-map textures), no sun shadow on the highlight. The
+moon has the same two lobes with its own light (the atmosphere model's moonlight), so a risen
+moon lays a glint path on the sea.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ import numpy as np
 import wgpu
 
 from ...graph import Buffer, Pass, Program, Sampler, Setting, Tex, Use
+from ...scene import atmosphere
 from ...scene.water import WATER_LEVEL
 
 
@@ -63,10 +66,11 @@ class OceanPass(Pass):
                           presets={"low": 64, "high": 160, "very_high": 256}),
         "refraction_mask": Setting(1, "0: no mask (for comparison: nearer objects bleed in)", choices=(0, 1)),
     }
-    buffers = (Buffer("ocean", "Ocean", size=16),)   # x: 1 when the camera is under water
+    buffers = (Buffer("ocean", "Ocean", size=16),   # x: 1 when the camera is under water
+               Buffer("sky", "SkyState", size=atmosphere.SKY_STATE_BYTES))   # the moon: its glint path
     samplers = (Sampler("clamp_s"), Sampler("wrap_s", address=("repeat", "repeat")))
     programs = {"ocean": Program("ocean.wgsl", (
-        "frame", "ocean", "settings", Use("wave_displacement", "wave_disp"), "wave_slope", "reflection",
+        "frame", "ocean", "sky", "settings", Use("wave_displacement", "wave_disp"), "wave_slope", "reflection",
         "refraction", "scene_depth", "clamp_s", "wrap_s"))}
 
     def setup(self, ctx) -> None:
@@ -96,6 +100,7 @@ class OceanPass(Pass):
     def update(self, ctx) -> None:
         self._under = bool(ctx.inputs.camera.eye[2] < WATER_LEVEL)
         ctx.write_buffer(self, "ocean", np.array([self._under, 0, 0, 0], np.float32).tobytes())
+        ctx.write_buffer(self, "sky", atmosphere.pack_sky_state(atmosphere.state_for(ctx.inputs.scene.sun)))
 
     def encode(self, ctx, encoder) -> None:
         for src, dst in (("hdr_color", "refraction"), ("linear_depth", "scene_depth")):

@@ -3,6 +3,7 @@
 // Writes the HDR colour, linear depth and hardware depth of the water surface.
 #include "depth.wgsl"
 #include "water.wgsl"
+#include "atmosphere.wgsl"
 #include "water_optics.wgsl"
 #include "snow.wgsl"
 
@@ -141,7 +142,9 @@ fn fs_main(in: OceanOut) -> WaterOut {
     let far = max(clamp(dist / settings.fade_distance, 0.0, 1.0), 1.0 - smoothstep(0.0, 0.025, v.z));
     let f = mix(water_fresnel(dot(n, v), settings.gloss), flat_fresnel(v.z), far);
     let l = frame.sun_dir.xyz;
-    let sun = frame.sun_color.rgb * sun_highlight(n, v, l, settings.gloss) * settings.specular * step(0.0, l.z);
+    let m = sky.moon_dir.xyz;
+    let sun = (frame.sun_color.rgb * sun_highlight(n, v, l, settings.gloss) * step(0.0, l.z)
+        + sky.moon_light.rgb * sun_highlight(n, v, m, settings.gloss) * step(0.0, m.z)) * settings.specular;
     var water = mix(refr, refl + sun, f * soft);
     // --frozen-sea (shaders/snow.wgsl): an ice sheet lit by sun and sky instead of open water.
     let ice_light = frame.sun_color.rgb * max(l.z, 0.0) + frame.ambient.rgb;
