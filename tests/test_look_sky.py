@@ -51,3 +51,21 @@ def test_full_moon_lays_a_glint_path_and_the_night_sea_meets_the_sky(renderer, t
     glint, step = moon_glint(renderer, time)
     assert glint >= 2.0
     assert step >= 0.35
+
+
+def test_gallery_writes_the_sheet_tiles_index_and_a_progress_bar(renderer, tmp_path):
+    import io
+
+    from atoll import gallery
+    from PIL import Image
+
+    cols = gallery.COLUMNS[1:3]
+    log = io.StringIO()
+    sheet = gallery.run(tmp_path / "g", 64, 36, tmp_path / "s.jpg", renderer=renderer, stream=log,
+                        cameras=("sea", "beach"), columns=cols)
+    assert Image.open(sheet).size == (64 * 2, 36 * 2)
+    index = (tmp_path / "g" / "index.html").read_text()
+    assert index.count("<img") == 4 and '"time": "17:30"' in index.replace("&quot;", '"')
+    lines = log.getvalue().splitlines()
+    assert len(lines) == 4 and lines[-1].startswith("atoll: gallery [" + "#" * 30 + "] 4/4")
+    assert 0 < (tmp_path / "s.jpg").stat().st_size <= 400_000

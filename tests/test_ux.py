@@ -271,7 +271,7 @@ def test_help_texts_have_their_examples():
         text = p.format_help()
         assert "examples:" in text and EXAMPLES[name].splitlines()[0].strip() in text, name
         assert p.description and len(p.description) > 40, name
-        if name not in ("passes",):
+        if name not in ("passes", "gallery"):   # the gallery's tiles are its own settings
             assert "frame: size and scene:" in text and "camera effects, snow and the HUD:" in text, name
     seq = sub.choices["sequence"].format_help()
     assert "--range A:B" in seq and "--frames" not in seq.split("examples:")[0]

@@ -118,6 +118,11 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--sync", action="store_true",
                    help="also time each pass alone, submitted and waited for (per-pass wall time)")
     _add_frame_options(b)
+    g = sub.add_parser("gallery", help="the camera presets at several hours, snow and night, on one contact sheet")
+    g.add_argument("--out", required=True, help="directory to write: sheet.png, tiles/, index.html")
+    g.add_argument("--width", type=int, default=320, help="each tile's width (default 320)")
+    g.add_argument("--height", type=int, default=180, help="each tile's height (default 180)")
+    g.add_argument("--jpeg", default=None, metavar="PATH", help="also write the sheet as a JPEG of at most 400 KB")
     from .sequence import command as sequence_command
 
     sequence_command.add_parser(sub, _add_frame_options)
@@ -355,8 +360,19 @@ def cmd_sequence(args) -> int:
     return sequence_command.run(args, _settings(args), _writable_file)
 
 
+def cmd_gallery(args) -> int:
+    from . import gallery
+    from .api import Settings
+
+    Settings(width=args.width, height=args.height).validate()   # a bad size: one line, before any work
+    jpeg = _writable_file(args.jpeg, "--jpeg", ".jpg") if args.jpeg else None
+    sheet = gallery.run(_writable_dir(args.out), args.width, args.height, jpeg)
+    _progress(f"wrote {sheet}, {Path(args.out) / 'index.html'}" + (f", {jpeg}" if jpeg else ""))
+    return 0
+
+
 COMMANDS = {"render": cmd_render, "capture": cmd_capture, "passes": cmd_passes, "bench": cmd_bench,
-            "sequence": cmd_sequence}
+            "sequence": cmd_sequence, "gallery": cmd_gallery}
 COMMANDS["view"] = cmd_view
 
 

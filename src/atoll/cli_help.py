@@ -23,6 +23,9 @@ DESCRIPTIONS = {
     "sequence": "Render a camera path (TOML [[keyframe]] tables) to numbered PNGs, optionally encoded to "
                 "an mp4; resumable, frame-for-frame identical however it is split, and frame-parallel "
                 "on Ray.",
+    "gallery": "Render the four camera presets at dawn, noon, dusk, moonrise, night and in snow into one "
+               "contact sheet (DIR/sheet.png), each tile as DIR/tiles/CAMERA-NAME.png and an index.html "
+               "with the settings of every tile, with a progress bar; --jpeg also writes a small JPEG.",
 }
 
 EXAMPLES = {
@@ -41,6 +44,9 @@ EXAMPLES = {
   atoll passes | grep -A3 bloom""",
     "bench": """\
   atoll bench --camera beach --width 1280 --height 720 --frames 10 --sync --json out/bench.json""",
+    "gallery": """\
+  atoll gallery --out out/gallery
+  atoll gallery --out out/gallery --width 240 --height 135 --jpeg docs/gallery.jpg""",
     "sequence": """\
   atoll sequence --path examples/beach_path.toml --fps 24 --out out/beach --video out/beach.mp4
   atoll sequence --path examples/fly.toml --range 0:48 --out out/fly --ray --workers 2""",
@@ -52,6 +58,7 @@ USAGE = {
     "view": "atoll view [--scale S] [--frames N] [--screenshots DIR] [--stats JSON] [frame options]",
     "passes": "atoll passes",
     "bench": "atoll bench [--frames N] [--warmup N] [--sync] [--json PATH] [frame options]",
+    "gallery": "atoll gallery --out DIR [--width W] [--height H] [--jpeg PATH]",
     "sequence": "atoll sequence --path FILE --out DIR [--range A:B] [--fps F] [--video MP4] [--ray [ADDRESS]] "
                 "[frame options]",
 }
