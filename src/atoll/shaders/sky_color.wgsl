@@ -1,7 +1,8 @@
 // Sky colour helpers for every pass that sees the sky: the normalised phase functions of the
-// atmosphere model (scene/atmosphere.py) and sky_dome(dir), the sky redrawn from the Frame
-// uniforms alone (reflections need no LUT binding). The sky pass itself applies the phases per
-// pixel to the model's LUT (passes/sky, shaders/atmosphere.wgsl); sky_dome follows it closely.
+// atmosphere model (scene/atmosphere.py) and sky_dome(dir), a rough fit of the sky from the Frame
+// uniforms alone, for shaders that bind no LUT (the objects' environment light). The sky pass and
+// the water reflection apply the phases per pixel to the model's LUT (shaders/atmosphere.wgsl
+// sky_model) instead: sky_dome's isotropic Mie spreads the sun's haze over the whole dome.
 #include "frame.wgsl"
 
 const SKY_PI: f32 = 3.14159265;
