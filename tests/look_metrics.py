@@ -97,8 +97,10 @@ def reflection_error(r, width: int = 320, height: int = 180, time: str = "12:00"
     """The reflection's sky against the sky model (scene/atmosphere.py sky_radiance, the sky
     pass's own) along the mirrored rays, out at sea where the mirror holds only sky: the 95th
     percentile over pixels of the worst channel's relative error (pixels within 10 degrees of
-    the moon left out: its corona is drawn on top of the model in both)."""
-    s = Settings(width=width, height=height, time=time, eye=OPEN_SEA[0], look_at=OPEN_SEA[1])
+    the moon left out: its corona is drawn on top of the model in both; the clouds switched off,
+    which the reflection draws over the model as the sky pass's frame does)."""
+    s = Settings(width=width, height=height, time=time, eye=OPEN_SEA[0], look_at=OPEN_SEA[1],
+                 disable=("high_clouds", "low_clouds"))
     f = r.render(s)
     refl = r.capture("reflection")[..., :3].astype(np.float64)
     h, w = refl.shape[:2]

@@ -69,3 +69,16 @@ def test_gallery_writes_the_sheet_tiles_index_and_a_progress_bar(renderer, tmp_p
     lines = log.getvalue().splitlines()
     assert len(lines) == 4 and lines[-1].startswith("atoll: gallery [" + "#" * 30 + "] 4/4")
     assert 0 < (tmp_path / "s.jpg").stat().st_size <= 400_000
+
+
+def test_high_clouds_appear_in_the_reflection(renderer):
+    from look_metrics import OPEN_SEA
+
+    out = []
+    for disable in ((), ("high_clouds",)):
+        renderer.render(Settings(**SMALL, time="12:00", eye=OPEN_SEA[0], look_at=OPEN_SEA[1], disable=disable))
+        out.append(renderer.capture("reflection")[..., :3].astype(float))
+    with_clouds, bare = out
+    # white cirrus over the blue sky: brighter and less blue where the mirror holds clouds
+    assert with_clouds.mean() > bare.mean() * 1.05
+    assert (with_clouds[..., 2] / with_clouds[..., 0]).mean() < (bare[..., 2] / bare[..., 0]).mean()

@@ -1,7 +1,7 @@
 """The high cloud plane (docs/sky.md#high_clouds); the low cloud clusters are passes/low_clouds.
 
 high_clouds: one plane parallel to the ground, `height` metres up, drawn over the sky's far-plane
-pixels. Its density comes from a procedural, tileable cirrus texture (texture.py) that the
+pixels. Its density comes from a procedural, tileable cirrus texture (scene/clouds.py) that the
 wind moves with Settings.seconds; shading is CryEngine's DistanceClouds: opacity = T(uv), a trace
 of 8 taps toward the light at a fixed texture-space step, density = sum_{i=0..7} T(uv + i toL
 step), c = 2^(-attenuation density), colour = lerp(sky_mul sky, sun_mul sun, c), alpha =
@@ -22,11 +22,9 @@ from __future__ import annotations
 
 import numpy as np
 
-import wgpu
-
 from ...graph import Buffer, Fullscreen, Image, Pass, Sampler, Setting, Tex, Use
 from ...scene import atmosphere
-from .texture import cirrus_density, density_mips
+from ...scene.clouds import cirrus_density, mipped_texture
 
 DENSITY_SIZE = 256
 # premultiplied over the sky, the HDR target's alpha kept
@@ -57,7 +55,7 @@ class HighCloudsPass(Pass):
     }
     buffers = (Buffer("sky", "SkyState", size=atmosphere.SKY_STATE_BYTES),)   # this frame's lights
     # the density with its mip chain (written in update, from the same array as cloud_density)
-    images = (Image("density_mips", texture=lambda p, ctx: _mipped_texture(ctx)),)
+    images = (Image("density_mips", texture=lambda p, ctx: mipped_texture(ctx.device, cirrus_density(DENSITY_SIZE))),)
     samplers = (Sampler("wrap_sampler", address=("repeat", "repeat"), mipmap="linear"),)
     programs = {"plane": Fullscreen("high_clouds.wgsl", ("frame", "linear_depth", Use("density_mips", "density_tex"),
                                                          "wrap_sampler", "sky", "settings"),
@@ -72,17 +70,8 @@ class HighCloudsPass(Pass):
         tex, mipped = ctx.textures["cloud_density"], ctx.texture_of(self, "density_mips")
         if self._uploaded != (tex, mipped, id(self.density)):   # once per allocation: the density is static
             d = cirrus_density(DENSITY_SIZE) if self.density is None else np.asarray(self.density, np.uint8)
-            for target, levels in ((tex, [d]), (mipped, density_mips(d))):
-                for m, lv in enumerate(levels):
-                    n = lv.shape[0]
-                    ctx.device.queue.write_texture({"texture": target, "mip_level": m, "origin": (0, 0, 0)},
-                                                   np.ascontiguousarray(lv).tobytes(),
-                                                   {"offset": 0, "bytes_per_row": n, "rows_per_image": n}, (n, n, 1))
+            mipped_texture(ctx.device, d, tex)     # mip 0: the captured resource
+            mipped_texture(ctx.device, d, mipped)
             self._uploaded = (tex, mipped, id(self.density))
         ctx.write_buffer(self, "sky", atmosphere.pack_sky_state(atmosphere.state_for(ctx.inputs.scene.sun)))
 
-
-def _mipped_texture(ctx):
-    return ctx.device.create_texture(label="high_clouds:density_mips", size=(DENSITY_SIZE, DENSITY_SIZE, 1),
-                                     format="r8unorm", mip_level_count=DENSITY_SIZE.bit_length(),
-                                     usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST)

@@ -10,7 +10,9 @@ LUT with the phase functions applied per pixel, shaders/atmosphere.wgsl sky_mode
 pass's mie_g), so a mirrored direction matches the sky pass's pixel; the moon and its corona at
 reduced cost (an untextured disc, sky_moon_simple) and the stars. The reflection runs before the
 sky pass, so it keeps its own copy of the LUT (`sky_table`, re-uploaded when the sun or the moon
-moved, from the same cached state). The large objects are drawn by their drawable.
+moved, from the same cached state). The high clouds too, at reduced cost: the same density, mip
+chain and shading with the high_clouds pass's settings, but 3 trace taps of a longer stride for
+its 8 (shaders/high_cloud.wgsl). The large objects are drawn by their drawable.
 
 Choices where the reference is silent: geometry below the plane is clipped by a fragment discard
 (Crysis's method is unconfirmed; an oblique near plane would also cull, but the discard is exact
@@ -29,6 +31,7 @@ from ...draw.terrain import VERTEX_LAYOUT, light_view_bind_group
 from ...graph import DEPTH_STENCIL, Buffer, Image, Pass, Program, Sampler, Setting, Tex
 from ...graph.context import unchanged
 from ...scene import atmosphere
+from ...scene.clouds import cirrus_density, mipped_texture
 from ...scene.water import WATER_LEVEL, mirrored_eye, reflection_frustum_planes, reflection_view_proj
 
 
@@ -48,16 +51,20 @@ class ReflectionPass(Pass):
         "scale": Setting(0.5, "size relative to the screen", range=(0.125, 1), presets={"low": 0.25, "very_high": 1.0}),
     }
     buffers = (
-        Buffer("refl", "Reflection", size=96),   # the mirrored view-projection, the water level, 1 / size, the moon's corona
+        # the mirrored view-projection, the water level, 1 / size, the moon's corona, the high clouds
+        Buffer("refl", "Reflection", size=144),
         Buffer("sky", "SkyState", size=atmosphere.SKY_STATE_BYTES),   # this frame's sun, moon, stars
         # The objects draw the mirrored view through their light-view pipeline: a LightView
         # (view_proj, position_radius.w = the water level) at dynamic offset 0 (not bound here).
         Buffer("object_view", "LightView", size=256),
     )
     # the sky LUT (the sky pass's, uploaded here too: this pass runs first)
-    images = (Image("sky_table", texture=lambda p, ctx: _lut_texture(ctx)),)
-    samplers = (Sampler("lut_sampler", address=("repeat", "clamp-to-edge")),)
-    programs = {"mirror": Program("reflection.wgsl", ("frame", "refl", "sky", "sky_table", "lut_sampler"))}
+    images = (Image("sky_table", texture=lambda p, ctx: _lut_texture(ctx)),
+              Image("clouds", texture=lambda p, ctx: mipped_texture(ctx.device, cirrus_density())))
+    samplers = (Sampler("lut_sampler", address=("repeat", "clamp-to-edge")),
+                Sampler("wrap_sampler", address=("repeat", "repeat"), mipmap="linear"))
+    programs = {"mirror": Program("reflection.wgsl", ("frame", "refl", "sky", "sky_table", "lut_sampler",
+                                                      "clouds", "wrap_sampler"))}
 
     def setup(self, ctx) -> None:
         prog = ctx.program(self, "mirror")
@@ -87,9 +94,22 @@ class ReflectionPass(Pass):
         if not unchanged(self._lut_key, (tex, state)):
             atmosphere.write_lut(ctx.device.queue, tex, state)
             self._lut_key = (tex, state)
-        sky = {**SKY_DEFAULTS, **ctx.inputs.params.get("sky", {})}
-        ctx.write_buffer(self, "sky", atmosphere.pack_sky_state(state, sky["moon_size"], sky["sun_size"]))
-        self._moon = [sky["moon_glow"], sky["glow_inner"], sky["glow_outer"], sky["mie_g"]]
+        # the sky pass's and the high_clouds pass's settings, where those passes are in the frame
+        # (a frame without them, e.g. a pass test, mirrors the bare model)
+        params, settings = ctx.inputs.params, ctx.inputs.settings
+        sky = params.get("sky")
+        sizes = (sky["moon_size"], sky["sun_size"]) if sky else ()
+        ctx.write_buffer(self, "sky", atmosphere.pack_sky_state(state, *sizes))
+        self._moon = [sky["moon_glow"], sky["glow_inner"], sky["glow_outer"], sky["mie_g"]] if sky else \
+            [0.0, 1.0, 1.0, atmosphere.MIE_G]
+        c = params.get("high_clouds")
+        on = c is not None and (settings is None or "high_clouds" not in settings.disable)
+        self._clouds = [0.0] * 12
+        if on:
+            t = settings.seconds if settings is not None else 0.0
+            self._clouds = [c["height"], c["tile"], c["wind_x"] * t, c["wind_y"] * t,
+                            c["step"], c["attenuation"], c["alpha_saturation"], c["horizon_fade"],
+                            c["sun_mul"], c["sky_mul"], c["prefilter"], 1.0]
 
     def _above(self, terrain) -> set:
         """LOD ranges of patches that rise above the water (the rest is clipped away entirely),
@@ -104,7 +124,8 @@ class ReflectionPass(Pass):
         w, h = self.size
         mirror = reflection_view_proj(cam, WATER_LEVEL)
         mirror_vp = mirror.T.ravel()
-        data = np.concatenate([mirror_vp, [WATER_LEVEL, 0.0, 1.0 / w, 1.0 / h], self._moon]).astype(np.float32)
+        data = np.concatenate([mirror_vp, [WATER_LEVEL, 0.0, 1.0 / w, 1.0 / h], self._moon,
+                               self._clouds]).astype(np.float32)
         ctx.write_buffer(self, "refl", data.tobytes())
         view = np.concatenate([mirror_vp, [0.0, 0.0, 0.0, WATER_LEVEL]]).astype(np.float32)
         ctx.write_buffer(self, "object_view", view.tobytes())
@@ -129,11 +150,6 @@ class ReflectionPass(Pass):
         rp.draw(3)
         rp.end()
         ctx.count(draws=1, triangles=1)   # the sky
-
-
-# the sky pass's settings the reflected sky follows, where the sky pass is not in the frame
-SKY_DEFAULTS = {"moon_size": 3.0, "sun_size": 1.0, "moon_glow": 0.04, "glow_inner": 4000.0, "glow_outer": 60.0,
-                "mie_g": atmosphere.MIE_G}
 
 
 def _lut_texture(ctx):

@@ -5,6 +5,7 @@
 #include "geometry.wgsl"
 #include "depth.wgsl"
 #include "atmosphere.wgsl"
+#include "high_cloud.wgsl"
 #include "terrain_albedo.wgsl"
 #include "water.wgsl"
 
@@ -12,6 +13,8 @@ struct Reflection {
     view_proj: mat4x4f,   // camera view-projection x mirror about z = level
     plane: vec4f,         // x: water level, zw: 1 / target size
     moon: vec4f,          // the sky pass's corona C, k inner, k outer, and its Mie g
+    clouds: array<vec4f, 3>,  // high_clouds: (height, tile, wind drift xy), (step, attenuation,
+                              // alpha_saturation, horizon_fade), (sun_mul, sky_mul, prefilter, on)
 }
 #bindings
 
@@ -58,10 +61,22 @@ fn fs_sky(@builtin(position) frag: vec4f) -> @location(0) vec4f {
     let v = normalize(view_vector(frag.xy * refl.plane.zw));
     // The reflected ray; rays that look up (never seen in flat water) keep the sky above them.
     let r = vec3f(v.xy, abs(v.z));
+    // the high cloud plane seen from the mirrored eye (uv and footprint before any branch)
+    let hc = refl.clouds;
+    let eye = vec3f(frame.cam_pos.xy, 2.0 * refl.plane.x - frame.cam_pos.z);
+    let uv = high_cloud_uv(eye, r, hc[0].x, hc[0].y, hc[0].zw);
+    let dx = dpdx(uv) * hc[2].z;
+    let dy = dpdy(uv) * hc[2].z;
     var c = sky_model(sky_table, lut_sampler, sky, r, refl.moon.w);
     // a reflection pixel's angular size: the far plane's width over its distance, per texel
     let px = length(frame.far_corners[1].xyz - frame.far_corners[0].xyz) * refl.plane.z / frame.cam.y;
     let lum = dot(c, vec3f(0.2126, 0.7152, 0.0722));
     c += sky_moon_simple(sky, r, refl.moon.x, refl.moon.y, refl.moon.z) + sky_stars(sky, r, px, lum);
+    if (hc[2].w > 0.5 && r.z > 1e-3) {
+        let k = high_cloud_trace(clouds, wrap_sampler, uv, dx, dy, sky.key_dir.xy, hc[1].x, 3, hc[1].y);
+        let color = mix(hc[2].y * sky.sky_high.rgb, hc[2].x * sky.key_high.rgb, k.y);
+        let a = pow(k.x, hc[1].z) * smoothstep(0.0, hc[1].w, r.z);
+        c = mix(c, color, a);
+    }
     return vec4f(c, 1.0);
 }

@@ -1,4 +1,5 @@
-"""Procedural cloud density textures (numpy), tileable by construction (spectral synthesis)."""
+"""Procedural cloud density textures (numpy), tileable by construction (spectral synthesis): the
+high cloud plane's (passes/high_clouds) and its reflection's (passes/reflection)."""
 
 from __future__ import annotations
 
@@ -32,3 +33,22 @@ def density_mips(d: np.ndarray) -> list[np.ndarray]:
         cur = cur.reshape(n, 2, n, 2).mean(axis=(1, 3))
         out.append(np.round(cur).astype(np.uint8))
     return out
+
+
+def mipped_texture(device, d: np.ndarray, texture=None):
+    """Upload a square uint8 density with its mip chain into an r8unorm texture (made here
+    unless given: one of DENSITY_SIZE with the full chain)."""
+    import wgpu
+
+    levels = density_mips(d)
+    if texture is None:
+        n = levels[0].shape[0]
+        texture = device.create_texture(label="cloud-density-mips", size=(n, n, 1), format="r8unorm",
+                                        mip_level_count=len(levels),
+                                        usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST)
+    for m, lv in enumerate(levels[:texture.mip_level_count]):
+        n = lv.shape[0]
+        device.queue.write_texture({"texture": texture, "mip_level": m, "origin": (0, 0, 0)},
+                                   np.ascontiguousarray(lv).tobytes(),
+                                   {"offset": 0, "bytes_per_row": n, "rows_per_image": n}, (n, n, 1))
+    return texture
