@@ -24,10 +24,10 @@ LAYER = {
     "passes": 3,
     "frame": 4,
     "api": 5,
-    "cli": 6, "viewer": 6, "report": 6, "sequence": 6, "bench": 6, "soak": 6,
+    "cli": 6, "viewer": 6, "report": 6, "sequence": 6, "bench": 6, "soak": 6, "gallery": 6,
     "__main__": 7, "": 7,                        # python -m atoll; the package's own __init__
 }
-BESIDE_CLI = {"viewer", "report", "sequence", "bench", "soak"}
+BESIDE_CLI = {"viewer", "report", "sequence", "bench", "soak", "gallery"}
 
 
 def module_name(path: Path) -> tuple[str, str]:
