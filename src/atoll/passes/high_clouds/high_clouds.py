@@ -12,8 +12,8 @@ height (so the clouds stay lit for a while after sunset on the ground).
 Choices (unconfirmed): CryEngine's step 0.004, attenuation 0.6 and saturation 2; sun_mul 5
 against the reference's sun factor 4 (the prefilter's averaging lowers the brightest texels; 5
 keeps sunlit cirrus near white at noon), sky_mul 1.5 as CE; 6 km up, one texture tile per 9 km.
-Prefilter: the density is also kept with its full box-filtered mip chain (`density_mips`, 256 to 1) and every tap of the trace is a
-trilinear textureSampleGrad with the plane's own uv derivatives per pixel, so far away, where a
+Prefilter: the density is also kept with its full box-filtered mip chain (`density_mips`, 256
+to 1) and every tap of the trace is a trilinear textureSampleGrad with the plane's own uv derivatives per pixel, so far away, where a
 pixel covers many texels, the clouds average into a thin haze (the chain's coarse levels)
 instead of sparkling; alpha still fades over the last `horizon_fade` of dir.z.
 """
