@@ -8,7 +8,6 @@ canopy, a "weapon" in front of the camera) and is compared with numpy from Terra
 
 from __future__ import annotations
 
-from importlib import import_module
 
 import numpy as np
 import pytest
@@ -24,8 +23,8 @@ from conftest import view_vectors
 
 W, H = 320, 180
 FAR = 8000.0
-SSAO = import_module("atoll.passes.ssao.ssao")
-TAO = import_module("atoll.passes.terrain_ao.terrain_ao")
+import atoll.passes.ssao.ssao as SSAO
+import atoll.passes.terrain_ao.terrain_ao as TAO
 BOX_HEIGHT = TAO.TerrainAoPass().defaults()["box_height"]
 
 

@@ -30,11 +30,7 @@ def _hdr(rng, h=H, w=W, red=True) -> np.ndarray:
 
 
 def _run(renderer, package, cls, inputs, settings=None, camera=None, **pass_kw):
-    try:
-        module = import_module(f"atoll.passes.{package}.{package}")
-    except ModuleNotFoundError:
-        module = import_module(f"atoll.passes.{package}.pass")
-    p = getattr(module, cls)(**pass_kw)
+    p = getattr(import_module(f"atoll.passes.{package}.{package}"), cls)(**pass_kw)
     return run_passes(renderer, [p], inputs, settings or Settings(), camera=camera)
 
 
@@ -269,7 +265,7 @@ def test_radial_blur_centre_still_blur_grows_outward(renderer):
 
 
 def test_wet_screen_fades_out(renderer):
-    faded = import_module("atoll.passes.wet_screen.wet_screen").faded
+    from atoll.passes.wet_screen.wet_screen import faded
 
     assert faded(1.0, 0.0, 4.0) == 1.0 and faded(1.0, 4.0, 4.0) == 0.0
     assert faded(1.0, 1.0, 4.0) > faded(1.0, 2.0, 4.0) > faded(1.0, 3.0, 4.0) > 0

@@ -110,9 +110,7 @@ def _bloom(renderer, hdr_rgb, exposure=1.0, **params):
 
 
 def test_blur_weights_sum_to_one():
-    from importlib import import_module
-
-    weights = import_module("atoll.passes.bloom.bloom").gaussian_weights
+    from atoll.passes.bloom.bloom import gaussian_weights as weights
     for sigma in (0.5, 1.0, 2.0, 3.7, 8.0, 20.0):
         w = weights(sigma).astype(np.float64)
         assert abs(w.sum() - 1) < 1e-6 and np.allclose(w, w[::-1]) and w.argmax() == len(w) // 2

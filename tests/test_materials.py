@@ -3,7 +3,6 @@ soft particles and the first-person weapon (issue 8)."""
 
 from __future__ import annotations
 
-from importlib import import_module
 
 import numpy as np
 import pytest
@@ -16,7 +15,7 @@ from atoll.scene import brdf
 from atoll.scene import textures as tx
 from atoll.scene.camera import Camera
 
-SoftParticlesPass = import_module("atoll.passes.particles.particles").SoftParticlesPass
+from atoll.passes.particles.particles import SoftParticlesPass
 
 # ---------------------------------------------------------------- BRDF: a compute shader read back
 

@@ -9,7 +9,6 @@ island's shadows from a ray march over its heightmap.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from importlib import import_module
 
 import numpy as np
 import pytest
@@ -29,8 +28,8 @@ from atoll.scene.terrain import VERTEX_DTYPE, Patch
 from conftest import view_vectors
 
 W, H = 320, 180
-SUN_PASS = import_module("atoll.passes.sun_shadows.sun_shadows")
-MASK_PASS = import_module("atoll.passes.shadow_mask.shadow_mask")
+import atoll.passes.sun_shadows.sun_shadows as SUN_PASS
+import atoll.passes.shadow_mask.shadow_mask as MASK_PASS
 SHADOW_PASSES = ("sun_shadows", "point_shadows", "terrain_vsm", "zprepass", "shadow_mask")
 
 

@@ -17,8 +17,7 @@ import pytest
 from PIL import Image
 
 from atoll.api import Settings, run_passes
-from atoll.graph import Tex
-from atoll.graph.compute import ComputePass
+from atoll.graph import Compute, Pass, Tex, Use, write
 from atoll.images import viewable
 from atoll.viewer.fly import FlyCamera
 from atoll.viewer.hotreload import ShaderWatcher
@@ -146,27 +145,26 @@ def test_fly_camera_follows_its_heading():
 
 SHADER = """#include "frame.wgsl"
 #include "value.wgsl"
-@group(0) @binding(1) var src: texture_2d<f32>;
-@group(0) @binding(2) var dst: texture_storage_2d<rgba16float, write>;
+#bindings
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3u) {
     if (any(id.xy >= textureDimensions(dst))) { return; }
-    _ = frame.cam;  // ComputePass binds the frame uniforms at 0: use them so the layout has them
+    _ = frame.cam;  // the pass binds the frame uniforms: a shader that binds them uses them
     textureStore(dst, id.xy, vec4f(textureLoad(src, id.xy, 0).r * SCALE, 0.0, 0.0, 1.0));
 }
 """
 
 
 def _crafted_pass(folder: Path, pass_name: str):
-    class Crafted(ComputePass):
+    class Crafted(Pass):
         name = pass_name
         purpose = "test pass for shader hot reload"
-        reads = ("linear_depth",)
-        creates = (Tex(f"{pass_name}_out", "rgba16float", storage=True),)
-        wgsl = f"{pass_name}.wgsl"
-        bindings = ("linear_depth", f"{pass_name}_out")
+        inputs = ("linear_depth",)
+        outputs = (Tex(f"{pass_name}_out", "rgba16float", storage=True),)
+        programs = {"main": Compute(f"{pass_name}.wgsl", ("frame", Use("linear_depth", "src"),
+                                                          write(f"{pass_name}_out", "dst")), grid=f"{pass_name}_out")}
 
-        def _file(self) -> str:
+        def source_file(self) -> str:
             return str(folder / "pass.py")
 
     return Crafted()

@@ -246,13 +246,9 @@ class FrameContext:
 
     def settings_buffer(self, p):
         """The pass's Settings uniform; rewritten only when the values change."""
-        return self.params_buffer(p.name)
-
-    def params_buffer(self, pass_name: str | None = None):
-        # (the name passes in the old form still call; settings_buffer is the declared form)
         from .settings import pack
 
-        name = pass_name or self.current
+        name = p.name
         key = (name, "settings")
         data = pack(self.inputs.params.get(name, {}))
         buf = self._buffers.get(key)

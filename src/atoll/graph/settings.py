@@ -21,12 +21,7 @@ MAX_MAGNITUDE = 1e6
 
 
 def settings_of(p) -> dict[str, Setting]:
-    declared = getattr(p, "settings", None)
-    if declared:
-        return dict(declared)
-    # passes still in the old form: a `params` dict of defaults with optional `limits`
-    limits = getattr(p, "limits", {}) or {}
-    return {k: Setting(v, range=limits.get(k)) for k, v in (getattr(p, "params", {}) or {}).items()}
+    return dict(getattr(p, "settings", {}) or {})
 
 
 def parse_assignment(text: str) -> tuple[str, str, float]:
