@@ -25,3 +25,17 @@ def test_bench_writes_json(tmp_path):
 def test_bench_rejects_bad_counts():
     r = subprocess.run([sys.executable, "-m", "atoll", "bench", "--frames", "0"], capture_output=True, text=True)
     assert r.returncode == 2 and r.stderr.startswith("atoll: error: --frames")
+
+
+def test_bench_throughput_reports_fps_and_python_ms(tmp_path):
+    out = tmp_path / "tp.json"
+    r = subprocess.run([sys.executable, "-m", "atoll", "bench", "--throughput", "--frames", "3", "--warmup", "1",
+                        "--width", "160", "--height", "90", "--json", str(out)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    data = json.loads(out.read_text())
+    assert data["frames"] == 3 and data["fps"] > 0
+    assert 0 < data["python_ms"]["min"] <= data["python_ms"]["median"] <= data["python_ms"]["max"]
+    # the main thread's CPU time cannot exceed the wall time of the frames it encoded
+    assert data["python_ms"]["median"] <= data["wall_ms"] * 1.05
+    assert "frames per second" in r.stdout

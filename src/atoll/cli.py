@@ -117,6 +117,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--json", default=None, metavar="PATH", help="also write the results as JSON")
     b.add_argument("--sync", action="store_true",
                    help="also time each pass alone, submitted and waited for (per-pass wall time)")
+    b.add_argument("--throughput", action="store_true",
+                   help="frames per second and Python ms a frame in a steady loop without readback")
     _add_frame_options(b)
     from .sequence import command as sequence_command
 
@@ -342,8 +344,12 @@ def cmd_bench(args) -> int:
     if not 1 <= args.frames <= 100000 or not 0 <= args.warmup <= 1000:
         raise UsageError("--frames must be 1..100000 and --warmup 0..1000")
     out = _writable_file(args.json, "--json", ".json") if args.json else None
-    result = bench.run(settings, frames=args.frames, warmup=args.warmup, adapter=args.adapter, sync=args.sync)
-    print(bench.table(result))
+    if args.throughput:
+        result = bench.throughput(settings, frames=args.frames, warmup=args.warmup, adapter=args.adapter)
+        print(bench.throughput_table(result))
+    else:
+        result = bench.run(settings, frames=args.frames, warmup=args.warmup, adapter=args.adapter, sync=args.sync)
+        print(bench.table(result))
     if out:
         bench.write_json(result, out)
     return 0

@@ -40,7 +40,8 @@ EXAMPLES = {
   atoll passes
   atoll passes | grep -A3 bloom""",
     "bench": """\
-  atoll bench --camera beach --width 1280 --height 720 --frames 10 --sync --json out/bench.json""",
+  atoll bench --camera beach --width 1280 --height 720 --frames 10 --sync --json out/bench.json
+  atoll bench --throughput --width 640 --height 360 --frames 30""",
     "sequence": """\
   atoll sequence --path examples/beach_path.toml --fps 24 --out out/beach --video out/beach.mp4
   atoll sequence --path examples/fly.toml --range 0:48 --out out/fly --ray --workers 2""",
@@ -51,7 +52,7 @@ USAGE = {
     "capture": "atoll capture --out DIR [--report] [--no-npy] [frame options]",
     "view": "atoll view [--scale S] [--frames N] [--screenshots DIR] [--stats JSON] [frame options]",
     "passes": "atoll passes",
-    "bench": "atoll bench [--frames N] [--warmup N] [--sync] [--json PATH] [frame options]",
+    "bench": "atoll bench [--frames N] [--warmup N] [--sync | --throughput] [--json PATH] [frame options]",
     "sequence": "atoll sequence --path FILE --out DIR [--range A:B] [--fps F] [--video MP4] [--ray [ADDRESS]] "
                 "[frame options]",
 }

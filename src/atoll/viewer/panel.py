@@ -255,12 +255,16 @@ class Panel:
             for h in ("pass", "GPU ms", "CPU ms", "draws", "triangles"):
                 imgui.table_setup_column(h)
             imgui.table_headers_row()
+            # frames without readback do not wait for their own timestamps: show the latest
+            # frame's that the timestamp ring has read (gpu/timing.py)
+            ring = v.renderer.ctx.last_gpu_ms
             for st in v.frame.stats:
+                gpu_ms = st.gpu_ms if st.gpu_ms is not None else ring.get(st.name) if st.enabled else None
                 imgui.table_next_row()
                 imgui.table_next_column()
                 (imgui.text if st.enabled else imgui.text_disabled)(st.name)
                 imgui.table_next_column()
-                imgui.text("-" if st.gpu_ms is None else f"{st.gpu_ms:.2f}")
+                imgui.text("-" if gpu_ms is None else f"{gpu_ms:.2f}")
                 imgui.table_next_column()
                 imgui.text(f"{st.cpu_ms:.2f}")
                 imgui.table_next_column()
@@ -269,7 +273,9 @@ class Panel:
                 imgui.text(f"{st.triangles:,}")
             imgui.end_table()
         tot = v.frame.totals()
-        gpu = "-" if tot["gpu_ms"] is None else f"{tot['gpu_ms']:.1f}"
+        ring_total = sum(v.renderer.ctx.last_gpu_ms.values()) if v.renderer.ctx.last_gpu_ms else None
+        total_gpu = tot["gpu_ms"] if tot["gpu_ms"] is not None else ring_total
+        gpu = "-" if total_gpu is None else f"{total_gpu:.1f}"
         imgui.text(f"frame: GPU {gpu} ms, CPU {tot['cpu_ms']:.1f} ms, "
                    f"{tot['draw_calls']} draws, {tot['triangles']:,} triangles")
         ft = np.asarray(v.times["frame"], np.float32)
