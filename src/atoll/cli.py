@@ -36,6 +36,13 @@ def _names(text: str) -> tuple[str, ...]:
     return tuple(n.strip() for n in text.split(",") if n.strip())
 
 
+def _shorthands() -> list:
+    """(pass, setting, Setting) for every pass setting with a command-line flag."""
+    from .frame.frame import build_passes
+
+    return [(p.name, k, st) for p in build_passes() for k, st in p.settings.items() if st.flag]
+
+
 def _add_frame_options(p: argparse.ArgumentParser) -> None:
     first = len(p._actions)
     p.add_argument("--scene", default=None, metavar="FILE.toml",
@@ -67,13 +74,9 @@ def _add_frame_options(p: argparse.ArgumentParser) -> None:
                     help="camera velocity in m/s over the frame time: motion blur from the movement")
     fx.add_argument("--camera-from", type=_triple, default=None, metavar="X,Y,Z",
                     help="last frame's eye position, looking at the same point (a pan): motion blur")
-    fx.add_argument("--dof", type=float, default=None, metavar="AMOUNT",
-                    help="depth of field 0..1 (default 0: off), auto-focus on the centre (dof.focus=METRES)")
-    fx.add_argument("--chroma-shift", type=float, default=None, metavar="PIXELS", help="chroma shift (default 0)")
-    fx.add_argument("--radial-blur", type=float, default=None, metavar="AMOUNT",
-                    help="stun radial blur 0..1 toward radial_blur.center_x/y (default 0)")
-    fx.add_argument("--wet-screen", type=float, default=None, metavar="AMOUNT",
-                    help="droplets after leaving the water 0..1, fading over wet_screen.since (default 0)")
+    for pass_name, key, st in _shorthands():   # settings that declare a flag (graph/declare.py Setting)
+        fx.add_argument(f"--{st.flag}", type=float, default=None, metavar=st.metavar,
+                        help=f"{st.doc} (--set {pass_name}.{key}; {st.describe()}, default {st.default:g})")
     fx.add_argument("--snow", type=float, default=0.0, metavar="AMOUNT", help="snow cover 0..10 (default 0)")
     fx.add_argument("--frozen-sea", action="store_true", help="the sea as ice (with --snow)")
     fx.add_argument("--hud", action="store_true", help="draw the HUD (compass, bars, ammo, a line of text)")
@@ -153,18 +156,21 @@ def _settings(args):
 
     if (args.eye is None) != (args.look_at is None):
         raise UsageError("--eye and --look-at go together")
-    from .graph.settings import parse_assignment, resolve
+    from .graph.settings import check, parse_assignment, resolve
 
     params: dict = {}
     for text in args.set:
         pass_name, key, value = parse_assignment(text)
         params.setdefault(pass_name, {})[key] = value
     # effect switches are shorthands for their pass's parameter (an explicit --set wins)
-    switches = (("dof", "dof", "amount"), ("chroma_shift", "chroma_shift", "amount"),
-                ("radial_blur", "radial_blur", "amount"), ("wet_screen", "wet_screen", "amount"))
-    for option, pass_name, key in switches:
-        if getattr(args, option, None) is not None:
-            params.setdefault(pass_name, {}).setdefault(key, getattr(args, option))
+    for pass_name, key, st in _shorthands():
+        value = getattr(args, st.flag.replace("-", "_"), None)
+        if value is not None:
+            try:
+                check(pass_name, key, st, value)
+            except UsageError:   # name the option the user typed, not the --set it stands for
+                raise UsageError(f"--{st.flag} {value:g}: must be within {st.describe()}") from None
+            params.setdefault(pass_name, {}).setdefault(key, value)
     for option in ("hud", "timings"):
         if getattr(args, option, False):
             params.setdefault("ui", {}).setdefault(option, 1)

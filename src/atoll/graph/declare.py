@@ -156,14 +156,17 @@ class Setting:
 
     The type is the default's (bool, int or float); `range` bounds it (values that set an
     allocation or a loop count must have one); `choices` lists the allowed values instead;
-    `presets` gives per-quality-preset values ({"low": 8}) over the default. In WGSL every
-    setting is an f32 field of `Settings`, in declaration order."""
+    `presets` gives per-quality-preset values ({"low": 8}) over the default; `flag` makes it a
+    command-line shorthand (`--dof 0.5` for `--set dof.amount=0.5`). In WGSL every setting is an
+    f32 field of `Settings`, in declaration order."""
 
     default: float | int | bool
     doc: str = ""
     range: tuple[float, float] | None = None
     choices: tuple | None = None
     presets: dict = field(default_factory=dict)
+    flag: str = ""                 # --FLAG VALUE on the command line
+    metavar: str = "AMOUNT"
 
     @property
     def type(self) -> type:

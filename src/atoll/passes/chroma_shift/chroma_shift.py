@@ -15,5 +15,6 @@ from ...graph.fullscreen import HdrFilterPass, hdr_filter
 class ChromaShiftPass(HdrFilterPass):
     name = "chroma_shift"
     purpose = "chromatic aberration: red scaled out, blue scaled in about the screen centre"
-    settings = {"amount": Setting(0.0, "fringe width in pixels at the output's width (0: off)", range=(-64, 64))}
+    settings = {"amount": Setting(0.0, "chroma shift: fringe width in pixels at the output's width (0: off)", range=(-64, 64),
+                                flag="chroma-shift", metavar="PIXELS")}
     programs = hdr_filter("chroma_shift.wgsl", "lin")

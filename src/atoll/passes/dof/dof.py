@@ -49,7 +49,8 @@ class DofPass(Pass):
         _half("dof_blurred", "the blurred scene (alpha: the near field spread past its edges)"),
     )
     settings = {
-        "amount": Setting(0.0, "0 off, 1 full blur where the factor reaches 1", range=(0, 10)),
+        "amount": Setting(0.0, "depth of field: 0 off, 1 full blur where the blur factor reaches 1; auto-focus on "
+                          "the centre unless dof.focus is set", range=(0, 10), flag="dof"),
         "focus": Setting(0.0, "focus distance in metres (0: auto-focus on the screen centre)", range=(0, 1e6)),
         "near_ratio": Setting(0.5, "fully blurred at focus (1 - near_ratio) in front", range=(0.001, 1000)),
         "far_ratio": Setting(3.0, "fully blurred at focus (1 + far_ratio) behind", range=(0.001, 1000)),

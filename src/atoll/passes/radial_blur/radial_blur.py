@@ -19,7 +19,8 @@ class RadialBlurPass(HdrFilterPass):
     name = "radial_blur"
     purpose = "stun: radial blur toward a screen point"
     settings = {
-        "amount": Setting(0.0, "blur strength (0: off, 1: strong)", range=(0, 16)),
+        "amount": Setting(0.0, "stun radial blur toward radial_blur.center_x/y (0: off, 1: strong)", range=(0, 16),
+                          flag="radial-blur"),
         "center_x": Setting(0.5, "the blur's centre, screen u", range=(-4, 4)),
         "center_y": Setting(0.5, "the blur's centre, screen v", range=(-4, 4)),
         "radius": Setting(0.5, "how fast the blur fades with distance from the centre", range=(0, 100)),

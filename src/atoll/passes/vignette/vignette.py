@@ -14,7 +14,7 @@ class VignettePass(HdrFilterPass):
     name = "vignette"
     purpose = "darkens the corners of the HDR image (an example pass; amount 0: off)"
     settings = {
-        "amount": Setting(0.0, "darkening at the corners (0: off, 1: black)", range=(0, 1)),
+        "amount": Setting(0.0, "darkening at the corners (0: off, 1: black)", range=(0, 1), flag="vignette"),
         "inner": Setting(0.5, "radius where the darkening starts (0 centre, 1 corner)", range=(0, 1)),
     }
     programs = hdr_filter("vignette.wgsl")

@@ -32,7 +32,8 @@ class WetScreenPass(HdrFilterPass):
     name = "wet_screen"
     purpose = "droplets on the lens after leaving the water: refraction + highlights, fading out"
     settings = {
-        "amount": Setting(0.0, "droplet strength (0: off unless a sequence leaves the water)", range=(0, 4)),
+        "amount": Setting(0.0, "droplets on the lens, fading over wet_screen.since (0: off unless a sequence "
+                          "leaves the water)", range=(0, 4), flag="wet-screen"),
         "since": Setting(0.0, "seconds since the camera left the water", range=(0, 1e6)),
         "duration": Setting(4.0, "seconds until the drops are gone", range=(0, 1e4)),
         "refraction": Setting(0.015, "how far a drop bends the image (uv)", range=(-1, 1)),
