@@ -13,7 +13,10 @@ import numpy as np
 import pytest
 
 from atoll.api import Settings, run_passes, write_capture
-from atoll.frame.frame import _pass
+from atoll.passes.ssao.ssao import SsaoPass
+from atoll.passes.ssao_blur.ssao_blur import SsaoBlurPass
+from atoll.passes.terrain_ao.terrain_ao import TerrainAoPass
+from atoll.passes.zprepass.zprepass import ZPrepass
 from atoll.draw.terrain import TerrainDrawable, sea_mesh, upload_mesh
 from atoll.scene import terrain_info as ti
 from atoll.scene.camera import Camera
@@ -45,7 +48,7 @@ def _planes_depth(kind: str) -> np.ndarray:
 
 
 def _ssao(renderer, depth, params=None, blur=True):
-    passes = [_pass("ssao", "SsaoPass")] + ([_pass("ssao_blur", "SsaoBlurPass")] if blur else [])
+    passes = [SsaoPass()] + ([SsaoBlurPass()] if blur else [])
     g = run_passes(renderer, passes, {"linear_depth": (depth, "r32float")},
                    Settings(params={"ssao": params or {}}), camera=_camera())
     raw = g.capture("ssao_raw")[..., 0] / 255.0
@@ -164,7 +167,7 @@ def test_raw_ssao_matches_numpy(renderer, filtered):
 def test_raw_target_carries_the_centre_depth_for_the_blur(renderer):
     depth = _planes_depth("concave")
     depth[:20] = 1.0
-    g = run_passes(renderer, [_pass("ssao", "SsaoPass")], {"linear_depth": (depth, "r32float")}, camera=_camera())
+    g = run_passes(renderer, [SsaoPass()], {"linear_depth": (depth, "r32float")}, camera=_camera())
     _, stored = unpack_raw(g.capture("ssao_raw"))
     assert np.abs(stored - depth).max() <= 0.6 / 16777215 + 1e-7 * depth.max()
 
@@ -226,7 +229,7 @@ def test_blur_matches_numpy_and_never_leaks_across_a_depth_edge(renderer):
     depth[H // 2:, W // 2:] *= 1.0 + 0.02 * np.arange(H - H // 2)[:, None]   # a grazing plane's rows
     depth[:10] = 1.0
     raw = pack_raw(ao, depth)
-    g = run_passes(renderer, [_pass("ssao_blur", "SsaoBlurPass")], {"ssao_raw": (raw, "rgba8unorm")})
+    g = run_passes(renderer, [SsaoBlurPass()], {"ssao_raw": (raw, "rgba8unorm")})
     out = g.capture("ao").astype(np.float64) / 255
     assert np.abs(out[..., 0] - blur_numpy(raw)).max() <= 1 / 255 + 1e-3
     assert (out[..., 1:] == 1.0).all(), "G, B, A start open (1)"
@@ -274,7 +277,7 @@ def _terrain_ao(renderer, scene, terrain_mesh, extra, camera, params=None, size=
     """Feed an open AO target, then the real z-prepass (terrain + `extra` mesh) and Terrain AO."""
     mesh = upload_mesh(renderer.gpu.device, *extra, "test-extra")
     ones = np.full((size[1], size[0], 4), 255, np.uint8)
-    g = run_passes(renderer, [_pass("zprepass", "ZPrepass"), _pass("terrain_ao", "TerrainAoPass")],
+    g = run_passes(renderer, [ZPrepass(), TerrainAoPass()],
                    {"ao": (ones, "rgba8unorm")}, Settings(params={"terrain_ao": params or {}}),
                    camera=camera, scene=scene, terrain=TerrainDrawable(terrain_mesh, mesh))
     return g

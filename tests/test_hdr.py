@@ -12,7 +12,10 @@ import wgpu
 
 from atoll.api import Settings, run_passes
 from atoll.errors import UsageError
-from atoll.frame.frame import _pass
+from atoll.passes.bloom.bloom import BloomPass
+from atoll.passes.luminance.luminance import LuminancePass
+from atoll.passes.sun_shafts.sun_shafts import SunShaftsPass
+from atoll.passes.tonemap.tonemap import TonemapPass
 from atoll.gpu.wgsl import compile_wgsl
 from atoll.scene.camera import Camera
 from atoll.scene.scene import build_scene
@@ -105,7 +108,7 @@ def _adapted(h: int, w: int, exposure: float = 1.0) -> tuple[np.ndarray, str]:
 def _bloom(renderer, hdr_rgb, exposure=1.0, **params):
     h, w = hdr_rgb.shape[:2]
     s = Settings(params={"bloom": params} if params else {})
-    return run_passes(renderer, [_pass("bloom", "BloomPass")],
+    return run_passes(renderer, [BloomPass()],
                       {"hdr_color": (_rgba(hdr_rgb), "rgba16float"), "adapted_luminance": _adapted(h, w, exposure)}, s)
 
 
@@ -178,7 +181,7 @@ def test_a_moving_highlight_does_not_flicker(renderer):
 
 def _lum_graph(renderer, hdr_rgb, dt=None, **params):
     s = Settings(dt=dt, params={"luminance": params} if params else {})
-    return run_passes(renderer, [_pass("luminance", "LuminancePass")], {"hdr_color": (_rgba(hdr_rgb), "rgba16float")}, s)
+    return run_passes(renderer, [LuminancePass()], {"hdr_color": (_rgba(hdr_rgb), "rgba16float")}, s)
 
 
 def _gray(h, w, y):
@@ -248,7 +251,7 @@ def test_frame_average_matches_numpy_of_captured_hdr(render):
 def _resolve_chain(renderer, hdr_rgb, exposure=1.0):
     """luminance + tonemap on a crafted scene (no bloom): the automatic exposure end to end."""
     h, w = hdr_rgb.shape[:2]
-    return run_passes(renderer, [_pass("luminance", "LuminancePass"), _pass("tonemap", "TonemapPass")],
+    return run_passes(renderer, [LuminancePass(), TonemapPass()],
                       {"hdr_color": (_rgba(hdr_rgb), "rgba16float"), "bloom": (np.zeros((h, w, 4)), "rgba16float")},
                       Settings(exposure=exposure))
 
@@ -299,7 +302,7 @@ def _sun_camera(toward_sun: bool = True) -> Camera:
 def _shafts(renderer, depth, hdr_rgb=None, camera=None, disable=(), **params):
     hdr_rgb = np.full((SH, SW, 3), 0.3) if hdr_rgb is None else hdr_rgb
     s = Settings(params={"sun_shafts": params} if params else {})
-    return run_passes(renderer, [_pass("tonemap", "TonemapPass"), _pass("sun_shafts", "SunShaftsPass")], {
+    return run_passes(renderer, [TonemapPass(), SunShaftsPass()], {
         "hdr_color": (_rgba(hdr_rgb), "rgba16float"), "bloom": (np.zeros((SH, SW, 4)), "rgba16float"),
         "adapted_luminance": _adapted(SH, SW), "linear_depth": (depth.astype(np.float32), "r32float")},
         s, camera=camera or _sun_camera(), disable=disable)

@@ -8,7 +8,10 @@ import numpy as np
 import pytest
 
 from atoll.api import Settings, run_passes
-from atoll.frame.frame import _pass
+from atoll.passes.fog.fog import FogPass
+from atoll.passes.high_clouds.high_clouds import HighCloudsPass
+from atoll.passes.low_clouds.low_clouds import LowCloudsPass
+from atoll.passes.sky.sky import SkyPass
 from atoll.scene import atmosphere as A
 from atoll.scene.sun import Sun
 from conftest import view_vectors
@@ -34,7 +37,7 @@ def test_phase_functions_are_normalised(g):
 
 def _sky(renderer, time, eye=(0.0, 0.0, 2.0), look=(1000.0, 0.0, 2.0), **params):
     s = Settings(time=time, eye=eye, look_at=look, params={"sky": params} if params else {})
-    g = run_passes(renderer, [_pass("sky", "SkyPass")],
+    g = run_passes(renderer, [SkyPass()],
                    {"linear_depth": (SKY_ONLY, "r32float")}, s)
     cam = g.ctx.inputs.camera
     return g.capture("hdr_color")[..., :3].astype(np.float64), cam, g
@@ -103,7 +106,7 @@ def test_moon_shows_only_inside_its_disc(renderer):
 
 
 def _run_high(renderer, rho: int, time="12:00"):
-    hc = _pass("high_clouds", "HighCloudsPass")
+    hc = HighCloudsPass()
     size = 256
     hc.density = np.full((size, size), rho, np.uint8)
     s = Settings(time=time, eye=(0.0, 0.0, 2.0), look_at=(0.0, 1000.0, 900.0))
@@ -142,7 +145,7 @@ def _fog(renderer, depth, eye, look, **params):
     s = Settings(time="12:00", eye=eye, look_at=look, params={"fog": params})
     hdr = np.ones(depth.shape[:2] + (4,), np.float16)
     lut = np.zeros(depth.shape[:2] + (4,), np.float16)   # black fog colour: out = visibility
-    g = run_passes(renderer, [_pass("fog", "FogPass")],
+    g = run_passes(renderer, [FogPass()],
                    {"linear_depth": (depth, "r32float"), "hdr_color": (hdr, "rgba16float"),
                     "sky_lut": (lut, "rgba16float")}, s)
     return g.capture("hdr_color")[..., 0].astype(np.float64), g.capture("fog_visibility")[..., 0], g.ctx.inputs.camera
@@ -223,7 +226,7 @@ def test_impostors_fade_into_geometry(renderer):
     base = np.zeros((H, W, 4), np.float16)
 
     def run(depth_m):
-        g = run_passes(renderer, [_pass("low_clouds", "LowCloudsPass")],
+        g = run_passes(renderer, [LowCloudsPass()],
                        {"linear_depth": (np.full((H, W, 1), depth_m / 8000.0, np.float32), "r32float"),
                         "hdr_color": (base, "rgba16float")}, s)
         return g.capture("hdr_color")[..., :3].astype(np.float64).sum()

@@ -11,7 +11,7 @@ import pytest
 import wgpu
 
 from atoll.api import Settings, run_passes
-from atoll.frame.frame import _pass
+from atoll.passes.reflection.reflection import ReflectionPass
 from atoll.draw.terrain import TerrainDrawable, upload_mesh
 from atoll.gpu.wgsl import compile_wgsl
 from atoll.scene.camera import Camera
@@ -146,7 +146,7 @@ def test_reflection_shows_mirror_images_and_nothing_below_the_plane(renderer):
     base = build_scene(1, Settings().sun())
     scene = replace(base, terrain=_stub_terrain(len(idx)))
     camera = Camera(eye=(4.0, -25.0, 10.0), target=(4.0, 0.0, -3.0), aspect=2.0)
-    graph = run_passes(renderer, [_pass("reflection", "ReflectionPass")], {}, camera=camera, scene=scene,
+    graph = run_passes(renderer, [ReflectionPass()], {}, camera=camera, scene=scene,
                        terrain=gpu, size=(240, 120))
     depth = graph.capture("reflection_depth")[..., 0]
     color = graph.capture("reflection").astype(np.float64)
