@@ -244,11 +244,11 @@ def test_sigterm_during_a_sequence_keeps_whole_frames_only(tmp_path, capsys):
     rc, err = signal_when(lambda: (out / "frame_00000.png").exists(), signal.SIGTERM,
                           ["sequence", "--path", str(PATH), "--fps", "4", "--frames", "0:8", "--chunk", "4",
                            "--warmup", "0", *LIGHT, "--out", str(out)], capsys)
-    assert rc == 128 + signal.SIGTERM
+    frames = sorted(out.glob("frame_*.png"))
+    assert rc == 128 + signal.SIGTERM, (rc, err, len(frames))
     assert one_error_line(err) == "atoll: error: interrupted (SIGTERM)"
     assert temporaries(tmp_path) == []
-    frames = sorted(out.glob("frame_*.png"))
-    assert 1 <= len(frames) < 8
+    assert 1 <= len(frames) < 8, len(frames)
     for f in frames:   # every frame left is whole (a resume keeps them)
         with Image.open(f) as im:
             im.load()
