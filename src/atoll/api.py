@@ -30,6 +30,7 @@ from .gpu.objects import ObjectsGpu
 from .graph import FrameContext, FrameGraph, PassStats
 from .graph.params import resolve as resolve_params
 from .images import viewable, write_png
+from .io_safety import check_interrupt
 from .scene.clutter import MAX_CLUTTER, scatter
 from .scene.scene import Scene, build_scene
 from .scene.scene_file import load as load_scene_file
@@ -176,7 +177,9 @@ def _locked(method):
     @functools.wraps(method)
     def run(self, *a, **kw):
         with self._lock:
-            return method(self, *a, **kw)
+            out = method(self, *a, **kw)
+        check_interrupt()   # a SIGINT/SIGTERM that came while wgpu ran (io_safety) ends the command here
+        return out
     return run
 
 
@@ -192,6 +195,7 @@ class Renderer:
         self.adapter_choice = adapter
         self._lock = threading.RLock()
         self._start(gpu or create_gpu(adapter))
+        check_interrupt()
 
     def _start(self, gpu: Gpu) -> None:
         """Everything that lives on a device: the context, its caches, the graph and scene uploads."""

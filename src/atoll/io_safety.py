@@ -20,6 +20,7 @@ import re
 import shutil
 import signal
 import stat
+import sys
 import tempfile
 import threading
 from contextlib import contextmanager
@@ -146,11 +147,13 @@ def atomic_output(path: str | Path):
     """Yield a temporary path beside `path`; when the block ends without an error it is renamed
     into place, else removed: a crash or a signal never leaves a partial output."""
     path = Path(path)
+    check_interrupt()
     clean_stale(path.parent, path.name)
     fd, tmp = tempfile.mkstemp(prefix=_prefix(path.name), suffix=".tmp", dir=path.parent)
     try:
         os.close(fd)
         yield Path(tmp)
+        check_interrupt()
         _readable(tmp, 0o666)
         os.replace(tmp, path)
     except BaseException:
@@ -192,6 +195,7 @@ def atomic_dir(out: str | Path):
         tmp = Path(tempfile.mkdtemp(prefix=_prefix(out.name), suffix=".tmp", dir=out))
     try:
         yield tmp
+        check_interrupt()
         _readable(str(tmp), 0o777)
         try:
             if out.is_symlink() or tmp.parent == out:   # a link to a folder: filled, not replaced
@@ -224,6 +228,28 @@ class Interrupted(KeyboardInterrupt):
 
 
 _SIGNALS = tuple(getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, n))
+_pending: list[int] = []   # a signal that came while wgpu's code ran: raised at the next check_interrupt()
+
+
+def _in_wgpu(frame) -> bool:
+    """Whether the interrupted code is wgpu's (maybe a cffi callback, which would swallow the
+    exception: print it and return, the run going on as if nothing had happened)."""
+    import wgpu
+
+    root = os.path.dirname(wgpu.__file__)
+    while frame is not None:
+        if frame.f_code.co_filename.startswith(root):
+            return True
+        frame = frame.f_back
+    return False
+
+
+def check_interrupt() -> None:
+    """Raise the signal that came while wgpu's code ran (Renderer methods and every atomic
+    write call this: a frame interrupted on the GPU side ends there)."""
+    if _pending:
+        signum = _pending.pop()
+        raise KeyboardInterrupt() if signum == signal.SIGINT else Interrupted(signum)
 
 
 @contextmanager
@@ -234,9 +260,12 @@ def signals_as_errors():
         yield
         return
 
-    def handler(signum, _frame):
+    def handler(signum, frame):
         for s in _SIGNALS:
             signal.signal(s, signal.SIG_IGN)
+        if "wgpu" in sys.modules and _in_wgpu(frame):
+            _pending[:] = [signum]
+            return
         raise KeyboardInterrupt() if signum == signal.SIGINT else Interrupted(signum)
 
     old = {s: signal.getsignal(s) for s in _SIGNALS}
@@ -244,7 +273,9 @@ def signals_as_errors():
         signal.signal(s, handler)
     try:
         yield
+        check_interrupt()   # one that came in the last wgpu call: the command did not finish cleanly
     finally:
+        _pending.clear()
         for s, h in old.items():
             signal.signal(s, h if h is not None else signal.SIG_DFL)
 
