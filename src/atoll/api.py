@@ -32,6 +32,7 @@ from .graph import FrameContext, FrameGraph, PassStats
 from .graph.context import FrameInputs
 from .graph.settings import resolve as resolve_params
 from .images import viewable, write_png
+from .io_safety import check_interrupt
 from .progress import notify
 from .scene.clutter import MAX_CLUTTER, scatter
 from .scene.scene import Scene, build_scene
@@ -289,7 +290,9 @@ def _locked(method):
     @functools.wraps(method)
     def run(self, *a, **kw):
         with self._lock:
-            return method(self, *a, **kw)
+            out = method(self, *a, **kw)
+        check_interrupt()   # a SIGINT/SIGTERM that came while wgpu ran (io_safety) ends the command here
+        return out
     return run
 
 
@@ -321,6 +324,7 @@ class Renderer:
             notify(self, "opening the GPU device")
         self._lock = threading.RLock()
         self._start(gpu or create_gpu(adapter))
+        check_interrupt()
 
     def _start(self, gpu: Gpu) -> None:
         """Everything that lives on a device: the context, its caches, the graph and scene uploads."""
