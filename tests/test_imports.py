@@ -18,13 +18,16 @@ SRC = Path(__file__).resolve().parent.parent / "src" / "atoll"
 
 # top-level module or package of atoll -> its layer (higher imports lower)
 LAYER = {
-    "errors": 0, "images": 0, "memory": 0,       # leaves: no atoll imports of their own
+    "errors": 0, "memory": 0,                    # leaves: no atoll imports of their own
+    "images": 1,                                 # PNG writing (atomic, through io_safety)
+    "notes": 0, "progress": 0,                   # `atoll: note:` warnings; the first frame's status line
+    "io_safety": 0.5,                            # bounded reads, atomic writes, signals (uses errors)
     "gpu": 1, "scene": 1,                        # the device layer; the scene's CPU data
     "graph": 2, "draw": 2,                       # the frame graph; the scene's drawables
     "passes": 3,
     "frame": 4,
     "api": 5,
-    "cli": 6, "viewer": 6, "report": 6, "sequence": 6, "bench": 6, "soak": 6,
+    "cli": 6, "cli_help": 5.5, "viewer": 6, "report": 6, "sequence": 6, "bench": 6, "soak": 6,
     "__main__": 7, "": 7,                        # python -m atoll; the package's own __init__
 }
 BESIDE_CLI = {"viewer", "report", "sequence", "bench", "soak"}

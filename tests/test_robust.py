@@ -201,14 +201,12 @@ def test_viewer_recovers_from_a_lost_device(xdisplay, tmp_path):
 def test_frame_texture_estimate_matches_what_allocate_creates(renderer):
     """The budget check before allocating sums the graph's textures: within a few per cent of
     wgpu-py's own accounting of the textures allocate() then creates (formats' padding aside)."""
-    from atoll.frame import presets
     from atoll.memory import gpu_counts
 
     r = Renderer(gpu=renderer.gpu)
     r.render(Settings(width=64, height=36))
-    res = presets.get(r.ctx.inputs.preset.name).resources
-    before_est, before = r.graph.texture_bytes(r.ctx, 64, 36, res), gpu_counts()["Texture"]["resource_mem"]
+    before_est, before = r.graph.texture_bytes(r.ctx, 64, 36), gpu_counts()["Texture"]["resource_mem"]
     r.render(Settings(width=240, height=136))
     grown = gpu_counts()["Texture"]["resource_mem"] - before
-    estimated = r.graph.texture_bytes(r.ctx, 240, 136, res) - before_est
+    estimated = r.graph.texture_bytes(r.ctx, 240, 136) - before_est
     assert grown > 0 and abs(estimated - grown) < 0.05 * grown

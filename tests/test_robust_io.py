@@ -453,7 +453,7 @@ def test_bench_to_a_full_stdout_is_one_error_line(renderer, monkeypatch, capsys)
     """`atoll bench >/dev/full`: the table's write fails after the frames (in-process, 16x16)."""
     from atoll import bench
 
-    monkeypatch.setattr(bench, "Renderer", lambda adapter=None: Renderer(gpu=renderer.gpu))
+    monkeypatch.setattr(bench, "Renderer", lambda adapter=None, **kw: Renderer(gpu=renderer.gpu, **kw))
     with open("/dev/full", "w") as full:
         monkeypatch.setattr(sys, "stdout", full)
         rc = cli.main(["bench", "--frames", "1", "--warmup", "0", "--width", "16", "--height", "16"])

@@ -185,7 +185,7 @@ def test_hot_reload_picks_up_changes_and_survives_a_broken_shader(renderer, tmp_
                        {"linear_depth": (depth, "r32float")}, Settings())
     assert graph.capture("hot_out")[..., 0] == pytest.approx(0.5)
     assert graph.capture("cold_out")[..., 0] == pytest.approx(1.0)
-    cold_cache = {k: v for k, v in graph.ctx._pipelines.items() if graph.ctx._owners[k] == "cold"}
+    cold_cache = {k: v for k, v in graph.ctx.cache._items.items() if graph.ctx.cache._owners[k] == "cold"}
     assert cold_cache
 
     watcher = ShaderWatcher(lambda: graph, interval=0.0)
@@ -208,7 +208,7 @@ def test_hot_reload_picks_up_changes_and_survives_a_broken_shader(renderer, tmp_
     assert graph.capture("hot_out")[..., 0] == pytest.approx(1.5)
     # the other pass's cached pipeline and shader were neither dropped nor rebuilt
     for k, v in cold_cache.items():
-        assert graph.ctx._pipelines[k] is v
+        assert graph.ctx.cache._items[k] is v
     assert graph.capture("cold_out")[..., 0] == pytest.approx(1.0)
 
 

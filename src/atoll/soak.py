@@ -16,14 +16,15 @@ from .api import Renderer, Settings
 from .memory import MemorySample, sample
 
 EFFECTS = {"dof": {"amount": 0.6}, "chroma_shift": {"amount": 1.5}, "radial_blur": {"amount": 0.2},
-           "wet_screen": {"amount": 0.5, "auto": 0.0, "since": 0.0, "duration": 1e6}, "ui": {"hud": 1, "timings": 1}}
+           "wet_screen": {"amount": 0.5, "auto": 0.0, "since": 0.0, "duration": 1e6}, "ui": {"hud": 1, "timings": 1},
+           "vignette": {"amount": 0.3}}
 
 
 def frame_settings(i: int, width: int, height: int, fps: float = 30.0) -> Settings:
     """Frame i of the soak: a circle around the island at 60..100 m looking toward
     the sun (so the sun shafts run), the sun from 15:00 on by a minute every 4 frames (wrapping at
     17:30), seconds advancing by dt, the camera's velocity given (motion blur), every
-    off-by-default effect on (depth of field, chroma shift, radial blur, wet screen, snow, HUD,
+    off-by-default effect on (depth of field, chroma shift, radial blur, wet screen, vignette, snow, HUD,
     weapon): every pass does its work in every frame (idle_passes() says which did not)."""
     a = i * 0.01
     eye = np.array([300.0 * math.cos(a), 300.0 * math.sin(a), 80.0 + 20.0 * math.sin(a * 3)])
@@ -44,14 +45,9 @@ def idle_passes(r: Renderer) -> list[str]:
     """The passes that did no work in the renderer's last frame (disabled, or skipped by their
     own condition: the sun shafts with the sun off screen, motion blur with a still camera, an
     effect at amount 0)."""
+    # a declared pass says itself whether it works this frame (graph/pass_base.py Pass.active)
     out = [s.name for s in r.last.stats if not s.enabled]
-    for p in r.graph.passes:
-        info = getattr(p, "info", None) or {}
-        if (p.name == "sun_shafts" and info.get("skipped", True)) or \
-                (p.name == "motion_blur" and info.get("previous_eye") is None) or \
-                (p.name == "wet_screen" and not getattr(p, "effective", 0) > 0) or \
-                (p.name in ("dof", "chroma_shift", "radial_blur") and not r.ctx.params[p.name].get("amount", 0) > 0):
-            out.append(p.name)
+    out += [p.name for p in r.graph.passes if p.name not in out and not p.active(r.ctx)]
     return out
 
 

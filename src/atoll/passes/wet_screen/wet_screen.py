@@ -35,7 +35,7 @@ class WetScreenPass(HdrFilterPass):
         "amount": Setting(0.0, "droplets on the lens, fading over wet_screen.since (0: off unless a sequence "
                           "leaves the water)", range=(0, 4), flag="wet-screen"),
         "since": Setting(0.0, "seconds since the camera left the water", range=(0, 1e6)),
-        "duration": Setting(4.0, "seconds until the drops are gone", range=(0, 1e4)),
+        "duration": Setting(4.0, "seconds until the drops are gone", range=(0, 1e6)),
         "refraction": Setting(0.015, "how far a drop bends the image (uv)", range=(-1, 1)),
         "speed": Setting(0.06, "how fast the sliding drops run down (uv per second)", range=(-100, 100)),
         "auto": Setting(1.0, "strength of the drops a sequence starts by itself on leaving the water", range=(0, 4)),
