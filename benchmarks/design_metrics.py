@@ -50,9 +50,12 @@ from atoll.frame import presets
 r = Renderer()
 r.render(Settings(width=1280, height=720, camera="beach"))
 g = r.graph
-preset = presets.get(r.ctx.inputs.preset.name if hasattr(r.ctx, "inputs") else r.ctx.preset.name)
-mem = g.texture_bytes(r.ctx, 1280, 720, preset.resources)
-n = len(r.ctx.textures)
+if hasattr(r.ctx, "inputs"):   # this tree: presets are settings; pooled textures counted once
+    mem = g.texture_bytes(r.ctx, 1280, 720)
+    n = len({id(t) for t in r.ctx.textures.values()})
+else:                          # before the declared passes
+    mem = g.texture_bytes(r.ctx, 1280, 720, presets.get(r.ctx.preset.name).resources)
+    n = len(r.ctx.textures)
 s = Settings(width=640, height=360, camera="beach")
 r.render(s)
 times = []
