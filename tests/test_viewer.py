@@ -323,3 +323,36 @@ def test_a_click_lands_on_the_widget_as_drawn(renderer):
     canvas.draw()        # the click handled, the panel takes its new lines
     assert v.panel.items[name][1] > y1, "the switches did move down afterwards"
     canvas.close()
+
+
+def test_panel_pass_settings_reach_the_frame(renderer):
+    """The panel's pass settings are the passes' declared settings: a change goes into the next
+    frame's values (the vignette darkens the corners), the settings section draws for every pass
+    that has settings, and an out-of-range value is refused like any --set."""
+    from rendercanvas.offscreen import RenderCanvas
+
+    from atoll.errors import UsageError
+    from atoll.viewer.app import Viewer
+
+    canvas = RenderCanvas(size=(160, 90))
+    v = Viewer(canvas, Settings(width=160, height=90, camera="beach"), renderer=renderer)
+    v.show_panel = False
+    plain = np.asarray(canvas.draw())[..., :3].astype(int)
+    v.set_param("vignette", "amount", 1.0)
+    dark = np.asarray(canvas.draw())[..., :3].astype(int)
+    assert renderer.ctx.inputs.params["vignette"]["amount"] == 1.0
+    assert dark[:4, :4].mean() < 0.5 * plain[:4, :4].mean() and np.abs(dark[45, 80] - plain[45, 80]).max() <= 2
+    v.show_panel = True
+    v.panel.settings_open = True
+    drawn = []
+    real = v.panel._settings
+    v.panel._settings = lambda: (drawn.append(v.panel.settings_pass), real())[1]
+    canvas.set_logical_size(640, 360)               # room for the panel (a tiny window folds it)
+    v.scale = 0.25                                  # but render small
+    for name in ("ssao", "sun_shadows", "vignette"):   # a choice, an int range, a float range
+        v.panel.settings_pass = name
+        canvas.draw()                               # its widgets draw without error
+    assert {"ssao", "sun_shadows", "vignette"} <= set(drawn)
+    with pytest.raises(UsageError, match="vignette.amount"):
+        renderer.render(v.settings(160, 90).__class__(**{**v.settings(160, 90).__dict__,
+                                                          "params": {"vignette": {"amount": 3.0}}}))

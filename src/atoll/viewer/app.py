@@ -52,6 +52,7 @@ class Viewer:
         self.screenshot_dir = Path(screenshot_dir)
         self.max_frames = max_frames
         self.disabled: set[str] = set(self.base.disable)
+        self.params: dict[str, dict] = {}   # pass settings changed in the panel
         self.hour = parse_time(self.base.time)
         # the preset that runs: the given one, else the adapter's default (the combo shows it)
         from ..frame import presets as _presets
@@ -134,7 +135,14 @@ class Viewer:
                   look_at=self.cam.look_at(), time=_hhmm(self.hour), disable=tuple(sorted(self.disabled)))
         if self.quality is not None and hasattr(self.base, "quality"):
             kw["quality"] = self.quality
+        if self.params:   # the panel's pass settings over the command line's --set values
+            kw["params"] = {k: {**self.base.params.get(k, {}), **self.params.get(k, {})}
+                            for k in {*self.base.params, *self.params}}
         return replace(self.base, **kw)
+
+    def set_param(self, pass_name: str, key: str, value) -> None:
+        """A pass setting changed in the panel (checked by the next frame like any --set)."""
+        self.params.setdefault(pass_name, {})[key] = value
 
     def use_preset(self, name: str) -> None:
         from ..scene.scene import build_scene

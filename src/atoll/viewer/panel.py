@@ -51,6 +51,8 @@ def _wrapped(text: str, color=None) -> None:
 
 
 class Panel:
+    settings_open = False   # the "Pass settings" section starts folded (tests open it)
+
     def __init__(self, viewer):
         self.v = viewer
         self.imgui = ImguiRenderer(viewer.device, viewer.canvas, render_target_format=viewer.format)
@@ -136,6 +138,8 @@ class Panel:
             self._frame()
         if imgui.collapsing_header("Effects", imgui.TreeNodeFlags_.default_open):
             self._effects()
+        if imgui.collapsing_header("Pass settings", imgui.TreeNodeFlags_.default_open if self.settings_open else 0):
+            self._settings()
         if imgui.collapsing_header("Inspector", imgui.TreeNodeFlags_.default_open):
             self._inspector()
         imgui.pop_item_width()
@@ -165,7 +169,7 @@ class Panel:
             v.cam.speed = speed
         if self.qualities:
             # what runs: the preset the last frame was rendered with (the renderer's), else the choice
-            running = getattr(getattr(v.renderer.ctx, "preset", None), "name", None) or v.quality
+            running = getattr(v.renderer.ctx.inputs.preset, "name", None) or v.quality
             cur = self.qualities.index(running) if running in self.qualities else 0
             self.shown_quality = self.qualities[cur]
             changed, i = imgui.combo("quality", cur, self.qualities)
@@ -202,6 +206,39 @@ class Panel:
             if imgui.is_item_hovered() and p.purpose:
                 imgui.set_tooltip(p.purpose + (" (required)" if p.required else ""))
         imgui.end_table()
+
+    def _settings(self) -> None:
+        """The chosen pass's typed settings (graph/declare.py Setting), as widgets within their
+        declared range or choices; a change goes into the next frame's --set values."""
+        v = self.v
+        graph = v.renderer.graph
+        if graph is None:
+            return
+        names = [p.name for p in graph.passes if p.settings]
+        cur = names.index(self.settings_pass) if getattr(self, "settings_pass", None) in names else 0
+        changed, cur = imgui.combo("pass", cur, names)
+        self.settings_pass = names[cur]
+        p = next(q for q in graph.passes if q.name == self.settings_pass)
+        values = v.renderer.ctx.inputs.params.get(p.name, {})
+        for key, st in p.settings.items():
+            value = values.get(key, st.default)
+            if st.choices is not None:
+                labels = [f"{c:g}" for c in st.choices]
+                i = next((k for k, c in enumerate(st.choices) if float(c) == float(value)), 0)
+                changed, i = imgui.combo(key, i, labels)
+                new = st.choices[i]
+            elif st.type is bool:
+                changed, new = imgui.checkbox(key, bool(value))
+            elif st.type is int and st.range:
+                changed, new = imgui.slider_int(key, int(value), int(st.range[0]), int(st.range[1]))
+            elif st.range:
+                changed, new = imgui.slider_float(key, float(value), float(st.range[0]), float(st.range[1]))
+            else:
+                changed, new = imgui.input_float(key, float(value))
+            if imgui.is_item_hovered() and st.doc:
+                imgui.set_tooltip(st.doc)
+            if changed:
+                v.set_param(p.name, key, new)
 
     def _inspector(self) -> None:
         v = self.v
