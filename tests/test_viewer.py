@@ -17,8 +17,7 @@ import pytest
 from PIL import Image
 
 from atoll.api import Settings, run_passes
-from atoll.graph import Tex
-from atoll.graph.compute import ComputePass
+from atoll.graph import Compute, Pass, Tex, Use, write
 from atoll.images import viewable
 from atoll.viewer.fly import FlyCamera
 from atoll.viewer.hotreload import ShaderWatcher
@@ -146,27 +145,26 @@ def test_fly_camera_follows_its_heading():
 
 SHADER = """#include "frame.wgsl"
 #include "value.wgsl"
-@group(0) @binding(1) var src: texture_2d<f32>;
-@group(0) @binding(2) var dst: texture_storage_2d<rgba16float, write>;
+#bindings
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3u) {
     if (any(id.xy >= textureDimensions(dst))) { return; }
-    _ = frame.cam;  // ComputePass binds the frame uniforms at 0: use them so the layout has them
+    _ = frame.cam;  // the pass binds the frame uniforms: a shader that binds them uses them
     textureStore(dst, id.xy, vec4f(textureLoad(src, id.xy, 0).r * SCALE, 0.0, 0.0, 1.0));
 }
 """
 
 
 def _crafted_pass(folder: Path, pass_name: str):
-    class Crafted(ComputePass):
+    class Crafted(Pass):
         name = pass_name
         purpose = "test pass for shader hot reload"
-        reads = ("linear_depth",)
-        creates = (Tex(f"{pass_name}_out", "rgba16float", storage=True),)
-        wgsl = f"{pass_name}.wgsl"
-        bindings = ("linear_depth", f"{pass_name}_out")
+        inputs = ("linear_depth",)
+        outputs = (Tex(f"{pass_name}_out", "rgba16float", storage=True),)
+        programs = {"main": Compute(f"{pass_name}.wgsl", ("frame", Use("linear_depth", "src"),
+                                                          write(f"{pass_name}_out", "dst")), grid=f"{pass_name}_out")}
 
-        def _file(self) -> str:
+        def source_file(self) -> str:
             return str(folder / "pass.py")
 
     return Crafted()
@@ -187,7 +185,7 @@ def test_hot_reload_picks_up_changes_and_survives_a_broken_shader(renderer, tmp_
                        {"linear_depth": (depth, "r32float")}, Settings())
     assert graph.capture("hot_out")[..., 0] == pytest.approx(0.5)
     assert graph.capture("cold_out")[..., 0] == pytest.approx(1.0)
-    cold_cache = {k: v for k, v in graph.ctx._pipelines.items() if graph.ctx._owners[k] == "cold"}
+    cold_cache = {k: v for k, v in graph.ctx.cache._items.items() if graph.ctx.cache._owners[k] == "cold"}
     assert cold_cache
 
     watcher = ShaderWatcher(lambda: graph, interval=0.0)
@@ -210,7 +208,7 @@ def test_hot_reload_picks_up_changes_and_survives_a_broken_shader(renderer, tmp_
     assert graph.capture("hot_out")[..., 0] == pytest.approx(1.5)
     # the other pass's cached pipeline and shader were neither dropped nor rebuilt
     for k, v in cold_cache.items():
-        assert graph.ctx._pipelines[k] is v
+        assert graph.ctx.cache._items[k] is v
     assert graph.capture("cold_out")[..., 0] == pytest.approx(1.0)
 
 
@@ -325,3 +323,36 @@ def test_a_click_lands_on_the_widget_as_drawn(renderer):
     canvas.draw()        # the click handled, the panel takes its new lines
     assert v.panel.items[name][1] > y1, "the switches did move down afterwards"
     canvas.close()
+
+
+def test_panel_pass_settings_reach_the_frame(renderer):
+    """The panel's pass settings are the passes' declared settings: a change goes into the next
+    frame's values (the vignette darkens the corners), the settings section draws for every pass
+    that has settings, and an out-of-range value is refused like any --set."""
+    from rendercanvas.offscreen import RenderCanvas
+
+    from atoll.errors import UsageError
+    from atoll.viewer.app import Viewer
+
+    canvas = RenderCanvas(size=(160, 90))
+    v = Viewer(canvas, Settings(width=160, height=90, camera="beach"), renderer=renderer)
+    v.show_panel = False
+    plain = np.asarray(canvas.draw())[..., :3].astype(int)
+    v.set_param("vignette", "amount", 1.0)
+    dark = np.asarray(canvas.draw())[..., :3].astype(int)
+    assert renderer.ctx.inputs.params["vignette"]["amount"] == 1.0
+    assert dark[:4, :4].mean() < 0.5 * plain[:4, :4].mean() and np.abs(dark[45, 80] - plain[45, 80]).max() <= 2
+    v.show_panel = True
+    v.panel.settings_open = True
+    drawn = []
+    real = v.panel._settings
+    v.panel._settings = lambda: (drawn.append(v.panel.settings_pass), real())[1]
+    canvas.set_logical_size(640, 360)               # room for the panel (a tiny window folds it)
+    v.scale = 0.25                                  # but render small
+    for name in ("ssao", "sun_shadows", "vignette"):   # a choice, an int range, a float range
+        v.panel.settings_pass = name
+        canvas.draw()                               # its widgets draw without error
+    assert {"ssao", "sun_shadows", "vignette"} <= set(drawn)
+    with pytest.raises(UsageError, match="vignette.amount"):
+        renderer.render(v.settings(160, 90).__class__(**{**v.settings(160, 90).__dict__,
+                                                          "params": {"vignette": {"amount": 3.0}}}))

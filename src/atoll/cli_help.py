@@ -43,7 +43,8 @@ EXAMPLES = {
   atoll passes
   atoll passes | grep -A3 bloom""",
     "bench": """\
-  atoll bench --camera beach --width 1280 --height 720 --frames 10 --sync --json out/bench.json""",
+  atoll bench --camera beach --width 1280 --height 720 --frames 10 --sync --json out/bench.json
+  atoll bench --throughput --width 640 --height 360 --frames 30""",
     "gallery": """\
   atoll gallery --out out/gallery
   atoll gallery --out out/gallery --width 240 --height 135 --jpeg docs/gallery.jpg""",
@@ -57,7 +58,7 @@ USAGE = {
     "capture": "atoll capture --out DIR [--report] [--no-npy] [frame options]",
     "view": "atoll view [--scale S] [--frames N] [--screenshots DIR] [--stats JSON] [frame options]",
     "passes": "atoll passes",
-    "bench": "atoll bench [--frames N] [--warmup N] [--sync] [--json PATH] [frame options]",
+    "bench": "atoll bench [--frames N] [--warmup N] [--sync | --throughput] [--json PATH] [frame options]",
     "gallery": "atoll gallery --out DIR [--width W] [--height H] [--jpeg PATH]",
     "sequence": "atoll sequence --path FILE --out DIR [--range A:B] [--fps F] [--video MP4] [--ray [ADDRESS]] "
                 "[frame options]",

@@ -51,6 +51,8 @@ def _wrapped(text: str, color=None) -> None:
 
 
 class Panel:
+    settings_open = False   # the "Pass settings" section starts folded (tests open it)
+
     def __init__(self, viewer):
         self.v = viewer
         self.imgui = ImguiRenderer(viewer.device, viewer.canvas, render_target_format=viewer.format)
@@ -136,6 +138,8 @@ class Panel:
             self._frame()
         if imgui.collapsing_header("Effects", imgui.TreeNodeFlags_.default_open):
             self._effects()
+        if imgui.collapsing_header("Pass settings", imgui.TreeNodeFlags_.default_open if self.settings_open else 0):
+            self._settings()
         if imgui.collapsing_header("Inspector", imgui.TreeNodeFlags_.default_open):
             self._inspector()
         imgui.pop_item_width()
@@ -165,7 +169,7 @@ class Panel:
             v.cam.speed = speed
         if self.qualities:
             # what runs: the preset the last frame was rendered with (the renderer's), else the choice
-            running = getattr(getattr(v.renderer.ctx, "preset", None), "name", None) or v.quality
+            running = getattr(v.renderer.ctx.inputs.preset, "name", None) or v.quality
             cur = self.qualities.index(running) if running in self.qualities else 0
             self.shown_quality = self.qualities[cur]
             changed, i = imgui.combo("quality", cur, self.qualities)
@@ -202,6 +206,39 @@ class Panel:
             if imgui.is_item_hovered() and p.purpose:
                 imgui.set_tooltip(p.purpose + (" (required)" if p.required else ""))
         imgui.end_table()
+
+    def _settings(self) -> None:
+        """The chosen pass's typed settings (graph/declare.py Setting), as widgets within their
+        declared range or choices; a change goes into the next frame's --set values."""
+        v = self.v
+        graph = v.renderer.graph
+        if graph is None:
+            return
+        names = [p.name for p in graph.passes if p.settings]
+        cur = names.index(self.settings_pass) if getattr(self, "settings_pass", None) in names else 0
+        changed, cur = imgui.combo("pass", cur, names)
+        self.settings_pass = names[cur]
+        p = next(q for q in graph.passes if q.name == self.settings_pass)
+        values = v.renderer.ctx.inputs.params.get(p.name, {})
+        for key, st in p.settings.items():
+            value = values.get(key, st.default)
+            if st.choices is not None:
+                labels = [f"{c:g}" for c in st.choices]
+                i = next((k for k, c in enumerate(st.choices) if float(c) == float(value)), 0)
+                changed, i = imgui.combo(key, i, labels)
+                new = st.choices[i]
+            elif st.type is bool:
+                changed, new = imgui.checkbox(key, bool(value))
+            elif st.type is int and st.range:
+                changed, new = imgui.slider_int(key, int(value), int(st.range[0]), int(st.range[1]))
+            elif st.range:
+                changed, new = imgui.slider_float(key, float(value), float(st.range[0]), float(st.range[1]))
+            else:
+                changed, new = imgui.input_float(key, float(value))
+            if imgui.is_item_hovered() and st.doc:
+                imgui.set_tooltip(st.doc)
+            if changed:
+                v.set_param(p.name, key, new)
 
     def _inspector(self) -> None:
         v = self.v
@@ -255,12 +292,16 @@ class Panel:
             for h in ("pass", "GPU ms", "CPU ms", "draws", "triangles"):
                 imgui.table_setup_column(h)
             imgui.table_headers_row()
+            # frames without readback do not wait for their own timestamps: show the latest
+            # frame's that the timestamp ring has read (gpu/timing.py)
+            ring = v.renderer.ctx.last_gpu_ms
             for st in v.frame.stats:
+                gpu_ms = st.gpu_ms if st.gpu_ms is not None else ring.get(st.name) if st.enabled else None
                 imgui.table_next_row()
                 imgui.table_next_column()
                 (imgui.text if st.enabled else imgui.text_disabled)(st.name)
                 imgui.table_next_column()
-                imgui.text("-" if st.gpu_ms is None else f"{st.gpu_ms:.2f}")
+                imgui.text("-" if gpu_ms is None else f"{gpu_ms:.2f}")
                 imgui.table_next_column()
                 imgui.text(f"{st.cpu_ms:.2f}")
                 imgui.table_next_column()
@@ -269,7 +310,9 @@ class Panel:
                 imgui.text(f"{st.triangles:,}")
             imgui.end_table()
         tot = v.frame.totals()
-        gpu = "-" if tot["gpu_ms"] is None else f"{tot['gpu_ms']:.1f}"
+        ring_total = sum(v.renderer.ctx.last_gpu_ms.values()) if v.renderer.ctx.last_gpu_ms else None
+        total_gpu = tot["gpu_ms"] if tot["gpu_ms"] is not None else ring_total
+        gpu = "-" if total_gpu is None else f"{total_gpu:.1f}"
         imgui.text(f"frame: GPU {gpu} ms, CPU {tot['cpu_ms']:.1f} ms, "
                    f"{tot['draw_calls']} draws, {tot['triangles']:,} triangles")
         ft = np.asarray(v.times["frame"], np.float32)
