@@ -82,3 +82,23 @@ def test_high_clouds_appear_in_the_reflection(renderer):
     # white cirrus over the blue sky: brighter and less blue where the mirror holds clouds
     assert with_clouds.mean() > bare.mean() * 1.05
     assert (with_clouds[..., 2] / with_clouds[..., 0]).mean() < (bare[..., 2] / bare[..., 0]).mean()
+
+
+def test_clouds_occlude_stars(renderer):
+    # the sky pass's stars under a uniform cloud of opacity 0.6 (alpha 0.36): a star shows
+    # e^(-6 x 0.6) = 3 % of itself through it, not the 64 % that alpha alone lets through
+    import numpy as np
+
+    from atoll.api import run_passes
+    from atoll.passes.high_clouds.high_clouds import HighCloudsPass
+    from atoll.passes.sky.sky import SkyPass
+
+    sky_only = np.ones((180, 320, 1), np.float32)
+    s = Settings(**SMALL, time="23:00", eye=(0.0, 0.0, 2.0), look_at=(0.0, 1000.0, 900.0))
+    spikes = []
+    for rho in (0, 153):
+        hc = HighCloudsPass(np.full((256, 256), rho, np.uint8))
+        g = run_passes(renderer, [SkyPass(), hc], {"linear_depth": (sky_only, "r32float")}, s)
+        lum = g.capture("hdr_color")[..., :3].astype(float) @ np.array([0.2126, 0.7152, 0.0722])
+        spikes.append(np.percentile(lum - np.median(lum), 99.9))
+    assert spikes[1] < 0.1 * spikes[0], spikes

@@ -16,13 +16,19 @@ Prefilter: the density is also kept with its full box-filtered mip chain (`densi
 to 1) and every tap of the trace is a trilinear textureSampleGrad with the plane's own uv derivatives per pixel, so far away, where a
 pixel covers many texels, the clouds average into a thin haze (the chain's coarse levels)
 instead of sparkling; alpha still fades over the last `horizon_fade` of dir.z.
+
+Clouds occlude the stars: the sky pass drew them under the plane, and the clouds' alpha
+(opacity^2) lets thin cloud show them. Where the sky pass is in the frame, this pass recomputes
+the very stars it drew (shaders/atmosphere.wgsl sky_stars, with the sky's luminance from the same
+LUT) and takes away what a cover of 1 - e^(-star_cover opacity) hides beyond the alpha, so a
+star behind a cloud of opacity T shows e^(-star_cover T) of itself.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ...graph import Buffer, Fullscreen, Image, Pass, Sampler, Setting, Tex, Use
+from ...graph import Buffer, Fullscreen, Image, Input, Pass, Sampler, Setting, Tex, Use
 from ...scene import atmosphere
 from ...scene.clouds import cirrus_density, mipped_texture
 
@@ -35,7 +41,7 @@ OVER_KEEP_ALPHA = {"color": {"src_factor": "one", "dst_factor": "one-minus-src-a
 class HighCloudsPass(Pass):
     name = "high_clouds"
     purpose = "high cloud plane: density texture traced 8 steps toward the sun, over the sky"
-    inputs = ("linear_depth",)
+    inputs = ("linear_depth", Input("sky_lut", optional=True, format="rgba16float"))   # the sky's, for its stars
     modifies = ("hdr_color",)
     outputs = (Tex("cloud_density", "r8unorm", fixed=(DENSITY_SIZE, DENSITY_SIZE), display="unit",
                    about="high cloud density (procedural, tileable)"),)
@@ -51,14 +57,19 @@ class HighCloudsPass(Pass):
         "wind_y": Setting(4.0, "wind, metres per second (y)", range=(-1000, 1000)),
         "prefilter": Setting(3.5, "the trace's texture footprint, in pixels (the mip chain's filter width)",
                              range=(0.25, 16)),
+        "star_cover": Setting(6.0, "how much cloud opacity hides the stars: they show e^(-cover T)",
+                              range=(0, 100)),
         "horizon_fade": Setting(0.12, "dir.z over which alpha fades in above the horizon", range=(0, 1)),
     }
-    buffers = (Buffer("sky", "SkyState", size=atmosphere.SKY_STATE_BYTES),)   # this frame's lights
+    buffers = (Buffer("sky", "SkyState", size=atmosphere.SKY_STATE_BYTES),   # this frame's lights
+               Buffer("stars", "SkyStars", size=16))   # the sky pass's star brightness (0: none) and mie_g
     # the density with its mip chain (written in update, from the same array as cloud_density)
     images = (Image("density_mips", texture=lambda p, ctx: mipped_texture(ctx.device, cirrus_density(DENSITY_SIZE))),)
-    samplers = (Sampler("wrap_sampler", address=("repeat", "repeat"), mipmap="linear"),)
+    samplers = (Sampler("wrap_sampler", address=("repeat", "repeat"), mipmap="linear"),
+                Sampler("lut_sampler", address=("repeat", "clamp-to-edge")))
     programs = {"plane": Fullscreen("high_clouds.wgsl", ("frame", "linear_depth", Use("density_mips", "density_tex"),
-                                                         "wrap_sampler", "sky", "settings"),
+                                                         "wrap_sampler", "sky", "settings", "sky_lut",
+                                                         "lut_sampler", "stars"),
                                     targets=(("hdr_color", OVER_KEEP_ALPHA),))}
 
     def __init__(self, density: np.ndarray | None = None):
@@ -74,4 +85,8 @@ class HighCloudsPass(Pass):
             mipped_texture(ctx.device, d, mipped)
             self._uploaded = (tex, mipped, id(self.density))
         ctx.write_buffer(self, "sky", atmosphere.pack_sky_state(atmosphere.state_for(ctx.inputs.scene.sun)))
+        sky = ctx.inputs.params.get("sky")
+        drawn = sky is not None and ctx.inputs.settings is not None and "sky" not in ctx.inputs.settings.disable
+        stars = [sky["stars"], sky["mie_g"], 0.0, 0.0] if drawn else [0.0, 0.0, 0.0, 0.0]
+        ctx.write_buffer(self, "stars", np.array(stars, np.float32).tobytes())
 

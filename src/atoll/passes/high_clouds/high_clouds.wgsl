@@ -4,15 +4,11 @@
 #include "atmosphere.wgsl"
 #include "high_cloud.wgsl"
 
-#bindings
-
-// CryEngine's DistanceClouds shading: opacity T(uv), 8 taps toward the light, c = 2^-(A sum),
-// colour = lerp(sky_mul sky, sun_mul sun, c), alpha = opacity^saturation.
-fn cloud(uv: vec2f, dx: vec2f, dy: vec2f, to_light: vec2f) -> vec4f {
-    let k = high_cloud_trace(density_tex, wrap_sampler, uv, dx, dy, to_light, settings.step, 8, settings.attenuation);
-    let color = mix(settings.sky_mul * sky.sky_high.rgb, settings.sun_mul * sky.key_high.rgb, k.y);
-    return vec4f(color, pow(k.x, settings.alpha_saturation));
+struct SkyStars {
+    brightness: f32,   // the sky pass's `stars` setting (0: it drew none)
+    mie_g: f32,        // and its Mie g (the sky's luminance the stars faded by)
 }
+#bindings
 
 @fragment
 fn fs_main(in: FullscreenOut) -> @location(0) vec4f {
@@ -25,8 +21,21 @@ fn fs_main(in: FullscreenOut) -> @location(0) vec4f {
     let dx = dpdx(uv) * settings.prefilter;
     let dy = dpdy(uv) * settings.prefilter;
     if (!is_sky(d) || dir.z <= 1e-3) { return vec4f(0.0); }
-    // The plane's tangent space is the world's x, y: the light's direction projects onto it.
-    let k = cloud(uv, dx, dy, sky.key_dir.xy);
-    let a = k.a * smoothstep(0.0, settings.horizon_fade, dir.z);
-    return vec4f(k.rgb * a, a);
+    // CryEngine's DistanceClouds shading: opacity T(uv), 8 taps toward the light, c = 2^-(A sum),
+    // colour = lerp(sky_mul sky, sun_mul sun, c), alpha = opacity^saturation. The plane's
+    // tangent space is the world's x, y: the light's direction projects onto it.
+    let k = high_cloud_trace(density_tex, wrap_sampler, uv, dx, dy, sky.key_dir.xy, settings.step, 8,
+                             settings.attenuation);
+    let color = mix(settings.sky_mul * sky.sky_high.rgb, settings.sun_mul * sky.key_high.rgb, k.y);
+    let fade = smoothstep(0.0, settings.horizon_fade, dir.z);
+    let a = pow(k.x, settings.alpha_saturation) * fade;
+    var out = vec4f(color * a, a);
+    if (stars.brightness > 0.0) {
+        // the stars the sky pass drew here (same function, same inputs), hidden beyond the alpha
+        let px = length(frame.far_corners[1].xyz - frame.far_corners[0].xyz) / (frame.cam.y * frame.screen.x);
+        let lum = dot(sky_model(sky_lut, lut_sampler, sky, dir, stars.mie_g), vec3f(0.2126, 0.7152, 0.0722));
+        let cover = (1.0 - exp(-settings.star_cover * k.x)) * fade;
+        out = vec4f(out.rgb - sky_stars(sky, dir, px, lum) * stars.brightness * max(cover - a, 0.0), a);
+    }
+    return out;
 }
