@@ -31,11 +31,14 @@ fn fs_main(in: FullscreenOut) -> @location(0) vec4f {
     let a = pow(k.x, settings.alpha_saturation) * fade;
     var out = vec4f(color * a, a);
     if (stars.brightness > 0.0) {
-        // the stars the sky pass drew here (same function, same inputs), hidden beyond the alpha
-        let px = length(frame.far_corners[1].xyz - frame.far_corners[0].xyz) / (frame.cam.y * frame.screen.x);
-        let lum = dot(sky_model(sky_lut, lut_sampler, sky, dir, stars.mie_g), vec3f(0.2126, 0.7152, 0.0722));
+        // the stars the sky pass drew here (same function, same inputs: its pixel's direction
+        // computed as it does), hidden beyond the alpha
+        let size = vec2u(frame.screen.xy);
+        let sdir = normalize(view_vector(pixel_uv(vec2u(in.position.xy), size)));
+        let px = length(frame.far_corners[1].xyz - frame.far_corners[0].xyz) / (frame.cam.y * f32(size.x));
+        let lum = dot(sky_model(sky_lut, lut_sampler, sky, sdir, stars.mie_g), vec3f(0.2126, 0.7152, 0.0722));
         let cover = (1.0 - exp(-settings.star_cover * k.x)) * fade;
-        out = vec4f(out.rgb - sky_stars(sky, dir, px, lum) * stars.brightness * max(cover - a, 0.0), a);
+        out = vec4f(out.rgb - sky_stars(sky, sdir, px, lum) * stars.brightness * max(cover - a, 0.0), a);
     }
     return out;
 }
