@@ -173,7 +173,14 @@ PCF_DISC = np.array([(0.2500, 0.0000), (-0.3193, 0.2925), (0.0489, -0.5569), (0.
                      (-0.7385, -0.1306), (0.6996, -0.4450), (-0.2340, 0.8705), (-0.4463, -0.8593)])
 
 
-def numpy_sun_pcf(g, cam, p, pixels, params):
+def slope_normal_bias(n, sun, texel, params):
+    """numpy of shaders/shadow_sampling.wgsl slope_normal_bias: (offset of P, depth bias in metres)."""
+    c = np.clip(np.dot(n, np.asarray(sun, np.float64) / np.linalg.norm(sun)), 0.05, 1.0)
+    s = np.sqrt(1.0 - c * c)
+    return n * params["normal_offset"] * texel * s, params["slope_bias"] * texel * min(s / c, 8.0)
+
+
+def numpy_sun_pcf(g, cam, p, pixels, params, sun):
     """The sun's shadow term straight from the captured cascade maps and table, in numpy: the
     smallest cascade, the rotated 8-tap disc of 2x2 bilinear comparisons, the same biases.
     Returns (value, unblended) per pixel; blended seam pixels are left to the other tests."""
@@ -190,11 +197,12 @@ def numpy_sun_pcf(g, cam, p, pixels, params):
     unblended = np.zeros(len(p), bool)
     for k in range(table.shape[0]):
         texel, depth_range = table[k, 4, 1], table[k, 4, 2]
-        q = p + n * params["normal_offset"] * texel
+        offset, slope = slope_normal_bias(n, sun, texel, params)
+        q = p + offset
         c = np.concatenate([q, np.ones((len(q), 1))], 1) @ table[k, :4]   # rows: columns -> c = M q
         e = np.maximum(np.abs(c[:, 0]), np.abs(c[:, 1]))
         here = ~done & (e <= 1 - margin) & (c[:, 2] >= 0) & (c[:, 2] <= 1)
-        ref = c[:, 2] - (params["receiver_bias"] * texel + params["sun_bias_per_m"] * dist) / depth_range
+        ref = c[:, 2] - (params["receiver_bias"] * texel + slope + params["sun_bias_per_m"] * dist) / depth_range
         uv = np.stack([0.5 + 0.5 * c[:, 0], 0.5 - 0.5 * c[:, 1]], -1)
         taps = np.zeros((len(PCF_DISC), len(p)))
         for i, t in enumerate(PCF_DISC):
@@ -226,7 +234,8 @@ def test_mask_equals_the_shadow_term_computed_in_numpy(renderer, plate_scene):
     inner[1:-1, 1:-1] &= plane[:-2, 1:-1] & plane[2:, 1:-1] & plane[1:-1, :-2] & plane[1:-1, 2:]
     inner[[0, -1], :] = inner[:, [0, -1]] = False
     yy, xx = np.nonzero(inner)
-    want, unblended = numpy_sun_pcf(g, cam, p[yy, xx], np.stack([xx, yy], -1), MASK_PASS.ShadowMaskPass().defaults())
+    want, unblended = numpy_sun_pcf(g, cam, p[yy, xx], np.stack([xx, yy], -1), MASK_PASS.ShadowMaskPass().defaults(),
+                                     scene.sun.direction())
     got = mask[yy, xx]
     penumbra = unblended & (want > 0.02) & (want < 0.98)
     assert penumbra.sum() > 40, "the sample should include the filtered shadow edge"
@@ -249,14 +258,14 @@ def bar_run(renderer):
     return scene, cam, g
 
 
-def expected_cascades(g, points, normal_offset, pcf_radius, res):
+def expected_cascades(g, points, params, sun, res):
     """numpy: the smallest cascade whose box (less the kernel margin) holds each point."""
     table = g.capture("sun_cascades").astype(np.float64)        # (5, 8, 4)
     out = np.full(points.shape[:-1], -1)
-    margin = 2.0 * (pcf_radius + 1.5) / res
+    margin = 2.0 * (params["pcf_radius"] + 1.5) / res
     for k in range(table.shape[0] - 1, -1, -1):
         m = table[k, :4].T                                       # columns -> matrix
-        q = points + np.array([0.0, 0.0, 1.0]) * normal_offset * table[k, 4, 1]
+        q = points + slope_normal_bias(np.array([0.0, 0.0, 1.0]), sun, table[k, 4, 1], params)[0]
         c = np.einsum("ij,...j->...i", m, np.concatenate([q, np.ones(q.shape[:-1] + (1,))], -1))
         inside = (np.maximum(np.abs(c[..., 0]), np.abs(c[..., 1])) <= 1 - margin) & (c[..., 2] >= 0) & (c[..., 2] <= 1)
         out = np.where(inside, k, out)
@@ -271,7 +280,7 @@ def test_each_pixel_uses_the_smallest_cascade_and_none_is_missing(bar_run):
     plane = (np.abs(p[..., 2]) < 0.01) & (d < 1.0)
     used = np.round(mask[..., 3] / 255 * 8).astype(int) - 1
     params = MASK_PASS.ShadowMaskPass().defaults()
-    want = expected_cascades(g, p, params["normal_offset"], params["pcf_radius"], RESOLUTION)
+    want = expected_cascades(g, p, params, scene.sun.direction(), RESOLUTION)
     assert set(np.unique(used[plane])) >= {0, 1, 2, 3, 4}, "the view should cross every cascade"
     agree = (used == want)[plane].mean()
     assert agree > 0.999, f"cascade choice differs from the smallest containing box on {1 - agree:.2%}"

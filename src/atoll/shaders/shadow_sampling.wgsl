@@ -21,6 +21,18 @@ fn rotate_tap(i: i32, rot: vec2f) -> vec2f {
     return vec2f(t.x * rot.x - t.y * rot.y, t.x * rot.y + t.y * rot.x);
 }
 
+// A receiver's bias against acne for a directional light, per cascade (texel_m: the cascade's
+// metres per texel): the lookup point moves along the geometric normal by `normal_texels` texels
+// scaled by sin(theta), theta the angle between the normal and the light (0 where the surface faces
+// the light, a texel's reach where it grazes it), and the compared depth moves toward the light by
+// `slope_texels` texels times tan(theta), clamped at 8 (a texel's footprint on the slope spans
+// tan(theta) texels of depth). Returns (offset to add to P, depth bias in metres).
+fn slope_normal_bias(n: vec3f, l: vec3f, texel_m: f32, normal_texels: f32, slope_texels: f32) -> vec4f {
+    let c = clamp(dot(n, l), 0.05, 1.0);
+    let s = sqrt(1.0 - c * c);
+    return vec4f(n * (normal_texels * texel_m * s), slope_texels * texel_m * min(s / c, 8.0));
+}
+
 fn clip_to_uv(c: vec2f) -> vec2f {
     return vec2f(0.5 + 0.5 * c.x, 0.5 - 0.5 * c.y);
 }

@@ -2,9 +2,10 @@
 
 The report: shadows go into a separate screen buffer so the main shaders need not sample shadow
 maps; CryEngine 2 kept one light per channel. Per pixel: the world position from linear depth
-(P = camera + view_vector * d), optionally the geometric normal from the neighbouring depths
-(`normal_offset` > 0 moves P along it against acne; off by default: with back faces in the
-cascades the island shows no acne without it, measured against a heightfield ray march), then
+(P = camera + view_vector * d), the geometric normal from the neighbouring depths (against acne
+at the terminator: P moves along it by `normal_offset` texels times sin(N, L), and the compared
+depth by `slope_bias` texels times tan(N, L), per cascade: shaders/shadow_sampling.wgsl
+slope_normal_bias), then
   R: the sun: the smallest cascade whose box contains P (margin for the kernel); across the outer
      `blend` of the box the next cascade (after the last: lit) takes over for a share of pixels
      growing from 0 to 1, picked by a per-pixel threshold (a dithered blend: one lookup per
@@ -43,8 +44,10 @@ class ShadowMaskPass(Pass):
     settings = {
         "pcf_radius": Setting(1.5, "PCF disc radius in texels", range=(0, 64)),
         "receiver_bias": Setting(0.5, "sun: bias in texels of depth", range=(-64, 64)),
-        "normal_offset": Setting(0.0, "texels along the receiver's depth-buffer normal (0: off, saves 4 loads)",
-                                 range=(0, 64)),
+        "normal_offset": Setting(1.0, "texels along the receiver's depth-buffer normal, times sin(N, L) "
+                                 "(with slope_bias 0: off, saves 4 loads)", range=(0, 64)),
+        "slope_bias": Setting(0.5, "sun: texels of depth times tan(N, L), clamped at 8 (slope-scaled receiver bias)",
+                              range=(0, 64)),
         "blend": Setting(0.15, "fraction of a cascade box fading into the next", range=(0, 1)),
         "point_bias_m": Setting(0.04, "lamps: bias in metres of distance", range=(-10, 10)),
         "vsm_bias_m": Setting(0.5, "terrain VSM: bias in metres", range=(-100, 100)),

@@ -29,7 +29,8 @@ fn table_matrix(base: i32, which: u32) -> mat4x4f {
 fn cascade_clip(k: i32, p: vec3f, n: vec3f) -> vec4f {
     let info = sun_table[k * SUN_ROW + 4];
     let res = f32(textureDimensions(sun_maps).x);
-    let c = table_matrix(k * SUN_ROW, 0u) * vec4f(p + n * (settings.normal_offset * info.y), 1.0);
+    let b = slope_normal_bias(n, frame.sun_dir.xyz, info.y, settings.normal_offset, settings.slope_bias);
+    let c = table_matrix(k * SUN_ROW, 0u) * vec4f(p + b.xyz, 1.0);
     let margin = 2.0 * (settings.pcf_radius + 1.5) / res;
     var edge = max(abs(c.x), abs(c.y)) / (1.0 - margin);
     if (info.x < 0.5 || c.z < 0.0 || c.z > 1.0) { edge = 2.0; }
@@ -71,7 +72,8 @@ fn sun_cascades(p: vec3f, n: vec3f, rot: vec2f, pixel: vec2u, which: ptr<functio
     let k = max(pick, 0);
     let info = sun_table[k * SUN_ROW + 4];
     let res = f32(textureDimensions(sun_maps).x);
-    let bias_m = settings.receiver_bias * info.y + settings.sun_bias_per_m * distance(p, frame.cam_pos.xyz);
+    let bias_m = settings.receiver_bias * info.y + slope_normal_bias(n, frame.sun_dir.xyz, info.y, 0.0,
+        settings.slope_bias).w + settings.sun_bias_per_m * distance(p, frame.cam_pos.xyz);
     // Far cascades cover few pixels per texel: half the taps there.
     let taps = select(0, select(8, 4, f32(k) >= settings.far_cascade), pick >= 0);
     let lit = pcf_array(sun_maps, shadow_cmp, clip_to_uv(c.xy), k, c.z - bias_m / info.z,
@@ -163,7 +165,7 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     let p = world_position(pixel_uv(id.xy, size), d);
     // The normal costs four more depth loads: only when a normal offset is asked for.
     var n = vec3f(0.0, 0.0, 1.0);
-    if (settings.normal_offset > 0.0) {
+    if (settings.normal_offset + settings.slope_bias > 0.0) {
         n = depth_normal(vec2i(id.xy), p, d, size);
     }
     let rot = pcf_rotation(id.xy);

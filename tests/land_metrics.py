@@ -1,0 +1,63 @@
+"""The measurements of #22 (the island up close), shared by tests/test_look_land.py and
+benchmarks/look_land.py: each takes a Renderer that has just rendered the view it measures."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def unit(img: np.ndarray) -> np.ndarray:
+    """A captured rgba8unorm channel as 0..1 floats."""
+    a = img.astype(np.float32)
+    return a / 255.0 if img.dtype == np.uint8 else a
+
+
+def world_positions(renderer) -> np.ndarray:
+    """(H, W, 3) world position of every pixel from linear depth (shaders/depth.wgsl's formula)."""
+    cam = renderer.ctx.inputs.camera
+    d = renderer.capture("linear_depth")[..., 0].astype(np.float64)
+    h, w = d.shape
+    c = cam.far_corners()
+    u = (np.arange(w) + 0.5) / w
+    v = (np.arange(h) + 0.5) / h
+    top = c[0][None, :] * (1 - u)[:, None] + c[1][None, :] * u[:, None]
+    bottom = c[2][None, :] * (1 - u)[:, None] + c[3][None, :] * u[:, None]
+    vv = top[None] * (1 - v)[:, None, None] + bottom[None] * v[:, None, None]
+    return np.asarray(cam.eye)[None, None] + vv * d[..., None], d
+
+
+def depth_normals(p: np.ndarray) -> np.ndarray:
+    """Geometric normals from neighbouring positions (central differences), facing up."""
+    dx = np.gradient(p, axis=1)
+    dy = np.gradient(p, axis=0)
+    n = np.cross(dx, dy)
+    n /= np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
+    return np.where(n[..., 2:3] < 0, -n, n)
+
+
+def isolated_flips(mask: np.ndarray, valid: np.ndarray, step: float = 0.3) -> float:
+    """Fraction of the valid pixels whose value differs by more than `step` from all 8 neighbours."""
+    h, w = mask.shape
+    c = mask[1:-1, 1:-1]
+    iso = np.ones_like(c, bool)
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            if dy or dx:
+                iso &= np.abs(c - mask[1 + dy:h - 1 + dy, 1 + dx:w - 1 + dx]) > step
+    v = valid[1:-1, 1:-1]
+    return float((iso & v).sum() / max(v.sum(), 1))
+
+
+def sunlit_slope_flips(renderer) -> tuple[float, int]:
+    """Isolated flips of the sun mask over the sunlit slopes of the last frame: ground pixels
+    (not sky, not the sea) facing the sun (geometric N.L > 0.15) within 300 m, whose normal is
+    smooth (no depth edge: a silhouette's neighbours are another surface). Returns (fraction, pixels)."""
+    p, d = world_positions(renderer)
+    n = depth_normals(p)
+    sun = renderer.ctx.inputs.scene.sun.direction()
+    ndl = n @ np.asarray(sun, np.float64)
+    rel = np.abs(np.gradient(d, axis=0)) + np.abs(np.gradient(d, axis=1))
+    dist = np.linalg.norm(p - np.asarray(renderer.ctx.inputs.camera.eye)[None, None], axis=-1)
+    valid = (d < 0.999) & (p[..., 2] > 0.3) & (ndl > 0.15) & (rel < 0.01 * d) & (dist < 300.0)
+    mask = unit(renderer.capture("shadow_mask"))[..., 0]
+    return isolated_flips(mask, valid), int(valid.sum())
