@@ -61,3 +61,34 @@ def sunlit_slope_flips(renderer) -> tuple[float, int]:
     valid = (d < 0.999) & (p[..., 2] > 0.3) & (ndl > 0.15) & (rel < 0.01 * d) & (dist < 300.0)
     mask = unit(renderer.capture("shadow_mask"))[..., 0]
     return isolated_flips(mask, valid), int(valid.sum())
+
+
+def caustics_ratio(renderer, camera="beach", time="12:00", size=(320, 180)) -> tuple[float, float, int]:
+    """The sea floor with caustics over the same floor without them (the `refraction` copy the
+    ocean reads: the opaque scene before the water), brightest channel, over the lit floor
+    pixels the caustics reach. Returns (max ratio, 99th percentile, pixels)."""
+    from atoll.api import Settings
+    w, h = size
+    renderer.render(Settings(width=w, height=h, camera=camera, time=time))
+    light = renderer.capture("caustics")[..., :3].astype(np.float32).max(-1)
+    with_c = renderer.capture("refraction")[..., :3].astype(np.float32).max(-1)
+    renderer.render(Settings(width=w, height=h, camera=camera, time=time, disable=["caustics"]))
+    without = renderer.capture("refraction")[..., :3].astype(np.float32).max(-1)
+    m = (light > 0) & (without > 0.05)
+    ratio = with_c[m] / without[m]
+    return float(ratio.max()), float(np.percentile(ratio, 99)), int(m.sum())
+
+
+def particles_in_shadow(renderer, camera="beach", time="17:30", size=(320, 180)) -> tuple[float, int]:
+    """How much brighter the particles make shadowed ground (mask R < 0.3): the HDR image with
+    them over the same view without them, mean over the sprites' shadowed pixels (spray lit by
+    the full sun glows on a shaded beach; lit like the sand it stays near 1). Returns (ratio, pixels)."""
+    from atoll.api import Settings
+    w, h = size
+    renderer.render(Settings(width=w, height=h, camera=camera, time=time))
+    with_p = renderer.capture("hdr_color")[..., :3].astype(np.float32).sum(-1)
+    mask = unit(renderer.capture("shadow_mask"))[..., 0]
+    renderer.render(Settings(width=w, height=h, camera=camera, time=time, disable=["particles"]))
+    without = renderer.capture("hdr_color")[..., :3].astype(np.float32).sum(-1)
+    dark = (np.abs(with_p - without) > 1e-3) & (mask < 0.3)
+    return float(with_p[dark].mean() / max(without[dark].mean(), 1e-6)) if dark.any() else 1.0, int(dark.sum())

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from atoll.api import Settings
-from land_metrics import sunlit_slope_flips
+from land_metrics import caustics_ratio, particles_in_shadow, sunlit_slope_flips
 
 
 def test_sunlit_slopes_have_few_isolated_shadow_flips(renderer):
@@ -22,3 +22,21 @@ def test_sunlit_slopes_have_few_isolated_shadow_flips(renderer):
                              set={"shadow_mask": {"normal_offset": 0.0, "slope_bias": 0.0}}))
     unbiased, _ = sunlit_slope_flips(renderer)
     assert frac < 0.75 * unbiased, f"the biases should remove flips: {frac:.3%} vs {unbiased:.3%} without"
+
+
+def test_particles_over_shaded_ground_are_shaded_too(renderer):
+    """Shore spray on the beach at 17:30, in the hill's shadow: with the sun taken through the
+    shadow mask the sprites brighten the shaded sand by under 25 % (lit by the full sun they
+    glowed: 1.61x)."""
+    ratio, pixels = particles_in_shadow(renderer)
+    assert pixels > 200, "spray should cover shaded beach in this view"
+    assert ratio < 1.25, f"spray makes the shaded beach {ratio:.2f}x as bright"
+
+
+def test_caustics_are_bounded_by_the_floor_they_light(renderer):
+    """The beach's shallows at noon: the floor with caustics at most 3x the same floor without
+    (soft bound, per channel), yet visible (unbounded they reached 5.3x and clipped)."""
+    top, p99, pixels = caustics_ratio(renderer)
+    assert pixels > 2000
+    assert top <= 3.0 + 0.02, f"caustics make the floor {top:.2f}x as bright"
+    assert p99 > 1.5, f"the caustics should still show: 99th percentile {p99:.2f}x"

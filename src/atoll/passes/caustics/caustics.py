@@ -14,7 +14,10 @@ caustic texture; here the same ingredients come from the FFT waves themselves (o
 into the water is followed to the surface point it entered through, and the focusing there is
 1 / |det(I - D k H)| with k = 1 - 1/eta spread per channel (dispersion), clamped to 10 and raised
 to `sharpness`. Choices (unconfirmed): the FFT tile shrunk to `scale` metres, two rotated copies,
-focus depth capped at 3 m. The caustic light alone goes to `caustics` (captured, tested).
+focus depth capped at 3 m. Bounded: the ratio r of caustic light to the floor's own lighting
+goes through R (1 - exp(-r / R)), R = `max_ratio` - 1 (linear where faint, never above R), so the
+floor is at most `max_ratio` times as bright as without caustics, per channel (no clipping to
+white in the shallows). The caustic light alone goes to `caustics` (captured, tested).
 """
 
 from __future__ import annotations
@@ -43,6 +46,8 @@ class CausticsPass(Pass):
         "focus": Setting(100.0, "focusing gain of the wave curvature", range=(0, 1e4)),
         "depth_fade": Setting(6.0, "metres of water over which the caustics fade", range=(0.01, 1e4)),
         "distance_k": Setting(400.0, "distance fade k / (0.075 d^2)", range=(0, 1e6)),
+        "max_ratio": Setting(3.0, "the lit floor at most this many times as bright as without caustics (soft bound)",
+                             range=(1, 100)),
     }
     samplers = (Sampler("wrap_s", address=("repeat", "repeat")),)
     programs = {"caustics": Program("caustics.wgsl", ("frame", "settings", "shadow_mask",

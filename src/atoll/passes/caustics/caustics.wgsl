@@ -74,8 +74,12 @@ fn fs_main(in: GeometryOut) -> CausticsOut {
     // albedo x caustic light without evaluating the terrain's noise-built albedo a second time.
     let lighting = frame.sun_color.rgb * max(dot(n, frame.sun_dir.xyz), 0.0) * shadow
         + frame.ambient.rgb * (0.55 + 0.45 * n.z);
+    // Bounded softly: the added share r of the floor's light goes to R (1 - exp(-r / R)), so the
+    // floor gets at most max_ratio times its light, per channel, never clipping to white.
+    let room = max(settings.max_ratio - 1.0, 1e-4);
+    let r = room * (1.0 - exp(-(light / max(lighting, vec3f(1e-4))) / room));
     var out: CausticsOut;
-    out.color = vec4f(light / max(lighting, vec3f(1e-4)), 0.0);
-    out.light = vec4f(light, 1.0);
+    out.color = vec4f(r, 0.0);
+    out.light = vec4f(r * lighting, 1.0);
     return out;
 }

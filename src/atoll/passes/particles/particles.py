@@ -9,7 +9,9 @@ No hardware depth test: s is 0 behind geometry as well (delta clamps at 0), so t
 no depth attachment. The sprite texture is BC3 (scene/textures.py), decoded on lavapipe.
 
 Choices (unconfirmed in the report): k = 1.5 / m^2 (a puff 1 m from a wall is 78% opaque);
-sprites lit by ambient + 35% of the sun, young smoke glowing orange from the fire; the pass runs
+sprites lit by ambient + 35% of the sun times the shadow mask's sun factor at the pixel (the
+surface behind the sprite: spray on a shaded beach is shaded like the sand), young smoke glowing
+orange from the fire; the pass runs
 after the weapon (which writes its own near depth into linear_depth, so no sprite covers it) and
 before fog. Known gap: fog then hazes sprite pixels by the depth of the scene behind them.
 """
@@ -19,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...errors import UsageError
-from ...graph import Buffer, Image, Pass, Program, Sampler, Setting
+from ...graph import Buffer, Image, Input, Pass, Program, Sampler, Setting
 from ...scene.objects import place_objects
 from ...scene.textures import build_textures, upload
 from .emitters import PARTICLE_FLOATS, back_to_front, smoke, spray
@@ -39,7 +41,7 @@ def _sprite_texture(p, ctx):
 class SoftParticlesPass(Pass):
     name = "particles"
     purpose = "soft particles: campfire smoke and shore spray, sorted sprites faded against linear depth"
-    inputs = ("linear_depth",)
+    inputs = ("linear_depth", Input("shadow_mask", optional=True))   # none: lit
     modifies = ("hdr_color",)
     settings = {
         "softness": Setting(1.5, "k of s = 1 - exp(-delta^2 k) (1 / m^2)", range=(0, 1e4)),
@@ -50,7 +52,7 @@ class SoftParticlesPass(Pass):
     buffers = (Buffer("particles", "array<Particle>", kind="storage", size=MAX_SPRITES * PARTICLE_FLOATS * 4),)
     images = (Image("sprite", wgsl="texture_2d_array<f32>", texture=_sprite_texture),)
     samplers = (Sampler("sprite_sampler", mipmap="linear"),)
-    programs = {"sprites": Program("particles.wgsl", ("frame", "particles", "linear_depth", "sprite",
+    programs = {"sprites": Program("particles.wgsl", ("frame", "particles", "linear_depth", "shadow_mask", "sprite",
                                                       "sprite_sampler", "settings"))}
 
     def __init__(self, particles=None):

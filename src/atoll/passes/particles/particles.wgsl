@@ -50,8 +50,10 @@ fn fs_main(in: SpriteOut) -> @location(0) vec4f {
     let tex = textureSample(sprite, sprite_sampler, in.uv, 0);
     let scene_m = textureLoad(linear_depth, vec2i(in.clip.xy), 0).r * frame.cam.y;
     let s = soft_factor(scene_m, in.view_z, settings.softness);
-    // Lit by sky and a share of the sun (thin media scatter forward; this is the cheap version).
-    let light = frame.ambient.rgb * 0.9 + frame.sun_color.rgb * 0.35;
+    // Lit by sky and a share of the sun (thin media scatter forward; this is the cheap version),
+    // the sun shadowed as the surface behind the sprite is (the shadow mask's R at this pixel).
+    let sun = textureLoad(shadow_mask, vec2i(in.clip.xy), 0).r;
+    let light = frame.ambient.rgb * 0.9 + frame.sun_color.rgb * (0.35 * sun);
     let glow = vec3f(1.0, 0.45, 0.15) * settings.glow * p.extra.x;
     let a = tex.a * p.color.a * s;
     if (a < 1.0 / 512.0) { discard; }   // the sprite's empty corners: skip the blend
