@@ -92,3 +92,20 @@ def particles_in_shadow(renderer, camera="beach", time="17:30", size=(320, 180))
     without = renderer.capture("hdr_color")[..., :3].astype(np.float32).sum(-1)
     dark = (np.abs(with_p - without) > 1e-3) & (mask < 0.3)
     return float(with_p[dark].mean() / max(without[dark].mean(), 1e-6)) if dark.any() else 1.0, int(dark.sum())
+
+
+SHADED_EYE = ((326.74, -142.38, 5.24), (336.74, -139.38, 4.24))   # 1.7 m above the shore in the hill's shadow at 17:30
+
+
+def weapon_shadow_ratio(renderer, eye=None, look_at=None, camera="beach", time="17:30", size=(320, 180)) -> float:
+    """The weapon's mean HDR brightness over its pixels with the sun's shadows over the same
+    without them (sun_shadows off: no cascade, lit). 1 where the eye stands in sun."""
+    from atoll.api import Settings
+    w, h = size
+    view = dict(eye=eye, look_at=look_at) if eye is not None else dict(camera=camera)
+    vals = []
+    for off in ([], ["sun_shadows"]):
+        renderer.render(Settings(width=w, height=h, time=time, weapon=True, disable=off, **view))
+        on = renderer.capture("weapon_mask")[..., 0] > 0
+        vals.append(float(renderer.capture("hdr_color")[..., :3].astype(np.float32).mean(-1)[on].mean()))
+    return vals[0] / vals[1]

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from atoll.api import Settings
-from land_metrics import caustics_ratio, particles_in_shadow, sunlit_slope_flips
+from land_metrics import SHADED_EYE, caustics_ratio, particles_in_shadow, sunlit_slope_flips, weapon_shadow_ratio
 
 
 def test_sunlit_slopes_have_few_isolated_shadow_flips(renderer):
@@ -40,3 +40,12 @@ def test_caustics_are_bounded_by_the_floor_they_light(renderer):
     assert pixels > 2000
     assert top <= 3.0 + 0.02, f"caustics make the floor {top:.2f}x as bright"
     assert p99 > 1.5, f"the caustics should still show: 99th percentile {p99:.2f}x"
+
+
+def test_weapon_takes_the_suns_shadow_at_the_eye(renderer):
+    """The weapon in the hill's shadow at 17:30 loses its sunlight (ambient and lamps stay: 0.79x
+    the unshadowed weapon), and keeps it where the eye stands in sun (the beach camera)."""
+    shaded = weapon_shadow_ratio(renderer, *SHADED_EYE)
+    sunny = weapon_shadow_ratio(renderer, camera="beach")
+    assert shaded < 0.85, f"in the hill's shadow the weapon keeps {shaded:.2f} of its light"
+    assert sunny > 0.98, f"in sun the weapon reads {sunny:.2f} of its light"

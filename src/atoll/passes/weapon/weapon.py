@@ -4,7 +4,10 @@ A rifle mesh (scene/objects.py weapon_mesh, in the objects' shared vertex buffer
 view space (params x, y, z: the grip's offset from the eye) and projected with its own
 perspective (fov_deg, near, far) into its own depth buffer `weapon_depth`, cleared every frame:
 the world's depth never takes part, so terrain cannot clip into it however close it comes. It is
-not drawn into any shadow map, so it never shadows the world (and it takes no world shadow).
+not drawn into any shadow map, so it never shadows the world; it receives the sun's shadow from
+the first sun cascade (the one holding the eye: the mask at its pixels belongs to the scene
+behind it), each fragment's world position looked up with a wide rotated kernel
+(`shadow_radius` texels), and the lamps' light (unshadowed).
 It writes over hdr_color, puts its own linear depth (view z / far) into linear_depth, so fog
 stays off it and sprites behind it are hidden by their soft-depth test, and writes
 `weapon_mask` (r8unorm, 1 on weapon pixels): camera effects (motion blur) keep it sharp.
@@ -23,7 +26,7 @@ import numpy as np
 import wgpu
 
 from ...draw.objects import OBJECT_VERTEX_LAYOUT, material_defines, material_layout
-from ...graph import Buffer, Pass, Program, Setting, Tex
+from ...graph import Buffer, Input, Pass, Program, Sampler, Setting, Tex, Use
 from ...scene.lights import pack_lights
 
 
@@ -52,6 +55,7 @@ class WeaponPass(Pass):
     name = "weapon"
     purpose = "first-person weapon: own projection and depth range, over the scene; writes weapon_mask"
     modifies = ("hdr_color", "linear_depth")
+    inputs = (Input("sun_shadow_maps", optional=True), Input("sun_cascades", optional=True))   # none: lit
     # weapon_depth is read by no other pass, but an output rather than pooled scratch: while the
     # weapon is off (the pass inactive) the graph clears it, and captures show it so
     outputs = (
@@ -67,10 +71,16 @@ class WeaponPass(Pass):
         "x": Setting(0.17, "the grip's offset from the eye, view x (right), metres", range=(-10, 10)),
         "y": Setting(-0.16, "view y (up), metres", range=(-10, 10)),
         "z": Setting(-0.30, "view z (backward), metres", range=(-10, 10)),
+        "shadow_radius": Setting(4.0, "the sun's shadow on it: kernel radius in texels of the first cascade",
+                                 range=(0, 64)),
+        "shadow_bias": Setting(2.0, "... and its depth bias in texels", range=(0, 64)),
     }
     buffers = (Buffer("weapon", "Weapon", size=128),
                Buffer("point_lights", "PointLights", size=len(pack_lights([]))))
-    programs = {"weapon": Program("weapon.wgsl", ("frame", "weapon", "point_lights"), defines=material_defines(2, 0))}
+    samplers = (Sampler("shadow_cmp", "linear", compare="less-equal"),)
+    programs = {"weapon": Program("weapon.wgsl", (
+        "frame", "weapon", "point_lights", Use("sun_shadow_maps", "sun_maps", wgsl="texture_depth_2d_array"),
+        "sun_cascades", "shadow_cmp", "settings"), defines=material_defines(2, 0))}
 
     def extra_layouts(self, ctx, program: str) -> list:
         """Group 1 unused (empty), group 2 the objects' materials (shaders/objects_shading.wgsl)."""

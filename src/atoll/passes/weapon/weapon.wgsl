@@ -1,9 +1,11 @@
 // The first-person weapon: its own projection and depth range (weapon_depth, cleared each frame),
 // so the world can never cut into it. Lit with the objects' materials (objects_shading.wgsl) in
-// world space; it neither casts nor receives world shadows (the shadow mask at its pixels belongs
-// to the scene behind it). Writes its colour, its near linear depth and the weapon mask.
+// world space. It casts no world shadow; it receives the sun's from the first cascade (the one
+// around the eye; the shadow mask at its pixels belongs to the scene behind it). Writes its
+// colour, its near linear depth and the weapon mask.
 #include "frame.wgsl"
 #include "objects_shading.wgsl"
+#include "shadow_sampling.wgsl"
 
 struct Weapon {
     proj: mat4x4f,        // the weapon's own perspective (its FOV, near and far planes)
@@ -11,6 +13,7 @@ struct Weapon {
 }
 
 // weapon: its projection and placement; point_lights: the scene's lamps (scene/lights.py);
+// sun_maps, sun_cascades: the sun's cascades and their table (passes/sun_shadows);
 // the materials are group 2 (shaders/objects_shading.wgsl, supplied by Pass.extra_layouts)
 #bindings
 
@@ -59,10 +62,26 @@ fn vs_main(v: WeaponVertex) -> WeaponOut {
     return out;
 }
 
+// The sun at a point beside the eye: cascade 0's map (texel-sized bias, a wide rotated kernel:
+// the weapon is not in the map, so it cannot shadow itself). No cascade (sun shadows off): lit.
+fn weapon_sun_shadow(world: vec3f, pixel: vec2u) -> f32 {
+    let info = textureLoad(sun_cascades, vec2i(4, 0), 0);
+    let m = mat4x4f(textureLoad(sun_cascades, vec2i(0, 0), 0), textureLoad(sun_cascades, vec2i(1, 0), 0),
+                    textureLoad(sun_cascades, vec2i(2, 0), 0), textureLoad(sun_cascades, vec2i(3, 0), 0));
+    let c = m * vec4f(world, 1.0);
+    let res = f32(textureDimensions(sun_maps).x);
+    let inside = info.x > 0.5 && max(abs(c.x), abs(c.y)) < 1.0 && c.z >= 0.0 && c.z <= 1.0;
+    let lit = pcf_array(sun_maps, shadow_cmp, clip_to_uv(c.xy), 0, c.z - settings.shadow_bias * info.y / max(info.z, 1e-6),
+                        vec2f(settings.shadow_radius / res), pcf_rotation(pixel), select(0, 8, inside));
+    return select(1.0, lit, inside);
+}
+
 @fragment
 fn fs_main(in: WeaponOut) -> WeaponTargets {
     var out: WeaponTargets;
-    let c = shade_object(in.world, in.normal, in.tangent, in.uv, in.material, vec3f(1.0), vec4f(1.0), 1.0, point_lights);
+    let sun = weapon_sun_shadow(in.world, vec2u(in.clip.xy));
+    let c = shade_object(in.world, in.normal, in.tangent, in.uv, in.material, vec3f(1.0), vec4f(sun, 1.0, 1.0, 1.0),
+                         1.0, point_lights);
     out.color = vec4f(c, 1.0);
     out.depth = vec4f(in.view_z * frame.cam.z, 0.0, 0.0, 1.0);   // linear depth of the weapon: fog and sprites see it
     out.mask = vec4f(1.0, 0.0, 0.0, 1.0);
