@@ -49,3 +49,17 @@ def test_weapon_takes_the_suns_shadow_at_the_eye(renderer):
     sunny = weapon_shadow_ratio(renderer, camera="beach")
     assert shaded < 0.85, f"in the hill's shadow the weapon keeps {shaded:.2f} of its light"
     assert sunny > 0.98, f"in sun the weapon reads {sunny:.2f} of its light"
+
+
+def test_metal_grunge_modulates_the_lobe_instead_of_masking_it():
+    """Container, barrel paint and the corrugated roof: the gloss never drops into the rough
+    range that flattens the Cook-Torrance lobe (m = gloss_to_m > 0.5), and rust and wear change it
+    smoothly (no texel jumps by more than 0.1 from its neighbour: a modulation, not a mask)."""
+    from atoll.scene.textures import MATERIALS, material_images
+
+    spec = material_images(n=128)["specular"]
+    for name in ("roof_metal", "barrel_paint", "container_paint"):
+        gloss = spec[MATERIALS.index(name), ..., 3]
+        assert np.percentile(gloss, 1) > 0.45, f"{name}: 1 % of texels below gloss {np.percentile(gloss, 1):.2f}"
+        jump = np.maximum(np.abs(np.diff(gloss, axis=0)).max(), np.abs(np.diff(gloss, axis=1)).max())
+        assert jump < 0.1, f"{name}: gloss jumps by {jump:.2f} between neighbours"

@@ -79,9 +79,12 @@ def _material(name: str, rng, n: int):
         streak = np.clip((tile_noise(rng, n, 16, 2) * 0.7 + streak * 0.6 - 0.55) * 3.0, 0, 1)
         steel = np.array([0.62, 0.63, 0.64]) * (0.85 + 0.3 * grain[..., None])
         rust = np.array([0.45, 0.22, 0.10]) * (0.7 + 0.5 * fine[..., None])
+        # Grunge modulates the steel rather than masking it: rust streaks at most 60 % deep, gloss
+        # kept above 0.45 (the Cook-Torrance lobe stays visible across the sheet).
+        streak = 0.6 * streak
         albedo = steel * (1 - streak[..., None]) + rust * streak[..., None]
         spec = np.array([0.56, 0.57, 0.58]) * (1 - streak[..., None]) + 0.04 * streak[..., None]
-        gloss = 0.75 * (1 - streak) + 0.2 * streak - 0.1 * fine
+        gloss = 0.82 - 0.3 * streak - 0.06 * fine
         height = 0.5 + 0.5 * np.sin(2 * np.pi * 8 * uu)
         return albedo, spec, gloss, height * 6.0
     if name == "wood":
@@ -95,11 +98,14 @@ def _material(name: str, rng, n: int):
         paint = np.array([0.55, 0.10, 0.07]) if name == "barrel_paint" else np.array([0.12, 0.32, 0.22])
         # Ribs: around the barrel (v bands) / along the container's sides (u bands).
         ribs = np.sin(2 * np.pi * (3 * vv if name == "barrel_paint" else 12 * uu)) ** 8
-        wear = np.clip((grain + 0.3 * fine - 0.72) * 5.0, 0, 1)          # chipped paint shows steel
+        # Chipped paint shows steel: a soft wear ramp (grunge modulates, it does not mask), the
+        # paint a glossy enamel (its Cook-Torrance highlight and sky reflection stay visible),
+        # dulled a little by the grain, the bare steel glossier still.
+        wear = np.clip((grain + 0.3 * fine - 0.74) * 2.5, 0, 1) ** 1.5
         steel = np.array([0.55, 0.55, 0.56])
-        albedo = paint * (0.8 + 0.3 * grain[..., None]) * (1 - wear[..., None]) + steel * wear[..., None]
-        spec = 0.04 * (1 - wear[..., None]) + np.array([0.56, 0.57, 0.58]) * wear[..., None]
-        gloss = 0.45 + 0.3 * wear - 0.1 * fine
+        albedo = paint * (0.85 + 0.2 * grain[..., None]) * (1 - wear[..., None]) + steel * wear[..., None]
+        spec = 0.05 * (1 - wear[..., None]) + np.array([0.56, 0.57, 0.58]) * wear[..., None]
+        gloss = 0.68 + 0.15 * wear - 0.12 * grain - 0.05 * fine
         return albedo, spec, gloss, ribs * 3.0 + fine * 0.3
     if name == "rock":
         albedo = np.array([0.40, 0.38, 0.35]) * (0.6 + 0.6 * grain[..., None]) * (0.9 + 0.2 * fine[..., None])
