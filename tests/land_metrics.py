@@ -109,3 +109,28 @@ def weapon_shadow_ratio(renderer, eye=None, look_at=None, camera="beach", time="
         on = renderer.capture("weapon_mask")[..., 0] > 0
         vals.append(float(renderer.capture("hdr_color")[..., :3].astype(np.float32).mean(-1)[on].mean()))
     return vals[0] / vals[1]
+
+
+GRASS_VIEW = ((335.79, -129.79, 4.44), (312.45, -120.84, 12.2))   # inland from the hut, over the grass
+
+
+def detail_variance(renderer, eye=GRASS_VIEW[0], look_at=GRASS_VIEW[1], size=(320, 180), time="16:00") -> dict:
+    """What the detail normals do to the terrain's shading by distance: the HDR luminance with
+    the main pass's detail over the same without it (detail_strength 0), less 1, its variance on
+    smooth ground per band of distance {(lo, hi): (variance, pixels)}: the variance of N.L and
+    the ambient's N.z the bent normals add, the detail's share of the normal variance."""
+    from atoll.api import Settings
+    w, h = size
+    lum = []
+    for extra in ({}, {"set": {"main": {"detail_strength": 0.0}}}):
+        renderer.render(Settings(width=w, height=h, eye=eye, look_at=look_at, time=time, **extra))
+        lum.append(renderer.capture("hdr_color")[..., :3].astype(np.float64) @ np.array([0.2126, 0.7152, 0.0722]))
+    p, d = world_positions(renderer)
+    effect = lum[0] / np.maximum(lum[1], 1e-5) - 1.0
+    dist = np.linalg.norm(p - np.asarray(eye)[None, None], axis=-1)
+    ground = (d < 0.999) & (p[..., 2] > 0.3)
+    out = {}
+    for lo, hi in ((0, 10), (10, 20), (20, 30), (45, 200)):
+        m = ground & (dist >= lo) & (dist < hi)
+        out[(lo, hi)] = (float(effect[m].var()) if m.sum() > 50 else float("nan"), int(m.sum()))
+    return out

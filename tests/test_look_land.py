@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from atoll.api import Settings
-from land_metrics import SHADED_EYE, caustics_ratio, particles_in_shadow, sunlit_slope_flips, weapon_shadow_ratio
+from land_metrics import SHADED_EYE, caustics_ratio, detail_variance, particles_in_shadow, sunlit_slope_flips, weapon_shadow_ratio
 
 
 def test_sunlit_slopes_have_few_isolated_shadow_flips(renderer):
@@ -63,3 +63,14 @@ def test_metal_grunge_modulates_the_lobe_instead_of_masking_it():
         assert np.percentile(gloss, 1) > 0.45, f"{name}: 1 % of texels below gloss {np.percentile(gloss, 1):.2f}"
         jump = np.maximum(np.abs(np.diff(gloss, axis=0)).max(), np.abs(np.diff(gloss, axis=1)).max())
         assert jump < 0.1, f"{name}: gloss jumps by {jump:.2f} between neighbours"
+
+
+def test_terrain_detail_normals_show_near_and_fade_with_distance(renderer):
+    """Inland from the hut at 16:00: the detail normals vary the grass's shading within 10 m
+    (variance of the luminance ratio with / without them > 0.01), less at 10-20 m, and nothing
+    beyond detail_distance (40 m)."""
+    v = detail_variance(renderer)
+    near, mid, far = v[(0, 10)][0], v[(10, 20)][0], v[(45, 200)][0]
+    assert near > 0.01, f"detail normals barely show near the eye: variance {near:.4f}"
+    assert mid < near, (near, mid)
+    assert far < 1e-6, f"detail should have faded beyond 40 m: variance {far:.2e}"

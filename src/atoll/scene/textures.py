@@ -130,6 +130,31 @@ def material_images(n: int = SIZE, seed: int = 7) -> dict[str, np.ndarray]:
     return {"albedo": np.stack(alb), "specular": np.stack(spc), "normal": np.stack(nrm)}
 
 
+TERRAIN_DETAIL = ("sand", "grass", "rock")   # the terrain's detail normal layers, by its material weights
+
+
+def terrain_detail_normals(n: int = 256, seed: int = 5) -> np.ndarray:
+    """(3, n, n, 3) tiling tangent-space unit normals for the terrain's detail (main.wgsl): sand
+    wind ripples over grain, grass tufts, rock cracks and lumps. Heights in texel units."""
+    rng = np.random.default_rng(seed)
+    u = np.arange(n) / n
+    uu, vv = np.meshgrid(u, u)
+    warp = tile_fbm(rng, n, 4, 3)
+    ripples = np.sin(2 * np.pi * (9 * vv + 2 * uu + 1.5 * warp)) * 0.5 + 0.5
+    sand = ripples ** 2 * 2.5 + tile_noise(rng, n, 128) * 1.2
+    grass = tile_fbm(rng, n, 32, 3) * 4.0 + tile_noise(rng, n, 128) * 2.0
+    cracks = 1.0 - np.abs(tile_fbm(rng, n, 8, 4) * 2 - 1) ** 0.5
+    rock = tile_fbm(rng, n, 4, 5) * 14.0 - cracks * 5.0
+    return np.stack([normals_from_height(h, 1.0) for h in (sand, grass, rock)])
+
+
+@lru_cache(maxsize=1)
+def build_terrain_detail() -> "EncodedTexture":
+    """The terrain's detail normals, mipped and BC5-encoded once per process (rg8 where decoded)."""
+    chain = [encode_normal(lvl) for lvl in mip_chain(terrain_detail_normals(), normal=True)]
+    return _encode_levels(chain, "bc5")
+
+
 def sprite_image(n: int = SPRITE_SIZE, seed: int = 11) -> np.ndarray:
     """A soft smoke puff: rgb a little darker toward the bottom, alpha a noisy round falloff."""
     rng = np.random.default_rng(seed)

@@ -1,0 +1,56 @@
+"""Every number of #22 [look-land] (the island up close), for the closing note:
+
+    .venv/bin/python benchmarks/look_land.py            # all of them, at the tests' sizes
+
+- isolated flips of the sun mask on the summit's smooth sunlit slopes (07:00, 12:00, 640x360),
+  with the slope-scaled and normal-offset receiver biases and without them;
+- caustics: the lit sea floor with caustics over the same floor without (beach, noon);
+- shore spray over shaded sand: the image with the particles over it without (beach, 17:30);
+- the weapon's light with the sun's shadows over without (in the hill's shadow; in sun);
+- instance counts (vegetation by species, objects) and triangles per frame (overview, beach).
+The measurements are tests/land_metrics.py's, shared with tests/test_look_land.py.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+from land_metrics import (SHADED_EYE, caustics_ratio, particles_in_shadow, sunlit_slope_flips,  # noqa: E402
+                          weapon_shadow_ratio)
+
+from atoll.api import Renderer, Settings, frame_report  # noqa: E402
+
+NO_BIAS = {"shadow_mask": {"normal_offset": 0.0, "slope_bias": 0.0}}
+
+
+def main() -> None:
+    with Renderer() as r:
+        for t in ("07:00", "12:00"):
+            got = []
+            for extra in ({}, {"set": NO_BIAS}):
+                r.render(Settings(width=640, height=360, camera="summit", time=t, **extra))
+                got.append(sunlit_slope_flips(r))
+            print(f"shadow flips, summit {t}, 640x360: {got[0][0]:.3%} of {got[0][1]} sunlit-slope pixels "
+                  f"(without slope/normal bias {got[1][0]:.3%}; target < 0.2 %)")
+        top, p99, n = caustics_ratio(r)
+        print(f"caustics, beach 12:00: max {top:.2f}x the floor without them, 99th percentile {p99:.2f}x, "
+              f"{n} pixels (target <= ~3x)")
+        ratio, n = particles_in_shadow(r)
+        print(f"spray over shaded sand, beach 17:30: {ratio:.2f}x the sand without it ({n} pixels)")
+        print(f"weapon light with / without sun shadows: in the hill's shadow {weapon_shadow_ratio(r, *SHADED_EYE):.2f}, "
+              f"in sun (beach) {weapon_shadow_ratio(r, camera='beach'):.2f}")
+        for cam in ("overview", "beach"):
+            frame = r.render(Settings(width=640, height=360, camera=cam, time="12:00"))
+            rep = frame_report(r, frame)
+            veg = next((p.get("info", {}) for p in rep["passes"] if p["name"] == "vegetation"), {})
+            objects = rep["objects"] or {}
+            print(f"{cam} 12:00 640x360: {rep['totals']['triangles']} triangles, {rep['totals']['draw_calls']} draws; "
+                  f"vegetation {veg.get('instances')} instances {veg.get('by_species')}, camera batches "
+                  f"{veg.get('camera_batches')}; objects {objects.get('objects', objects.get('count'))}")
+
+
+if __name__ == "__main__":
+    main()
