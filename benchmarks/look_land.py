@@ -7,6 +7,7 @@
 - caustics: the lit sea floor with caustics over the same floor without (beach, noon);
 - shore spray over shaded sand: the image with the particles over it without (beach, 17:30);
 - the weapon's light with the sun's shadows over without (in the hill's shadow; in sun);
+- the terrain detail normals' effect on the shading by distance (variance, inland from the hut);
 - instance counts (vegetation by species, objects) and triangles per frame (overview, beach).
 The measurements are tests/land_metrics.py's, shared with tests/test_look_land.py.
 """
@@ -18,8 +19,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from land_metrics import (SHADED_EYE, caustics_ratio, particles_in_shadow, sunlit_slope_flips,  # noqa: E402
-                          weapon_shadow_ratio)
+from land_metrics import (SHADED_EYE, caustics_ratio, detail_variance, particles_in_shadow,  # noqa: E402
+                          sunlit_slope_flips, weapon_shadow_ratio)
 
 from atoll.api import Renderer, Settings, frame_report  # noqa: E402
 
@@ -42,6 +43,8 @@ def main() -> None:
         print(f"spray over shaded sand, beach 17:30: {ratio:.2f}x the sand without it ({n} pixels)")
         print(f"weapon light with / without sun shadows: in the hill's shadow {weapon_shadow_ratio(r, *SHADED_EYE):.2f}, "
               f"in sun (beach) {weapon_shadow_ratio(r, camera='beach'):.2f}")
+        bands = ", ".join(f"{lo}-{hi} m {v:.4f} ({n} px)" for (lo, hi), (v, n) in detail_variance(r).items())
+        print(f"terrain detail normals, inland from the hut 16:00: variance of the luminance ratio with / without: {bands}")
         for cam in ("overview", "beach"):
             frame = r.render(Settings(width=640, height=360, camera=cam, time="12:00"))
             rep = frame_report(r, frame)
