@@ -8,6 +8,7 @@
 - shore spray over shaded sand: the image with the particles over it without (beach, 17:30);
 - the weapon's light with the sun's shadows over without (in the hill's shadow; in sun);
 - the terrain detail normals' effect on the shading by distance (variance, inland from the hut);
+- grass seen at a grazing angle over the ground behind it;
 - instance counts (vegetation by species, objects) and triangles per frame (overview, beach).
 The measurements are tests/land_metrics.py's, shared with tests/test_look_land.py.
 """
@@ -19,8 +20,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from land_metrics import (SHADED_EYE, caustics_ratio, detail_variance, particles_in_shadow,  # noqa: E402
-                          sunlit_slope_flips, weapon_shadow_ratio)
+from land_metrics import (SHADED_EYE, caustics_ratio, detail_variance, grass_to_ground,  # noqa: E402
+                          particles_in_shadow, sunlit_slope_flips, weapon_shadow_ratio)
 
 from atoll.api import Renderer, Settings, frame_report  # noqa: E402
 
@@ -45,6 +46,9 @@ def main() -> None:
               f"in sun (beach) {weapon_shadow_ratio(r, camera='beach'):.2f}")
         bands = ", ".join(f"{lo}-{hi} m {v:.4f} ({n} px)" for (lo, hi), (v, n) in detail_variance(r).items())
         print(f"terrain detail normals, inland from the hut 16:00: variance of the luminance ratio with / without: {bands}")
+        for t in ("10:00", "17:30"):
+            ratio, n = grass_to_ground(r, t)
+            print(f"grass at a grazing angle {t}: {ratio:.2f}x the ground behind it ({n} pixels)")
         for cam in ("overview", "beach"):
             frame = r.render(Settings(width=640, height=360, camera=cam, time="12:00"))
             rep = frame_report(r, frame)

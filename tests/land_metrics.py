@@ -134,3 +134,22 @@ def detail_variance(renderer, eye=GRASS_VIEW[0], look_at=GRASS_VIEW[1], size=(32
         m = ground & (dist >= lo) & (dist < hi)
         out[(lo, hi)] = (float(effect[m].var()) if m.sum() > 50 else float("nan"), int(m.sum()))
     return out
+
+
+GRAZING_VIEW = ((335.79, -129.79, 3.3), (312.45, -120.84, 5.0))   # eye low over the grass, looking along it
+
+
+def grass_to_ground(renderer, time="10:00", size=(320, 180)) -> tuple[float, int]:
+    """At a grazing angle over the grass: the plants' pixels (those the vegetation changes) over
+    the ground behind them (the same pixels with the vegetation pass off), mean HDR luminance:
+    edge-on cards shaded with their own horizontal normal read as dark streaks (< 0.6).
+    Returns (ratio, pixels)."""
+    from atoll.api import Settings
+    w, h = size
+    lum = []
+    for off in ([], ["vegetation"]):
+        renderer.render(Settings(width=w, height=h, eye=GRAZING_VIEW[0], look_at=GRAZING_VIEW[1], time=time, disable=off))
+        lum.append(renderer.capture("hdr_color")[..., :3].astype(np.float64) @ np.array([0.2126, 0.7152, 0.0722]))
+    d = renderer.capture("linear_depth")[..., 0]
+    plants = (np.abs(lum[0] - lum[1]) > 1e-3 * np.maximum(lum[1], 1e-3)) & (d < 0.999)
+    return float(lum[0][plants].mean() / max(lum[1][plants].mean(), 1e-6)), int(plants.sum())

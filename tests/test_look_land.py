@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from atoll.api import Settings
-from land_metrics import SHADED_EYE, caustics_ratio, detail_variance, particles_in_shadow, sunlit_slope_flips, weapon_shadow_ratio
+from land_metrics import SHADED_EYE, caustics_ratio, detail_variance, grass_to_ground, particles_in_shadow, sunlit_slope_flips, weapon_shadow_ratio
 
 
 def test_sunlit_slopes_have_few_isolated_shadow_flips(renderer):
@@ -74,3 +74,11 @@ def test_terrain_detail_normals_show_near_and_fade_with_distance(renderer):
     assert near > 0.01, f"detail normals barely show near the eye: variance {near:.4f}"
     assert mid < near, (near, mid)
     assert far < 1e-6, f"detail should have faded beyond 40 m: variance {far:.2e}"
+
+
+def test_grass_at_grazing_angles_reads_as_grass_not_dark_streaks(renderer):
+    """Eye low over the grass at 10:00: the plants' pixels are about as bright as the ground
+    behind them (> 0.85x; shaded with the edge-on cards' own normals they were 0.72x)."""
+    ratio, pixels = grass_to_ground(renderer)
+    assert pixels > 500
+    assert ratio > 0.85, f"grass at a grazing angle is {ratio:.2f}x the ground behind it"

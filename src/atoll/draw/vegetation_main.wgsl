@@ -42,6 +42,11 @@ fn fs_mesh(in: FoliageOut) -> @location(0) vec4f {
         n = -n;
     }
     let bark = in.uv.z > 3.5;
+    // Grass blades shade mostly like the ground they stand on (their normal 70 % toward up): seen
+    // edge-on at grazing angles a card's own normal is horizontal and turns the tuft into a
+    // dark streak; a lawn reads as its canopy, not as single blades.
+    let grass = abs(in.uv.z - 3.0) < 0.5;
+    n = select(n, normalize(mix(n, vec3f(0.0, 0.0, 1.0), 0.7)), grass);
     let st = screen_terms(in.clip);
     let translucency = select(0.7, 0.0, bark);
     // snow on the up-facing side of leaves and fronds (shaders/snow.wgsl)
