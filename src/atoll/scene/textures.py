@@ -79,9 +79,12 @@ def _material(name: str, rng, n: int):
         streak = np.clip((tile_noise(rng, n, 16, 2) * 0.7 + streak * 0.6 - 0.55) * 3.0, 0, 1)
         steel = np.array([0.62, 0.63, 0.64]) * (0.85 + 0.3 * grain[..., None])
         rust = np.array([0.45, 0.22, 0.10]) * (0.7 + 0.5 * fine[..., None])
+        # Grunge modulates the steel rather than masking it: rust streaks at most 60 % deep, gloss
+        # kept above 0.45 (the Cook-Torrance lobe stays visible across the sheet).
+        streak = 0.6 * streak
         albedo = steel * (1 - streak[..., None]) + rust * streak[..., None]
         spec = np.array([0.56, 0.57, 0.58]) * (1 - streak[..., None]) + 0.04 * streak[..., None]
-        gloss = 0.75 * (1 - streak) + 0.2 * streak - 0.1 * fine
+        gloss = 0.82 - 0.3 * streak - 0.06 * fine
         height = 0.5 + 0.5 * np.sin(2 * np.pi * 8 * uu)
         return albedo, spec, gloss, height * 6.0
     if name == "wood":
@@ -95,11 +98,14 @@ def _material(name: str, rng, n: int):
         paint = np.array([0.55, 0.10, 0.07]) if name == "barrel_paint" else np.array([0.12, 0.32, 0.22])
         # Ribs: around the barrel (v bands) / along the container's sides (u bands).
         ribs = np.sin(2 * np.pi * (3 * vv if name == "barrel_paint" else 12 * uu)) ** 8
-        wear = np.clip((grain + 0.3 * fine - 0.72) * 5.0, 0, 1)          # chipped paint shows steel
+        # Chipped paint shows steel: a soft wear ramp (grunge modulates, it does not mask), the
+        # paint a glossy enamel (its Cook-Torrance highlight and sky reflection stay visible),
+        # dulled a little by the grain, the bare steel glossier still.
+        wear = np.clip((grain + 0.3 * fine - 0.74) * 2.5, 0, 1) ** 1.5
         steel = np.array([0.55, 0.55, 0.56])
-        albedo = paint * (0.8 + 0.3 * grain[..., None]) * (1 - wear[..., None]) + steel * wear[..., None]
-        spec = 0.04 * (1 - wear[..., None]) + np.array([0.56, 0.57, 0.58]) * wear[..., None]
-        gloss = 0.45 + 0.3 * wear - 0.1 * fine
+        albedo = paint * (0.85 + 0.2 * grain[..., None]) * (1 - wear[..., None]) + steel * wear[..., None]
+        spec = 0.05 * (1 - wear[..., None]) + np.array([0.56, 0.57, 0.58]) * wear[..., None]
+        gloss = 0.68 + 0.15 * wear - 0.12 * grain - 0.05 * fine
         return albedo, spec, gloss, ribs * 3.0 + fine * 0.3
     if name == "rock":
         albedo = np.array([0.40, 0.38, 0.35]) * (0.6 + 0.6 * grain[..., None]) * (0.9 + 0.2 * fine[..., None])
@@ -122,6 +128,31 @@ def material_images(n: int = SIZE, seed: int = 7) -> dict[str, np.ndarray]:
         spc.append(np.concatenate([np.clip(spec, 0, 1), np.clip(gloss, 0, 1)[..., None]], -1))
         nrm.append(normals_from_height(height, 1.0))
     return {"albedo": np.stack(alb), "specular": np.stack(spc), "normal": np.stack(nrm)}
+
+
+TERRAIN_DETAIL = ("sand", "grass", "rock")   # the terrain's detail normal layers, by its material weights
+
+
+def terrain_detail_normals(n: int = 256, seed: int = 5) -> np.ndarray:
+    """(3, n, n, 3) tiling tangent-space unit normals for the terrain's detail (main.wgsl): sand
+    wind ripples over grain, grass tufts, rock cracks and lumps. Heights in texel units."""
+    rng = np.random.default_rng(seed)
+    u = np.arange(n) / n
+    uu, vv = np.meshgrid(u, u)
+    warp = tile_fbm(rng, n, 4, 3)
+    ripples = np.sin(2 * np.pi * (9 * vv + 2 * uu + 1.5 * warp)) * 0.5 + 0.5
+    sand = ripples ** 2 * 2.5 + tile_noise(rng, n, 128) * 1.2
+    grass = tile_fbm(rng, n, 32, 3) * 4.0 + tile_noise(rng, n, 128) * 2.0
+    cracks = 1.0 - np.abs(tile_fbm(rng, n, 8, 4) * 2 - 1) ** 0.5
+    rock = tile_fbm(rng, n, 4, 5) * 14.0 - cracks * 5.0
+    return np.stack([normals_from_height(h, 1.0) for h in (sand, grass, rock)])
+
+
+@lru_cache(maxsize=1)
+def build_terrain_detail() -> "EncodedTexture":
+    """The terrain's detail normals, mipped and BC5-encoded once per process (rg8 where decoded)."""
+    chain = [encode_normal(lvl) for lvl in mip_chain(terrain_detail_normals(), normal=True)]
+    return _encode_levels(chain, "bc5")
 
 
 def sprite_image(n: int = SPRITE_SIZE, seed: int = 11) -> np.ndarray:

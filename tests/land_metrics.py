@@ -1,0 +1,155 @@
+"""The measurements of #22 (the island up close), shared by tests/test_look_land.py and
+benchmarks/look_land.py: each takes a Renderer that has just rendered the view it measures."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def unit(img: np.ndarray) -> np.ndarray:
+    """A captured rgba8unorm channel as 0..1 floats."""
+    a = img.astype(np.float32)
+    return a / 255.0 if img.dtype == np.uint8 else a
+
+
+def world_positions(renderer) -> np.ndarray:
+    """(H, W, 3) world position of every pixel from linear depth (shaders/depth.wgsl's formula)."""
+    cam = renderer.ctx.inputs.camera
+    d = renderer.capture("linear_depth")[..., 0].astype(np.float64)
+    h, w = d.shape
+    c = cam.far_corners()
+    u = (np.arange(w) + 0.5) / w
+    v = (np.arange(h) + 0.5) / h
+    top = c[0][None, :] * (1 - u)[:, None] + c[1][None, :] * u[:, None]
+    bottom = c[2][None, :] * (1 - u)[:, None] + c[3][None, :] * u[:, None]
+    vv = top[None] * (1 - v)[:, None, None] + bottom[None] * v[:, None, None]
+    return np.asarray(cam.eye)[None, None] + vv * d[..., None], d
+
+
+def depth_normals(p: np.ndarray) -> np.ndarray:
+    """Geometric normals from neighbouring positions (central differences), facing up."""
+    dx = np.gradient(p, axis=1)
+    dy = np.gradient(p, axis=0)
+    n = np.cross(dx, dy)
+    n /= np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
+    return np.where(n[..., 2:3] < 0, -n, n)
+
+
+def isolated_flips(mask: np.ndarray, valid: np.ndarray, step: float = 0.3) -> float:
+    """Fraction of the valid pixels whose value differs by more than `step` from all 8 neighbours."""
+    h, w = mask.shape
+    c = mask[1:-1, 1:-1]
+    iso = np.ones_like(c, bool)
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            if dy or dx:
+                iso &= np.abs(c - mask[1 + dy:h - 1 + dy, 1 + dx:w - 1 + dx]) > step
+    v = valid[1:-1, 1:-1]
+    return float((iso & v).sum() / max(v.sum(), 1))
+
+
+def sunlit_slope_flips(renderer) -> tuple[float, int]:
+    """Isolated flips of the sun mask over the sunlit slopes of the last frame: ground pixels
+    (not sky, not the sea) facing the sun (geometric N.L > 0.15) within 300 m, whose normal is
+    smooth (no depth edge: a silhouette's neighbours are another surface). Returns (fraction, pixels)."""
+    p, d = world_positions(renderer)
+    n = depth_normals(p)
+    sun = renderer.ctx.inputs.scene.sun.direction()
+    ndl = n @ np.asarray(sun, np.float64)
+    rel = np.abs(np.gradient(d, axis=0)) + np.abs(np.gradient(d, axis=1))
+    dist = np.linalg.norm(p - np.asarray(renderer.ctx.inputs.camera.eye)[None, None], axis=-1)
+    valid = (d < 0.999) & (p[..., 2] > 0.3) & (ndl > 0.15) & (rel < 0.01 * d) & (dist < 300.0)
+    mask = unit(renderer.capture("shadow_mask"))[..., 0]
+    return isolated_flips(mask, valid), int(valid.sum())
+
+
+def caustics_ratio(renderer, camera="beach", time="12:00", size=(320, 180)) -> tuple[float, float, int]:
+    """The sea floor with caustics over the same floor without them (the `refraction` copy the
+    ocean reads: the opaque scene before the water), brightest channel, over the lit floor
+    pixels the caustics reach. Returns (max ratio, 99th percentile, pixels)."""
+    from atoll.api import Settings
+    w, h = size
+    renderer.render(Settings(width=w, height=h, camera=camera, time=time))
+    light = renderer.capture("caustics")[..., :3].astype(np.float32).max(-1)
+    with_c = renderer.capture("refraction")[..., :3].astype(np.float32).max(-1)
+    renderer.render(Settings(width=w, height=h, camera=camera, time=time, disable=["caustics"]))
+    without = renderer.capture("refraction")[..., :3].astype(np.float32).max(-1)
+    m = (light > 0) & (without > 0.05)
+    ratio = with_c[m] / without[m]
+    return float(ratio.max()), float(np.percentile(ratio, 99)), int(m.sum())
+
+
+def particles_in_shadow(renderer, camera="beach", time="17:30", size=(320, 180)) -> tuple[float, int]:
+    """How much brighter the particles make shadowed ground (mask R < 0.3): the HDR image with
+    them over the same view without them, mean over the sprites' shadowed pixels (spray lit by
+    the full sun glows on a shaded beach; lit like the sand it stays near 1). Returns (ratio, pixels)."""
+    from atoll.api import Settings
+    w, h = size
+    renderer.render(Settings(width=w, height=h, camera=camera, time=time))
+    with_p = renderer.capture("hdr_color")[..., :3].astype(np.float32).sum(-1)
+    mask = unit(renderer.capture("shadow_mask"))[..., 0]
+    renderer.render(Settings(width=w, height=h, camera=camera, time=time, disable=["particles"]))
+    without = renderer.capture("hdr_color")[..., :3].astype(np.float32).sum(-1)
+    dark = (np.abs(with_p - without) > 1e-3) & (mask < 0.3)
+    return float(with_p[dark].mean() / max(without[dark].mean(), 1e-6)) if dark.any() else 1.0, int(dark.sum())
+
+
+SHADED_EYE = ((326.74, -142.38, 5.24), (336.74, -139.38, 4.24))   # 1.7 m above the shore in the hill's shadow at 17:30
+
+
+def weapon_shadow_ratio(renderer, eye=None, look_at=None, camera="beach", time="17:30", size=(320, 180)) -> float:
+    """The weapon's mean HDR brightness over its pixels with the sun's shadows over the same
+    without them (sun_shadows off: no cascade, lit). 1 where the eye stands in sun."""
+    from atoll.api import Settings
+    w, h = size
+    view = dict(eye=eye, look_at=look_at) if eye is not None else dict(camera=camera)
+    vals = []
+    for off in ([], ["sun_shadows"]):
+        renderer.render(Settings(width=w, height=h, time=time, weapon=True, disable=off, **view))
+        on = renderer.capture("weapon_mask")[..., 0] > 0
+        vals.append(float(renderer.capture("hdr_color")[..., :3].astype(np.float32).mean(-1)[on].mean()))
+    return vals[0] / vals[1]
+
+
+GRASS_VIEW = ((335.79, -129.79, 4.44), (312.45, -120.84, 12.2))   # inland from the hut, over the grass
+
+
+def detail_variance(renderer, eye=GRASS_VIEW[0], look_at=GRASS_VIEW[1], size=(320, 180), time="16:00") -> dict:
+    """What the detail normals do to the terrain's shading by distance: the HDR luminance with
+    the main pass's detail over the same without it (detail_strength 0), less 1, its variance on
+    smooth ground per band of distance {(lo, hi): (variance, pixels)}: the variance of N.L and
+    the ambient's N.z the bent normals add, the detail's share of the normal variance."""
+    from atoll.api import Settings
+    w, h = size
+    lum = []
+    for extra in ({}, {"set": {"main": {"detail_strength": 0.0}}}):
+        renderer.render(Settings(width=w, height=h, eye=eye, look_at=look_at, time=time, **extra))
+        lum.append(renderer.capture("hdr_color")[..., :3].astype(np.float64) @ np.array([0.2126, 0.7152, 0.0722]))
+    p, d = world_positions(renderer)
+    effect = lum[0] / np.maximum(lum[1], 1e-5) - 1.0
+    dist = np.linalg.norm(p - np.asarray(eye)[None, None], axis=-1)
+    ground = (d < 0.999) & (p[..., 2] > 0.3)
+    out = {}
+    for lo, hi in ((0, 10), (10, 20), (20, 30), (45, 200)):
+        m = ground & (dist >= lo) & (dist < hi)
+        out[(lo, hi)] = (float(effect[m].var()) if m.sum() > 50 else float("nan"), int(m.sum()))
+    return out
+
+
+GRAZING_VIEW = ((335.79, -129.79, 3.3), (312.45, -120.84, 5.0))   # eye low over the grass, looking along it
+
+
+def grass_to_ground(renderer, time="10:00", size=(320, 180)) -> tuple[float, int]:
+    """At a grazing angle over the grass: the plants' pixels (those the vegetation changes) over
+    the ground behind them (the same pixels with the vegetation pass off), mean HDR luminance:
+    edge-on cards shaded with their own horizontal normal read as dark streaks (< 0.6).
+    Returns (ratio, pixels)."""
+    from atoll.api import Settings
+    w, h = size
+    lum = []
+    for off in ([], ["vegetation"]):
+        renderer.render(Settings(width=w, height=h, eye=GRAZING_VIEW[0], look_at=GRAZING_VIEW[1], time=time, disable=off))
+        lum.append(renderer.capture("hdr_color")[..., :3].astype(np.float64) @ np.array([0.2126, 0.7152, 0.0722]))
+    d = renderer.capture("linear_depth")[..., 0]
+    plants = (np.abs(lum[0] - lum[1]) > 1e-3 * np.maximum(lum[1], 1e-3)) & (d < 0.999)
+    return float(lum[0][plants].mean() / max(lum[1][plants].mean(), 1e-6)), int(plants.sum())
