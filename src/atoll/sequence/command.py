@@ -79,7 +79,7 @@ def check_frames(job, shown: str) -> None:
     """Every frame the job renders (warm-up included) checked before anything is written: a path
     that only fails at render time would leave a sequence.json and frames behind."""
     from ..frame.frame import build_passes
-    from ..graph.params import resolve
+    from ..graph.settings import resolve
     from .plan import plan_runs
 
     for run in plan_runs(job.frames, job.chunk, job.warmup):

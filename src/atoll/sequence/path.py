@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import UsageError
-from ..graph.params import MAX_MAGNITUDE as MAX_FOCUS  # dof.focus has no tighter limit
+from ..graph.settings import MAX_MAGNITUDE as MAX_FOCUS  # dof.focus has no tighter limit
 from ..scene.scene_file import finite_number
 from ..scene.sun import parse_time
 
