@@ -112,7 +112,9 @@ def run(renderer, scene, gpu, camera, params=None, disable=(), shadow_pass=None)
     ps = [p for p in build_passes() if p.name in SHADOW_PASSES]
     if shadow_pass is not None:
         ps = [shadow_pass if p.name == "sun_shadows" else p for p in ps]
-    return run_passes(renderer, ps, {}, Settings(params=params or {}), camera=camera, scene=scene,
+    # the crafted occluders are drawn as the terrain: the cascades must draw it
+    params = {**(params or {}), "sun_shadows": {"terrain": 1, **(params or {}).get("sun_shadows", {})}}
+    return run_passes(renderer, ps, {}, Settings(params=params), camera=camera, scene=scene,
                       terrain=gpu, size=(W, H), disable=disable)
 
 
@@ -167,6 +169,17 @@ def test_occluder_shadow_on_plane_is_its_projection(renderer, plate_scene):
     assert mask[..., 0][inside].max() < 0.15, "light leaks into the occluder's shadow"
     assert mask[..., 0][outside].min() > 0.9, "acne or a misplaced shadow on the lit plane"
     assert (mask[..., 1:] == 1.0).all(), "channels of absent lights must stay lit"
+
+
+def test_cascades_leave_the_terrain_to_the_vsm(renderer, plate_scene):
+    """sun_shadows.terrain 0 (every preset): the cascades draw no terrain, so a scene that is all
+    terrain (the VSM off) casts no sun shadow at all; 1 draws it."""
+    scene, gpu = plate_scene
+    cam = Camera((0.0, -30.0, 22.0), (0.0, 0.0, 0.0), aspect=W / H)
+    for terrain, drawn in ((0, False), (1, True)):
+        g = run(renderer, scene, gpu, cam, {"sun_shadows": {"terrain": terrain}}, ("terrain_vsm",))
+        sun = g.capture("shadow_mask")[..., 0]
+        assert ((sun < 64).sum() > 800) == drawn and ((sun < 255).any() == drawn), f"terrain {terrain}"
 
 
 PCF_DISC = np.array([(0.2500, 0.0000), (-0.3193, 0.2925), (0.0489, -0.5569), (0.4024, 0.5249),

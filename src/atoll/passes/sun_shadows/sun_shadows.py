@@ -59,6 +59,8 @@ class SunShadowPass(Pass):
         "snap": Setting(1, "1: snap boxes to whole texels (0 shows the shimmer it prevents)", choices=(0, 1)),
         "cascades": Setting(CASCADES, "how many of the array's layers are fitted and drawn",
                             choices=(1, 2, 3, 4, 5), presets={"low": 3}),
+        "terrain": Setting(0, "1: the terrain casts into the cascades too (0: objects and vegetation only; the "
+                           "terrain's own shadow comes from the terrain VSM, as the report does)", choices=(0, 1)),
         "map_size": Setting(RESOLUTION, "texels a side of each cascade's map", choices=(256, 512, 1024, 2048, 4096),
                             presets={"low": 512, "high": 2048, "very_high": 2048}),
     }
@@ -99,6 +101,7 @@ class SunShadowPass(Pass):
                                        table.tobytes(), {"offset": 0, "bytes_per_row": TABLE_WIDTH * 16,
                                                          "rows_per_image": CASCADES}, (TABLE_WIDTH, CASCADES, 1))
         sun_up = ctx.inputs.scene.sun.direction()[2] > -0.05
+        terrain = bool(p["terrain"])
         for k in range(len(self.cascades), CASCADES):   # past the preset's count: cleared, unused
             ctx.render_pass(encoder, color_attachments=[], depth_stencil_attachment={
                 "view": ctx.view("sun_shadow_maps", k), "depth_clear_value": 1.0,
@@ -111,8 +114,8 @@ class SunShadowPass(Pass):
                 rp.set_pipeline(pipeline)
                 rp.set_bind_group(0, bind, [k * LIGHT_SLOT])
                 eye = ctx.inputs.camera.eye
-                view = View.light(eye, c.view_proj, (bind, [k * LIGHT_SLOT]),
-                                  ctx.inputs.scene.terrain.select_draws(eye, frustum_planes(c.view_proj)))
+                patches = ctx.inputs.scene.terrain.select_draws(eye, frustum_planes(c.view_proj)) if terrain else ()
+                view = View.light(eye, c.view_proj, (bind, [k * LIGHT_SLOT]), patches)
                 draw_scene(ctx, rp, view, "shadow", ctx.get("vegetation_batches"))
             rp.end()
 
