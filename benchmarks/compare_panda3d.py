@@ -6,8 +6,11 @@ Panda3D 1.10 (its own venv in benchmarks/.panda-venv, made on first use) renders
 heightmap as a GeoMipTerrain (64-cell blocks, like atoll's patches) with a 2048^2 shadow map and
 CommonFilters SSAO (16 samples), bloom and volumetric light (32 samples), on llvmpipe through
 OpenGL under Xvfb; atoll renders its whole frame (`atoll bench`) at presets medium and very_high.
-Each configuration runs in its own process, `--runs` times; the table gives medians of per-frame
-wall time (each frame read back, so it has finished) and atoll / Panda3D ratios.
+Each configuration runs in its own process, `--runs` times, interleaved (Panda3D, then atoll's
+presets, run after run); the table gives medians over the runs of each run's median per-frame
+wall time (each frame read back, so it has finished) and of its median per-frame process CPU
+time (time.process_time: summed over every thread of the process, i.e. llvmpipe's / lavapipe's
+rasteriser threads too; steadier than wall time on a shared machine), and atoll / Panda3D ratios.
 """
 
 from __future__ import annotations
@@ -79,6 +82,7 @@ def main() -> None:
         for size in a.sizes.split(","):
             w, hh = map(int, size.split("x"))
             panda, atoll = [], {p: [] for p in a.presets.split(",")}
+            panda_cpu, atoll_cpu = [], {p: [] for p in atoll}
             for run in range(a.runs):
                 step = f"compare_panda3d: {size}, run {run + 1} of {a.runs}"
                 t0 = time.perf_counter()
@@ -90,7 +94,9 @@ def main() -> None:
                      "--sun=" + ",".join(map(str, sun)), "--width", str(w), "--height", str(hh),
                      "--frames", str(a.frames), "--warmup", "5", "--effects", "shadows,ssao,bloom,shafts"],
                     capture_output=True, text=True, env={**os.environ, "DISPLAY": disp}, check=True)
-                panda.append(json.loads(out.stdout.strip().splitlines()[-1])["median_ms"])
+                got = json.loads(out.stdout.strip().splitlines()[-1])
+                panda.append(got["median_ms"])
+                panda_cpu.append(got["median_cpu_ms"])
                 for preset in atoll:
                     print(f"{step}: atoll {preset}, {a.frames} frames ({time.perf_counter() - t0:.0f} s so far) ...",
                           file=sys.stderr, flush=True)
@@ -98,20 +104,26 @@ def main() -> None:
                     subprocess.run([sys.executable, "-m", "atoll", "bench", "--width", str(w), "--height", str(hh),
                                     "--camera", a.camera, "--preset", preset, "--frames", str(a.frames),
                                     "--json", str(js)], capture_output=True, text=True, check=True)
-                    atoll[preset].append(json.loads(js.read_text())["frame"]["wall_ms"]["median"])
-            row = {"size": size, "panda3d_ms": statistics.median(panda)}
+                    frame = json.loads(js.read_text())["frame"]
+                    atoll[preset].append(frame["wall_ms"]["median"])
+                    atoll_cpu[preset].append(frame["process_cpu_ms"]["median"])
+            row = {"size": size, "panda3d_ms": statistics.median(panda), "panda3d_cpu_ms": statistics.median(panda_cpu)}
             for preset, values in atoll.items():
                 row[f"atoll_{preset}_ms"] = statistics.median(values)
                 row[f"ratio_{preset}"] = row[f"atoll_{preset}_ms"] / row["panda3d_ms"]
+                row[f"atoll_{preset}_cpu_ms"] = statistics.median(atoll_cpu[preset])
+                row[f"cpu_ratio_{preset}"] = row[f"atoll_{preset}_cpu_ms"] / row["panda3d_cpu_ms"]
             rows.append(row)
     finally:
         if xvfb:
             xvfb.terminate()
-    print(f"camera {a.camera}; medians of {a.runs} runs x {a.frames} frames; wall ms per frame")
+    print(f"camera {a.camera}; medians of {a.runs} interleaved runs x {a.frames} frames; ms per frame, "
+          f"wall / process CPU (all threads)")
     for r in rows:
-        parts = [f"{r['size']:>10}  Panda3D {r['panda3d_ms']:7.1f}"]
+        parts = [f"{r['size']:>10}  Panda3D {r['panda3d_ms']:7.1f} / {r['panda3d_cpu_ms']:7.1f}"]
         for preset in atoll:
-            parts.append(f"atoll {preset} {r[f'atoll_{preset}_ms']:7.1f} (x{r[f'ratio_{preset}']:.2f})")
+            parts.append(f"atoll {preset} {r[f'atoll_{preset}_ms']:7.1f} (x{r[f'ratio_{preset}']:.2f}) / "
+                         f"{r[f'atoll_{preset}_cpu_ms']:7.1f} (x{r[f'cpu_ratio_{preset}']:.2f})")
         print("  ".join(parts))
     if a.json:
         Path(a.json).write_text(json.dumps(rows, indent=2))

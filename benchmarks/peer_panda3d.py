@@ -99,18 +99,20 @@ def main() -> None:
     base.camera.setPos(*map(float, a.eye.split(",")))
     base.camera.lookAt(Point3(*map(float, a.target.split(","))), Vec3(0, 0, 1))
 
-    times = []
+    times, cpu = [], []
     for i in range(a.warmup + a.frames):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()   # process CPU: llvmpipe's threads too
         terrain.update()
         base.graphicsEngine.renderFrame()
         base.win.getScreenshot()         # reads the frame back: waits until it has finished
         if i >= a.warmup:
             times.append((time.perf_counter() - t0) * 1e3)
+            cpu.append((time.process_time() - c0) * 1e3)
     if a.screenshot:
         base.win.saveScreenshot(a.screenshot)
     print(json.dumps({"effects": sorted(effects), "width": a.width, "height": a.height,
                       "median_ms": statistics.median(times), "min_ms": min(times), "max_ms": max(times),
+                      "median_cpu_ms": statistics.median(cpu),
                       "renderer": base.win.getGsg().getDriverRenderer()}))
 
 

@@ -60,13 +60,15 @@ def run(settings: Settings, frames: int = 20, warmup: int = 2, adapter: str | No
         for _ in range(warmup):
             r.render(settings)
     peak_gpu = _gpu_bytes()
-    results, synced = [], []
+    results, synced, process_cpu = [], [], []
     t0 = time.perf_counter()
     for i in range(frames):
         if progress:
             _progress(i, frames, progress)
         s_i = replace(settings, seconds=settings.seconds + i / 30.0)
+        c0 = time.process_time()    # the whole process: lavapipe's threads as well as Python
         results.append(r.render(s_i))
+        process_cpu.append((time.process_time() - c0) * 1e3)
         if sync:
             synced.append(r.render(s_i, sync=True))
         peak_gpu = max(peak_gpu, _gpu_bytes())
@@ -87,6 +89,7 @@ def run(settings: Settings, frames: int = 20, warmup: int = 2, adapter: str | No
         passes.append({"name": name, "enabled": st[0].enabled, "gpu_ms": summary([s.gpu_ms for s in st]),
                        "cpu_ms": summary([s.cpu_ms for s in st]),
                        "sync_ms": summary([f.stats[k].sync_ms for f in synced]) if synced else None,
+                       "sync_cpu_ms": summary([f.stats[k].sync_cpu_ms for f in synced]) if synced else None,
                        "draw_calls": st[-1].draws, "triangles": st[-1].triangles})
     totals = [f.totals() for f in results]
     return {
@@ -97,6 +100,7 @@ def run(settings: Settings, frames: int = 20, warmup: int = 2, adapter: str | No
         "passes": passes,
         "frame": {"gpu_ms": summary([t["gpu_ms"] for t in totals]), "cpu_ms": summary([t["cpu_ms"] for t in totals]),
                   "wall_ms": summary([t["wall_ms"] for t in totals]),
+                  "process_cpu_ms": summary(process_cpu),
                   "draw_calls": totals[-1]["draw_calls"], "triangles": totals[-1]["triangles"]},
         "fps_wall": frames / elapsed if elapsed > 0 else None,
         "peak_gpu_mib": peak_gpu / 2**20,
@@ -116,16 +120,18 @@ def table(result: dict) -> str:
              f"{'pass':<16}{'GPU ms':>8}{'(min':>8}{'max)':>8}{'CPU ms':>8}{'sync ms':>9}{'draws':>7}{'triangles':>11}"]
     for p in result["passes"]:
         g = p["gpu_ms"]
-        sync = f"{p['sync_ms']['median']:9.2f}" if p.get("sync_ms") else f"{'-':>9}"
+        sync = "".join(f"{p[k]['median']:9.2f}" if p.get(k) else f"{'-':>9}" for k in ("sync_ms", "sync_cpu_ms"))
         lines.append(f"{p['name'] + ('' if p['enabled'] else ' (off)'):<16}{_fmt(g)}{_fmt(g, 'min')}{_fmt(g, 'max')}"
                      f"{_fmt(p['cpu_ms'])}{sync}{p['draw_calls']:7d}{p['triangles']:11d}")
     f = result["frame"]
     lines.append(f"{'frame':<16}{_fmt(f['gpu_ms'])}{_fmt(f['gpu_ms'], 'min')}{_fmt(f['gpu_ms'], 'max')}"
-                 f"{_fmt(f['cpu_ms'])}{'':>9}{f['draw_calls']:7d}{f['triangles']:11d}")
+                 f"{_fmt(f['cpu_ms'])}{'':>18}{f['draw_calls']:7d}{f['triangles']:11d}")
     if any(p.get("sync_ms") for p in result["passes"]):
         lines.append("sync ms: each pass submitted alone and waited for (wall time; lavapipe's timestamps can "
-                     "charge a compute pass to a later pass)")
-    lines.append(f"wall per frame {f['wall_ms']['median']:.1f} ms (median, incl. image readback); "
+                     "charge a compute pass to a later pass); sync cpu: the same run's process CPU ms, summed over "
+                     "lavapipe's threads (steadier than wall time on a shared machine)")
+    lines.append(f"wall per frame {f['wall_ms']['median']:.1f} ms, process CPU {f['process_cpu_ms']['median']:.1f} ms "
+                 f"(medians, incl. image readback); "
                  f"peak GPU memory {result['peak_gpu_mib']:.0f} MiB; peak host memory {result['peak_host_mib']:.0f} MiB")
     return "\n".join(lines)
 

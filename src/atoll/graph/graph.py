@@ -44,6 +44,7 @@ class PassStats:
     draws: int
     triangles: int
     sync_ms: float | None = None   # wall ms of the pass submitted alone and waited for (sync runs)
+    sync_cpu_ms: float | None = None   # the same run's process CPU ms (all threads: lavapipe's too)
 
     def to_dict(self) -> dict:
         d = {"enabled": self.enabled, "cpu_ms": round(self.cpu_ms, 4),
@@ -51,6 +52,8 @@ class PassStats:
              "draw_calls": self.draws, "triangles": self.triangles}
         if self.sync_ms is not None:
             d["sync_ms"] = round(self.sync_ms, 4)
+        if self.sync_cpu_ms is not None:
+            d["sync_cpu_ms"] = round(self.sync_cpu_ms, 4)
         return d
 
 
@@ -275,7 +278,7 @@ class FrameGraph:
         ctx.draws, ctx.triangles = {}, {}
         if ctx.timer:
             ctx.timer.reset()
-        wall: dict[str, float] = {}
+        wall: dict[str, tuple[float, float]] = {}
         try:
             buffers, cpu = self._encode(ctx, per_pass=sync, wall=wall if sync else None)
         except PassError:
@@ -297,7 +300,7 @@ class FrameGraph:
             ctx.last_gpu_ms = gpu  # the UI's timing overlay shows the previous frame's
         return [PassStats(p.name, p.name not in self.disabled, cpu[p.name],
                           gpu.get(p.name, 0.0) if ctx.timer and wait else None,
-                          ctx.draws.get(p.name, 0), ctx.triangles.get(p.name, 0), wall.get(p.name))
+                          ctx.draws.get(p.name, 0), ctx.triangles.get(p.name, 0), *wall.get(p.name, (None, None)))
                 for p in self.passes]
 
     def _snapshot(self, ctx: FrameContext, encoder, pass_name: str) -> None:
@@ -349,11 +352,11 @@ class FrameGraph:
                     buffers.append(encoder.finish())
                     encoder = None
                 if wall is not None:
-                    t1 = time.perf_counter()
+                    t1, c1 = time.perf_counter(), time.process_time()
                     ctx.device.queue.submit(buffers)
                     buffers = []
                     self.wait(ctx)
-                    wall[p.name] = (time.perf_counter() - t1) * 1e3
+                    wall[p.name] = ((time.perf_counter() - t1) * 1e3, (time.process_time() - c1) * 1e3)
             except AtollError:
                 raise
             except Exception as e:  # wgpu raises validation errors at the call or at finish()

@@ -36,18 +36,29 @@ fn cascade_clip(k: i32, p: vec3f, n: vec3f) -> vec4f {
     return vec4f(c.xyz, edge);
 }
 
+// The view-depth slice (0..CASCADES-1) that ends beyond view_m, from the table's slice far ends.
+fn depth_slice(view_m: f32) -> i32 {
+    var k = 0;
+    for (var j = 0; j < CASCADES - 1; j++) {
+        k += select(0, 1, view_m > sun_table[j * SUN_ROW + 4].w && sun_table[j * SUN_ROW + 4].x > 0.5);
+    }
+    return k;
+}
+
 // The sun through the cascades: the smallest cascade whose box contains P; across the outer
 // `blend` of that box the next cascade (after the last: lit) takes over for a growing share of
 // pixels, picked by a per-pixel threshold, so the seam dissolves into the PCF noise instead of a
 // line. One filtered lookup per pixel whatever the branch: lavapipe runs every branch's texture
 // taps, so taps are counted (0 when nothing is looked up) rather than branched around.
 // *which = the smallest containing cascade, or -1.
-fn sun_cascades(p: vec3f, n: vec3f, rot: vec2f, pixel: vec2u, which: ptr<function, i32>) -> f32 {
+fn sun_cascades(p: vec3f, n: vec3f, view_m: f32, rot: vec2f, pixel: vec2u, which: ptr<function, i32>) -> f32 {
     *which = -1;
     var pick = -1;
     var c = vec3f(0.0);
     let threshold = fract(52.9829189 * fract(dot(vec2f(pixel) + vec2f(19.0, 47.0), vec2f(0.06711056, 0.00583715))));
-    for (var k = 0; k < CASCADES; k++) {
+    // Start one cascade before the slice P's view depth lies in: a smaller box than that
+    // one hardly ever reaches this far, so the search takes 1-2 box tests instead of up to 5.
+    for (var k = max(depth_slice(view_m) - 1, 0); k < CASCADES; k++) {
         let ck = cascade_clip(k, p, n);
         if (ck.w > 1.0) { continue; }
         *which = k;
@@ -151,8 +162,19 @@ fn depth_normal(px: vec2i, p: vec3f, d: f32, size: vec2u) -> vec3f {
     return select(n, -n, dot(n, frame.cam_pos.xyz - p) < 0.0);
 }
 
+// lavapipe hands each of its threads a contiguous run of workgroups: in dispatch order the top
+// half of the screen (mostly sky) would go to one and the ground to the other. Workgroup rows
+// are interleaved instead (even rows first, then odd), so both get the same mix.
+fn balanced_pixel(group: vec3u, groups: vec3u, local: vec3u) -> vec2u {
+    let half = (groups.y + 1u) / 2u;
+    let row = select(2u * (group.y - half) + 1u, 2u * group.y, group.y < half);
+    return vec2u(group.x, row) * 8u + local.xy;
+}
+
 @compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3u) {
+fn main(@builtin(workgroup_id) group: vec3u, @builtin(num_workgroups) groups: vec3u,
+        @builtin(local_invocation_id) local: vec3u) {
+    let id = balanced_pixel(group, groups, local);
     let size = textureDimensions(mask);
     if (any(id.xy >= size)) { return; }
     let d = textureLoad(linear_depth, id.xy, 0).x;
@@ -168,11 +190,21 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     }
     let rot = pcf_rotation(id.xy);
     var which = -1;
-    let sun = min(sun_cascades(p, n, rot, id.xy, &which), terrain_vsm(p));
+    let sun = min(sun_cascades(p, n, d * frame.cam.y, rot, id.xy, &which), terrain_vsm(p));
     // Lights in table order until the first unused row: the default island pays for one lamp.
     var out = vec4f(sun, 1.0, 1.0, 1.0);
+    // Only the lamps whose sphere holds P are looked up, in a loop over their bits: a loop ends
+    // for a whole group of pixels once none has a lamp left (an `if` would run for all), so the
+    // lamp costs only over its screen footprint (~7 % of the beach view).
+    var lamps = 0u;
     for (var l = 0; l < 3; l++) {
         if (point_table[l * POINT_ROW + 25].x < 0.5) { break; }
+        let light = point_table[l * POINT_ROW + 24];
+        lamps |= select(0u, 1u << u32(l), distance(p, light.xyz) < light.w);
+    }
+    while (lamps != 0u) {
+        let l = i32(firstTrailingBit(lamps));
+        lamps &= lamps - 1u;
         let f = point_shadow(l, p, n, rot);
         out = select(out, vec4f(out.x, f, out.z, out.w), l == 0);
         out = select(out, vec4f(out.x, out.y, f, out.w), l == 1);
