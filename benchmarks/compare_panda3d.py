@@ -59,6 +59,9 @@ def main() -> None:
     ap.add_argument("--camera", default="beach")
     ap.add_argument("--presets", default="medium,very_high")
     ap.add_argument("--json", default=None)
+    ap.add_argument("--src", default=None,
+                    help="comma-separated atoll source folders (each put on PYTHONPATH) to compare in the same "
+                         "interleaved run, e.g. a before and an after checkout's src/; default: the installed atoll")
     a = ap.parse_args()
 
     from PIL import Image
@@ -81,7 +84,10 @@ def main() -> None:
     try:
         for size in a.sizes.split(","):
             w, hh = map(int, size.split("x"))
-            panda, atoll = [], {p: [] for p in a.presets.split(",")}
+            srcs = a.src.split(",") if a.src else [None]
+            configs = {(f"{p}@{Path(src).resolve().parent.name}" if src and len(srcs) > 1 else p): (p, src)
+                       for src in srcs for p in a.presets.split(",")}
+            panda, atoll = [], {label: [] for label in configs}
             panda_cpu, atoll_cpu = [], {p: [] for p in atoll}
             for run in range(a.runs):
                 step = f"compare_panda3d: {size}, run {run + 1} of {a.runs}"
@@ -97,16 +103,17 @@ def main() -> None:
                 got = json.loads(out.stdout.strip().splitlines()[-1])
                 panda.append(got["median_ms"])
                 panda_cpu.append(got["median_cpu_ms"])
-                for preset in atoll:
-                    print(f"{step}: atoll {preset}, {a.frames} frames ({time.perf_counter() - t0:.0f} s so far) ...",
+                for label, (preset, src) in configs.items():
+                    env = {**os.environ, "PYTHONPATH": src} if src else None
+                    print(f"{step}: atoll {label}, {a.frames} frames ({time.perf_counter() - t0:.0f} s so far) ...",
                           file=sys.stderr, flush=True)
-                    js = tmp / f"atoll-{size}-{preset}.json"
+                    js = tmp / f"atoll-{size}-{label.replace('@', '-')}.json"
                     subprocess.run([sys.executable, "-m", "atoll", "bench", "--width", str(w), "--height", str(hh),
                                     "--camera", a.camera, "--preset", preset, "--frames", str(a.frames),
-                                    "--json", str(js)], capture_output=True, text=True, check=True)
+                                    "--json", str(js)], capture_output=True, text=True, check=True, env=env)
                     frame = json.loads(js.read_text())["frame"]
-                    atoll[preset].append(frame["wall_ms"]["median"])
-                    atoll_cpu[preset].append(frame["process_cpu_ms"]["median"])
+                    atoll[label].append(frame["wall_ms"]["median"])
+                    atoll_cpu[label].append(frame["process_cpu_ms"]["median"])
             row = {"size": size, "panda3d_ms": statistics.median(panda), "panda3d_cpu_ms": statistics.median(panda_cpu)}
             for preset, values in atoll.items():
                 row[f"atoll_{preset}_ms"] = statistics.median(values)

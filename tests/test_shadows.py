@@ -637,3 +637,32 @@ def test_each_shadow_pass_can_be_disabled(render, disabled):
         assert (mask[..., 0] == 255).all(), "no sun shadow maps: the sun's channel reads lit"
     if "sun_shadows" in disabled:
         assert (capture("sun_cascades") == 0).all() and (capture("sun_shadow_maps", 4) == 1.0).all()
+
+
+def test_far_cascades_standing_still_are_redrawn_in_turn(renderer):
+    """sun_shadows.far_refresh: with the camera and the sun still, cascades 3 and 4 are redrawn
+    one a frame and the mask stays what a full redraw gives; a moved camera, or the pass back
+    from being disabled, redraws every cascade."""
+    def skipped():
+        return next(p for p in renderer.graph.passes if p.name == "sun_shadows").skipped
+
+    # static casters only (no wind), so a kept layer must equal a redrawn one exactly
+    still = Settings(width=W, height=H, camera="beach", time="16:30", disable=("vegetation",))
+    renderer.render(Settings(width=W, height=H, camera="summit", time="16:30", disable=("vegetation",)))
+    renderer.render(still)
+    assert skipped() == [], "a moved camera redraws every cascade"
+    first = renderer.capture("shadow_mask")
+    kept = []
+    for _ in range(2):
+        renderer.render(still)
+        kept.append(list(skipped()))
+        assert (renderer.capture("shadow_mask") == first).all()
+    assert sorted(kept) == [[3], [4]], kept
+    renderer.render(Settings(width=W, height=H, camera="beach", time="16:30",
+                             disable=("vegetation", "sun_shadows")))
+    renderer.render(still)
+    assert skipped() == [], "the layers were cleared while the pass was off"
+    assert (renderer.capture("shadow_mask") == first).all()
+    full = renderer.render(Settings(width=W, height=H, camera="beach", time="16:30", disable=("vegetation",),
+                                    params={"sun_shadows": {"far_refresh": 5}}))
+    assert skipped() == [] and full is not None

@@ -253,6 +253,7 @@ class FrameGraph:
     def _clear_neutral(self, ctx: FrameContext, encoder, p: Pass) -> None:
         """A disabled or inactive pass leaves its created resources at their neutral value (its
         pooled scratch holds nothing anyone reads, and is left as it is)."""
+        p.neutralised(ctx)
         for o in p.creates_objects:
             ctx.put(o.name, o.neutral())
         for t, layer in ((t, k) for t in p.creates if not self._pooled(t) for k in range(t.layers)):

@@ -127,6 +127,10 @@ class Pass:
     def setup(self, ctx) -> None:
         pass
 
+    def neutralised(self, ctx) -> None:
+        """The graph has just cleared this pass's outputs to their neutral values (the pass is
+        disabled or inactive this frame): whatever it kept in them across frames is gone."""
+
     def update(self, ctx) -> None:
         pass
 

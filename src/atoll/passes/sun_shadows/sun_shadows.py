@@ -33,6 +33,7 @@ import numpy as np
 from ...draw import View, draw_scene
 from ...draw.terrain import LIGHT_SLOT, light_view_pipeline
 from ...graph import Buffer, Input, Pass, Program, Setting, Tex
+from ...graph.context import unchanged
 from ...scene.light_space import columns, fit_cascades, frustum_planes, scene_bounds
 
 CASCADES = 5
@@ -61,6 +62,9 @@ class SunShadowPass(Pass):
                             choices=(1, 2, 3, 4, 5), presets={"low": 3}),
         "terrain": Setting(0, "1: the terrain casts into the cascades too (0: objects and vegetation only; the "
                            "terrain's own shadow comes from the terrain VSM, as the report does)", choices=(0, 1)),
+        "far_refresh": Setting(3, "cascades from this one on whose box and sun stand still are redrawn in turn, "
+                                  "one a frame (their static casters are unchanged; 5: all every frame)",
+                               choices=(1, 2, 3, 4, 5)),
         "map_size": Setting(RESOLUTION, "texels a side of each cascade's map", choices=(256, 512, 1024, 2048, 4096),
                             presets={"low": 512, "high": 2048, "very_high": 2048}),
     }
@@ -70,6 +74,34 @@ class SunShadowPass(Pass):
     def __init__(self, focus=None):
         self.focus = focus     # fit the cascades to this camera instead of the frame's (tests, debugging)
         self.cascades = []
+
+    def setup(self, ctx) -> None:
+        self.drawn = {}        # cascade -> what its layer was last drawn for (see _stale)
+        self.turn = 0          # which of the standing far cascades is redrawn this frame
+        self.skipped = []      # this frame's cascades kept from an earlier frame (report)
+
+    def neutralised(self, ctx) -> None:
+        self.drawn = {}
+
+    def _stale(self, ctx, p, sun_up: bool) -> list[bool]:
+        """Per fitted cascade, whether its layer must be drawn this frame. A cascade from
+        `far_refresh` on whose box, sun and casters are what its layer was drawn for is kept,
+        except for one such cascade a frame, in turn (the wind-bent plants move a little; at that
+        range much less than a texel). Everything else is drawn."""
+        keys = []
+        for c in self.cascades:
+            keys.append((ctx.textures["sun_shadow_maps"], ctx.inputs.drawables.terrain, ctx.inputs.drawables.objects,
+                         (c.view_proj.tobytes(), sun_up, int(p["terrain"]), int(p["depth_bias"]),
+                          float(p["slope_bias"]))))
+        standing = [k for k, key in enumerate(keys) if k >= int(p["far_refresh"]) and k in self.drawn
+                    and unchanged(self.drawn[k][:3], key[:3]) and self.drawn[k][3] == key[3]]
+        redraw = standing[self.turn % len(standing)] if standing else None
+        self.turn += 1
+        for k, key in enumerate(keys):
+            if k not in standing or k == redraw:
+                self.drawn[k] = key
+        self.skipped = [k for k in standing if k != redraw]
+        return [k not in self.skipped for k in range(len(keys))]
 
     def _fit(self, ctx) -> list:
         camera = self.focus or ctx.inputs.camera
@@ -102,11 +134,15 @@ class SunShadowPass(Pass):
                                                          "rows_per_image": CASCADES}, (TABLE_WIDTH, CASCADES, 1))
         sun_up = ctx.inputs.scene.sun.direction()[2] > -0.05
         terrain = bool(p["terrain"])
+        stale = self._stale(ctx, p, sun_up)
         for k in range(len(self.cascades), CASCADES):   # past the preset's count: cleared, unused
+            self.drawn.pop(k, None)
             ctx.render_pass(encoder, color_attachments=[], depth_stencil_attachment={
                 "view": ctx.view("sun_shadow_maps", k), "depth_clear_value": 1.0,
                 "depth_load_op": "clear", "depth_store_op": "store"}).end()
         for k, c in enumerate(self.cascades):
+            if not stale[k]:
+                continue       # the layer still holds this box's casters (far_refresh)
             rp = ctx.render_pass(encoder, color_attachments=[], depth_stencil_attachment={
                 "view": ctx.view("sun_shadow_maps", k), "depth_clear_value": 1.0,
                 "depth_load_op": "clear", "depth_store_op": "store"})
@@ -123,4 +159,4 @@ class SunShadowPass(Pass):
         p = self.values(ctx)
         return {"resolution": self.resolution(ctx), "count": len(self.cascades), "splits_m": [self.cascades[0].near] + [c.far for c in self.cascades]
                 if self.cascades else [], "cascades": [c.to_dict() for c in self.cascades],
-                "split_ratio": p["split_ratio"]}
+                "split_ratio": p["split_ratio"], "kept_from_earlier_frame": list(self.skipped)}

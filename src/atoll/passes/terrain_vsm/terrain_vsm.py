@@ -63,6 +63,9 @@ class TerrainVsmPass(Pass):
         self.box = None
         self.key = None   # what the maps were last rendered for (new textures: none yet)
 
+    def neutralised(self, ctx) -> None:
+        self.key = None   # the maps were cleared: render them again when the pass is back
+
     def encode(self, ctx, encoder) -> None:
         p = self.values(ctx)
         sun = ctx.inputs.scene.sun.direction()
