@@ -117,7 +117,8 @@ def table(result: dict) -> str:
     st = result["settings"]
     lines = [f"atoll bench: {st['width']}x{st['height']} camera {st['camera']}, {result['frames']} frames, "
              f"{a['device']} ({a['backend_type']})",
-             f"{'pass':<16}{'GPU ms':>8}{'(min':>8}{'max)':>8}{'CPU ms':>8}{'sync ms':>9}{'draws':>7}{'triangles':>11}"]
+             f"{'pass':<16}{'GPU ms':>8}{'(min':>8}{'max)':>8}{'CPU ms':>8}{'sync ms':>9}{'sync cpu':>9}{'draws':>7}"
+             f"{'triangles':>11}"]
     for p in result["passes"]:
         g = p["gpu_ms"]
         sync = "".join(f"{p[k]['median']:9.2f}" if p.get(k) else f"{'-':>9}" for k in ("sync_ms", "sync_cpu_ms"))
