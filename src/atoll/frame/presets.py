@@ -30,7 +30,7 @@ PRESETS: dict[str, Preset] = {p.name: p for p in (
            terrain_lod_m=48.0),
     Preset("medium", "the software adapter's default: half-size AO taps, 16 taps, 5 cascades of 1024, "
                      "half-size reflection, 1/4 bloom",
-           terrain_lod_m=64.0),
+           terrain_lod_m=96.0),
     Preset("high", "a modest GPU: half-size AO taps, 5 cascades of 2048, finer ocean grid and terrain",
            terrain_lod_m=160.0),
     Preset("very_high", "the report's Ultra High, a real GPU's default: full-size AO taps, 5 cascades of 2048, "

@@ -33,6 +33,11 @@ TABLES = (("sun_cascades", "sun_table", 256, 5), ("point_shadow_lights", "point_
           ("terrain_vsm_light", "vsm_table", 256, 1))
 
 
+def _vsm_tap(p, ctx) -> dict:
+    """rg32float filters only with float32-filterable: without it, four loads mixed by hand."""
+    return {"VSM_TAP": "vsm_moments_filtered" if ctx.gpu.has("float32-filterable") else "vsm_moments_bilinear"}
+
+
 class ShadowMaskPass(Pass):
     name = "shadow_mask"
     purpose = "deferred shadow mask: per pixel one shadow factor per light (R sun, G/B/A lamps), 1 = lit"
@@ -60,11 +65,12 @@ class ShadowMaskPass(Pass):
     }
     buffers = tuple(Buffer(buf, f"array<vec4f, {row // 16 * rows}>", kind="storage", size=row * rows)
                     for _, buf, row, rows in TABLES)
-    samplers = (Sampler("shadow_cmp", "linear", compare="less-equal"),)
+    samplers = (Sampler("shadow_cmp", "linear", compare="less-equal"), Sampler("vsm_sampler"))
     programs = {"mask": Compute("shadow_mask.wgsl", (
         "frame", "linear_depth", Use("sun_shadow_maps", "sun_maps", wgsl="texture_depth_2d_array"), "sun_table",
         Use("point_shadow_atlas", "point_atlas"), "point_table", Use("terrain_vsm", "vsm"), "vsm_table",
-        "shadow_cmp", "settings", write("shadow_mask", "mask")), grid="shadow_mask")}
+        "shadow_cmp", "vsm_sampler", "settings", write("shadow_mask", "mask")), grid="shadow_mask",
+        defines=_vsm_tap)}
 
     def encode(self, ctx, encoder) -> None:
         for tex, buf, row, _ in TABLES:

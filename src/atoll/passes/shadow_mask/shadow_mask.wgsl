@@ -90,6 +90,15 @@ fn sun_cascades(p: vec3f, n: vec3f, view_m: f32, rot: vec2f, pixel: vec2u, which
     return select(1.0, lit, pick >= 0);
 }
 
+fn vsm_moments(uv: vec2f) -> vec2f {
+    return {{VSM_TAP}}(uv);
+}
+
+// One filtered tap where rg32float filters (float32-filterable), else four loads mixed by hand.
+fn vsm_moments_filtered(uv: vec2f) -> vec2f {
+    return textureSampleLevel(vsm, vsm_sampler, uv, 0.0).xy;
+}
+
 fn vsm_moments_bilinear(uv: vec2f) -> vec2f {
     let size = vec2i(textureDimensions(vsm));
     let x = uv * vec2f(size) - 0.5;
@@ -110,7 +119,7 @@ fn terrain_vsm(p: vec3f) -> f32 {
     let min_var = (info.w / info.z) * (info.w / info.z);
     let bias = settings.vsm_bias_m + settings.vsm_bias_per_m * distance(p, frame.cam_pos.xyz);
     let z = c.z - bias / info.z;
-    return vsm_visibility(vsm_moments_bilinear(clip_to_uv(c.xy)), z, min_var, settings.vsm_bleed);
+    return vsm_visibility(vsm_moments(clip_to_uv(c.xy)), z, min_var, settings.vsm_bleed);
 }
 
 fn point_shadow(l: i32, p: vec3f, n: vec3f, rot: vec2f) -> f32 {
