@@ -647,8 +647,8 @@ def test_far_cascades_standing_still_are_redrawn_in_turn(renderer):
         return next(p for p in renderer.graph.passes if p.name == "sun_shadows").skipped
 
     # static casters only (no wind), so a kept layer must equal a redrawn one exactly
-    still = Settings(width=W, height=H, camera="beach", time="16:30", disable=("vegetation",))
-    renderer.render(Settings(width=W, height=H, camera="summit", time="16:30", disable=("vegetation",)))
+    still = Settings(width=160, height=90, camera="beach", time="16:30", disable=("vegetation",))
+    renderer.render(Settings(width=160, height=90, camera="summit", time="16:30", disable=("vegetation",)))
     renderer.render(still)
     assert skipped() == [], "a moved camera redraws every cascade"
     first = renderer.capture("shadow_mask")
@@ -658,11 +658,11 @@ def test_far_cascades_standing_still_are_redrawn_in_turn(renderer):
         kept.append(list(skipped()))
         assert (renderer.capture("shadow_mask") == first).all()
     assert sorted(kept) == [[3], [4]], kept
-    renderer.render(Settings(width=W, height=H, camera="beach", time="16:30",
+    renderer.render(Settings(width=160, height=90, camera="beach", time="16:30",
                              disable=("vegetation", "sun_shadows")))
     renderer.render(still)
     assert skipped() == [], "the layers were cleared while the pass was off"
     assert (renderer.capture("shadow_mask") == first).all()
-    full = renderer.render(Settings(width=W, height=H, camera="beach", time="16:30", disable=("vegetation",),
+    full = renderer.render(Settings(width=160, height=90, camera="beach", time="16:30", disable=("vegetation",),
                                     params={"sun_shadows": {"far_refresh": 5}}))
     assert skipped() == [] and full is not None
