@@ -111,7 +111,9 @@ def run(renderer, scene, gpu, camera, params=None, disable=(), shadow_pass=None)
     ps = [p for p in build_passes() if p.name in SHADOW_PASSES]
     if shadow_pass is not None:
         ps = [shadow_pass if p.name == "sun_shadows" else p for p in ps]
-    return run_passes(renderer, ps, {}, Settings(params=params or {}), camera=camera, scene=scene,
+    # the crafted occluders are drawn as the terrain: the cascades must draw it
+    params = {**(params or {}), "sun_shadows": {"terrain": 1, **(params or {}).get("sun_shadows", {})}}
+    return run_passes(renderer, ps, {}, Settings(params=params), camera=camera, scene=scene,
                       terrain=gpu, size=(W, H), disable=disable)
 
 
@@ -166,6 +168,17 @@ def test_occluder_shadow_on_plane_is_its_projection(renderer, plate_scene):
     assert mask[..., 0][inside].max() < 0.15, "light leaks into the occluder's shadow"
     assert mask[..., 0][outside].min() > 0.9, "acne or a misplaced shadow on the lit plane"
     assert (mask[..., 1:] == 1.0).all(), "channels of absent lights must stay lit"
+
+
+def test_cascades_leave_the_terrain_to_the_vsm(renderer, plate_scene):
+    """sun_shadows.terrain 0 (every preset): the cascades draw no terrain, so a scene that is all
+    terrain (the VSM off) casts no sun shadow at all; 1 draws it."""
+    scene, gpu = plate_scene
+    cam = Camera((0.0, -30.0, 22.0), (0.0, 0.0, 0.0), aspect=W / H)
+    for terrain, drawn in ((0, False), (1, True)):
+        g = run(renderer, scene, gpu, cam, {"sun_shadows": {"terrain": terrain}}, ("terrain_vsm",))
+        sun = g.capture("shadow_mask")[..., 0]
+        assert ((sun < 64).sum() > 800) == drawn and ((sun < 255).any() == drawn), f"terrain {terrain}"
 
 
 PCF_DISC = np.array([(0.2500, 0.0000), (-0.3193, 0.2925), (0.0489, -0.5569), (0.4024, 0.5249),
@@ -632,3 +645,32 @@ def test_each_shadow_pass_can_be_disabled(render, disabled):
         assert (mask[..., 0] == 255).all(), "no sun shadow maps: the sun's channel reads lit"
     if "sun_shadows" in disabled:
         assert (capture("sun_cascades") == 0).all() and (capture("sun_shadow_maps", 4) == 1.0).all()
+
+
+def test_far_cascades_standing_still_are_redrawn_in_turn(renderer):
+    """sun_shadows.far_refresh: with the camera and the sun still, cascades 3 and 4 are redrawn
+    one a frame and the mask stays what a full redraw gives; a moved camera, or the pass back
+    from being disabled, redraws every cascade."""
+    def skipped():
+        return next(p for p in renderer.graph.passes if p.name == "sun_shadows").skipped
+
+    # static casters only (no wind), so a kept layer must equal a redrawn one exactly
+    still = Settings(width=160, height=90, camera="beach", time="16:30", disable=("vegetation",))
+    renderer.render(Settings(width=160, height=90, camera="summit", time="16:30", disable=("vegetation",)))
+    renderer.render(still)
+    assert skipped() == [], "a moved camera redraws every cascade"
+    first = renderer.capture("shadow_mask")
+    kept = []
+    for _ in range(2):
+        renderer.render(still)
+        kept.append(list(skipped()))
+        assert (renderer.capture("shadow_mask") == first).all()
+    assert sorted(kept) == [[3], [4]], kept
+    renderer.render(Settings(width=160, height=90, camera="beach", time="16:30",
+                             disable=("vegetation", "sun_shadows")))
+    renderer.render(still)
+    assert skipped() == [], "the layers were cleared while the pass was off"
+    assert (renderer.capture("shadow_mask") == first).all()
+    full = renderer.render(Settings(width=160, height=90, camera="beach", time="16:30", disable=("vegetation",),
+                                    params={"sun_shadows": {"far_refresh": 5}}))
+    assert skipped() == [] and full is not None
