@@ -58,7 +58,7 @@ def tiff(p, path, fail) -> np.ndarray:
     try:
         import tifffile
     except ImportError:
-        fail("reading .tif needs tifffile: pip install 'atoll[geotiff]' (or convert the DEM to a "
+        fail("a TIFF heightmap needs tifffile: pip install 'atoll[geotiff]' (or convert the DEM to a "
              "16-bit greyscale PNG: gdal_translate -ot UInt16 -scale IN.tif OUT.png)")
     try:
         with tifffile.TiffFile(p) as tf:
