@@ -109,4 +109,5 @@ def test_frames_without_readback_never_wait_for_their_own_timestamps(renderer):
         frame = renderer.render(s, readback=False)
         assert frame.image is None and all(st.gpu_ms is None for st in frame.stats)
     assert timer.waits == waits                     # no frame mapped its own queries
+    assert timer.read_age == timer.ring - 1         # the slot read was mapped ring - 1 frames before
     assert renderer.ctx.last_gpu_ms.get("zprepass", 0) > 0   # an earlier frame's, read from the ring

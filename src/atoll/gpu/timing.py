@@ -14,10 +14,15 @@ import wgpu
 class GpuTimer:
     """Timestamp pairs per frame in a ring of `ring` slots (query set + readback buffer each).
 
-    A frame's queries are resolved at its end into its slot's buffer. read_ms(wait=True) maps
-    that slot right after the submit (waits for the frame: single renders, benchmarks);
-    wait=False reads the slot about to be reused instead, the frame submitted ring - 1 frames
-    ago, which a GPU has long finished: nothing inside a frame waits (the viewer, throughput)."""
+    A frame's queries are resolved at its end into its slot's buffer, and the slot's map is
+    requested right after the frame is submitted (`submitted`): wgpu's poll thread completes it
+    once the GPU has finished that frame. read_ms(wait=True) waits for that map (the frame just
+    submitted: single renders, benchmarks). wait=False reads the slot about to be reused instead,
+    the frame submitted ring - 1 frames ago, whose map was requested back then: nothing waits
+    unless the GPU is more than ring - 1 frames behind (`throttled` counts those waits, the ring
+    being also how many frames may be in flight: the viewer, throughput, sequences). Mapping at
+    read time would wait for the whole queue, this frame included (wgpu polls for the newest
+    submission), which is why the request goes out a frame early."""
 
     def __init__(self, device, capacity: int = 256, ring: int = 3):
         self.device = device
@@ -33,7 +38,11 @@ class GpuTimer:
         self.slot = 0
         self.owners: list[str] = []               # owner pass name per allocated pair, this frame
         self.pending: dict[int, list[str]] = {}   # slot -> owners of the frame resolved into it
-        self.waits = 0                            # read_ms calls that mapped the current frame's slot
+        self.maps: dict[int, object] = {}         # slot -> its readback's map promise (requested at submit)
+        self.waits = 0                            # read_ms calls that waited for the current frame's slot
+        self.throttled = 0                        # wait=False reads whose map had not completed yet
+        self.frames = 0                           # frames submitted
+        self.read_age = None                      # frames between the last read slot's map request and its read
 
     def reset(self) -> None:
         self.owners = []
@@ -57,6 +66,15 @@ class GpuTimer:
             encoder.copy_buffer_to_buffer(self.resolve_buf, 0, self.readback[self.slot], 0, n * 8)
         self.pending[self.slot] = list(self.owners)
 
+    def submitted(self) -> None:
+        """The frame's command buffers are submitted: request its slot's map now, so that it
+        completes as the GPU finishes the frame, without anyone waiting for it."""
+        self.frames += 1
+        owners = self.pending.get(self.slot)
+        if owners:
+            promise = self.readback[self.slot].map_async(wgpu.MapMode.READ, 0, len(owners) * 16)
+            self.maps[self.slot] = (promise, self.frames)
+
     def read_ms(self, wait: bool = True) -> dict[str, float]:
         """Milliseconds per owner, after the frame was submitted: this frame's (wait=True) or
         the oldest frame in the ring's (wait=False; {} while the ring fills). Then the next
@@ -65,15 +83,19 @@ class GpuTimer:
         self.waits += int(wait)
         self.slot = (self.slot + 1) % self.ring
         owners = self.pending.pop(slot, None)
-        if not owners:
+        promise, requested = self.maps.pop(slot, (None, None))
+        if not owners or promise is None:
             return {}
+        self.read_age = self.frames - requested
+        if not wait and promise._state == "pending":   # the GPU is ring - 1 frames behind: throttle
+            self.throttled += 1
+        promise.sync_wait()
         buf = self.readback[slot]
-        buf.map_sync(wgpu.MapMode.READ, 0, len(owners) * 16)
         ticks = np.frombuffer(buf.read_mapped(0, len(owners) * 16), dtype=np.uint64).copy()
         buf.unmap()
         # Vulkan reports nanoseconds through wgpu; the period is folded in by wgpu-native.
         dur = (ticks[1::2].astype(np.int64) - ticks[0::2].astype(np.int64)).clip(min=0) / 1e6
         out: dict[str, float] = {}
-        for owner, ms in zip(self.owners, dur):
+        for owner, ms in zip(owners, dur):
             out[owner] = out.get(owner, 0.0) + float(ms)
         return out

@@ -296,6 +296,8 @@ class FrameGraph:
             raise
         ctx.device.queue.submit(buffers)
         wait = wait or sync
+        if ctx.timer:
+            ctx.timer.submitted()
         gpu = ctx.timer.read_ms(wait) if ctx.timer else {}
         if gpu or wait:
             ctx.last_gpu_ms = gpu  # the UI's timing overlay shows the previous frame's
