@@ -110,16 +110,22 @@ def test_a_boulder_renders_where_it_stands(renderer, clutter):
 
 
 def test_direct_draws_give_the_same_image(renderer):
-    """The multi-draw-indirect path and one direct draw per record (the fallback for adapters
-    without indirect-first-instance) draw the same thing."""
+    """The multi-draw-indirect paths (the objects' and the terrain patches') and one direct draw
+    per record (the objects' fallback for adapters without indirect-first-instance) draw the
+    same thing; so does a still camera that re-uploads nothing the second time."""
     s = Settings(width=160, height=90, clutter=300, camera="beach", quality="low")
     a = renderer.render(s).image.copy()
-    objects = renderer.ctx.inputs.drawables.objects
+    assert np.array_equal(a, renderer.render(s).image)     # records kept in their slots
+    d = renderer.ctx.inputs.drawables
+    objects, terrain = d.objects, d.terrain
+    patches = terrain.patches
     try:
         objects.indirect_first_instance = False
+        terrain.patches = 0
         b = renderer.render(s).image
     finally:
         objects.indirect_first_instance = True
+        terrain.patches = patches
     assert np.array_equal(a, b)
 
 

@@ -392,7 +392,8 @@ class Renderer:
         t = scene.terrain
         if self._world != world:   # a new seed or scene: new terrain on the GPU
             # No opaque sea: passes/ocean draws the water after the opaque pass.
-            self.ctx.inputs.drawables.terrain = TerrainDrawable(upload_mesh(self.gpu.device, t.vertices, t.indices, "terrain"))
+            self.ctx.inputs.drawables.terrain = TerrainDrawable(upload_mesh(self.gpu.device, t.vertices, t.indices, "terrain"),
+                                                                  patches=len(t.patches))
         if self._world != world or self._clutter != s.clutter:
             # hut, barrels, rocks, glTF, and the clutter (draw/objects.py)
             notify(self, "encoding and uploading the objects' textures")

@@ -22,13 +22,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import wgpu
-from wgpu.backends.wgpu_native.extras import multi_draw_indexed_indirect
 
 from ..scene import brdf
 from ..scene.lights import pack_lights
 from ..scene.clutter import Clutter
 from ..scene.objects import OBJECT_VERTEX, Placement
 from ..scene.textures import MATERIALS, METAL, add_albedo_layers, build_textures, upload
+from .indirect import IndirectSlots, view_key
 from .terrain import light_view_layout
 
 OBJECT_VERTEX_LAYOUT = {
@@ -43,7 +43,6 @@ OBJECT_VERTEX_LAYOUT = {
     ],
 }
 INSTANCE_FLOATS = 24   # mat4 + tint + emissive (rgb, w: 1 = unlit; shaders/objects_geometry.wgsl)
-RECORD_BYTES = 20      # one indexed indirect draw: 5 x u32
 
 
 def material_defines(instance_group: int, instance_binding: int) -> dict:
@@ -200,8 +199,6 @@ class ObjectsDrawable:
     call: Python's cost per pass is a cull, a small upload into that pass's slot of the indirect
     buffer and one call, whatever the number of objects."""
 
-    SLOTS = 32   # views per frame (camera passes, 5 cascades, cube faces, reflection); grows if needed
-
     def __init__(self, gpu, placement: Placement, clutter: Clutter | None = None):
         device = gpu.device
         self.placement = placement
@@ -224,31 +221,13 @@ class ObjectsDrawable:
         self._binds: dict = {}
         self.indirect_first_instance = gpu.has("indirect-first-instance")
         self._near = (None, None)     # (light sphere, object indices within it)
-        self._slots: dict = {}
-        self._slot_bytes = len(self.table.records) * RECORD_BYTES
-        self._indirect = None
-        self._grow(device, self.SLOTS)
+        self._indirect = IndirectSlots(device, "objects-indirect", len(self.table.records))
         self.encode_ms: dict[str, float] = {}   # Python time in draw() per pass, since the last reset
         self.drawn: dict[str, tuple] = {}       # per pass: (draws, objects, triangles), since the last reset
 
     @property
     def count(self) -> int:
         return len(self.table.records)
-
-    def _grow(self, device, slots: int) -> None:
-        # An older buffer may still be referenced by commands being recorded: keep it alive.
-        self._retired = [self._indirect] if self._indirect is not None else []
-        self._capacity = slots
-        self._indirect = device.create_buffer(label="objects-indirect", size=max(RECORD_BYTES, slots * self._slot_bytes),
-                                              usage=wgpu.BufferUsage.INDIRECT | wgpu.BufferUsage.COPY_DST)
-        self._slots = {}
-
-    def _slot(self, device, key) -> int:
-        if key not in self._slots:
-            if len(self._slots) == self._capacity:
-                self._grow(device, 2 * self._capacity)
-            self._slots[key] = len(self._slots)
-        return self._slots[key]
 
     # ------------------------------------------------------------ pipelines (cached in ctx)
     def _module(self, ctx, name: str, group: int, binding: int):
@@ -361,10 +340,7 @@ class ObjectsDrawable:
             rp.set_vertex_buffer(0, self.vertices)
             rp.set_index_buffer(self.indices, wgpu.IndexFormat.uint32)
             if self.indirect_first_instance:
-                key = (ctx.current, phase, tuple(view.group0[1]) if view.group0 is not None else ())
-                offset = self._slot(ctx.device, key) * self._slot_bytes
-                ctx.device.queue.write_buffer(self._indirect, offset, records.tobytes())
-                multi_draw_indexed_indirect(rp, self._indirect, offset=offset, count=len(records))
+                self._indirect.draw(ctx, rp, view_key(ctx, phase, view), records)
             else:   # an adapter without the feature ignores first_instance in indirect draws
                 for count, n, first, base, row in records.tolist():
                     rp.draw_indexed(count, n, first, base, row)

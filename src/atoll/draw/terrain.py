@@ -11,6 +11,7 @@ import numpy as np
 import wgpu
 
 from ..scene.terrain import VERTEX_DTYPE
+from .indirect import IndirectSlots, view_key
 
 VERTEX_LAYOUT = {
     "array_stride": VERTEX_DTYPE.itemsize,
@@ -61,6 +62,9 @@ def sea_mesh(extent: float, level: float = 0.0, n: int = 97) -> tuple[np.ndarray
 class TerrainDrawable:
     terrain: Mesh
     sea: Mesh | None = None  # an extra opaque mesh (tests); the ocean is not opaque geometry
+    patches: int = 0         # the terrain's patch count (a view draws at most one range of each):
+                             # its draws go through an indirect buffer; 0 draws them one by one
+    _indirect: IndirectSlots | None = None
 
     def draw(self, ctx, rp, view, phase: str) -> None:
         """Draw the view's terrain patches (the pass has set its pipeline), then, in the camera's
@@ -73,9 +77,18 @@ class TerrainDrawable:
         rp.set_vertex_buffer(0, self.terrain.vertices)
         rp.set_index_buffer(self.terrain.indices, wgpu.IndexFormat.uint32)
         tris = 0
-        for first, count in draws:
-            rp.draw_indexed(count, 1, first, 0, 0)
-            tris += count // 3
+        if self.patches and 0 < len(draws) <= self.patches:
+            fc = np.asarray(draws, np.uint32).reshape(-1, 2)
+            records = np.zeros((len(fc), 5), np.uint32)
+            records[:, 0], records[:, 1], records[:, 2] = fc[:, 1], 1, fc[:, 0]
+            if self._indirect is None:
+                self._indirect = IndirectSlots(ctx.device, "terrain-indirect", self.patches)
+            self._indirect.draw(ctx, rp, view_key(ctx, phase, view), records)
+            tris = int(fc[:, 1].astype(np.int64).sum()) // 3
+        else:
+            for first, count in draws:
+                rp.draw_indexed(count, 1, first, 0, 0)
+                tris += count // 3
         sea = phase in ("prepass", "main") and self.sea is not None
         if sea:
             rp.set_vertex_buffer(0, self.sea.vertices)

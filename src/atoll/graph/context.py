@@ -108,6 +108,7 @@ class FrameContext:
     objects: dict = field(default_factory=dict)    # name -> object resource (graph/declare.py Obj)
     timer: object = None             # gpu.timing.GpuTimer or None
     current: str = ""                # the pass being encoded
+    frame: int = 0                   # frames encoded (graph.run counts them)
     draws: dict = field(default_factory=dict)      # pass -> draw calls this frame
     triangles: dict = field(default_factory=dict)  # pass -> triangles this frame
     last_gpu_ms: dict = field(default_factory=dict)

@@ -277,6 +277,7 @@ class FrameGraph:
         (sync_ms) is then its own. On lavapipe, timestamps of compute passes can land in a later
         pass's window; sync_ms does not depend on them."""
         ctx.draws, ctx.triangles = {}, {}
+        ctx.frame += 1
         if ctx.timer:
             ctx.timer.reset()
         wall: dict[str, tuple[float, float]] = {}

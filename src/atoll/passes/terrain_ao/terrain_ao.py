@@ -98,8 +98,8 @@ class TerrainAoPass(Pass):
         depth_fmt = ctx.formats["depth"]
         silent = [{"format": "rgba8unorm", "write_mask": 0}, {"format": "r8unorm", "write_mask": 0}]
 
-        def box(cull: str):
-            st = _stencil("always", depth_fail="replace")
+        def box(cull: str, depth_fail: str):
+            st = _stencil("always", depth_fail=depth_fail)
             return ctx.pipeline((self.name, "box", cull, depth_fmt), lambda: dev.create_render_pipeline(
                 label=f"{self.name}:box-cull-{cull}", layout=self.layout,
                 vertex={"module": module, "entry_point": "vs_box", "buffers": [
@@ -111,8 +111,8 @@ class TerrainAoPass(Pass):
                                "stencil_read_mask": 0xFF, "stencil_write_mask": 0xFF},
                 fragment={"module": module, "entry_point": "fs_box", "targets": silent}))
 
-        self.box_back = box("front")    # rasterises the back faces: reference 6
-        self.box_front = box("back")    # rasterises the front faces: reference 0
+        self.box_back = box("front", "replace")   # rasterises the back faces: marks 6 (the reference)
+        self.box_front = box("back", "zero")      # rasterises the front faces: clears
         st = _stencil("equal", pass_op="zero")
         self.rect = ctx.pipeline((self.name, "rect", depth_fmt), lambda: dev.create_render_pipeline(
             label=f"{self.name}:rect", layout=self.layout,
@@ -167,18 +167,16 @@ class TerrainAoPass(Pass):
                  "store_op": "store"}],
             depth_stencil_attachment={"view": ctx.view("depth"), "depth_read_only": True,
                                       "stencil_load_op": "load", "stencil_store_op": "store"})
+        rp.set_stencil_reference(_STENCIL_MARK)
+        drawn = self.patches_drawn(ctx)
         rp.set_bind_group(0, ctx.program(self, "terrain_ao").bind_group(ctx))
         rp.set_vertex_buffer(0, self.box_vb)
-        drawn = self.patches_drawn(ctx)
         for k in drawn:
             rp.set_pipeline(self.box_back)
-            rp.set_stencil_reference(_STENCIL_MARK)
             rp.draw(36, 1, 0, k)
             rp.set_pipeline(self.box_front)
-            rp.set_stencil_reference(0)
             rp.draw(36, 1, 0, k)
             rp.set_pipeline(self.rect)
-            rp.set_stencil_reference(_STENCIL_MARK)
             rp.draw(6, 1, 0, k)
         rp.end()
         ctx.count(draws=3 * len(drawn), triangles=26 * len(drawn))
