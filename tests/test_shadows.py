@@ -650,27 +650,34 @@ def test_each_shadow_pass_can_be_disabled(render, disabled):
 def test_far_cascades_standing_still_are_redrawn_in_turn(renderer):
     """sun_shadows.far_refresh: with the camera and the sun still, cascades 3 and 4 are redrawn
     one a frame and the mask stays what a full redraw gives; a moved camera, or the pass back
-    from being disabled, redraws every cascade."""
+    from being disabled, redraws every cascade. Likewise the lamps' atlas is kept while nothing
+    it depends on moves, and equals a full redraw."""
     def skipped():
         return next(p for p in renderer.graph.passes if p.name == "sun_shadows").skipped
+
+    def lamps_kept():
+        return next(p for p in renderer.graph.passes if p.name == "point_shadows").kept
 
     # static casters only (no wind), so a kept layer must equal a redrawn one exactly
     still = Settings(width=160, height=90, camera="beach", time="16:30", disable=("vegetation",))
     renderer.render(Settings(width=160, height=90, camera="summit", time="16:30", disable=("vegetation",)))
     renderer.render(still)
-    assert skipped() == [], "a moved camera redraws every cascade"
-    first = renderer.capture("shadow_mask")
+    assert skipped() == [] and not lamps_kept(), "a moved camera redraws every cascade and the lamps' atlas"
+    first, atlas = renderer.capture("shadow_mask"), renderer.capture("point_shadow_atlas")
     kept = []
     for _ in range(2):
         renderer.render(still)
         kept.append(list(skipped()))
+        assert lamps_kept()
         assert (renderer.capture("shadow_mask") == first).all()
     assert sorted(kept) == [[3], [4]], kept
+    assert (renderer.capture("point_shadow_atlas") == atlas).all()
     renderer.render(Settings(width=160, height=90, camera="beach", time="16:30",
-                             disable=("vegetation", "sun_shadows")))
+                             disable=("vegetation", "sun_shadows", "point_shadows")))
     renderer.render(still)
-    assert skipped() == [], "the layers were cleared while the pass was off"
+    assert skipped() == [] and not lamps_kept(), "the maps were cleared while the passes were off"
     assert (renderer.capture("shadow_mask") == first).all()
+    assert (renderer.capture("point_shadow_atlas") == atlas).all()
     full = renderer.render(Settings(width=160, height=90, camera="beach", time="16:30", disable=("vegetation",),
                                     params={"sun_shadows": {"far_refresh": 5}}))
     assert skipped() == [] and full is not None

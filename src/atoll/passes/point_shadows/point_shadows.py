@@ -7,6 +7,9 @@ side, rendered with the face's frustum widened to cover the border, so filter ta
 edge read real depths of the neighbouring directions and never the next tile. Lookups pick the
 face by the largest component of (receiver - light) (shaders/shadow_sampling.wgsl cube_face).
 Depth is linear distance / radius, written by the fragment stage (CryEngine compares distances).
+The lamps and their casters (terrain and objects; vegetation casts no lamp shadow) stand still,
+so the atlas is drawn again only when the lights, the casters, the patches each face selects
+(their LOD follows the camera) or the textures change: a still camera redraws nothing.
 
 Writes `point_shadow_atlas` (depth32float) and `point_shadow_lights` (rgba32float, 32 x 3: per
 light 6 face view-projections as 4 column texels each, then (position, radius), then (valid,
@@ -21,6 +24,7 @@ import numpy as np
 from ...draw import View, draw_scene
 from ...draw.terrain import LIGHT_SLOT, light_view_pipeline
 from ...graph import Buffer, Pass, Program, Tex
+from ...graph.context import unchanged
 from ...scene.light_space import ATLAS_COLUMNS, cube_face_matrix, frustum_planes
 from ...scene.lights import MAX_POINT_LIGHTS
 
@@ -58,8 +62,17 @@ class PointShadowPass(Pass):
     def __init__(self):
         self.faces = []
 
-    def encode(self, ctx, encoder) -> None:
-        lights = ctx.inputs.scene.lights[:MAX_POINT_LIGHTS]
+    def setup(self, ctx) -> None:
+        self._lights = None    # (light key, table texture) the face matrices were uploaded for
+        self._drawn = None     # what the atlas was last drawn for
+        self.kept = False      # this frame kept the atlas of an earlier frame
+
+    def neutralised(self, ctx) -> None:
+        self._lights = self._drawn = None
+
+    def _upload_faces(self, ctx, lights, key) -> None:
+        """The faces' view-projections into the pass's light views and the lookup table, when
+        the lights change."""
         widen = (FACE / 2 + BORDER) / (FACE / 2)   # tan of the widened half angle
         slots = np.zeros((6 * MAX_POINT_LIGHTS, LIGHT_SLOT // 4), np.float32)
         table = np.zeros((MAX_POINT_LIGHTS, TABLE_WIDTH, 4), np.float32)
@@ -78,6 +91,32 @@ class PointShadowPass(Pass):
             {"texture": ctx.textures["point_shadow_lights"], "mip_level": 0, "origin": (0, 0, 0)}, table.tobytes(),
             {"offset": 0, "bytes_per_row": TABLE_WIDTH * 16, "rows_per_image": MAX_POINT_LIGHTS},
             (TABLE_WIDTH, MAX_POINT_LIGHTS, 1))
+        self._lights = (key, ctx.textures["point_shadow_lights"], ctx.pass_buffer(self, "light"))
+
+    def _face_draws(self, ctx, lights) -> list:
+        """Per light and face, the terrain patches in the face's frustum and the light's box."""
+        terrain, eye = ctx.inputs.scene.terrain, ctx.inputs.camera.eye
+        out = []
+        for i, light in enumerate(lights):
+            keep = set(terrain.select_draws(eye, light_box_planes(light.position, light.radius)))
+            out.append([tuple(d for d in terrain.select_draws(eye, frustum_planes(m)) if d in keep)
+                        for m in self.faces[i]])
+        return out
+
+    def encode(self, ctx, encoder) -> None:
+        lights = ctx.inputs.scene.lights[:MAX_POINT_LIGHTS]
+        key = tuple((tuple(map(float, light.position)), float(light.radius)) for light in lights)
+        if self._lights is None or self._lights[0] != key or not unchanged(
+                self._lights[1:], (ctx.textures["point_shadow_lights"], ctx.pass_buffer(self, "light"))):
+            self._upload_faces(ctx, lights, key)
+        draws = self._face_draws(ctx, lights)
+        params = tuple(sorted(ctx.inputs.params.get(self.name, {}).items()))
+        drawn = ((key, params), draws, ctx.textures["point_shadow_atlas"], ctx.inputs.drawables.terrain,
+                 ctx.inputs.drawables.objects)
+        self.kept = self._drawn is not None and self._drawn[:2] == drawn[:2] and unchanged(self._drawn[2:], drawn[2:])
+        if self.kept:
+            return
+        self._drawn = drawn
         rp = ctx.render_pass(encoder, color_attachments=[], depth_stencil_attachment={
             "view": ctx.view("point_shadow_atlas"), "depth_clear_value": 1.0,
             "depth_load_op": "clear", "depth_store_op": "store"})
@@ -85,18 +124,13 @@ class PointShadowPass(Pass):
         terrain_pipe = light_view_pipeline(ctx, prog, self.name, "depth32float", cull_mode="front", fragment=True)
         bind = prog.bind_group(ctx)
         for i, light in enumerate(lights):
-            near_patches = ctx.inputs.scene.terrain.select_draws(ctx.inputs.camera.eye, light_box_planes(light.position, light.radius))
             for f, m in enumerate(self.faces[i]):
                 x, y = (f % ATLAS_COLUMNS) * TILE, (2 * i + f // ATLAS_COLUMNS) * TILE
                 rp.set_viewport(x, y, TILE, TILE, 0.0, 1.0)
                 rp.set_pipeline(terrain_pipe)   # per face: the objects' draw below sets its own
                 rp.set_bind_group(0, bind, [(6 * i + f) * LIGHT_SLOT])
-                # Patches in this face's frustum only: the light's box is cut by the face planes.
-                planes = frustum_planes(m)
-                draws = ctx.inputs.scene.terrain.select_draws(ctx.inputs.camera.eye, planes)
-                keep = set(near_patches)
                 view = View.light(ctx.inputs.camera.eye, m, (bind, [(6 * i + f) * LIGHT_SLOT]),
-                                  [d for d in draws if d in keep], reach=(*light.position, light.radius))
+                                  list(draws[i][f]), reach=(*light.position, light.radius))
                 draw_scene(ctx, rp, view, "point_shadow")
         rp.end()
 
