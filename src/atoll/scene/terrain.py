@@ -69,8 +69,11 @@ class Terrain:
 
     def select_draws(self, eye, planes: np.ndarray, lod_distance: float = 96.0) -> list[tuple[int, int]]:
         """(first_index, count) for every patch in the frustum, at a LOD step by its distance."""
-        mins = np.array([p.aabb_min for p in self.patches])
-        maxs = np.array([p.aabb_max for p in self.patches])
+        boxes = self.__dict__.get("_boxes")
+        if boxes is None or len(boxes[0]) != len(self.patches):   # the patches' AABBs, once
+            boxes = self.__dict__["_boxes"] = (np.array([p.aabb_min for p in self.patches], np.float64),
+                                               np.array([p.aabb_max for p in self.patches], np.float64))
+        mins, maxs = boxes
         # AABB vs planes: the corner farthest along each plane normal must be inside.
         pos = np.where(planes[None, :, :3] >= 0, maxs[:, None, :], mins[:, None, :])
         visible = np.all(np.einsum("pkc,kc->pk", pos, planes[:, :3]) + planes[None, :, 3] >= 0, axis=1)

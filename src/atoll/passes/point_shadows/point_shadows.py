@@ -94,13 +94,19 @@ class PointShadowPass(Pass):
         self._lights = (key, ctx.textures["point_shadow_lights"], ctx.pass_buffer(self, "light"))
 
     def _face_draws(self, ctx, lights) -> list:
-        """Per light and face, the terrain patches in the face's frustum and the light's box."""
+        """Per light and face, the terrain patches in the face's frustum and the light's box
+        (kept while the lights, the terrain and the eye stay)."""
         terrain, eye = ctx.inputs.scene.terrain, ctx.inputs.camera.eye
+        key = (self._lights[0], tuple(map(float, eye)))
+        kept = getattr(self, "_selected", None)
+        if kept is not None and kept[0] == key and kept[1] is terrain:
+            return kept[2]
         out = []
         for i, light in enumerate(lights):
             keep = set(terrain.select_draws(eye, light_box_planes(light.position, light.radius)))
             out.append([tuple(d for d in terrain.select_draws(eye, frustum_planes(m)) if d in keep)
                         for m in self.faces[i]])
+        self._selected = (key, terrain, out)
         return out
 
     def encode(self, ctx, encoder) -> None:
