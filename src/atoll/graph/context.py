@@ -114,6 +114,7 @@ class FrameContext:
     last_gpu_ms: dict = field(default_factory=dict)
     graph: object = None             # the FrameGraph running this context
     _uploaded: dict = field(default_factory=dict)  # pass -> settings bytes last written
+    _written: dict = field(default_factory=dict)   # (pass, buffer, offset) -> (buffer, bytes last written)
     _buffers: dict = field(default_factory=dict)   # (pass, buffer) -> GPUBuffer
     _neutral_inputs: dict = field(default_factory=dict)
 
@@ -242,8 +243,19 @@ class FrameContext:
 
     def write_buffer(self, p, name: str, data: bytes, offset: int = 0) -> None:
         """Write into a declared buffer; one written past its size grows (a storage table whose
-        length follows the scene), and the bind groups over it are rebuilt."""
-        self.device.queue.write_buffer(self.pass_buffer(p, name, offset + len(data)), offset, data)
+        length follows the scene), and the bind groups over it are rebuilt. Bytes the buffer
+        already holds from an earlier write are not uploaded again (not for storage_rw buffers,
+        which the GPU itself changes)."""
+        buf = self.pass_buffer(p, name, offset + len(data))
+        if p.buffer_decl(name).kind == "storage_rw":
+            self.device.queue.write_buffer(buf, offset, data)
+            return
+        key = (p.name, name, offset)
+        kept = self._written.get(key)
+        if kept is not None and kept[0] is buf and kept[1] == data:
+            return
+        self.device.queue.write_buffer(buf, offset, data)
+        self._written[key] = (buf, bytes(data))
 
     def settings_buffer(self, p):
         """The pass's Settings uniform; rewritten only when the values change."""

@@ -352,8 +352,23 @@ def write_lut(queue, texture, state: SkyState) -> None:
                          "rows_per_image": a.shape[0]}, (a.shape[1], a.shape[0], 1))
 
 
+_PACKED: dict = {}
+
+
 def pack_sky_state(state: SkyState, moon_scale: float = 1.0, sun_scale: float = 1.0) -> bytes:
-    """The SkyState uniform block: 13 vec4s, float32."""
+    """The SkyState uniform block: 13 vec4s, float32 (kept per state: five passes upload it)."""
+    key = (id(state), float(moon_scale), float(sun_scale))
+    kept = _PACKED.get(key)
+    if kept is not None and kept[0] is state:
+        return kept[1]
+    if len(_PACKED) > 64:
+        _PACKED.clear()
+    data = _pack_sky_state(state, moon_scale, sun_scale)
+    _PACKED[key] = (state, data)
+    return data
+
+
+def _pack_sky_state(state: SkyState, moon_scale: float, sun_scale: float) -> bytes:
     disc = state.sun_light / (SUN_RADIUS * sun_scale) ** 2
     disc = disc * min(1.0, SUN_DISC_MAX / max(float(disc.max()), 1e-12))
     key_dir, key_high = state.key_light(HIGH_CLOUD_HEIGHT)
