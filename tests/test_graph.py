@@ -111,3 +111,5 @@ def test_frames_without_readback_never_wait_for_their_own_timestamps(renderer):
     assert timer.waits == waits                     # no frame mapped its own queries
     assert timer.read_age == timer.ring - 1         # the slot read was mapped ring - 1 frames before
     assert renderer.ctx.last_gpu_ms.get("zprepass", 0) > 0   # an earlier frame's, read from the ring
+    for _ in range(timer.ring):   # waited-for frames again: the slots whose maps nobody read are freed
+        assert renderer.render(s).image is not None

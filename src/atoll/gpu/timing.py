@@ -60,6 +60,10 @@ class GpuTimer:
         }
 
     def resolve(self, encoder) -> None:
+        stale = self.maps.pop(self.slot, None)
+        if stale is not None:   # a frame whose timings nobody read (waited-for frames in between): drop them
+            stale[0].sync_wait()
+            self.readback[self.slot].unmap()
         n = 2 * len(self.owners)
         if n:
             encoder.resolve_query_set(self.query_sets[self.slot], 0, n, self.resolve_buf, 0)

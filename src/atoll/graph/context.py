@@ -115,6 +115,7 @@ class FrameContext:
     graph: object = None             # the FrameGraph running this context
     _uploaded: dict = field(default_factory=dict)  # pass -> settings bytes last written
     _written: dict = field(default_factory=dict)   # (pass, buffer, offset) -> (buffer, bytes last written)
+    _views: dict = field(default_factory=dict)     # (texture name, layer) -> (texture, its view)
     _buffers: dict = field(default_factory=dict)   # (pass, buffer) -> GPUBuffer
     _neutral_inputs: dict = field(default_factory=dict)
 
@@ -129,13 +130,20 @@ class FrameContext:
     # -- resources -------------------------------------------------------------------------------
 
     def view(self, name: str, layer: int | None = None):
-        """All of the texture (a layered one as 2d-array), or one array layer as a 2D view."""
+        """All of the texture (a layered one as 2d-array), or one array layer as a 2D view; made
+        once per texture (kept while the texture is the same object)."""
         t = self.textures[name]
+        kept = self._views.get((name, layer))
+        if kept is not None and kept[0] is t:
+            return kept[1]
         if layer is not None:
-            return t.create_view(dimension="2d", base_array_layer=layer, array_layer_count=1)
-        if t.size[2] > 1:
-            return t.create_view(dimension="2d-array")
-        return t.create_view()
+            v = t.create_view(dimension="2d", base_array_layer=layer, array_layer_count=1)
+        elif t.size[2] > 1:
+            v = t.create_view(dimension="2d-array")
+        else:
+            v = t.create_view()
+        self._views[(name, layer)] = (t, v)
+        return v
 
     def size_of(self, name: str) -> tuple[int, int]:
         t = self.textures[name]
