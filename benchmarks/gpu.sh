@@ -5,9 +5,13 @@
 #   benchmarks/gpu.sh --fetch-wheels   # on a networked machine of the same platform
 #   benchmarks/gpu.sh                  # on the GPU machine (the run tool carries the wheels folder)
 #
-# Writes out/gpu/bench-<size>.json (and a --clutter 2000 run) and prints each table; a run takes a few minutes.
+# Writes out/gpu/bench-<size>.json (and a --clutter 2000 run) and prints each table; then the
+# throughput mode (no readback, nothing waits inside a frame): frames per second and the Python ms
+# a frame at medium and very_high, across vegetation density 1x/4x/16x and clutter 0/2000, into
+# out/gpu/throughput-*.json and one table. A run takes a few minutes.
 # Environment: WHEELS (default benchmarks/wheels), OUT (default out/gpu), ADAPTER (default gpu),
-# SIZES (default "1920x1080:very_high 3840x2160:very_high"), FRAMES (default 30).
+# SIZES (default "1920x1080:very_high 3840x2160:very_high"), FRAMES (default 30),
+# THROUGHPUT_SIZE (default 1920x1080).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 WHEELS=${WHEELS:-benchmarks/wheels}
@@ -49,4 +53,29 @@ echo "== atoll bench 1920x1080 very_high --clutter 2000 (${ADAPTER})"
 "$VENV/bin/atoll" bench --adapter "$ADAPTER" --width 1920 --height 1080 --preset very_high --clutter 2000 \
     --camera overview --frames "$FRAMES" --json "$OUT/bench-1920x1080-very_high-clutter2000.json"
 ATOLL_ADAPTER="$ADAPTER" "$VENV/bin/python" benchmarks/scale_scene.py --frames 10 --preset very_high
+# Throughput: what Python can feed the GPU (#23's measure: Python ms a frame, flat in the plant and object counts).
+tsize=${THROUGHPUT_SIZE:-1920x1080}
+tw=${tsize%x*}; th=${tsize#*x}
+throughput() {   # name, then bench options
+    local name=$1; shift
+    echo "== atoll bench --throughput ${tw}x${th} $* (${ADAPTER})"
+    "$VENV/bin/atoll" bench --throughput --adapter "$ADAPTER" --width "$tw" --height "$th" --camera beach \
+        --frames "$FRAMES" --warmup 3 --json "$OUT/throughput-$name.json" "$@"
+}
+for preset in medium very_high; do
+    throughput "$preset" --preset "$preset"
+done
+for d in 4 16; do
+    throughput "very_high-density$d" --preset very_high --set "vegetation.density_scale=$d"
+done
+throughput "very_high-clutter2000" --preset very_high --clutter 2000
+"$VENV/bin/python" - "$OUT" <<'PY'
+import json, pathlib, sys
+rows = sorted(pathlib.Path(sys.argv[1]).glob("throughput-*.json"))
+print(f"{'run':32} {'fps':>8} {'Python ms':>10}  (median, min..max)")
+for f in rows:
+    r = json.loads(f.read_text())
+    p = r["python_ms"]
+    print(f"{f.stem[len('throughput-'):]:32} {r['fps']:8.1f} {p['median']:10.2f}  ({p['min']:.2f}..{p['max']:.2f})")
+PY
 echo "gpu.sh: results in $OUT"

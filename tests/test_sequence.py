@@ -115,6 +115,22 @@ def test_a_run_renders_in_time(renderer):
     assert g["luminance"].report(renderer.ctx)["dt"] == 0.25
 
 
+def test_frames_in_flight_read_back_what_single_renders_do(renderer):
+    """A run renders with two frames in flight (Renderer.render_many): frame n + 1 is submitted
+    before frame n's image is read, and every image equals a plain render()'s, in order."""
+    from atoll.api import Settings
+
+    p = parse_path({"keyframe": [key(0, (390, -160, 4), (288, -110, 15)), key(1, (380, -140, 6), (288, -110, 15))]})
+    run = Run(0, (1, 2, 3))
+    settings = frame_settings(Settings(width=64, height=36, quality="low"), p, 4.0, run)
+    piped = dict(render_run(renderer, settings, run))
+    renderer.reset_history()
+    single = {n: renderer.render(s).image[..., :3] for n, s in zip(run.frames, settings)}
+    assert sorted(piped) == [1, 2, 3]
+    assert all(np.array_equal(piped[n], single[n]) for n in piped)
+    assert not np.array_equal(piped[1], piped[3])      # the camera moved: distinct frames, not one repeated
+
+
 # -- the command ----------------------------------------------------------------------------------
 
 def _frames(folder):

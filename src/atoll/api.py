@@ -474,6 +474,36 @@ class Renderer:
         self.last = frame
         return frame
 
+    def render_many(self, settings, write=lambda k: True, in_flight: int = 2):
+        """Render a sequence of Settings in order, yielding each Frame (with its image when
+        write(index) says so, else image None) while later frames are already submitted: up to
+        `in_flight` frames are on the GPU at once, and no frame waits for its own image before
+        the next is encoded. The images are exactly what render() reads back."""
+        from collections import deque
+
+        from .gpu.readback import ReadbackRing
+
+        in_flight = max(1, int(in_flight))
+        ring = getattr(self, "_readback_ring", None)
+        if ring is None or ring.device is not self.gpu.device or ring.slots != in_flight:
+            ring = self._readback_ring = ReadbackRing(self.gpu.device, in_flight)
+        pending: deque = deque()
+        for k, s in enumerate(settings):
+            with self._lock:   # re-entrant: the frame and the copy of its image, together
+                frame = self.render(s, readback=False)
+                image = ring.start(self.ctx.textures["ldr_color"]) if write(k) else None
+            pending.append((frame, image))
+            if len(pending) >= in_flight:
+                yield self._collect(*pending.popleft())
+        while pending:
+            yield self._collect(*pending.popleft())
+
+    @staticmethod
+    def _collect(frame, image):
+        if image is not None:
+            frame.image = image.result()
+        return frame
+
     @_locked
     def reset_history(self) -> None:
         """Forget what passes carry from frame to frame (eye adaptation, the motion-blur camera,

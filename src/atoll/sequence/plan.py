@@ -104,9 +104,14 @@ def render_run(renderer, settings: list, run: Run, check=None):
     `check(n)` is called before each frame (the Ray worker's failure hook)."""
     write = set(run.write)
     renderer.reset_history()
-    for n, s in zip(run.frames, settings):
-        if check:
-            check(n)
-        frame = renderer.render(s, readback=n in write)
+
+    def checked():   # the hook runs as each frame is submitted
+        for n, s in zip(run.frames, settings):
+            if check:
+                check(n)
+            yield s
+
+    # Two frames in flight: frame n + 1 is encoded and submitted before frame n's image is read.
+    for n, frame in zip(run.frames, renderer.render_many(checked(), write=lambda k: run.frames[k] in write)):
         if n in write:
             yield n, np.ascontiguousarray(frame.image[..., :3])
