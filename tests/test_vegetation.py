@@ -262,3 +262,54 @@ def test_geometry_pass_before_the_vegetation_is_refused():
     FrameGraph([VegetationPass(), ZPrepass()])
     with pytest.raises(GraphError, match="vegetation_batches"):
         FrameGraph([ZPrepass(), VegetationPass()])
+
+
+def test_gpu_cull_lists_match_the_numpy_reference(renderer, grove):
+    """For random cameras, their casters, reflections and sun cascades, the compute pass's lists
+    (vegetation_cull.wgsl) hold exactly the plants the numpy reference keeps, per category."""
+    from atoll.draw.vegetation_cull import CAMERA, CASTERS, LIGHTS, OPEN, REFLECTION, view_record
+    from atoll.scene.camera import Camera
+    from atoll.scene.light_space import fit_cascades, frustum_planes, scene_bounds
+    from atoll.scene.water import reflection_frustum_planes
+
+    renderer.render(Settings(**dict(grove, width=64, height=36)))
+    veg = renderer.ctx.get("vegetation_batches")
+    assert veg.gpu_path
+    scene, dev = renderer.ctx.inputs.scene, renderer.gpu.device
+    sun = np.asarray(scene.sun.direction(), np.float64)
+    rk, rng = veg.ranges_by_kind, np.random.default_rng(7)
+    busy = set()
+    for k, p in enumerate(veg.pos[rng.choice(len(veg.pos), 3)]):   # eyes near plants (all categories busy), looking anywhere
+        eye = p + (*rng.uniform(-20, 20, 2), rng.uniform(2, 30))
+        cam = Camera(tuple(eye), tuple(eye + (*rng.uniform(-1, 1, 2), rng.uniform(-0.5, 0.1))),
+                     fov_y_deg=float(rng.uniform(40, 90)))
+        planes = cam.frustum_planes()
+        views = {CAMERA: (rk["camera"], planes, None), CASTERS: (rk["shadow"], OPEN, planes),
+                 REFLECTION: (rk["reflection"], reflection_frustum_planes(cam), None)}
+        cascades = fit_cascades(cam, sun, scene_bounds(scene), 1024, 6.0, 3.0, 5)
+        for j, c in enumerate(cascades):
+            views[LIGHTS + j] = (rk["shadow"], frustum_planes(np.asarray(c.view_proj, np.float64)), planes)
+        enc = dev.create_command_encoder()
+        veg.cull.begin(enc)
+        recs = [view_record(s, pl, eye, r, casts, sun if casts is not None else None)
+                for s, (r, pl, casts) in sorted(views.items())]
+        veg.cull.cull(None, enc, CAMERA, recs[:LIGHTS])
+        veg.cull.cull(None, enc, LIGHTS, recs[LIGHTS:])
+        dev.queue.submit([enc.finish()])
+        for slot, (r, pl, casts) in views.items():
+            ref = veg.reference(r, eye, pl, casts, sun)
+            got = veg.cull.lists_of(slot)
+            for key, idx in ref.items():
+                assert np.array_equal(np.sort(got[key]), idx), (k, slot, key, len(got[key]), len(idx))
+                if len(idx):
+                    busy.add(key)
+        assert len(busy) == 5   # every category was exercised
+
+
+def test_gpu_and_numpy_paths_draw_the_same_image(renderer, grove):
+    small = dict(grove, width=160, height=90, seconds=2.0)
+    gpu = renderer.render(Settings(**small)).image.astype(np.int16)
+    assert renderer.ctx.get("vegetation_batches").gpu_path
+    ref = renderer.render(Settings(**small, params={"vegetation": {"gpu_cull": 0}})).image.astype(np.int16)
+    assert not renderer.ctx.get("vegetation_batches").gpu_path
+    assert np.abs(gpu - ref).max() == 0

@@ -27,8 +27,13 @@ from ..scene import vegetation as veg_cpu
 from ..scene.vegetation import INSTANCE_DTYPE, SPECIES, VERTEX_DTYPE
 from pathlib import Path
 
+from wgpu.backends.wgpu_native.extras import multi_draw_indexed_indirect
+
 from ..gpu.textures import read_texture
 from ..gpu.wgsl import compile_wgsl
+from ..scene.water import WATER_LEVEL, reflection_frustum_planes
+from .vegetation_cull import (CAMERA, CASTERS, LIGHT_SLOTS, LIGHTS, OPEN, RECORD_BYTES, RECORDS, REFLECTION,
+                              SLOT_BYTES, VegetationCull, view_record)
 
 HERE = __file__
 VIEWS = 8            # impostor views per species
@@ -52,13 +57,6 @@ MESH_LAYOUT = {
         {"format": "unorm8x4", "offset": VERTEX_DTYPE.fields["color"][1], "shader_location": 3},
     ],
 }
-INSTANCE_LAYOUT = {
-    "array_stride": INSTANCE_DTYPE.itemsize, "step_mode": "instance",
-    "attributes": [{"format": "float32x4", "offset": 0, "shader_location": 4},
-                   {"format": "float32x4", "offset": 16, "shader_location": 5}],
-}
-
-
 def preset(params: dict) -> tuple[float, float, float]:
     """(density scale, switch distance m, grass distance m) from the vegetation pass's params."""
     d, s, g = QUALITY[int(np.clip(params["quality"], 0, 3))]
@@ -132,10 +130,19 @@ class VegetationDrawable:
         self.scale = self.instances["pos_scale"][:, 3].astype(np.float64)
         self.uniform = device.create_buffer(label="vegetation-uniform", size=176,
                                             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
-        self.instance_buf = None
+        # bounding spheres (for culling): a height above the base, at least half the height wide
+        self.heights = np.array([m.height for m in meshes])[self.species] * self.scale
+        self.radii = np.maximum(np.array([m.radius for m in meshes])[self.species] * self.scale, self.heights * 0.5)
+        self.centre = self.pos.copy()
+        self.centre[:, 2] += self.heights * 0.5
+        self.cull = VegetationCull(device, self.instances, self.species, self.centre, self.radii, self.heights,
+                                   self.ranges, len(IMPOSTOR_SPECIES))
+        # indirect draws with first_instance (else the numpy path: its direct draws set it)
+        self.indirect_first_instance = "indirect-first-instance" in device.features
+        self.gpu_path, self.light_slots, self.list_buf = False, {}, None
         self.bake_ms = 0.0
         self._bake_impostors()
-        self.batches = {"camera": [], "shadow": []}
+        self.batches = {"camera": [], "shadow": [], "reflection": []}
 
     # -- impostor atlas -------------------------------------------------------------------------
 
@@ -224,67 +231,110 @@ class VegetationDrawable:
         u[40:44] = (VIEWS, len(IMPOSTOR_SPECIES), 0, 0)
         return u.tobytes()
 
+    def _ranges(self, kind: str, switch_m: float, grass_m: float, band: float) -> np.ndarray:
+        """(4 species, 4) distance ranges of a view kind: x near mesh below, y impostor above,
+        z impostor below (m); the GPU cull and the numpy reference both sort by these."""
+        r = np.zeros((len(SPECIES), 4))
+        r[:, 0], r[:, 2] = -1.0, -1.0          # off: nothing is nearer than -1 m
+        reach = SHADOW_RANGE_M if kind == "shadow" else np.inf
+        for s, name in enumerate(SPECIES):
+            if name in IMPOSTOR_SPECIES:
+                sw = switch_m * SWITCH_RATIO[name]
+                if kind != "reflection":       # the reflection draws impostors only
+                    r[s, 0] = min(sw + band, reach)
+                r[s, 1:3] = (sw - band, min(FAR_M[name], reach)) if kind != "reflection" else (-1.0, FAR_M[name])
+            elif kind == "camera":             # grass casts no shadow (cheap, hardly visible), is not reflected
+                r[s, 0] = grass_m
+        return r
+
+    def reference(self, ranges: np.ndarray, eye, planes, casts=None, sun=None) -> dict:
+        """The numpy reference of the GPU cull (vegetation_cull.wgsl): {(kind, species): plant
+        indices} of the plants whose sphere is inside `planes` (and, given `casts`, the camera's
+        planes, whose sphere around plant + shadow on the ground is inside those), sorted into
+        near meshes / impostors by their distance to `eye`."""
+        d = np.linalg.norm(self.pos - np.asarray(eye, np.float64)[:3], axis=1)
+        cull = _in_planes(self.centre, self.radii, planes)
+        if casts is not None:
+            # the plant and its shadow on the ground must reach into the view (a sphere around
+            # both, the shadow heights / tan(sun elevation) long, capped for a low sun)
+            sun = np.asarray(sun, np.float64)
+            length = self.heights / max(sun[2], 0.15)
+            flat = -sun[:2] / max(np.linalg.norm(sun[:2]), 1e-6)
+            mid = self.centre.copy()
+            mid[:, :2] += flat * (0.5 * length[:, None])
+            mid[:, 2] -= self.heights * 0.5
+            cull &= _in_planes(mid, self.radii + 0.5 * length, casts)
+        r = ranges[self.species]
+        out = {("mesh", s): np.flatnonzero(cull & (self.species == s) & (d < r[:, 0])) for s in range(len(SPECIES))}
+        out[("impostor", -1)] = np.flatnonzero(cull & (d > r[:, 1]) & (d < r[:, 2]))
+        return out
+
     def prepare(self, ctx, params: dict) -> None:
-        """Choose this frame's batches (numpy over all instances) and upload them."""
+        """This frame's uniforms and views. GPU path: the view records (culled in encode and by
+        sun_shadows via cull_lights); numpy path (`gpu_cull` 0, or an adapter without indirect
+        first-instance): the reference's index lists, uploaded."""
         _, switch_m, grass_m = preset(params)
         band = float(params["fade_band_m"])
         cam = ctx.inputs.camera
-        d = np.linalg.norm(self.pos - np.asarray(cam.eye, np.float64), axis=1)
-        heights = np.array([m.height for m in self.meshes])[self.species] * self.scale
-        radii = np.maximum(np.array([m.radius for m in self.meshes])[self.species] * self.scale, heights * 0.5)
-        centre = self.pos.copy()
-        centre[:, 2] += heights * 0.5
-        planes = cam.frustum_planes()
-        visible = _in_planes(centre, radii, planes)
-        # shadow casters: the plant and its shadow on the ground must reach into the view (a sphere
-        # around both, the shadow heights / tan(sun elevation) long, capped for a low sun)
         sun = np.asarray(ctx.inputs.scene.sun.direction(), np.float64)
-        length = heights / max(sun[2], 0.15)
-        flat = -sun[:2] / max(np.linalg.norm(sun[:2]), 1e-6)
-        mid = centre.copy()
-        mid[:, :2] += flat * (0.5 * length[:, None])
-        mid[:, 2] -= heights * 0.5
-        casts = _in_planes(mid, radii + 0.5 * length, planes)
-        parts, batches, first = [], {"camera": [], "shadow": []}, 0
-
-        def add(set_name, kind, species, mask, sort=False):
-            nonlocal first
-            idx = np.flatnonzero(mask)
-            if set_name == "shadow":   # culled again per cascade at draw time (draw_shadow)
-                if len(idx):
-                    self.shadow_sets.append((kind, species, idx, sphere[0][idx], sphere[1][idx]))
-            if sort and len(idx):
-                idx = idx[np.argsort(d[idx], kind="stable")]   # near to far: early depth rejects more
-            if len(idx):
-                parts.append(self.instances[idx])
+        planes = cam.frustum_planes()
+        refl_planes = reflection_frustum_planes(cam, WATER_LEVEL)
+        self.ranges_by_kind = {k: self._ranges(k, switch_m, grass_m, band) for k in ("camera", "shadow", "reflection")}
+        self.device.queue.write_buffer(self.uniform, 0, self.pack_uniform(params, switch_m, grass_m))
+        self.gpu_path = bool(params.get("gpu_cull", 1)) and self.cull.fits and self.indirect_first_instance
+        self.drawn = {}          # pass -> (vegetation draw calls, triangles) this frame
+        self.light_slots = {}
+        self.eye, self.sun, self.camera_planes = np.asarray(cam.eye, np.float64), sun, planes
+        if self.gpu_path:
+            rk = self.ranges_by_kind
+            self.frame_views = [view_record(CAMERA, planes, cam.eye, rk["camera"]),
+                                view_record(CASTERS, OPEN, cam.eye, rk["shadow"], planes, sun),
+                                view_record(REFLECTION, refl_planes, cam.eye, rk["reflection"])]
+            return
+        self.frame_views = None
+        d = np.linalg.norm(self.pos - self.eye, axis=1)
+        parts, batches, first = [], {"camera": [], "shadow": [], "reflection": []}, 0
+        self.shadow_sets, self.shadow_view_counts = [], []
+        for set_name, lists in (("camera", self.reference(self.ranges_by_kind["camera"], cam.eye, planes)),
+                                ("shadow", self.reference(self.ranges_by_kind["shadow"], cam.eye, OPEN, planes, sun)),
+                                ("reflection", self.reference(self.ranges_by_kind["reflection"], cam.eye, refl_planes))):
+            for (kind, species), idx in lists.items():
+                if not len(idx):
+                    continue
+                if set_name == "shadow":   # culled again per cascade at draw time (shadow_batches)
+                    self.shadow_sets.append((kind, species, idx))
+                if set_name == "camera" and kind == "mesh":
+                    idx = idx[np.argsort(d[idx], kind="stable")]   # near to far: early depth rejects more
+                parts.append(idx.astype(np.uint32))
                 batches[set_name].append((kind, species, first, len(idx)))
                 first += len(idx)
-
-        self.shadow_sets, self.shadow_cursor, self.shadow_view_counts = [], 0, []
-        sphere = (centre, radii)
-        for shadow in (False, True):
-            set_name = "shadow" if shadow else "camera"
-            reach = SHADOW_RANGE_M if shadow else np.inf
-            cull = casts if shadow else visible
-            far_mask = np.zeros_like(visible)
-            for s, name in enumerate(SPECIES):
-                mine = self.species == s
-                if name in IMPOSTOR_SPECIES:
-                    sw = switch_m * SWITCH_RATIO[name]
-                    near = mine & (d < min(sw + band, reach))
-                    far_mask |= mine & (d > sw - band) & (d < min(FAR_M[name], reach))
-                else:
-                    near = mine & (d < grass_m) & (not shadow)   # grass casts no shadow (cheap, hardly visible)
-                add(set_name, "mesh", s, near & cull, sort=not shadow)
-            add(set_name, "impostor", -1, far_mask & cull)
-        data = np.concatenate(parts) if parts else np.zeros(1, INSTANCE_DTYPE)
-        self.instance_buf = self._fit_buffer(self.instance_buf, data.nbytes, "vegetation-instances")
-        self.device.queue.write_buffer(self.instance_buf, 0, data.tobytes())
-        shadow_bytes = sum(len(x[2]) for x in self.shadow_sets) * INSTANCE_DTYPE.itemsize * SHADOW_VIEWS
-        self.shadow_buf = self._fit_buffer(getattr(self, "shadow_buf", None), shadow_bytes, "vegetation-shadow-instances")
-        self.device.queue.write_buffer(self.uniform, 0, self.pack_uniform(params, switch_m, grass_m))
+        self.shadow_cursor = first
+        shadow_room = sum(len(x[2]) for x in self.shadow_sets) * SHADOW_VIEWS
+        data = np.concatenate(parts) if parts else np.zeros(1, np.uint32)
+        self.list_buf = self._fit_buffer(getattr(self, "list_buf", None), (first + shadow_room) * 4, "vegetation-cpu-lists")
+        self.device.queue.write_buffer(self.list_buf, 0, data.tobytes())
         self.batches = batches
-        self.drawn = {}          # pass -> (vegetation draw calls, triangles) this frame
+
+    def encode(self, ctx, encoder) -> None:
+        """GPU path: reset the indirect records and cull the camera, casters and reflection views."""
+        if self.gpu_path:
+            self.cull.begin(encoder)
+            self.cull.cull(ctx, encoder, CAMERA, self.frame_views)
+
+    def cull_lights(self, ctx, encoder, view_projs: list) -> None:
+        """GPU path: cull the sun's light views (before the pass draws them); a view beyond the
+        slots draws the casters' list."""
+        if not self.gpu_path:
+            return
+        from ..scene.light_space import frustum_planes
+
+        records = []
+        for k, vp in enumerate(view_projs[:LIGHT_SLOTS]):
+            vp = np.asarray(vp, np.float64)
+            self.light_slots[vp.tobytes()] = LIGHTS + k
+            records.append(view_record(LIGHTS + k, frustum_planes(vp), self.eye, self.ranges_by_kind["shadow"],
+                                       self.camera_planes, self.sun))
+        self.cull.cull(ctx, encoder, LIGHTS, records)
 
     def _fit_buffer(self, buf, nbytes: int, label: str):
         if buf is not None and buf.size >= nbytes:
@@ -292,42 +342,52 @@ class VegetationDrawable:
         if buf is not None:
             buf.destroy()
         return self.device.create_buffer(label=label, size=max(int(nbytes * 1.25) // 32 * 32 + 32, 1 << 16),
-                                         usage=wgpu.BufferUsage.VERTEX | wgpu.BufferUsage.COPY_DST)
+                                         usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST)
 
     def shadow_batches(self, view_proj) -> list:
-        """The shadow candidates inside one light view, written to their own part of the shadow
-        instance buffer (queue writes land before the frame's submit; each view has its own range)."""
+        """Numpy path: the shadow candidates inside one light view, written to their own part of
+        the list buffer (queue writes land before the frame's submit; each view has its own range)."""
         from ..scene.light_space import frustum_planes
 
         planes = frustum_planes(np.asarray(view_proj, np.float64))
         out, parts, first = [], [], self.shadow_cursor
-        for kind, s, idx, centre, radius in self.shadow_sets:
-            keep = idx[_in_planes(centre, radius, planes)]
+        for kind, s, idx in self.shadow_sets:
+            keep = idx[_in_planes(self.centre[idx], self.radii[idx], planes)]
             if len(keep):
-                parts.append(self.instances[keep])
+                parts.append(keep.astype(np.uint32))
                 out.append((kind, s, first, len(keep)))
                 first += len(keep)
         self.shadow_view_counts.append(first - self.shadow_cursor)
         if parts:
-            data = np.concatenate(parts)
-            if first * INSTANCE_DTYPE.itemsize <= self.shadow_buf.size:
-                self.device.queue.write_buffer(self.shadow_buf, self.shadow_cursor * INSTANCE_DTYPE.itemsize,
-                                               data.tobytes())
-                self.shadow_cursor = first
-            else:   # more light views than planned for: draw this one uncull'd from the frame list
+            if first * 4 > self.list_buf.size:   # more light views than planned for: the candidates
                 return self.batches["shadow"]
+            self.device.queue.write_buffer(self.list_buf, self.shadow_cursor * 4, np.concatenate(parts).tobytes())
+            self.shadow_cursor = first
         return out
 
     def report(self) -> dict:
+        """Counts of this frame's lists (the GPU path reads its records back: a report waits)."""
+        gpu = getattr(self, "gpu_path", False)
+        counts = self.cull.counts() if gpu else None
+
         def count(set_name):
             out = {}
+            if gpu:
+                slot = {"camera": CAMERA, "shadow": CASTERS, "reflection": REFLECTION}[set_name]
+                for r, n in enumerate(counts[slot]):
+                    if n:
+                        out[f"{SPECIES[r]}_mesh" if r < len(SPECIES) else "impostors"] = int(n)
+                return out
             for kind, s, _, n in self.batches[set_name]:
                 out[f"{SPECIES[s]}_mesh" if kind == "mesh" else "impostors"] = n
             return out
+        lights = [int(counts[LIGHTS + k].sum()) for k in range(len(self.light_slots))] if gpu else \
+            list(getattr(self, "shadow_view_counts", []))
         return {"instances": int(len(self.instances)),
                 "by_species": {n: int((self.species == s).sum()) for s, n in enumerate(SPECIES)},
                 "camera_batches": count("camera"), "shadow_candidates": count("shadow"),
-                "shadow_instances_per_view": list(getattr(self, "shadow_view_counts", [])),
+                "reflection_batches": count("reflection"), "culled_on_gpu": gpu,
+                "shadow_instances_per_view": lights,
                 "draw_calls": {k: v[0] for k, v in getattr(self, "drawn", {}).items()},
                 "triangles": {k: v[1] for k, v in getattr(self, "drawn", {}).items()},
                 "triangles_per_plant": {m.name: int(len(m.indices) // 3) for m in self.meshes},
@@ -344,22 +404,27 @@ class VegetationDrawable:
             {"binding": 1, "visibility": frag, "texture": {"sample_type": "float", "view_dimension": "2d-array"}},
             {"binding": 2, "visibility": frag, "sampler": {"type": "filtering"}},
             {"binding": 3, "visibility": frag, "texture": {"sample_type": "float"}},
-            {"binding": 4, "visibility": frag, "texture": {"sample_type": "float"}}]))
+            {"binding": 4, "visibility": frag, "texture": {"sample_type": "float"}},
+            {"binding": 5, "visibility": vis, "buffer": {"type": "read-only-storage"}},
+            {"binding": 6, "visibility": vis, "buffer": {"type": "read-only-storage"}}]))
 
-    def _group1(self, ctx):
+    def _group1(self, ctx, lists):
         # kept on self, not in ctx's cache: a rebuilt VegetationDrawable (new density) must not find
-        # the old one's bind group under a recycled id()
-        if getattr(self, "_bind1", None) is None:
-            self._bind1 = self._make_group1(ctx)
-        return self._bind1
+        # the old one's bind group under a recycled id(); one per list buffer (GPU lists, numpy's)
+        kept = getattr(self, "_bind1", None)
+        if kept is None or kept[0] is not lists:
+            kept = self._bind1 = (lists, self._make_group1(ctx, lists))
+        return kept[1]
 
-    def _make_group1(self, ctx):
+    def _make_group1(self, ctx, lists):
         return ctx.device.create_bind_group(layout=self._group1_layout(ctx), entries=[
             {"binding": 0, "resource": {"buffer": self.uniform}},
             {"binding": 1, "resource": self.leaf_tex.create_view(dimension="2d-array")},
             {"binding": 2, "resource": self.sampler},
             {"binding": 3, "resource": self.atlas_albedo.create_view()},
-            {"binding": 4, "resource": self.atlas_normal.create_view()}])
+            {"binding": 4, "resource": self.atlas_normal.create_view()},
+            {"binding": 5, "resource": {"buffer": self.cull.plants}},
+            {"binding": 6, "resource": {"buffer": lists}}])
 
     def _camera_layout(self, ctx, main: bool):
         vis = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
@@ -370,29 +435,31 @@ class VegetationDrawable:
         return ctx.pipeline(("vegetation-group0", main), lambda: ctx.device.create_bind_group_layout(entries=entries))
 
     def _pipelines(self, ctx, kind: str):
-        """(mesh pipeline, impostor pipeline) for a geometry pass kind."""
+        """(mesh pipeline, impostor pipeline) for a geometry pass kind (the reflection: impostors only)."""
         from .terrain import light_view_layout
 
-        depth_fmt = "depth32float" if kind == "shadow" else ctx.formats["depth"]
+        depth_fmt = {"shadow": "depth32float", "reflection": ctx.formats.get("reflection_depth")}.get(kind, ctx.formats["depth"])
         key = ("vegetation-pipelines", kind, depth_fmt)
 
         def build():
             file = {"prepass": "vegetation_prepass.wgsl", "main": "vegetation_main.wgsl",
-                    "shadow": "vegetation_shadow.wgsl"}[kind]
+                    "shadow": "vegetation_shadow.wgsl", "reflection": "vegetation_reflection.wgsl"}[kind]
             module = compile_wgsl(ctx.device, Path(__file__).with_name(file), label=f"vegetation-{kind}")
-            g0 = light_view_layout(ctx) if kind == "shadow" else self._camera_layout(ctx, kind == "main")
+            light = kind in ("shadow", "reflection")
+            g0 = light_view_layout(ctx) if light else self._camera_layout(ctx, kind == "main")
             layout = ctx.device.create_pipeline_layout(bind_group_layouts=[g0, self._group1_layout(ctx)])
             depth = {"format": depth_fmt, "depth_write_enabled": kind != "main",
                      "depth_compare": "equal" if kind == "main" else "less"}
             if kind == "shadow":
                 # leaves are thin and two-sided: a slope bias keeps them from shadowing themselves
                 depth.update(depth_bias=60, depth_bias_slope_scale=2.0, depth_bias_clamp=0.0)
-            targets = [] if kind == "shadow" else [{"format": "rgba16float" if kind == "main" else "r32float"}]
+            targets = [] if kind == "shadow" else [{"format": "r32float" if kind == "prepass" else "rgba16float"}]
             out = []
-            for vs, fs, buffers in (("vs_mesh", "fs_mesh", [MESH_LAYOUT, INSTANCE_LAYOUT]),
-                                    ("vs_impostor", "fs_impostor", [INSTANCE_LAYOUT])):
-                if vs == "vs_impostor":
-                    buffers = [dict(INSTANCE_LAYOUT)]
+            # the instances come from the plant buffer through the lists (foliage.wgsl instance_at)
+            for vs, fs, buffers in (("vs_mesh", "fs_mesh", [MESH_LAYOUT]), ("vs_impostor", "fs_impostor", [])):
+                if kind == "reflection" and vs == "vs_mesh":
+                    out.append(None)
+                    continue
                 out.append(ctx.device.create_render_pipeline(
                     label=f"vegetation-{kind}-{vs[3:]}", layout=layout,
                     vertex={"module": module, "entry_point": vs, "buffers": buffers},
@@ -403,49 +470,78 @@ class VegetationDrawable:
 
         return ctx.pipeline(key, build)
 
+    def _group0(self, ctx, kind: str):
+        entries = [{"binding": 0, "resource": {"buffer": ctx.frame_buffer}}]
+        if kind == "main":
+            entries += [{"binding": 1, "resource": ctx.view("ao")}, {"binding": 2, "resource": ctx.view("shadow_mask")}]
+        return ctx.device.create_bind_group(layout=self._camera_layout(ctx, kind == "main"), entries=entries)
+
     def draw(self, ctx, rp, view, phase: str) -> None:
-        if phase not in ("prepass", "main", "shadow"):
+        if phase not in ("prepass", "main", "shadow", "reflection"):
             return
         kind = phase
         mesh_pipe, imp_pipe = self._pipelines(ctx, kind)
-        if kind == "shadow":
+        if kind in ("shadow", "reflection"):
             group0_args = (view.group0[0], list(view.group0[1]))
         else:
-            entries = [{"binding": 0, "resource": {"buffer": ctx.frame_buffer}}]
-            if kind == "main":
-                entries += [{"binding": 1, "resource": ctx.view("ao")}, {"binding": 2, "resource": ctx.view("shadow_mask")}]
-            group0_args = (ctx.device.create_bind_group(layout=self._camera_layout(ctx, kind == "main"), entries=entries), [])
-        group1 = self._group1(ctx)
-        draws = tris = 0
-        batches, inst_buf = self.batches["camera"], self.instance_buf
+            group0_args = (self._group0(ctx, kind), [])
+        if self.gpu_path:
+            draws = self._draw_indirect(ctx, rp, view, kind, mesh_pipe, imp_pipe, group0_args)
+            tris = 0   # on the GPU: report() reads the counts back
+        else:
+            draws, tris = self._draw_lists(ctx, rp, view, kind, mesh_pipe, imp_pipe, group0_args)
+        ctx.count(draws=draws, triangles=tris)
+        d, t = self.drawn.get(ctx.current, (0, 0))
+        self.drawn[ctx.current] = (d + draws, t + tris)
+
+    def _bind(self, rp, pipe, group0_args, group1) -> None:
+        rp.set_pipeline(pipe)
+        rp.set_bind_group(0, *group0_args)
+        rp.set_bind_group(1, group1)
+
+    def _draw_indirect(self, ctx, rp, view, kind, mesh_pipe, imp_pipe, group0_args) -> int:
+        """The GPU path: a fixed number of indirect draws whatever the plant count (empty lists
+        draw nothing)."""
+        slot = {"prepass": CAMERA, "main": CAMERA, "reflection": REFLECTION}.get(kind)
+        if kind == "shadow":
+            vp = view.view_proj
+            slot = self.light_slots.get(np.asarray(vp, np.float64).tobytes(), CASTERS) if vp is not None else CASTERS
+        group1 = self._group1(ctx, self.cull.lists)
+        offset, draws = slot * SLOT_BYTES, 0
+        if mesh_pipe is not None:
+            self._bind(rp, mesh_pipe, group0_args, group1)
+            rp.set_vertex_buffer(0, self.vertices)
+            rp.set_index_buffer(self.indices, wgpu.IndexFormat.uint32)
+            species = len(SPECIES) - (kind == "shadow")   # grass casts no shadow: its record stays empty
+            multi_draw_indexed_indirect(rp, self.cull.args, offset=offset, count=species)
+            draws += species
+        self._bind(rp, imp_pipe, group0_args, group1)
+        rp.draw_indirect(self.cull.args, offset + (RECORDS - 1) * RECORD_BYTES)
+        return draws + 1
+
+    def _draw_lists(self, ctx, rp, view, kind, mesh_pipe, imp_pipe, group0_args) -> tuple[int, int]:
+        """The numpy path: the reference's lists, drawn directly."""
+        batches = self.batches["reflection" if kind == "reflection" else "camera"]
         if kind == "shadow":
             batches = self.batches["shadow"]
             if view.view_proj is not None:   # the light's view-projection given: cull to it
                 batches = self.shadow_batches(view.view_proj)
-                if batches is not self.batches["shadow"]:
-                    inst_buf = self.shadow_buf
+        group1 = self._group1(ctx, self.list_buf)
+        draws = tris = 0
         for batch_kind, s, first, count in batches:
             if batch_kind == "mesh":
-                rp.set_pipeline(mesh_pipe)
-                rp.set_bind_group(0, *group0_args)
-                rp.set_bind_group(1, group1)
+                self._bind(rp, mesh_pipe, group0_args, group1)
                 rp.set_vertex_buffer(0, self.vertices)
-                rp.set_vertex_buffer(1, inst_buf)
                 rp.set_index_buffer(self.indices, wgpu.IndexFormat.uint32)
                 f, n, base = self.ranges[s]
                 rp.draw_indexed(n, count, f, base, first)
                 tris += n // 3 * count
             else:
-                rp.set_pipeline(imp_pipe)
-                rp.set_bind_group(0, *group0_args)
-                rp.set_bind_group(1, group1)
-                rp.set_vertex_buffer(0, inst_buf)
+                self._bind(rp, imp_pipe, group0_args, group1)
                 rp.draw(6, count, 0, first)
                 tris += 2 * count
             draws += 1
-        ctx.count(draws=draws, triangles=tris)
-        d, t = self.drawn.get(ctx.current, (0, 0))
-        self.drawn[ctx.current] = (d + draws, t + tris)
+        return draws, tris
 
 
 def vegetation_for(ctx, params: dict, kept: VegetationDrawable | None) -> VegetationDrawable:

@@ -8,12 +8,13 @@
 @group(0) @binding(2) var shadow_mask: texture_2d<f32>;
 
 @vertex
-fn vs_mesh(v: PlantIn) -> FoliageOut {
-    return plant_vertex(v, frame.view_proj);
+fn vs_mesh(m: MeshIn, @builtin(instance_index) i: u32) -> FoliageOut {
+    return plant_vertex(plant_in(m, i), frame.view_proj);
 }
 
 @vertex
-fn vs_impostor(@builtin(vertex_index) index: u32, inst: InstanceIn) -> FoliageOut {
+fn vs_impostor(@builtin(vertex_index) index: u32, @builtin(instance_index) i: u32) -> FoliageOut {
+    let inst = instance_at(i);
     return impostor_vertex(index, inst, frame.cam_pos.xyz - inst.pos_scale.xyz, frame.view_proj);
 }
 

@@ -10,13 +10,13 @@ struct LightView {
 @group(0) @binding(1) var<uniform> light: LightView;
 
 @vertex
-fn vs_mesh(v: PlantIn) -> FoliageOut {
-    return plant_vertex(v, light.view_proj);
+fn vs_mesh(m: MeshIn, @builtin(instance_index) i: u32) -> FoliageOut {
+    return plant_vertex(plant_in(m, i), light.view_proj);
 }
 
 @vertex
-fn vs_impostor(@builtin(vertex_index) index: u32, inst: InstanceIn) -> FoliageOut {
-    return impostor_vertex(index, inst, frame.sun_dir.xyz, light.view_proj);
+fn vs_impostor(@builtin(vertex_index) index: u32, @builtin(instance_index) i: u32) -> FoliageOut {
+    return impostor_vertex(index, instance_at(i), frame.sun_dir.xyz, light.view_proj);
 }
 
 @fragment

@@ -42,8 +42,8 @@ from ..passes.zprepass.zprepass import ZPrepass
 
 def build_passes() -> list:
     return [
-        ReflectionPass(),   # the scene mirrored about the water, half size HDR
-        VegetationPass(),   # this frame's plant batches + wind (drawn by the geometry passes)
+        VegetationPass(),   # this frame's plant lists + wind (culled per view, drawn by the geometry passes)
+        ReflectionPass(),   # the scene mirrored about the water (plants as impostors), half size HDR
         SunShadowPass(),    # sun cascades: 5 texel-snapped boxes in a depth array
         PointShadowPass(),  # lamps' cube faces unfolded into a 2D atlas
         TerrainVsmPass(),   # terrain depth moments from the sun, blurred

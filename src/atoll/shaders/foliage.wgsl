@@ -22,6 +22,24 @@ struct Vegetation {
 @group(1) @binding(3) var impostor_albedo: texture_2d<f32>;
 @group(1) @binding(4) var impostor_normal: texture_2d<f32>;
 
+// The plants, uploaded once, and this frame's per-view lists of plant indices (culled on the GPU,
+// draw/vegetation_cull.py, or by the numpy reference): an instance is list[instance_index], the
+// draw's first_instance pointing at its list.
+struct Plant {
+    pos_scale: vec4f,
+    yaw_phase: vec4f,
+}
+
+@group(1) @binding(5) var<storage, read> plants: array<Plant>;
+@group(1) @binding(6) var<storage, read> plant_list: array<u32>;
+
+struct MeshIn {
+    @location(0) position: vec3f,
+    @location(1) normal: vec3f,
+    @location(2) uv: vec3f,
+    @location(3) color: vec4f,
+}
+
 struct PlantIn {
     @location(0) position: vec3f,
     @location(1) normal: vec3f,
@@ -34,6 +52,16 @@ struct PlantIn {
 struct InstanceIn {
     @location(4) pos_scale: vec4f,
     @location(5) yaw_phase: vec4f,
+}
+
+fn instance_at(instance: u32) -> InstanceIn {
+    let p = plants[plant_list[instance]];
+    return InstanceIn(p.pos_scale, p.yaw_phase);
+}
+
+fn plant_in(m: MeshIn, instance: u32) -> PlantIn {
+    let p = plants[plant_list[instance]];
+    return PlantIn(m.position, m.normal, m.uv, m.color, p.pos_scale, p.yaw_phase);
 }
 
 struct FoliageOut {

@@ -28,7 +28,7 @@ import wgpu
 
 from ...draw import View
 from ...draw.terrain import VERTEX_LAYOUT, light_view_bind_group
-from ...graph import DEPTH_STENCIL, Buffer, Image, Pass, Program, Sampler, Setting, Tex
+from ...graph import DEPTH_STENCIL, Buffer, Image, Input, Pass, Program, Sampler, Setting, Tex
 from ...graph.context import unchanged
 from ...scene import atmosphere
 from ...scene.clouds import cirrus_density, mipped_texture
@@ -38,6 +38,7 @@ from ...scene.water import WATER_LEVEL, mirrored_eye, reflection_frustum_planes,
 class ReflectionPass(Pass):
     name = "reflection"
     purpose = "scene mirrored about the water plane (sky, terrain) into a half-size HDR target"
+    inputs = (Input("vegetation_batches", optional=True),)   # this frame's plants (passes/vegetation)
     outputs = (
         Tex("reflection", "rgba16float", scale="scale", display="hdr",
             about="mirrored scene for the water (half size, HDR)"),
@@ -145,6 +146,9 @@ class ReflectionPass(Pass):
         ctx.inputs.drawables.terrain.draw(ctx, rp, view, "reflection")
         if ctx.inputs.drawables.objects is not None:   # the large objects
             ctx.inputs.drawables.objects.draw(ctx, rp, view, "reflection")
+        veg = ctx.get("vegetation_batches")
+        if veg is not None:   # the plants as impostors (draw/vegetation_reflection.wgsl)
+            veg.draw(ctx, rp, view, "reflection")
         rp.set_pipeline(self.sky)
         rp.set_bind_group(0, bind)
         rp.draw(3)

@@ -135,6 +135,9 @@ class SunShadowPass(Pass):
         sun_up = ctx.inputs.scene.sun.direction()[2] > -0.05
         terrain = bool(p["terrain"])
         stale = self._stale(ctx, p, sun_up)
+        veg = ctx.get("vegetation_batches")
+        if veg is not None and sun_up:   # the plants in each box, culled on the GPU before the draws
+            veg.cull_lights(ctx, encoder, [c.view_proj for k, c in enumerate(self.cascades) if stale[k]])
         for k in range(len(self.cascades), CASCADES):   # past the preset's count: cleared, unused
             self.drawn.pop(k, None)
             ctx.render_pass(encoder, color_attachments=[], depth_stencil_attachment={

@@ -34,6 +34,8 @@ class VegetationPass(Pass):
                            choices=(0, 1, 2, 3), presets={"low": 0, "medium": 1, "high": 2, "very_high": 3}),
         "density_scale": Setting(1.0, "times the quality's density", range=(0, 16)),
         "switch_scale": Setting(1.0, "times the quality's switch and grass distances", range=(0, 16)),
+        "gpu_cull": Setting(1, "1: cull per view in a compute pass with indirect draws; 0: the numpy reference",
+                            choices=(0, 1)),
         "fade_band_m": Setting(6.0, "half-width of the near/far cross-fade, metres", range=(0, 100)),
         "wind_x": Setting(1.0, "wind direction (normalised), world x", range=(-100, 100)),
         "wind_y": Setting(0.35, "wind direction (normalised), world y", range=(-100, 100)),
@@ -52,7 +54,9 @@ class VegetationPass(Pass):
         ctx.put("vegetation_batches", kept["v"])
 
     def encode(self, ctx, encoder) -> None:
-        pass   # the batches are uploaded with queue writes in update()
+        # GPU culling of the camera, casters and reflection views (the numpy path uploaded its
+        # lists in update()); the sun's cascades are culled by sun_shadows (cull_lights)
+        ctx.objects["vegetation_batches"].encode(ctx, encoder)
 
     def report(self, ctx) -> dict:
         veg = ctx.objects.get("vegetation_batches")
