@@ -313,3 +313,32 @@ def test_gpu_and_numpy_paths_draw_the_same_image(renderer, grove):
     ref = renderer.render(Settings(**small, params={"vegetation": {"gpu_cull": 0}})).image.astype(np.int16)
     assert not renderer.ctx.get("vegetation_batches").gpu_path
     assert np.abs(gpu - ref).max() == 0
+
+
+def test_shore_plants_appear_in_the_reflection(renderer):
+    """The reflection draws the plants as impostors: with the vegetation on, the reflection
+    changes around the mirrored image of the plants near the shore, and not elsewhere much."""
+    from atoll.scene.water import WATER_LEVEL, reflection_frustum_planes, reflection_view_proj
+
+    s = dict(width=320, height=180, camera="beach", seconds=0.0)
+    renderer.render(Settings(**s, disable=("vegetation",)))
+    bare = renderer.capture("reflection")[..., :3].astype(np.float32)
+    renderer.render(Settings(**s))
+    refl = renderer.capture("reflection")[..., :3].astype(np.float32)
+    veg, cam = renderer.ctx.get("vegetation_batches"), renderer.ctx.inputs.camera
+    changed = np.abs(refl - bare).max(axis=-1) > 1e-3
+    h, w = changed.shape
+    # the reflection's 12 plants nearest the water (their mirror images least hidden by the
+    # shore): around their crowns' mirror images
+    idx = veg.reference(veg.ranges_by_kind["reflection"], cam.eye, reflection_frustum_planes(cam))[("impostor", -1)]
+    idx = idx[np.argsort(veg.pos[idx, 2])[:12]]
+    top = veg.pos[idx] + np.c_[np.zeros((len(idx), 2)), veg.heights[idx] * 0.7]
+    clip = np.c_[top, np.ones(len(idx))] @ reflection_view_proj(cam, WATER_LEVEL).T
+    ndc = clip[:, :2] / clip[:, 3:4]
+    x = ((ndc[:, 0] * 0.5 + 0.5) * w).astype(int)
+    y = ((0.5 - ndc[:, 1] * 0.5) * h).astype(int)
+    inside = (clip[:, 3] > 0) & (x >= 2) & (x < w - 2) & (y >= 2) & (y < h - 2)
+    assert inside.sum() > 3
+    near = [changed[b - 2:b + 3, a - 2:a + 3].any() for a, b in zip(x[inside], y[inside])]
+    assert np.mean(near) > 0.5
+    assert changed.mean() < 0.5   # the sky and the far sea stay as they were

@@ -17,7 +17,9 @@ its 8 (shaders/high_cloud.wgsl). The large objects are drawn by their drawable.
 Choices where the reference is silent: geometry below the plane is clipped by a fragment discard
 (Crysis's method is unconfirmed; an oblique near plane would also cull, but the discard is exact
 and portable); the mirror swaps the winding, so front faces are culled; patches wholly under the
-water are skipped and the rest drawn at a coarser LOD (`lod_distance`); updated every frame (the
+water are skipped and the rest drawn at a coarser LOD (`lod_distance`); the plants as impostors
+whatever their distance, culled for this view on the GPU by the vegetation pass (which runs before
+this one; `vegetation` 0 leaves them out); updated every frame (the
 report's time-sliced "reflection update" is unconfirmed and not needed at this scene's cost).
 """
 
@@ -49,6 +51,7 @@ class ReflectionPass(Pass):
     )
     settings = {
         "lod_distance": Setting(48.0, "metres per terrain LOD step: coarser than the camera's 96", range=(1, 1e4)),
+        "vegetation": Setting(1, "1: the plants as impostors in the reflection; 0: none", choices=(0, 1)),
         "scale": Setting(0.5, "size relative to the screen", range=(0.125, 1), presets={"low": 0.25, "very_high": 1.0}),
     }
     buffers = (
@@ -147,7 +150,7 @@ class ReflectionPass(Pass):
         if ctx.inputs.drawables.objects is not None:   # the large objects
             ctx.inputs.drawables.objects.draw(ctx, rp, view, "reflection")
         veg = ctx.get("vegetation_batches")
-        if veg is not None:   # the plants as impostors (draw/vegetation_reflection.wgsl)
+        if veg is not None and self.value(ctx, "vegetation"):   # the plants as impostors (draw/vegetation_reflection.wgsl)
             veg.draw(ctx, rp, view, "reflection")
         rp.set_pipeline(self.sky)
         rp.set_bind_group(0, bind)
