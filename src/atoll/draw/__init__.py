@@ -8,7 +8,7 @@ its frustum planes for culling, and for a light view its view-projection and its
 group (Frame + LightView at a dynamic offset). `phase` is the geometry pass: "prepass", "main",
 "shadow" (a sun cascade), "point_shadow" (a lamp's cube face) or "reflection" (the mirrored
 camera); a drawable draws nothing in a phase it takes no part in (vegetation casts no lamp
-shadows and is not reflected). The objects and the vegetation set their own pipelines; the
+shadows; it is reflected as impostors). The objects and the vegetation set their own pipelines; the
 terrain is drawn with the pipeline the pass has set (the pass's shader is its technique), so a
 pass draws the terrain first (draw_scene).
 

@@ -2,11 +2,12 @@
 instance batches the geometry passes draw.
 
 Batching (the report: near vegetation in small detailed batches, far vegetation as screen-aligned
-quads in huge batches): every frame the CPU (numpy, no per-instance Python) splits the instances
-by distance into, per species, one instanced mesh draw for the near ones and, for all species
-together, one instanced impostor draw for the far ones; the sun's shadow maps get their own
-(not camera-culled) lists. A pass therefore issues at most 5 draws for vegetation whatever the
-instance count. Near and far overlap over a band around each species' switch distance, where
+quads in huge batches): every frame a compute pass (vegetation_cull.py) culls the instances per
+view (camera, sun cascades, reflection) and sorts them by distance into, per species, one
+instanced mesh draw for the near ones and, for all species together, one instanced impostor draw
+for the far ones, as index lists with indirect draws; the numpy `reference` does the same on the
+CPU (the tests' reference; gpu_cull 0). A pass therefore issues at most 5 draws for vegetation
+whatever the instance count. Near and far overlap over a band around each species' switch distance, where
 the two cross-fade by complementary dithering (foliage.wgsl).
 
 The impostor atlas is rendered at start-up from the real meshes: VIEWS directions around each
@@ -15,7 +16,8 @@ and the visible side's normal with translucency, so impostors are lit like the m
 
 The vegetation pass (passes/vegetation) prepares the frame's batches before any geometry pass
 runs; those then call `draw(ctx, rp, view, phase)` (draw/__init__.py) in the phases "prepass",
-"main" and "shadow" (the sun's cascades); other phases draw no vegetation.
+"main", "shadow" (the sun's cascades, culled by sun_shadows through `cull_lights` first) and
+"reflection" (impostors only); other phases draw no vegetation.
 """
 
 from __future__ import annotations
@@ -139,7 +141,7 @@ class VegetationDrawable:
                                    self.ranges, len(IMPOSTOR_SPECIES))
         # indirect draws with first_instance (else the numpy path: its direct draws set it)
         self.indirect_first_instance = "indirect-first-instance" in device.features
-        self.gpu_path, self.light_slots, self.list_buf = False, {}, None
+        self.gpu_path, self.light_slots, self.list_buf, self._group0s = False, {}, None, {}
         self.bake_ms = 0.0
         self._bake_impostors()
         self.batches = {"camera": [], "shadow": [], "reflection": []}
@@ -471,10 +473,18 @@ class VegetationDrawable:
         return ctx.pipeline(key, build)
 
     def _group0(self, ctx, kind: str):
-        entries = [{"binding": 0, "resource": {"buffer": ctx.frame_buffer}}]
-        if kind == "main":
-            entries += [{"binding": 1, "resource": ctx.view("ao")}, {"binding": 2, "resource": ctx.view("shadow_mask")}]
-        return ctx.device.create_bind_group(layout=self._camera_layout(ctx, kind == "main"), entries=entries)
+        """The camera passes' group 0, made again only when its buffer or textures changed (a resize)."""
+        from ..graph.context import unchanged
+
+        used = (ctx.frame_buffer,) + ((ctx.textures["ao"], ctx.textures["shadow_mask"]) if kind == "main" else ())
+        kept = self._group0s.get(kind)
+        if kept is None or not unchanged(kept[0], used):
+            entries = [{"binding": 0, "resource": {"buffer": ctx.frame_buffer}}]
+            if kind == "main":
+                entries += [{"binding": 1, "resource": ctx.view("ao")}, {"binding": 2, "resource": ctx.view("shadow_mask")}]
+            kept = self._group0s[kind] = (used, ctx.device.create_bind_group(
+                layout=self._camera_layout(ctx, kind == "main"), entries=entries))
+        return kept[1]
 
     def draw(self, ctx, rp, view, phase: str) -> None:
         if phase not in ("prepass", "main", "shadow", "reflection"):

@@ -40,19 +40,10 @@ const RECORD_U32 = 5u;
 @group(0) @binding(4) var<storage, read_write> args: array<atomic<u32>>;
 @group(0) @binding(5) var<storage, read_write> lists: array<u32>;
 
-fn in_view(c: vec3f, r: f32, v: u32) -> bool {
+// the sphere inside view v's own planes, or (camera) inside the camera's planes
+fn inside(c: vec3f, r: f32, v: u32, camera: bool) -> bool {
     for (var k = 0u; k < 6u; k++) {
-        let p = views[v].planes[k];
-        if (p.x * c.x + p.y * c.y + p.z * c.z + p.w < -r) {
-            return false;
-        }
-    }
-    return true;
-}
-
-fn in_camera(c: vec3f, r: f32, v: u32) -> bool {
-    for (var k = 0u; k < 6u; k++) {
-        let p = views[v].casts[k];
+        let p = select(views[v].planes[k], views[v].casts[k], camera);
         if (p.x * c.x + p.y * c.y + p.z * c.z + p.w < -r) {
             return false;
         }
@@ -82,7 +73,7 @@ fn cull(@builtin(global_invocation_id) gid: vec3u, @builtin(workgroup_id) wid: v
         return;
     }
     let b = bounds[i];
-    if (!in_view(b.sphere.xyz, b.sphere.w, v)) {
+    if (!inside(b.sphere.xyz, b.sphere.w, v, false)) {
         return;
     }
     if (views[v].eye.w > 0.5) {
@@ -90,7 +81,7 @@ fn cull(@builtin(global_invocation_id) gid: vec3u, @builtin(workgroup_id) wid: v
         let h = b.height.x;
         let len = h * views[v].sun.z;
         let mid = vec3f(b.sphere.xy + views[v].sun.xy * (0.5 * len), b.sphere.z - 0.5 * h);
-        if (!in_camera(mid, b.sphere.w + 0.5 * len, v)) {
+        if (!inside(mid, b.sphere.w + 0.5 * len, v, true)) {
             return;
         }
     }

@@ -14,8 +14,7 @@ fn vs_mesh(m: MeshIn, @builtin(instance_index) i: u32) -> FoliageOut {
 
 @vertex
 fn vs_impostor(@builtin(vertex_index) index: u32, @builtin(instance_index) i: u32) -> FoliageOut {
-    let inst = instance_at(i);
-    return impostor_vertex(index, inst, frame.cam_pos.xyz - inst.pos_scale.xyz, frame.view_proj);
+    return impostor_toward_camera(index, i, frame.view_proj);
 }
 
 fn screen_terms(clip: vec4f) -> vec2f {

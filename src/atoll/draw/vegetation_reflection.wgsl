@@ -9,9 +9,7 @@
 
 @vertex
 fn vs_impostor(@builtin(vertex_index) index: u32, @builtin(instance_index) i: u32) -> FoliageOut {
-    let inst = instance_at(i);
-    // the mirrored eye has the camera's x, y: the quad faces the camera as in the main pass
-    return impostor_vertex(index, inst, frame.cam_pos.xyz - inst.pos_scale.xyz, light.view_proj);
+    return impostor_toward_camera(index, i, light.view_proj);
 }
 
 @fragment

@@ -167,6 +167,13 @@ fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x
     return out;
 }
 
+// The impostor of list entry `instance` turned toward the camera (the reflection's mirrored
+// eye has the camera's x, y, so the same quad), drawn with view_proj.
+fn impostor_toward_camera(index: u32, instance: u32, view_proj: mat4x4f) -> FoliageOut {
+    let inst = instance_at(instance);
+    return impostor_vertex(index, inst, frame.cam_pos.xyz - inst.pos_scale.xyz, view_proj);
+}
+
 // Ordered dither of the cross-fade: mesh and impostor keep complementary pixels, so the switch
 // is a stipple that moves with distance instead of a pop, and needs no blending (alpha test only).
 fn fade_dither(pixel: vec2f) -> f32 {

@@ -1,4 +1,4 @@
-"""Water reflection texture: the frame's first pass (docs/water.md#reflection).
+"""Water reflection texture: the frame's first drawing pass (docs/water.md#reflection).
 
 The camera's view-projection composed with the mirror about z = level (scene/water.py), so a point
 above the water lands at the screen position of its mirror image and the ocean fetches a flat

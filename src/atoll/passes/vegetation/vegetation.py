@@ -1,8 +1,9 @@
 """Vegetation: this frame's instance batches (near meshes, far impostors), wind and presets.
 
-Draws nothing itself: it runs first, splits the island's instances by distance and view into
-the batches of draw/vegetation.py and uploads them with the wind, and puts them as its output
-`vegetation_batches`; the geometry passes (sun_shadows, zprepass, main) declare it as an input
+Draws nothing itself: it runs first, culls the island's instances per view (a compute pass,
+draw/vegetation_cull.py; `gpu_cull` 0: the numpy reference) into the batches of
+draw/vegetation.py, uploads the wind, and puts them as its output `vegetation_batches`; the
+geometry passes (reflection, sun_shadows, zprepass, main) declare it as an input
 and draw them with one call each, so the same wind moves the plants in every pass (the graph
 refuses a geometry pass placed before this one). Disabled (`--disable vegetation`), the output
 is None and no pass draws any vegetation.
