@@ -56,6 +56,8 @@ class Drawables:
         self.camera = View(planes, tuple(camera.eye), terrain.select_draws(camera.eye, planes, lod_m))
         if self.objects is not None:
             self.objects.encode_ms, self.objects.drawn = {}, {}
+        if self.terrain is not None and hasattr(self.terrain, "begin_frame"):
+            self.terrain.begin_frame()
 
 
 def draw_scene(ctx, rp, view: View, phase: str, vegetation=None) -> None:

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import wgpu
+from wgpu.backends.wgpu_native.extras import multi_draw_indexed_indirect
 
 from ..scene.terrain import VERTEX_DTYPE
 
@@ -57,10 +58,44 @@ def sea_mesh(extent: float, level: float = 0.0, n: int = 97) -> tuple[np.ndarray
     return v, idx
 
 
+INDIRECT_RECORDS = 4096   # indexed indirect records a frame's terrain draws share (grows when short)
+
+
 @dataclass
 class TerrainDrawable:
     terrain: Mesh
     sea: Mesh | None = None  # an extra opaque mesh (tests); the ocean is not opaque geometry
+    # The views' patches as indexed indirect records in one buffer, each draw call its own range
+    # (queue writes land before the frame's submit, so ranges must not be reused within a frame):
+    # one multi-draw per view instead of a draw call per patch. begin_frame rewinds the cursor.
+    indirect: object = None
+    cursor: int = 0
+    wanted: int = INDIRECT_RECORDS
+
+    def begin_frame(self) -> None:
+        if self.indirect is not None and self.wanted * 20 > self.indirect.size:
+            self.indirect.destroy()   # the last frame's commands are submitted: safe to replace
+            self.indirect = None
+        self.cursor = 0
+
+    def _draw_patches(self, ctx, rp, draws) -> None:
+        if self.indirect is None:
+            self.indirect = ctx.device.create_buffer(label="terrain-indirect", size=self.wanted * 20,
+                                                     usage=wgpu.BufferUsage.INDIRECT | wgpu.BufferUsage.COPY_DST)
+        n = len(draws)
+        if not n:
+            return
+        if (self.cursor + n) * 20 > self.indirect.size or "indirect-first-instance" not in ctx.device.features:
+            self.wanted = max(self.wanted, 2 * (self.cursor + n))
+            for first, count in draws:   # this frame's range is spent: direct draws
+                rp.draw_indexed(count, 1, first, 0, 0)
+            return
+        records = np.zeros((n, 5), np.uint32)
+        records[:, 1] = 1
+        records[:, [2, 0]] = draws
+        ctx.device.queue.write_buffer(self.indirect, self.cursor * 20, records.tobytes())
+        multi_draw_indexed_indirect(rp, self.indirect, offset=self.cursor * 20, count=n)
+        self.cursor += n
 
     def draw(self, ctx, rp, view, phase: str) -> None:
         """Draw the view's terrain patches (the pass has set its pipeline), then, in the camera's
@@ -72,10 +107,8 @@ class TerrainDrawable:
         draws = view.patches
         rp.set_vertex_buffer(0, self.terrain.vertices)
         rp.set_index_buffer(self.terrain.indices, wgpu.IndexFormat.uint32)
-        tris = 0
-        for first, count in draws:
-            rp.draw_indexed(count, 1, first, 0, 0)
-            tris += count // 3
+        self._draw_patches(ctx, rp, draws)
+        tris = sum(count for _, count in draws) // 3
         sea = phase in ("prepass", "main") and self.sea is not None
         if sea:
             rp.set_vertex_buffer(0, self.sea.vertices)

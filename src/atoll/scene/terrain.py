@@ -69,15 +69,27 @@ class Terrain:
 
     def select_draws(self, eye, planes: np.ndarray, lod_distance: float = 96.0) -> list[tuple[int, int]]:
         """(first_index, count) for every patch in the frustum, at a LOD step by its distance."""
-        mins = np.array([p.aabb_min for p in self.patches])
-        maxs = np.array([p.aabb_max for p in self.patches])
+        mins, maxs, lods = self._patch_arrays()
         # AABB vs planes: the corner farthest along each plane normal must be inside.
         pos = np.where(planes[None, :, :3] >= 0, maxs[:, None, :], mins[:, None, :])
         visible = np.all(np.einsum("pkc,kc->pk", pos, planes[:, :3]) + planes[None, :, 3] >= 0, axis=1)
         eye = np.asarray(eye, dtype=np.float64)
         dist = np.linalg.norm(np.maximum(np.maximum(mins - eye, 0), eye - maxs), axis=1)
         level = np.clip(np.floor(np.log2(np.maximum(dist, 1e-6) / lod_distance) + 1), 0, len(LOD_STEPS) - 1)
-        return [self.patches[k].lod_ranges[int(level[k])] for k in np.flatnonzero(visible)]
+        keep = np.flatnonzero(visible)
+        return list(map(tuple, lods[keep, level[keep].astype(np.int64)].tolist()))
+
+    def _patch_arrays(self):
+        """The patches' AABBs and LOD ranges as arrays, built once (several views select per
+        frame; a Python loop over the patches each time cost ~1 ms a view)."""
+        kept = self.__dict__.get("_arrays")
+        if kept is None or kept[0] is not self.patches or len(kept[1]) != len(self.patches):
+            steps = max(len(p.lod_ranges) for p in self.patches)
+            lods = np.array([[p.lod_ranges[min(k, len(p.lod_ranges) - 1)] for k in range(steps)]
+                             for p in self.patches], np.int64).reshape(len(self.patches), steps, 2)
+            kept = self.__dict__["_arrays"] = (self.patches, np.array([p.aabb_min for p in self.patches]),
+                                               np.array([p.aabb_max for p in self.patches]), lods)
+        return kept[1:]
 
     def to_dict(self) -> dict:
         sizes = sorted({p.cells for p in self.patches})
