@@ -7,8 +7,8 @@ view (camera, sun cascades, reflection) and sorts them by distance into, per spe
 instanced mesh draw for the near ones and, for all species together, one instanced impostor draw
 for the far ones, as index lists with indirect draws; the numpy `reference` does the same on the
 CPU (the tests' reference; gpu_cull 0). A pass therefore issues at most 5 draws for vegetation
-whatever the instance count. Near and far overlap over a band around each species' switch distance, where
-the two cross-fade by complementary dithering (foliage.wgsl).
+whatever the instance count. Near and far overlap over a band around each species' switch
+distance, where the two cross-fade by complementary dithering (foliage.wgsl).
 
 The impostor atlas is rendered at start-up from the real meshes: VIEWS directions around each
 species (our choice: 8, the technique does not give the count), albedo x baked AO with coverage,
@@ -26,7 +26,7 @@ import numpy as np
 import wgpu
 
 from ..scene import vegetation as veg_cpu
-from ..scene.vegetation import INSTANCE_DTYPE, SPECIES, VERTEX_DTYPE
+from ..scene.vegetation import SPECIES, VERTEX_DTYPE
 from pathlib import Path
 
 from wgpu.backends.wgpu_native.extras import multi_draw_indexed_indirect
@@ -474,11 +474,9 @@ class VegetationDrawable:
 
     def _group0(self, ctx, kind: str):
         """The camera passes' group 0, made again only when its buffer or textures changed (a resize)."""
-        from ..graph.context import unchanged
-
         used = (ctx.frame_buffer,) + ((ctx.textures["ao"], ctx.textures["shadow_mask"]) if kind == "main" else ())
-        kept = self._group0s.get(kind)
-        if kept is None or not unchanged(kept[0], used):
+        kept = self._group0s.get(kind)   # by identity, holding them (an id() could come back)
+        if kept is None or len(kept[0]) != len(used) or any(a is not b for a, b in zip(kept[0], used)):
             entries = [{"binding": 0, "resource": {"buffer": ctx.frame_buffer}}]
             if kind == "main":
                 entries += [{"binding": 1, "resource": ctx.view("ao")}, {"binding": 2, "resource": ctx.view("shadow_mask")}]
