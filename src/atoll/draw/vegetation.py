@@ -127,6 +127,12 @@ class VegetationDrawable:
                                              mipmap_filter="linear", address_mode_u="repeat",
                                              address_mode_v="repeat")
         self.instances = veg_cpu.place(terrain, density, species_scale)
+        # the shaders read the plants from one storage binding: past its limit (4M plants on
+        # lavapipe; very_high x 16 asks 7M) an even subsample, still sorted by species
+        cap = device.limits["max-storage-buffer-binding-size"] // self.instances.itemsize
+        self.dropped = max(len(self.instances) - cap, 0)
+        if self.dropped:
+            self.instances = self.instances[np.linspace(0, len(self.instances) - 1, cap).astype(np.int64)]
         self.species = self.instances["yaw_phase"][:, 2].astype(np.int64)
         self.pos = self.instances["pos_scale"][:, :3].astype(np.float64)
         self.scale = self.instances["pos_scale"][:, 3].astype(np.float64)
@@ -385,7 +391,7 @@ class VegetationDrawable:
             return out
         lights = [int(counts[LIGHTS + k].sum()) for k in range(len(self.light_slots))] if gpu else \
             list(getattr(self, "shadow_view_counts", []))
-        return {"instances": int(len(self.instances)),
+        return {"instances": int(len(self.instances)), "instances_dropped": int(self.dropped),
                 "by_species": {n: int((self.species == s).sum()) for s, n in enumerate(SPECIES)},
                 "camera_batches": count("camera"), "shadow_candidates": count("shadow"),
                 "reflection_batches": count("reflection"), "culled_on_gpu": gpu,
