@@ -22,6 +22,24 @@ struct Vegetation {
 @group(1) @binding(3) var impostor_albedo: texture_2d<f32>;
 @group(1) @binding(4) var impostor_normal: texture_2d<f32>;
 
+// The plants, uploaded once, and this frame's per-view lists of plant indices (culled on the GPU,
+// draw/vegetation_cull.py, or by the numpy reference): an instance is list[instance_index], the
+// draw's first_instance pointing at its list.
+struct Plant {
+    pos_scale: vec4f,
+    yaw_phase: vec4f,
+}
+
+@group(1) @binding(5) var<storage, read> plants: array<Plant>;
+@group(1) @binding(6) var<storage, read> plant_list: array<u32>;
+
+struct MeshIn {
+    @location(0) position: vec3f,
+    @location(1) normal: vec3f,
+    @location(2) uv: vec3f,
+    @location(3) color: vec4f,
+}
+
 struct PlantIn {
     @location(0) position: vec3f,
     @location(1) normal: vec3f,
@@ -34,6 +52,16 @@ struct PlantIn {
 struct InstanceIn {
     @location(4) pos_scale: vec4f,
     @location(5) yaw_phase: vec4f,
+}
+
+fn instance_at(instance: u32) -> InstanceIn {
+    let p = plants[plant_list[instance]];
+    return InstanceIn(p.pos_scale, p.yaw_phase);
+}
+
+fn plant_in(m: MeshIn, instance: u32) -> PlantIn {
+    let p = plants[plant_list[instance]];
+    return PlantIn(m.position, m.normal, m.uv, m.color, p.pos_scale, p.yaw_phase);
 }
 
 struct FoliageOut {
@@ -137,6 +165,13 @@ fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x
     out.fade = instance_fade(base, s);
     out.tint = inst.yaw_phase.w;
     return out;
+}
+
+// The impostor of list entry `instance` turned toward the camera (the reflection's mirrored
+// eye has the camera's x, y, so the same quad), drawn with view_proj.
+fn impostor_toward_camera(index: u32, instance: u32, view_proj: mat4x4f) -> FoliageOut {
+    let inst = instance_at(instance);
+    return impostor_vertex(index, inst, frame.cam_pos.xyz - inst.pos_scale.xyz, view_proj);
 }
 
 // Ordered dither of the cross-fade: mesh and impostor keep complementary pixels, so the switch
