@@ -207,6 +207,13 @@ def test_impostors_render_once_and_only_past_the_thresholds(renderer):
     low, atlas = frame(tuple(eye0))
     start = low.renders_by_cluster.get(0, 0)
     assert 0 in low.last_rendered and atlas[:256, :256, 3].max() > 0.3, "the cluster's slot holds a cloud"
+    # a lit volume under the noon sun: its top (sun side) brighter than its base (#21 item 6)
+    slot = atlas[:256, :256].astype(np.float64)
+    rows = np.nonzero((slot[..., 3] > 0.5).any(1))[0]
+    lum = (slot[..., :3] / np.maximum(slot[..., 3:], 1e-3)) @ [0.2126, 0.7152, 0.0722]
+    solid = slot[..., 3] > 0.5
+    top, base = rows[: max(len(rows) // 5, 1)], rows[-max(len(rows) // 5, 1):]
+    assert lum[top][solid[top]].mean() > 1.8 * lum[base][solid[base]].mean(), "sunlit top, darker base"
     frame(tuple(eye0))
     frame(tuple(eye0), look=tuple(c + np.array([60.0, 0.0, 0.0])))      # turning in place
     assert low.renders_by_cluster[0] == start, "a still eye and sun re-render nothing"
@@ -216,6 +223,16 @@ def test_impostors_render_once_and_only_past_the_thresholds(renderer):
     assert low.renders_by_cluster[0] == start + 1, "0.6 deg re-renders"
     renderer.render(Settings(width=160, height=90, time="12:40", eye=orbit(0.6), look_at=tuple(c)))
     assert low.renders_by_cluster[0] == start + 2, "the sun moved by ~10 deg: re-render"
+
+
+def test_cumulus_size_and_altitude():
+    from atoll.passes.low_clouds.clusters import clusters
+
+    for c in clusters(1):
+        base = c.centre[2] + c.base
+        width = np.ptp(c.offsets[:, 0] + 0.0, axis=0) + 2 * c.radii.mean()
+        assert 1000 < base < 2000 and 300 < width < 2500, "cumulus: base 1-2 km, hundreds of m to ~2 km wide"
+        assert ((c.offsets[:, 2] - c.radii * 0.5) >= c.base - 1e-6).all(), "a flat base: no puff hangs below it"
 
 
 def test_impostors_fade_into_geometry(renderer):

@@ -68,7 +68,7 @@ LUT_HEIGHT = 32
 LUT_BLOCKS = 4
 
 HIGH_CLOUD_HEIGHT = 6000.0
-LOW_CLOUD_HEIGHT = 900.0
+LOW_CLOUD_HEIGHT = 1200.0     # the cumulus base (condensation level over a tropical sea)
 
 
 # -- phase functions (normalised: their integral over the sphere is 1) ---------------------------

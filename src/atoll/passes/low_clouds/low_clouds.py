@@ -1,7 +1,8 @@
 """Low cloud clusters rendered into impostors that are reused across frames (docs/sky.md#low_clouds).
 
-Each cluster (clusters.py: ~56 Gaussian puffs in a flat-bottomed heap, lit in numpy from the key
-light of the atmosphere model at the clusters' height) is drawn, back to front and premultiplied,
+Each cluster (clusters.py: 72 Gaussian puffs in a cumulus heap with a flat base, their
+self-shadowing summed in numpy from the key light of the atmosphere model at the clouds' height,
+each puff shaded in low_clouds_sprites.wgsl as a soft lit sphere) is drawn, back to front and premultiplied,
 into its own 256 x 256 slot of the `cloud_impostors` atlas, orthographically on a plane through
 its centre that faces the eye. The slot is kept and only re-rendered when
 - the direction from the eye to the cluster has turned by more than `reuse_deg` (CryEngine's
@@ -13,7 +14,7 @@ nothing: the impostor is a billboard fixed in the world. Every frame the imposto
 clusters in the view frustum are drawn as world-space quads over the scene, faded where they
 meet geometry: alpha x saturate((scene depth - quad depth) / fade).
 
-Choices (unconfirmed): 8 clusters 2.6-5.6 km from the island at about 900 m; fixed 256 slots
+Choices (unconfirmed): 12 cumulus 0.5-1.5 km wide, 2.2-5.8 km from the island, base about 1.2 km; fixed 256 slots
 (CryEngine sized impostors to their projected bounds); lighting by an analytic sum in place of
 CryEngine's render-and-read-back; the pass runs after the main pass (the clouds need the scene's
 depth to fade into it) and before the fog, which hazes them with the sky.
@@ -31,11 +32,11 @@ import numpy as np
 
 from ...graph import Buffer, Pass, Program, Sampler, Setting, Tex, Use
 from ...scene import atmosphere
-from .clusters import CLUSTERS, PARTICLES, clusters, light_particles
+from .clusters import CLUSTERS, PARTICLES, clusters, light_particles, phase_hg
 
 SLOT = 256
-ATLAS = (4 * SLOT, 2 * SLOT)
-SPRITE_BYTES, QUAD_BYTES = 32, 64      # WGSL Sprite, Quad
+ATLAS = (4 * SLOT, 3 * SLOT)
+SPRITE_BYTES, QUAD_BYTES = 80, 64      # WGSL Sprite, Quad
 PREMULTIPLIED = {"color": {"src_factor": "one", "dst_factor": "one-minus-src-alpha", "operation": "add"},
                  "alpha": {"src_factor": "one", "dst_factor": "one-minus-src-alpha", "operation": "add"}}
 KEEP_ALPHA = {"color": PREMULTIPLIED["color"], "alpha": {"src_factor": "zero", "dst_factor": "one", "operation": "add"}}
@@ -64,6 +65,8 @@ class LowCloudsPass(Pass):
         "fade": Setting(150.0, "metres over which an impostor fades into the geometry in front of it",
                         range=(1e-3, 1e5)),
         "opacity": Setting(1.0, "the clouds' opacity (scene files: weather.clouds)", range=(0, 1)),
+        "silver": Setting(0.12, "key light scattered forward through the clouds' thin rims (x 4 pi HG phase, g 0.6)",
+                          range=(0, 10)),
     }
     buffers = (Buffer("sprites", "array<Sprite>", kind="storage", size=CLUSTERS * PARTICLES * SPRITE_BYTES),
                Buffer("quads", "array<Quad>", kind="storage", size=CLUSTERS * QUAD_BYTES))
@@ -123,21 +126,29 @@ class LowCloudsPass(Pass):
             if self._stale(k, fwd, key_dir, p):
                 stale.append((k, fwd, right, up))
         self.last_rendered = [k for k, *_ in stale]
-        self._ranges = self._sprites(ctx, all_clusters, stale, key_dir, key, sky) if stale else []
+        self._ranges = self._sprites(ctx, all_clusters, stale, key_dir, key, sky, p["silver"]) if stale else []
         self._shown = self._quads(ctx, all_clusters, [k for k in visible if k in self._state], eye)
 
-    def _sprites(self, ctx, all_clusters, stale, key_dir, key, sky) -> list:
+    def _sprites(self, ctx, all_clusters, stale, key_dir, key, sky, silver) -> list:
         """The stale slots' sprites into the sprites buffer; their new state."""
         data, ranges = [], []
+        light = np.asarray(key_dir, np.float64)
         for k, fwd, right, up in stale:
             c = all_clusters[k]
-            colour = light_particles(c, key_dir, key, sky, fwd)
+            sun, skylight = light_particles(c, light, key, sky)
             depth = c.offsets @ fwd
             order = np.argsort(-depth)                  # back to front
             x, y = (c.offsets @ right) / c.radius, (c.offsets @ up) / c.radius
-            rows = np.zeros((len(order), 8), np.float32)
-            rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3] = x[order], y[order], c.radii[order] / c.radius, 0.55
-            rows[:, 4:7] = colour[order]
+            rows = np.zeros((len(order), 20), np.float32)
+            rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3] = x[order], y[order], c.radii[order] / c.radius, 0.7
+            rows[:, 4:7] = sun[order]
+            rows[:, 7] = silver * 4 * np.pi * phase_hg(float(fwd @ light), 0.6)
+            rows[:, 8:11] = skylight[order]
+            rows[:, 11] = (c.offsets[order, 2] - c.base) / c.radius
+            rows[:, 12:15] = [light @ right, light @ up, -(light @ fwd)]
+            rows[:, 15] = up[2]
+            rows[:, 16] = fwd[2]
+            rows[:, 17] = (np.arange(len(order)) * 7.31 + k * 1.7) % 13.0
             ranges.append((k, len(data) and sum(len(d) for d in data), len(order)))
             data.append(rows)
             self._state[k] = {"fwd": fwd, "right": right * c.radius, "up": up * c.radius, "key": np.asarray(key_dir)}

@@ -33,7 +33,8 @@ fn vs_quad(@builtin(vertex_index) v: u32, @builtin(instance_index) i: u32) -> Qu
 @fragment
 fn fs_quad(in: QuadOut) -> @location(0) vec4f {
     let c = textureSampleLevel(atlas, atlas_sampler, in.uv, 0.0);
-    let scene_z = textureLoad(linear_depth, vec2u(in.position.xy), 0).r * frame.cam.y;
-    let soft = clamp((scene_z - in.view_z) / settings.fade, 0.0, 1.0);   // fades into geometry
+    let d = textureLoad(linear_depth, vec2u(in.position.xy), 0).r;
+    // fades into geometry; the open sky (depth 1) is behind every cloud
+    let soft = select(clamp((d * frame.cam.y - in.view_z) / settings.fade, 0.0, 1.0), 1.0, d >= 1.0);
     return c * soft * settings.opacity;
 }

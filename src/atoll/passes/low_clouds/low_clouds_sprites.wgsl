@@ -1,11 +1,19 @@
 // Low clouds, first half: a cluster's sprites into its impostor slot (premultiplied, back to
 // front), after clearing the slot (the pass sets the viewport and scissor to the slot).
+// Each puff is shaded as a soft sphere (#21 item 6): wrapped diffuse toward the key light on
+// top of the puff's self-shadowing (clusters.py), sky light from above and the darker sea from
+// below, a flat base cut at the condensation level, and the key light scattered forward through
+// the thin rims (the silver lining when the viewer looks toward the sun).
 #include "corners.wgsl"
+#include "noise.wgsl"
 #bindings
 
 struct Sprite {
     pos: vec4f,     // xy: centre in the impostor (-1..1), z: radius (same units), w: opacity
-    color: vec4f,   // rgb: lit colour
+    sun: vec4f,     // rgb: key light reaching the puff, w: forward-scattering factor toward the viewer
+    sky: vec4f,     // rgb: sky light on the puff, w: its centre's height above the base (impostor units)
+    light: vec4f,   // xyz: key light direction in the impostor's frame (right, up, toward the eye), w: up.z
+    misc: vec4f,    // x: the view direction's z (world), y: noise seed
 }
 
 struct SpriteOut {
@@ -29,9 +37,21 @@ fn vs_sprite(@builtin(vertex_index) v: u32, @builtin(instance_index) i: u32) -> 
 fn fs_sprite(in: SpriteOut) -> @location(0) vec4f {
     let s = sprites[in.index];
     let r2 = dot(in.local, in.local);
-    let a = s.pos.w * exp(-3.0 * r2) * step(r2, 1.0);
-    let shade = 0.85 + 0.3 * (1.0 - r2);      // a rounder puff: brighter in its middle
-    return vec4f(s.color.rgb * shade * a, a);
+    if (r2 >= 1.0) {
+        return vec4f(0.0);
+    }
+    let n = vec3f(in.local, sqrt(1.0 - r2));                   // impostor frame: right, up, toward the eye
+    let n_up = n.y * s.light.w - n.z * s.misc.x;               // world z of the normal
+    let above_base = s.sky.w + s.pos.z * n_up;                 // this point's height over the base
+    // a ragged, billowing rim in place of a round disc
+    let ragged = fbm2(in.local * 2.2 + vec2f(s.misc.y, 3.7 * s.misc.y));
+    let dens = clamp((1.0 - r2) * 1.8 - 0.25 + (ragged - 0.5) * 1.1, 0.0, 1.0);
+    let a = s.pos.w * dens * smoothstep(0.0, 0.05, above_base);
+    let diffuse = 0.6 + 0.4 * dot(n, s.light.xyz);           // soft: light diffuses into the puff
+    let sky = 0.7 + 0.5 * n_up;                                // the top sees the sky, the base the sea
+    let silver = s.sun.w * (1.0 - dens);                       // thin rims scatter the sun forward
+    let c = s.sun.rgb * (diffuse + silver) + s.sky.rgb * sky;
+    return vec4f(c * a, a);
 }
 
 @vertex
