@@ -250,3 +250,21 @@ def test_impostors_fade_into_geometry(renderer):
 
     far, near = run(8000.0), run(50.0)
     assert far > 1.0 and near == 0.0, "geometry in front hides the cloud; open sky shows it"
+
+
+def test_blue_hour_is_a_blue_sky_and_stars_come_out_with_the_dark(renderer):
+    # #21 item 5: at 18:45 (the sun 5 degrees down) the sky is a deep blue, not black, and holds
+    # no stars (before: as many as at night); they come out as the sky darkens
+    def sky(time, stars):
+        c, _, _ = _sky(renderer, time, look=(0.0, 1000.0, 900.0), stars=stars)
+        return c
+
+    counts, colours = {}, {}
+    for t in ("18:45", "19:30", "21:00"):
+        bare = sky(t, 0.0)
+        lum = bare @ [0.2126, 0.7152, 0.0722]
+        counts[t] = int((((sky(t, 1.0) - bare) @ [0.2126, 0.7152, 0.0722]) > 0.5 * lum).sum())
+        colours[t] = np.median(bare.reshape(-1, 3), 0)
+    assert counts["18:45"] <= 0.1 * counts["21:00"] and counts["19:30"] > 20 and counts["21:00"] > 20, counts
+    blue_hour = colours["18:45"]
+    assert blue_hour[2] > blue_hour[0] and blue_hour.sum() > 5 * colours["21:00"].sum(), colours

@@ -278,13 +278,28 @@ def _lut_radiance(lut: np.ndarray, dirs: np.ndarray, sun: np.ndarray, moon: np.n
     return out
 
 
+def twilight_gain(sun_dir) -> np.ndarray:
+    """The eye's adaptation through twilight (#21 item 5), a stand-in like NIGHT_GAIN: the sun's
+    sky light is raised from 1 at sunset to NIGHT_GAIN at the end of nautical twilight (sun 12
+    degrees down), log-linearly, so the blue hour reads as a deep blue sky, not a black one, and
+    the stars (which fade with the sky's luminance) come out only as it darkens.
+    The same Purkinje shift as the moonlight's grows with it (the blue of the blue hour)."""
+    el = math.degrees(math.asin(float(np.clip(sun_dir[2], -1, 1))))
+    f = float(np.clip(-el / TWILIGHT_END_DEG, 0.0, 1.0))
+    return NIGHT_GAIN ** f * SCOTOPIC_TINT ** f
+
+
+TWILIGHT_END_DEG = 12.0
+
+
 @lru_cache(maxsize=64)
 def _state(hours: float, latitude_deg: float, day: int, sun_key: tuple) -> SkyState:
     sun_dir = np.array(sun_key)
     moon_dir, fraction = moon_position(hours, latitude_deg, day)
     dirs = lut_directions()
     blocks = []
-    for light_dir, e in ((sun_dir, math.pi * SUN_INTENSITY), (moon_dir, math.pi * _moon_e(fraction))):
+    sun_e = math.pi * SUN_INTENSITY * twilight_gain(sun_dir)
+    for light_dir, e in ((sun_dir, sun_e), (moon_dir, math.pi * _moon_e(fraction))):
         ray, mie = inscatter(dirs, light_dir)
         blocks += [ray * e, mie * e]
     lut = np.concatenate([np.concatenate([b, np.ones(b.shape[:-1] + (1,))], -1) for b in blocks], 0).astype(np.float32)

@@ -59,7 +59,9 @@ fn sky_stars(st: SkyState, dir: vec3f, px: f32, sky_lum: f32) -> vec3f {
     let mag = pow(h.y, 6.0) * 0.6 + 0.01;
     let tint = mix(vec3f(0.75, 0.85, 1.0), vec3f(1.0, 0.85, 0.65), h.z);
     let through = exp(-0.25 / max(dir.z, 0.03));                   // extinction toward the horizon
-    let fade = clamp(1.0 - sky_lum * 60.0, 0.0, 1.0);             // drowned by a bright sky
+    // drowned by a bright sky: a star shows once it outshines the sky around it by a margin, so
+    // the brightest come out first in the blue hour and a moonlit sky hides the faint ones
+    let fade = clamp(mag / max(sky_lum * 200.0, 1e-6) - 0.5, 0.0, 1.0) * clamp(1.0 - sky_lum * 60.0, 0.0, 1.0);
     return tint * mag * spot * through * fade;
 }
 
