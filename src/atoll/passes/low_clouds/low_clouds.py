@@ -8,7 +8,8 @@ its centre that faces the eye. The slot is kept and only re-rendered when
 - the direction from the eye to the cluster has turned by more than `reuse_deg` (CryEngine's
   0.25 degrees), or
 - the key light has moved (dot of old and new directions below `sun_cos`, CryEngine's 0.995), or
-- the atlas was re-created (a new frame size).
+- the atlas was re-created (a new frame size), or
+- its size on screen changed by more than 2^0.3 (each is rendered at about that size, 16-256 px).
 Turning the camera in place does not change the eye-to-cluster direction, so it re-renders
 nothing: the impostor is a billboard fixed in the world. Every frame the impostors of the
 clusters in the view frustum are drawn as world-space quads over the scene, faded where they
@@ -99,12 +100,13 @@ class LowCloudsPass(Pass):
         self.clear_pipe = pipe("sprites", "vs_clear", "fs_clear", {"format": "rgba16float"})
         self.quad_pipe = pipe("quads", "vs_quad", "fs_quad", {"format": "rgba16float", "blend": KEEP_ALPHA})
 
-    def _stale(self, k, fwd, key_dir, p) -> bool:
+    def _stale(self, k, fwd, key_dir, size, p) -> bool:
         st = self._state.get(k)
         if st is None:
             return True
         turned = math.degrees(math.acos(float(np.clip(np.dot(st["fwd"], fwd), -1, 1))))
-        return turned > p["reuse_deg"] or float(np.dot(st["key"], key_dir)) < p["sun_cos"]
+        resized = abs(math.log2(size / st["size"])) > 0.3
+        return turned > p["reuse_deg"] or float(np.dot(st["key"], key_dir)) < p["sun_cos"] or resized
 
     def update(self, ctx) -> None:
         p = self.values(ctx)
@@ -121,10 +123,18 @@ class LowCloudsPass(Pass):
         visible = [k for k, c in enumerate(all_clusters)
                    if (planes[:, :3] @ c.centre + planes[:, 3] > -c.radius).all()]
         stale = []
+        # Each impostor is rendered at about its size on screen (CryEngine sized them to their
+        # projected bounds), here a little coarser than the screen (0.6 texel per pixel): drawn
+        # back magnified, bilinear needs no mip chain and a sub-pixel turn moves it by a fraction
+        # of a soft texel (a 256 slot minified 8x shimmered).
+        px_per_rad = ctx.height / (2 * math.tan(math.radians(cam.fov_y_deg) / 2))
         for k in visible:
-            fwd, right, up = _basis(eye, all_clusters[k].centre)
-            if self._stale(k, fwd, key_dir, p):
-                stale.append((k, fwd, right, up))
+            c = all_clusters[k]
+            fwd, right, up = _basis(eye, c.centre)
+            dist = max(float(np.linalg.norm(c.centre - eye)), c.radius * 1.01)
+            size = int(np.clip(math.ceil(0.6 * 2 * c.radius / dist * px_per_rad / 8) * 8, 16, SLOT))
+            if self._stale(k, fwd, key_dir, size, p):
+                stale.append((k, fwd, right, up, size))
         self.last_rendered = [k for k, *_ in stale]
         self._ranges = self._sprites(ctx, all_clusters, stale, key_dir, key, sky, p["silver"]) if stale else []
         self._shown = self._quads(ctx, all_clusters, [k for k in visible if k in self._state], eye)
@@ -133,7 +143,7 @@ class LowCloudsPass(Pass):
         """The stale slots' sprites into the sprites buffer; their new state."""
         data, ranges = [], []
         light = np.asarray(key_dir, np.float64)
-        for k, fwd, right, up in stale:
+        for k, fwd, right, up, size in stale:
             c = all_clusters[k]
             sun, skylight = light_particles(c, light, key, sky)
             depth = c.offsets @ fwd
@@ -149,9 +159,10 @@ class LowCloudsPass(Pass):
             rows[:, 15] = up[2]
             rows[:, 16] = fwd[2]
             rows[:, 17] = (np.arange(len(order)) * 7.31 + k * 1.7) % 13.0
-            ranges.append((k, len(data) and sum(len(d) for d in data), len(order)))
+            ranges.append((k, len(data) and sum(len(d) for d in data), len(order), size))
             data.append(rows)
-            self._state[k] = {"fwd": fwd, "right": right * c.radius, "up": up * c.radius, "key": np.asarray(key_dir)}
+            self._state[k] = {"fwd": fwd, "right": right * c.radius, "up": up * c.radius, "key": np.asarray(key_dir),
+                              "size": size}
             self.renders += 1
             self.renders_by_cluster[k] = self.renders_by_cluster.get(k, 0) + 1
         ctx.write_buffer(self, "sprites", np.concatenate(data).tobytes())
@@ -165,8 +176,8 @@ class LowCloudsPass(Pass):
         rows = []
         for k in shown:
             st = self._state[k]
-            x0, y0 = (k % 4) * SLOT, (k // 4) * SLOT
-            rect = [(x0 + 0.5) / ATLAS[0], (y0 + 0.5) / ATLAS[1], (x0 + SLOT - 0.5) / ATLAS[0], (y0 + SLOT - 0.5) / ATLAS[1]]
+            x0, y0, n = (k % 4) * SLOT, (k // 4) * SLOT, st["size"]
+            rect = [(x0 + 0.5) / ATLAS[0], (y0 + 0.5) / ATLAS[1], (x0 + n - 0.5) / ATLAS[0], (y0 + n - 0.5) / ATLAS[1]]
             rows.append(np.concatenate([np.append(all_clusters[k].centre, 0), np.append(st["right"], 0),
                                         np.append(st["up"], 0), rect]))
         ctx.write_buffer(self, "quads", np.asarray(rows, np.float32).tobytes())
@@ -177,12 +188,13 @@ class LowCloudsPass(Pass):
             rp = ctx.render_pass(encoder, color_attachments=[
                 {"view": ctx.view("cloud_impostors"), "load_op": "load", "store_op": "store"}])
             rp.set_bind_group(0, ctx.program(self, "sprites").bind_group(ctx))   # the clear's layout too
-            for k, first, count in self._ranges:
+            for k, first, count, size in self._ranges:
                 x0, y0 = (k % 4) * SLOT, (k // 4) * SLOT
                 rp.set_viewport(x0, y0, SLOT, SLOT, 0.0, 1.0)
                 rp.set_scissor_rect(x0, y0, SLOT, SLOT)
                 rp.set_pipeline(self.clear_pipe)
                 rp.draw(6)
+                rp.set_viewport(x0, y0, size, size, 0.0, 1.0)   # the cloud's size on screen
                 rp.set_pipeline(self.sprite_pipe)
                 rp.draw(6, count, 0, first)
             rp.end()

@@ -32,7 +32,13 @@ fn vs_quad(@builtin(vertex_index) v: u32, @builtin(instance_index) i: u32) -> Qu
 
 @fragment
 fn fs_quad(in: QuadOut) -> @location(0) vec4f {
-    let c = textureSampleLevel(atlas, atlas_sampler, in.uv, 0.0);
+    // a 4-tap tent over ~2 texels: the silhouette gets a soft edge of a few pixels, so a
+    // sub-pixel turn changes it by a fraction of its contrast (a hard rim shimmered)
+    let t = 0.75 / vec2f(textureDimensions(atlas));
+    let c = 0.25 * (textureSampleLevel(atlas, atlas_sampler, in.uv + vec2f(t.x, t.y), 0.0)
+                  + textureSampleLevel(atlas, atlas_sampler, in.uv + vec2f(-t.x, t.y), 0.0)
+                  + textureSampleLevel(atlas, atlas_sampler, in.uv + vec2f(t.x, -t.y), 0.0)
+                  + textureSampleLevel(atlas, atlas_sampler, in.uv - vec2f(t.x, t.y), 0.0));
     let d = textureLoad(linear_depth, vec2u(in.position.xy), 0).r;
     // fades into geometry; the open sky (depth 1) is behind every cloud
     let soft = select(clamp((d * frame.cam.y - in.view_z) / settings.fade, 0.0, 1.0), 1.0, d >= 1.0);

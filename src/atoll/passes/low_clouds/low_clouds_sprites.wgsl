@@ -44,7 +44,8 @@ fn fs_sprite(in: SpriteOut) -> @location(0) vec4f {
     let n_up = n.y * s.light.w - n.z * s.misc.x;               // world z of the normal
     let above_base = s.sky.w + s.pos.z * n_up;                 // this point's height over the base
     // a ragged, billowing rim in place of a round disc
-    let ragged = fbm2(in.local * 2.2 + vec2f(s.misc.y, 3.7 * s.misc.y));
+    let q = in.local * 2.2 + vec2f(s.misc.y, 3.7 * s.misc.y);           // two octaves: no detail finer
+    let ragged = (2.0 * value_noise2(q) + value_noise2(q * 2.03 + 17.0)) / 3.0;   // than the slot holds
     let dens = clamp((1.0 - r2) * 1.8 - 0.25 + (ragged - 0.5) * 1.1, 0.0, 1.0);
     let a = s.pos.w * dens * smoothstep(0.0, 0.05, above_base);
     let diffuse = 0.6 + 0.4 * dot(n, s.light.xyz);           // soft: light diffuses into the puff
