@@ -268,3 +268,13 @@ def test_blue_hour_is_a_blue_sky_and_stars_come_out_with_the_dark(renderer):
     assert counts["18:45"] <= 0.1 * counts["21:00"] and counts["19:30"] > 20 and counts["21:00"] > 20, counts
     blue_hour = colours["18:45"]
     assert blue_hour[2] > blue_hour[0] and blue_hour.sum() > 5 * colours["21:00"].sum(), colours
+
+
+def test_cirrus_light_is_white_at_noon_and_orange_red_at_dusk():
+    # #21 item 4: the high clouds are lit by the sun's light through the same atmosphere, at
+    # their own height: near white at noon, orange at 18:00, red once the ground's sun has set
+    light = {h: A.state_for(Sun(h)).key_light(A.HIGH_CLOUD_HEIGHT)[1] for h in (12.0, 18.0, 18.4)}
+    assert light[12.0].min() / light[12.0].max() > 0.85
+    assert light[18.0][2] / light[18.0][0] < 0.5 < light[18.0][1] / light[18.0][0]
+    assert light[18.4][1] / light[18.4][0] < 0.3 and light[18.4][0] > 0.2 * light[12.0][0]
+    assert Sun(18.4).color().max() < 1e-3, "the sun has set on the ground but lights the cirrus"

@@ -59,7 +59,7 @@ class HighCloudsPass(Pass):
                              range=(0.25, 16)),
         "star_cover": Setting(6.0, "how much cloud opacity hides the stars: they show e^(-cover T)",
                               range=(0, 100)),
-        "horizon_fade": Setting(0.12, "dir.z over which alpha fades in above the horizon", range=(0, 1)),
+        "horizon_fade": Setting(0.25, "dir.z over which alpha fades in above the horizon", range=(0, 1)),
     }
     buffers = (Buffer("sky", "SkyState", size=atmosphere.SKY_STATE_BYTES),   # this frame's lights
                Buffer("stars", "SkyStars", size=16))   # the sky pass's star brightness (0: none) and mie_g
