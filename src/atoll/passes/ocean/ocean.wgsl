@@ -75,7 +75,7 @@ fn scene_depth_at(uv: vec2f) -> f32 {
 
 // What the water itself scatters toward the eye (deep water colour), lit by sun and sky.
 fn inscatter() -> vec3f {
-    return vec3f(0.012, 0.055, 0.065) * (frame.sun_color.rgb * max(frame.sun_dir.z, 0.0) + frame.ambient.rgb);
+    return vec3f(0.02, 0.055, 0.066) * (frame.sun_color.rgb * max(frame.sun_dir.z, 0.0) + frame.ambient.rgb);
 }
 
 @fragment

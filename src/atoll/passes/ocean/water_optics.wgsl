@@ -30,7 +30,7 @@ fn sun_highlight(n: vec3f, v: vec3f, l: vec3f, gloss: f32) -> f32 {
 
 // Light left after `metres` of water, per channel (red goes first).
 fn water_transmittance(metres: f32, density: f32) -> vec3f {
-    return exp(-vec3f(0.45, 0.075, 0.045) * density * max(metres, 0.0));
+    return exp(-vec3f(0.2, 0.065, 0.05) * density * max(metres, 0.0));
 }
 
 // Refraction mask: a tap whose scene point (linear depth d_tap) lies in front of the water
