@@ -39,9 +39,9 @@ def test_noon_zenith_is_saturated_blue(renderer, time):
 
 @pytest.mark.parametrize("camera", ["sea", "summit", "overview"])
 def test_a_subpixel_turn_barely_changes_the_sky(renderer, camera):
-    # the high clouds are prefiltered (mip chain, footprint 4.5 px), the low clouds' impostors are
-    # drawn at their screen size with soft rims: a 0.3 px turn changes sky pixels by at most
-    # 1/255 on average (point-sampled mip 0: 1.2-2.2/255; the beach view is at 1.15/255)
+    # the high clouds are prefiltered (mip chain, footprint 5 px), the low clouds' impostors are
+    # drawn at about their screen size with soft rims: a 0.3 px turn changes sky pixels by at most
+    # 1/255 on average (point-sampled mip 0: 1.2-2.2/255; the beach view is at 1.05/255)
     assert turn_shimmer(renderer, camera) <= 1.0 / 255
 
 

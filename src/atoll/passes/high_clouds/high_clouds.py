@@ -55,7 +55,7 @@ class HighCloudsPass(Pass):
         "sky_mul": Setting(1.5, "multiplier of the sky light's colour", range=(0, 100)),
         "wind_x": Setting(12.0, "wind, metres per second (x)", range=(-1000, 1000)),
         "wind_y": Setting(4.0, "wind, metres per second (y)", range=(-1000, 1000)),
-        "prefilter": Setting(4.5, "the trace's texture footprint, in pixels (the mip chain's filter width)",
+        "prefilter": Setting(5.0, "the trace's texture footprint, in pixels (the mip chain's filter width)",
                              range=(0.25, 16)),
         "star_cover": Setting(6.0, "how much cloud opacity hides the stars: they show e^(-cover T)",
                               range=(0, 100)),

@@ -124,7 +124,7 @@ class LowCloudsPass(Pass):
                    if (planes[:, :3] @ c.centre + planes[:, 3] > -c.radius).all()]
         stale = []
         # Each impostor is rendered at about its size on screen (CryEngine sized them to their
-        # projected bounds), here a little coarser than the screen (0.6 texel per pixel): drawn
+        # projected bounds), here coarser than the screen (0.5 texel per pixel): drawn
         # back magnified, bilinear needs no mip chain and a sub-pixel turn moves it by a fraction
         # of a soft texel (a 256 slot minified 8x shimmered).
         px_per_rad = ctx.height / (2 * math.tan(math.radians(cam.fov_y_deg) / 2))
@@ -132,7 +132,7 @@ class LowCloudsPass(Pass):
             c = all_clusters[k]
             fwd, right, up = _basis(eye, c.centre)
             dist = max(float(np.linalg.norm(c.centre - eye)), c.radius * 1.01)
-            size = int(np.clip(math.ceil(0.6 * 2 * c.radius / dist * px_per_rad / 8) * 8, 16, SLOT))
+            size = int(np.clip(math.ceil(0.5 * 2 * c.radius / dist * px_per_rad / 8) * 8, 16, SLOT))
             if self._stale(k, fwd, key_dir, size, p):
                 stale.append((k, fwd, right, up, size))
         self.last_rendered = [k for k, *_ in stale]

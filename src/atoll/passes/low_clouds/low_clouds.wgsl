@@ -32,9 +32,9 @@ fn vs_quad(@builtin(vertex_index) v: u32, @builtin(instance_index) i: u32) -> Qu
 
 @fragment
 fn fs_quad(in: QuadOut) -> @location(0) vec4f {
-    // a 4-tap tent over ~2 texels: the silhouette gets a soft edge of a few pixels, so a
+    // a 4-tap tent over ~2.5 texels: the silhouette gets a soft edge of a few pixels, so a
     // sub-pixel turn changes it by a fraction of its contrast (a hard rim shimmered)
-    let t = 0.75 / vec2f(textureDimensions(atlas));
+    let t = 1.0 / vec2f(textureDimensions(atlas));
     let c = 0.25 * (textureSampleLevel(atlas, atlas_sampler, in.uv + vec2f(t.x, t.y), 0.0)
                   + textureSampleLevel(atlas, atlas_sampler, in.uv + vec2f(-t.x, t.y), 0.0)
                   + textureSampleLevel(atlas, atlas_sampler, in.uv + vec2f(t.x, -t.y), 0.0)
