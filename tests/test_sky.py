@@ -278,3 +278,25 @@ def test_cirrus_light_is_white_at_noon_and_orange_red_at_dusk():
     assert light[18.0][2] / light[18.0][0] < 0.5 < light[18.0][1] / light[18.0][0]
     assert light[18.4][1] / light[18.4][0] < 0.3 and light[18.4][0] > 0.2 * light[12.0][0]
     assert Sun(18.4).color().max() < 1e-3, "the sun has set on the ground but lights the cirrus"
+
+
+def test_cumulus_rims_glow_toward_the_sun(renderer):
+    # #21 item 6, the silver lining: looking toward the low sun through a cloud its thin rims
+    # (low opacity) are lit by forward scattering, brighter against its core than with the sun behind
+    from atoll.passes.low_clouds.clusters import clusters
+
+    c = clusters(1)[0].centre
+    sun = Sun(17.5).direction()
+    flat = np.array([sun[0], sun[1], 0.0]) / np.linalg.norm(sun[:2])
+    ratios = []
+    for side in (-1.0, 1.0):     # -1: the eye opposite the sun, looking toward it
+        eye = c + side * 2500.0 * flat
+        eye[2] = 40.0
+        g = run_passes(renderer, [LowCloudsPass()],
+                       {"linear_depth": (SKY_ONLY, "r32float"), "hdr_color": (np.zeros((H, W, 4), np.float16), "rgba16float")},
+                       Settings(time="17:30", eye=tuple(eye), look_at=tuple(c)))
+        slot = g.capture("cloud_impostors")[:256, :256].astype(np.float64)
+        a = slot[..., 3]
+        lum = (slot[..., :3] / np.maximum(a[..., None], 1e-3)) @ [0.2126, 0.7152, 0.0722]
+        ratios.append(lum[(a > 0.03) & (a < 0.3)].mean() / lum[a > 0.8].mean())
+    assert ratios[0] > 1.3 * ratios[1], ratios
