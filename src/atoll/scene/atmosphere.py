@@ -283,16 +283,19 @@ def twilight_gain(sun_dir) -> np.ndarray:
     sky light is raised from 1 at sunset to TWILIGHT_GAIN with the sun TWILIGHT_END_DEG down,
     log-linearly, so the blue hour reads as a deep blue sky, not a black one, and
     the stars (which fade with the sky's luminance) come out only as it darkens.
-    The same Purkinje shift as the moonlight's grows with it (the blue of the blue hour).
+    A blue shift (TWILIGHT_TINT) grows with it (the blue of the blue hour).
     Past TWILIGHT_FADE_DEG the gain fades out by TWILIGHT_DARK_DEG: what single scattering lights then
     is the thin air 60-100 km up toward the sun, which the full gain would show as an orange
     band on the horizon long after dusk (NIGHT_GAIN, the moon's, was 8x too bright there)."""
     el = math.degrees(math.asin(float(np.clip(sun_dir[2], -1, 1))))
     f = float(np.clip(-el / TWILIGHT_END_DEG, 0.0, 1.0))
     x = float(np.clip((-el - TWILIGHT_FADE_DEG) / (TWILIGHT_DARK_DEG - TWILIGHT_FADE_DEG), 0.0, 1.0))
-    return TWILIGHT_GAIN ** f * SCOTOPIC_TINT ** f * (1.0 - x * x * (3.0 - 2.0 * x))
+    return TWILIGHT_GAIN ** f * TWILIGHT_TINT ** f * (1.0 - x * x * (3.0 - 2.0 * x))
 
 
+# The Purkinje shift twice over: the eye's, and the blue that multiple scattering adds to the
+# twilight sky, which single scattering misses (its zenith at -5 degrees came out violet).
+TWILIGHT_TINT = SCOTOPIC_TINT ** 2
 TWILIGHT_GAIN = 50.0       # the most the sun's sky is raised (more lit the horizon band at -9 degrees like dusk)
 TWILIGHT_END_DEG = 6.0     # reached at the end of civil twilight
 TWILIGHT_FADE_DEG = 9.0    # then held, and faded out
