@@ -207,6 +207,13 @@ def test_impostors_render_once_and_only_past_the_thresholds(renderer):
     low, atlas = frame(tuple(eye0))
     start = low.renders_by_cluster.get(0, 0)
     assert 0 in low.last_rendered and atlas[:256, :256, 3].max() > 0.3, "the cluster's slot holds a cloud"
+    # a lit volume under the noon sun: its top (sun side) brighter than its base (#21 item 6)
+    slot = atlas[:256, :256].astype(np.float64)
+    rows = np.nonzero((slot[..., 3] > 0.5).any(1))[0]
+    lum = (slot[..., :3] / np.maximum(slot[..., 3:], 1e-3)) @ [0.2126, 0.7152, 0.0722]
+    solid = slot[..., 3] > 0.5
+    top, base = rows[: max(len(rows) // 5, 1)], rows[-max(len(rows) // 5, 1):]
+    assert lum[top][solid[top]].mean() > 1.8 * lum[base][solid[base]].mean(), "sunlit top, darker base"
     frame(tuple(eye0))
     frame(tuple(eye0), look=tuple(c + np.array([60.0, 0.0, 0.0])))      # turning in place
     assert low.renders_by_cluster[0] == start, "a still eye and sun re-render nothing"
@@ -216,6 +223,16 @@ def test_impostors_render_once_and_only_past_the_thresholds(renderer):
     assert low.renders_by_cluster[0] == start + 1, "0.6 deg re-renders"
     renderer.render(Settings(width=160, height=90, time="12:40", eye=orbit(0.6), look_at=tuple(c)))
     assert low.renders_by_cluster[0] == start + 2, "the sun moved by ~10 deg: re-render"
+
+
+def test_cumulus_size_and_altitude():
+    from atoll.passes.low_clouds.clusters import clusters
+
+    for c in clusters(1):
+        base = c.centre[2] + c.base
+        width = np.ptp(c.offsets[:, 0] + 0.0, axis=0) + 2 * c.radii.mean()
+        assert 1000 < base < 2000 and 300 < width < 2500, "cumulus: base 1-2 km, hundreds of m to ~2 km wide"
+        assert ((c.offsets[:, 2] - c.radii * 0.5) >= c.base - 1e-6).all(), "a flat base: no puff hangs below it"
 
 
 def test_impostors_fade_into_geometry(renderer):
@@ -233,3 +250,53 @@ def test_impostors_fade_into_geometry(renderer):
 
     far, near = run(8000.0), run(50.0)
     assert far > 1.0 and near == 0.0, "geometry in front hides the cloud; open sky shows it"
+
+
+def test_blue_hour_is_a_blue_sky_and_stars_come_out_with_the_dark(renderer):
+    # #21 item 5: at 18:45 (the sun 5 degrees down) the sky is a deep blue, not black, and holds
+    # no stars (before: as many as at night); they come out as the sky darkens
+    def sky(time, stars):
+        c, _, _ = _sky(renderer, time, look=(0.0, 1000.0, 900.0), stars=stars)
+        return c
+
+    counts, colours = {}, {}
+    for t in ("18:45", "19:30", "21:00"):
+        bare = sky(t, 0.0)
+        lum = bare @ [0.2126, 0.7152, 0.0722]
+        counts[t] = int((((sky(t, 1.0) - bare) @ [0.2126, 0.7152, 0.0722]) > 0.5 * lum).sum())
+        colours[t] = np.median(bare.reshape(-1, 3), 0)
+    assert counts["18:45"] <= 0.1 * counts["21:00"] and counts["19:30"] > 20 and counts["21:00"] > 20, counts
+    blue_hour = colours["18:45"]
+    assert blue_hour[2] > blue_hour[0] and blue_hour.sum() > 5 * colours["21:00"].sum(), colours
+
+
+def test_cirrus_light_is_white_at_noon_and_orange_red_at_dusk():
+    # #21 item 4: the high clouds are lit by the sun's light through the same atmosphere, at
+    # their own height: near white at noon, orange at 18:00, red once the ground's sun has set
+    light = {h: A.state_for(Sun(h)).key_light(A.HIGH_CLOUD_HEIGHT)[1] for h in (12.0, 18.0, 18.4)}
+    assert light[12.0].min() / light[12.0].max() > 0.85
+    assert light[18.0][2] / light[18.0][0] < 0.5 < light[18.0][1] / light[18.0][0]
+    assert light[18.4][1] / light[18.4][0] < 0.3 and light[18.4][0] > 0.2 * light[12.0][0]
+    assert Sun(18.4).color().max() < 1e-3, "the sun has set on the ground but lights the cirrus"
+
+
+def test_cumulus_rims_glow_toward_the_sun(renderer):
+    # #21 item 6, the silver lining: looking toward the low sun through a cloud its thin rims
+    # (low opacity) are lit by forward scattering, brighter against its core than with the sun behind
+    from atoll.passes.low_clouds.clusters import clusters
+
+    c = clusters(1)[0].centre
+    sun = Sun(17.5).direction()
+    flat = np.array([sun[0], sun[1], 0.0]) / np.linalg.norm(sun[:2])
+    ratios = []
+    for side in (-1.0, 1.0):     # -1: the eye opposite the sun, looking toward it
+        eye = c + side * 2500.0 * flat
+        eye[2] = 40.0
+        g = run_passes(renderer, [LowCloudsPass()],
+                       {"linear_depth": (SKY_ONLY, "r32float"), "hdr_color": (np.zeros((H, W, 4), np.float16), "rgba16float")},
+                       Settings(time="17:30", eye=tuple(eye), look_at=tuple(c)))
+        slot = g.capture("cloud_impostors")[:256, :256].astype(np.float64)
+        a = slot[..., 3]
+        lum = (slot[..., :3] / np.maximum(a[..., None], 1e-3)) @ [0.2126, 0.7152, 0.0722]
+        ratios.append(lum[(a > 0.03) & (a < 0.3)].mean() / lum[a > 0.8].mean())
+    assert ratios[0] > 1.3 * ratios[1], ratios

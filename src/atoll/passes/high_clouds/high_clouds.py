@@ -55,11 +55,11 @@ class HighCloudsPass(Pass):
         "sky_mul": Setting(1.5, "multiplier of the sky light's colour", range=(0, 100)),
         "wind_x": Setting(12.0, "wind, metres per second (x)", range=(-1000, 1000)),
         "wind_y": Setting(4.0, "wind, metres per second (y)", range=(-1000, 1000)),
-        "prefilter": Setting(3.5, "the trace's texture footprint, in pixels (the mip chain's filter width)",
+        "prefilter": Setting(5.0, "the trace's texture footprint, in pixels (the mip chain's filter width)",
                              range=(0.25, 16)),
         "star_cover": Setting(6.0, "how much cloud opacity hides the stars: they show e^(-cover T)",
                               range=(0, 100)),
-        "horizon_fade": Setting(0.12, "dir.z over which alpha fades in above the horizon", range=(0, 1)),
+        "horizon_fade": Setting(0.25, "dir.z over which alpha fades in above the horizon", range=(0, 1)),
     }
     buffers = (Buffer("sky", "SkyState", size=atmosphere.SKY_STATE_BYTES),   # this frame's lights
                Buffer("stars", "SkyStars", size=16))   # the sky pass's star brightness (0: none) and mie_g

@@ -1,19 +1,21 @@
 """Low cloud clusters rendered into impostors that are reused across frames (docs/sky.md#low_clouds).
 
-Each cluster (clusters.py: ~56 Gaussian puffs in a flat-bottomed heap, lit in numpy from the key
-light of the atmosphere model at the clusters' height) is drawn, back to front and premultiplied,
+Each cluster (clusters.py: 72 Gaussian puffs in a cumulus heap with a flat base, their
+self-shadowing summed in numpy from the key light of the atmosphere model at the clouds' height,
+each puff shaded in low_clouds_sprites.wgsl as a soft lit sphere) is drawn, back to front and premultiplied,
 into its own 256 x 256 slot of the `cloud_impostors` atlas, orthographically on a plane through
 its centre that faces the eye. The slot is kept and only re-rendered when
 - the direction from the eye to the cluster has turned by more than `reuse_deg` (CryEngine's
   0.25 degrees), or
 - the key light has moved (dot of old and new directions below `sun_cos`, CryEngine's 0.995), or
-- the atlas was re-created (a new frame size).
+- the atlas was re-created (a new frame size), or
+- its size on screen changed by more than 2^0.3 (each is rendered at about that size, 16-256 px).
 Turning the camera in place does not change the eye-to-cluster direction, so it re-renders
 nothing: the impostor is a billboard fixed in the world. Every frame the impostors of the
 clusters in the view frustum are drawn as world-space quads over the scene, faded where they
 meet geometry: alpha x saturate((scene depth - quad depth) / fade).
 
-Choices (unconfirmed): 8 clusters 2.6-5.6 km from the island at about 900 m; fixed 256 slots
+Choices (unconfirmed): 12 cumulus 0.5-1.5 km wide, 2.2-5.8 km from the island, base about 1.2 km; fixed 256 slots
 (CryEngine sized impostors to their projected bounds); lighting by an analytic sum in place of
 CryEngine's render-and-read-back; the pass runs after the main pass (the clouds need the scene's
 depth to fade into it) and before the fog, which hazes them with the sky.
@@ -31,11 +33,11 @@ import numpy as np
 
 from ...graph import Buffer, Pass, Program, Sampler, Setting, Tex, Use
 from ...scene import atmosphere
-from .clusters import CLUSTERS, PARTICLES, clusters, light_particles
+from .clusters import CLUSTERS, PARTICLES, clusters, light_particles, phase_hg
 
 SLOT = 256
-ATLAS = (4 * SLOT, 2 * SLOT)
-SPRITE_BYTES, QUAD_BYTES = 32, 64      # WGSL Sprite, Quad
+ATLAS = (4 * SLOT, 3 * SLOT)
+SPRITE_BYTES, QUAD_BYTES = 80, 64      # WGSL Sprite, Quad
 PREMULTIPLIED = {"color": {"src_factor": "one", "dst_factor": "one-minus-src-alpha", "operation": "add"},
                  "alpha": {"src_factor": "one", "dst_factor": "one-minus-src-alpha", "operation": "add"}}
 KEEP_ALPHA = {"color": PREMULTIPLIED["color"], "alpha": {"src_factor": "zero", "dst_factor": "one", "operation": "add"}}
@@ -64,6 +66,8 @@ class LowCloudsPass(Pass):
         "fade": Setting(150.0, "metres over which an impostor fades into the geometry in front of it",
                         range=(1e-3, 1e5)),
         "opacity": Setting(1.0, "the clouds' opacity (scene files: weather.clouds)", range=(0, 1)),
+        "silver": Setting(0.12, "key light scattered forward through the clouds' thin rims (x 4 pi HG phase, g 0.6)",
+                          range=(0, 10)),
     }
     buffers = (Buffer("sprites", "array<Sprite>", kind="storage", size=CLUSTERS * PARTICLES * SPRITE_BYTES),
                Buffer("quads", "array<Quad>", kind="storage", size=CLUSTERS * QUAD_BYTES))
@@ -96,12 +100,13 @@ class LowCloudsPass(Pass):
         self.clear_pipe = pipe("sprites", "vs_clear", "fs_clear", {"format": "rgba16float"})
         self.quad_pipe = pipe("quads", "vs_quad", "fs_quad", {"format": "rgba16float", "blend": KEEP_ALPHA})
 
-    def _stale(self, k, fwd, key_dir, p) -> bool:
+    def _stale(self, k, fwd, key_dir, size, p) -> bool:
         st = self._state.get(k)
         if st is None:
             return True
         turned = math.degrees(math.acos(float(np.clip(np.dot(st["fwd"], fwd), -1, 1))))
-        return turned > p["reuse_deg"] or float(np.dot(st["key"], key_dir)) < p["sun_cos"]
+        resized = abs(math.log2(size / st["size"])) > 0.3
+        return turned > p["reuse_deg"] or float(np.dot(st["key"], key_dir)) < p["sun_cos"] or resized
 
     def update(self, ctx) -> None:
         p = self.values(ctx)
@@ -118,29 +123,46 @@ class LowCloudsPass(Pass):
         visible = [k for k, c in enumerate(all_clusters)
                    if (planes[:, :3] @ c.centre + planes[:, 3] > -c.radius).all()]
         stale = []
+        # Each impostor is rendered at about its size on screen (CryEngine sized them to their
+        # projected bounds), here coarser than the screen (0.5 texel per pixel): drawn
+        # back magnified, bilinear needs no mip chain and a sub-pixel turn moves it by a fraction
+        # of a soft texel (a 256 slot minified 8x shimmered).
+        px_per_rad = ctx.height / (2 * math.tan(math.radians(cam.fov_y_deg) / 2))
         for k in visible:
-            fwd, right, up = _basis(eye, all_clusters[k].centre)
-            if self._stale(k, fwd, key_dir, p):
-                stale.append((k, fwd, right, up))
+            c = all_clusters[k]
+            fwd, right, up = _basis(eye, c.centre)
+            dist = max(float(np.linalg.norm(c.centre - eye)), c.radius * 1.01)
+            size = int(np.clip(math.ceil(0.5 * 2 * c.radius / dist * px_per_rad / 8) * 8, 16, SLOT))
+            if self._stale(k, fwd, key_dir, size, p):
+                stale.append((k, fwd, right, up, size))
         self.last_rendered = [k for k, *_ in stale]
-        self._ranges = self._sprites(ctx, all_clusters, stale, key_dir, key, sky) if stale else []
+        self._ranges = self._sprites(ctx, all_clusters, stale, key_dir, key, sky, p["silver"]) if stale else []
         self._shown = self._quads(ctx, all_clusters, [k for k in visible if k in self._state], eye)
 
-    def _sprites(self, ctx, all_clusters, stale, key_dir, key, sky) -> list:
+    def _sprites(self, ctx, all_clusters, stale, key_dir, key, sky, silver) -> list:
         """The stale slots' sprites into the sprites buffer; their new state."""
         data, ranges = [], []
-        for k, fwd, right, up in stale:
+        light = np.asarray(key_dir, np.float64)
+        for k, fwd, right, up, size in stale:
             c = all_clusters[k]
-            colour = light_particles(c, key_dir, key, sky, fwd)
+            sun, skylight = light_particles(c, light, key, sky)
             depth = c.offsets @ fwd
             order = np.argsort(-depth)                  # back to front
             x, y = (c.offsets @ right) / c.radius, (c.offsets @ up) / c.radius
-            rows = np.zeros((len(order), 8), np.float32)
-            rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3] = x[order], y[order], c.radii[order] / c.radius, 0.55
-            rows[:, 4:7] = colour[order]
-            ranges.append((k, len(data) and sum(len(d) for d in data), len(order)))
+            rows = np.zeros((len(order), 20), np.float32)
+            rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3] = x[order], y[order], c.radii[order] / c.radius, 0.7
+            rows[:, 4:7] = sun[order]
+            rows[:, 7] = silver * 4 * np.pi * phase_hg(float(fwd @ light), 0.6)
+            rows[:, 8:11] = skylight[order]
+            rows[:, 11] = (c.offsets[order, 2] - c.base) / c.radius
+            rows[:, 12:15] = [light @ right, light @ up, -(light @ fwd)]
+            rows[:, 15] = up[2]
+            rows[:, 16] = fwd[2]
+            rows[:, 17] = (np.arange(len(order)) * 7.31 + k * 1.7) % 13.0
+            ranges.append((k, len(data) and sum(len(d) for d in data), len(order), size))
             data.append(rows)
-            self._state[k] = {"fwd": fwd, "right": right * c.radius, "up": up * c.radius, "key": np.asarray(key_dir)}
+            self._state[k] = {"fwd": fwd, "right": right * c.radius, "up": up * c.radius, "key": np.asarray(key_dir),
+                              "size": size}
             self.renders += 1
             self.renders_by_cluster[k] = self.renders_by_cluster.get(k, 0) + 1
         ctx.write_buffer(self, "sprites", np.concatenate(data).tobytes())
@@ -154,8 +176,8 @@ class LowCloudsPass(Pass):
         rows = []
         for k in shown:
             st = self._state[k]
-            x0, y0 = (k % 4) * SLOT, (k // 4) * SLOT
-            rect = [(x0 + 0.5) / ATLAS[0], (y0 + 0.5) / ATLAS[1], (x0 + SLOT - 0.5) / ATLAS[0], (y0 + SLOT - 0.5) / ATLAS[1]]
+            x0, y0, n = (k % 4) * SLOT, (k // 4) * SLOT, st["size"]
+            rect = [(x0 + 0.5) / ATLAS[0], (y0 + 0.5) / ATLAS[1], (x0 + n - 0.5) / ATLAS[0], (y0 + n - 0.5) / ATLAS[1]]
             rows.append(np.concatenate([np.append(all_clusters[k].centre, 0), np.append(st["right"], 0),
                                         np.append(st["up"], 0), rect]))
         ctx.write_buffer(self, "quads", np.asarray(rows, np.float32).tobytes())
@@ -166,12 +188,13 @@ class LowCloudsPass(Pass):
             rp = ctx.render_pass(encoder, color_attachments=[
                 {"view": ctx.view("cloud_impostors"), "load_op": "load", "store_op": "store"}])
             rp.set_bind_group(0, ctx.program(self, "sprites").bind_group(ctx))   # the clear's layout too
-            for k, first, count in self._ranges:
+            for k, first, count, size in self._ranges:
                 x0, y0 = (k % 4) * SLOT, (k // 4) * SLOT
                 rp.set_viewport(x0, y0, SLOT, SLOT, 0.0, 1.0)
                 rp.set_scissor_rect(x0, y0, SLOT, SLOT)
                 rp.set_pipeline(self.clear_pipe)
                 rp.draw(6)
+                rp.set_viewport(x0, y0, size, size, 0.0, 1.0)   # the cloud's size on screen
                 rp.set_pipeline(self.sprite_pipe)
                 rp.draw(6, count, 0, first)
             rp.end()
