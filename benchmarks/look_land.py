@@ -20,7 +20,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from land_metrics import (SHADED_EYE, caustics_ratio, detail_variance, grass_to_ground,  # noqa: E402
+from land_metrics import (SHADED_EYE, caustics_ratio, cliff_isotropy, detail_variance, grass_to_ground,  # noqa: E402
                           particles_in_shadow, sunlit_slope_flips, weapon_shadow_ratio)
 
 from atoll.api import Renderer, Settings, frame_report  # noqa: E402
@@ -46,6 +46,13 @@ def main() -> None:
               f"in sun (beach) {weapon_shadow_ratio(r, camera='beach'):.2f}")
         bands = ", ".join(f"{lo}-{hi} m {v:.4f} ({n} px)" for (lo, hi), (v, n) in detail_variance(r).items())
         print(f"terrain detail normals, inland from the hut 16:00: variance of the luminance ratio with / without: {bands}")
+        bands = ", ".join(f"{lo}-{hi} m {v:.4f} ({n} px)"
+                          for (lo, hi), (v, n) in detail_variance(r, param="detail_albedo").items())
+        print(f"terrain detail albedo, same view: variance of the luminance ratio with / without: {bands}")
+        for size in ((320, 180), (640, 360)):
+            ratio, n = cliff_isotropy(r, size)
+            print(f"cliff colour {size[0]}x{size[1]}: vertical / horizontal gradient energy {ratio:.2f} "
+                  f"over {n} face pixels (target ~1)")
         for t in ("10:00", "17:30"):
             ratio, n = grass_to_ground(r, t)
             print(f"grass at a grazing angle {t}: {ratio:.2f}x the ground behind it ({n} pixels)")

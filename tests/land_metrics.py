@@ -114,15 +114,17 @@ def weapon_shadow_ratio(renderer, eye=None, look_at=None, camera="beach", time="
 GRASS_VIEW = ((335.79, -129.79, 4.44), (312.45, -120.84, 12.2))   # inland from the hut, over the grass
 
 
-def detail_variance(renderer, eye=GRASS_VIEW[0], look_at=GRASS_VIEW[1], size=(320, 180), time="16:00") -> dict:
-    """What the detail normals do to the terrain's shading by distance: the HDR luminance with
-    the main pass's detail over the same without it (detail_strength 0), less 1, its variance on
-    smooth ground per band of distance {(lo, hi): (variance, pixels)}: the variance of N.L and
-    the ambient's N.z the bent normals add, the detail's share of the normal variance."""
+def detail_variance(renderer, eye=GRASS_VIEW[0], look_at=GRASS_VIEW[1], size=(320, 180), time="16:00",
+                    param="detail_strength") -> dict:
+    """What the detail normals (or, param="detail_albedo", the detail albedo) do to the terrain's
+    shading by distance: the HDR luminance with the main pass's detail over the same without it
+    (the param at 0), less 1, its variance on smooth ground per band of distance
+    {(lo, hi): (variance, pixels)}: for the normals the variance of N.L and the ambient's N.z
+    the bent normals add, the detail's share of the normal variance."""
     from atoll.api import Settings
     w, h = size
     lum = []
-    for extra in ({}, {"set": {"main": {"detail_strength": 0.0}}}):
+    for extra in ({}, {"set": {"main": {param: 0.0}}}):
         renderer.render(Settings(width=w, height=h, eye=eye, look_at=look_at, time=time, **extra))
         lum.append(renderer.capture("hdr_color")[..., :3].astype(np.float64) @ np.array([0.2126, 0.7152, 0.0722]))
     p, d = world_positions(renderer)
@@ -153,3 +155,28 @@ def grass_to_ground(renderer, time="10:00", size=(320, 180)) -> tuple[float, int
     d = renderer.capture("linear_depth")[..., 0]
     plants = (np.abs(lum[0] - lum[1]) > 1e-3 * np.maximum(lum[1], 1e-3)) & (d < 0.999)
     return float(lum[0][plants].mean() / max(lum[1][plants].mean(), 1e-6)), int(plants.sum())
+
+
+CLIFF_VIEW = ((-236.24, -310.31, 16.0), (-193.84, -254.61, 15.0))   # 70 m off the cliff, facing it
+
+
+def cliff_isotropy(renderer, size=(320, 180), time="12:00") -> tuple[float, int]:
+    """Streaks down a cliff: over the steep face's pixels (geometric n.z < 0.6, 2-24 m above the
+    sea, no depth edge within 2 pixels) the mean squared vertical step of log HDR luminance over
+    the horizontal one. Near 1 where the colour varies alike both ways; colour noise projected
+    from above stretches down the face (vertical streaks: well below 1). Returns (ratio, pixels)."""
+    from atoll.api import Settings
+    w, h = size
+    renderer.render(Settings(width=w, height=h, eye=CLIFF_VIEW[0], look_at=CLIFF_VIEW[1], time=time))
+    p, d = world_positions(renderer)
+    n = depth_normals(p)
+    rel = np.abs(np.gradient(d, axis=0)) + np.abs(np.gradient(d, axis=1))
+    face = (d < 0.999) & (n[..., 2] < 0.6) & (p[..., 2] > 2.0) & (p[..., 2] < 24.0) & (rel < 0.01 * d)
+    for _ in range(2):
+        face[1:-1, 1:-1] &= face[:-2, 1:-1] & face[2:, 1:-1] & face[1:-1, :-2] & face[1:-1, 2:]
+    lum = renderer.capture("hdr_color")[..., :3].astype(np.float64) @ np.array([0.2126, 0.7152, 0.0722])
+    lum = np.log(np.maximum(lum, 1e-4))
+    gx, gy = np.diff(lum, axis=1), np.diff(lum, axis=0)
+    ex = np.mean(gx[face[:, 1:] & face[:, :-1]] ** 2)
+    ey = np.mean(gy[face[1:] & face[:-1]] ** 2)
+    return float(ey / ex), int(face.sum())

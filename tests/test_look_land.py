@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from atoll.api import Settings
-from land_metrics import SHADED_EYE, caustics_ratio, detail_variance, grass_to_ground, particles_in_shadow, sunlit_slope_flips, weapon_shadow_ratio
+from land_metrics import SHADED_EYE, caustics_ratio, cliff_isotropy, detail_variance, grass_to_ground, particles_in_shadow, sunlit_slope_flips, weapon_shadow_ratio
 
 
 def test_sunlit_slopes_have_few_isolated_shadow_flips(renderer):
@@ -82,3 +82,22 @@ def test_grass_at_grazing_angles_reads_as_grass_not_dark_streaks(renderer):
     ratio, pixels = grass_to_ground(renderer)
     assert pixels > 500
     assert ratio > 0.85, f"grass at a grazing angle is {ratio:.2f}x the ground behind it"
+
+
+def test_terrain_detail_albedo_shows_near_and_fades_with_distance(renderer):
+    """Inland from the hut at 16:00: the detail albedo (soil, straw, leaf litter...) varies the
+    ground's colour within 10 m (variance of the luminance ratio with / without it > 0.01) and
+    leaves the base colour alone beyond detail_distance (40 m)."""
+    v = detail_variance(renderer, param="detail_albedo")
+    near, far = v[(0, 10)][0], v[(45, 200)][0]
+    assert near > 0.01, f"detail albedo barely shows near the eye: variance {near:.4f}"
+    assert far < 1e-6, f"detail albedo should have faded beyond 40 m: variance {far:.2e}"
+
+
+def test_cliff_colour_has_no_vertical_streaks(renderer):
+    """The cliff from 70 m at noon: its colour varies about as much down the face as across it
+    (ratio of vertical to horizontal gradient energy 0.75-1.33; noise projected from above
+    streaked it: 0.55)."""
+    ratio, pixels = cliff_isotropy(renderer)
+    assert pixels > 5000, "the view should hold the cliff face"
+    assert 0.75 < ratio < 1.33, f"vertical / horizontal gradient energy {ratio:.2f} on the cliff"

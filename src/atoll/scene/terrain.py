@@ -17,6 +17,7 @@ import numpy as np
 
 from .noise import fbm, smoothstep, value_noise
 from .terrain_info import bake as bake_terrain_info
+from .vegetation_density import clumping, placement_density
 
 BASE_PATCH = 64          # cells per side of the smallest patch
 LOD_STEPS = (1, 2, 4, 8, 16)
@@ -41,7 +42,7 @@ class Terrain:
     spacing: float           # metres between vertices
     origin: tuple[float, float]  # world (x, y) of vertex [0, 0]
     normals: np.ndarray      # (N, N, 3) float32
-    materials: np.ndarray    # (N, N, 4) uint8: sand, grass, rock weights (sum 255), 0
+    materials: np.ndarray    # (N, N, 4) uint8: sand, grass, rock weights (sum 255), forest cover
     patches: list[Patch]
     vertices: np.ndarray     # structured vertex array (grid, then skirts)
     indices: np.ndarray      # uint32, every patch at every LOD
@@ -167,6 +168,10 @@ def _materials(seed: int, h: np.ndarray, normals: np.ndarray) -> np.ndarray:
     w = w / np.maximum(w.sum(-1, keepdims=True), 1e-6)
     out = np.zeros(h.shape + (4,), np.uint8)
     out[..., :3] = np.round(w * 255).astype(np.uint8)
+    # Forest cover (palms and bushes, the densities Terrain AO's canopy comes from): where it is
+    # high the main pass lays forest floor over the grass.
+    dens = placement_density(h, slope, clumping(seed, h.shape[0]))
+    out[..., 3] = np.round(np.clip(np.maximum(dens[..., 0], dens[..., 1]), 0, 1) * 255).astype(np.uint8)
     return out
 
 

@@ -25,10 +25,10 @@ SPRITE_SIZE = 64
 MATERIALS = ("roof_metal", "wood", "barrel_paint", "container_paint", "rock", "gun_metal")
 METAL = {"roof_metal", "barrel_paint", "container_paint", "gun_metal"}   # Cook-Torrance materials
 
-BLOCK_BYTES = {"bc1": 8, "bc3": 16, "bc5": 16}
-BC_FORMAT = {"bc1": "bc1-rgba-unorm-srgb", "bc3": "bc3-rgba-unorm", "bc5": "bc5-rg-unorm"}
-RAW_FORMAT = {"bc1": "rgba8unorm-srgb", "bc3": "rgba8unorm", "bc5": "rg8unorm"}
-RAW_CHANNELS = {"bc1": 4, "bc3": 4, "bc5": 2}
+BLOCK_BYTES = {"bc1": 8, "bc1l": 8, "bc3": 16, "bc5": 16}   # bc1l: BC1 of linear data
+BC_FORMAT = {"bc1": "bc1-rgba-unorm-srgb", "bc1l": "bc1-rgba-unorm", "bc3": "bc3-rgba-unorm", "bc5": "bc5-rg-unorm"}
+RAW_FORMAT = {"bc1": "rgba8unorm-srgb", "bc1l": "rgba8unorm", "bc3": "rgba8unorm", "bc5": "rg8unorm"}
+RAW_CHANNELS = {"bc1": 4, "bc1l": 4, "bc3": 4, "bc5": 2}
 
 
 # ---------------------------------------------------------------- procedural content (numpy only)
@@ -131,21 +131,76 @@ def material_images(n: int = SIZE, seed: int = 7) -> dict[str, np.ndarray]:
 
 
 TERRAIN_DETAIL = ("sand", "grass", "rock")   # the terrain's detail normal layers, by its material weights
+# The detail albedo layers (main.wgsl picks them by material weight, waterline and forest density).
+TERRAIN_ALBEDO = ("sand", "wet_sand", "grass", "forest_floor", "rock")
 
 
-def terrain_detail_normals(n: int = 256, seed: int = 5) -> np.ndarray:
-    """(3, n, n, 3) tiling tangent-space unit normals for the terrain's detail (main.wgsl): sand
-    wind ripples over grain, grass tufts, rock cracks and lumps. Heights in texel units."""
+def _terrain_detail_heights(n: int, seed: int) -> dict[str, np.ndarray]:
+    """The detail height fields (texel units) the normals and the albedo both come from, so
+    ripple troughs, grass clumps and rock cracks shade and colour in the same places."""
     rng = np.random.default_rng(seed)
     u = np.arange(n) / n
     uu, vv = np.meshgrid(u, u)
     warp = tile_fbm(rng, n, 4, 3)
     ripples = np.sin(2 * np.pi * (9 * vv + 2 * uu + 1.5 * warp)) * 0.5 + 0.5
-    sand = ripples ** 2 * 2.5 + tile_noise(rng, n, 128) * 1.2
-    grass = tile_fbm(rng, n, 32, 3) * 4.0 + tile_noise(rng, n, 128) * 2.0
+    grain = tile_noise(rng, n, 128)
+    sand = ripples ** 2 * 2.5 + grain * 1.2
+    clumps = tile_fbm(rng, n, 32, 3)
+    grass = clumps * 4.0 + tile_noise(rng, n, 128) * 2.0
     cracks = 1.0 - np.abs(tile_fbm(rng, n, 8, 4) * 2 - 1) ** 0.5
     rock = tile_fbm(rng, n, 4, 5) * 14.0 - cracks * 5.0
-    return np.stack([normals_from_height(h, 1.0) for h in (sand, grass, rock)])
+    return {"sand": sand, "grass": grass, "rock": rock, "ripples": ripples, "grain": grain,
+            "clumps": clumps, "cracks": cracks}
+
+
+def terrain_detail_normals(n: int = 256, seed: int = 5) -> np.ndarray:
+    """(3, n, n, 3) tiling tangent-space unit normals for the terrain's detail (main.wgsl): sand
+    wind ripples over grain, grass tufts, rock cracks and lumps. Heights in texel units."""
+    h = _terrain_detail_heights(n, seed)
+    return np.stack([normals_from_height(h[k], 1.0) for k in TERRAIN_DETAIL])
+
+
+def terrain_detail_albedo(n: int = 256, seed: int = 5) -> np.ndarray:
+    """(5, n, n, 3) tiling albedo modulation in 0..1 (0.5 = x1, the shader doubles it), one layer
+    per TERRAIN_ALBEDO, each scaled to a mean of exactly 0.5 per channel so fading the detail out
+    with distance leaves the base colour as it was (no shift in hue or brightness)."""
+    h = _terrain_detail_heights(n, seed)
+    rng = np.random.default_rng(seed + 101)
+    one = np.ones((n, n, 1))
+
+    def tint(mask, rgb):        # a factor that is `rgb` where mask is 1, 1 where it is 0
+        return 1.0 + mask[..., None] * (np.asarray(rgb) - 1.0)
+
+    fine = tile_noise(rng, n, 128)
+    speck = tile_noise(rng, n, 256)
+    # Sand: ripple troughs a shade darker, dark mineral grains and pale shell grit.
+    dark = np.clip((speck - 0.72) * 6, 0, 1)
+    shell = np.clip((tile_noise(rng, n, 192) - 0.8) * 8, 0, 1)
+    sand = (one * (0.9 + 0.2 * h["ripples"][..., None]) * (0.9 + 0.2 * h["grain"][..., None])
+            * tint(dark, (0.55, 0.5, 0.45)) * tint(shell, (1.25, 1.22, 1.15)))
+    # Wet sand: smoothed by the swash, darker blotches where water stands, a little grit.
+    pools = tile_fbm(rng, n, 6, 3)
+    wet = one * (0.85 + 0.3 * pools[..., None]) * (0.95 + 0.1 * fine[..., None]) * tint(dark, (0.7, 0.68, 0.65))
+    # Grass: blades stretched both ways, dry straw patches, dark soil between the clumps.
+    blades = 0.5 * (tile_noise(rng, n, 128, 32) + tile_noise(rng, n, 32, 128))
+    dry = np.clip((tile_fbm(rng, n, 6, 3) - 0.55) * 5, 0, 1)
+    soil = np.clip((0.42 - h["clumps"]) * 6, 0, 1)
+    grass = (one * (0.75 + 0.5 * blades[..., None]) * tint(dry, (1.35, 1.2, 0.65))
+             * tint(soil, (0.6, 0.5, 0.42)))
+    # Forest floor: leaf litter (patches of browns and ochres), dark gaps, moss.
+    leaf = tile_noise(rng, n, 40)
+    palette = np.array([(1.25, 1.1, 0.85), (0.8, 0.7, 0.6), (1.15, 0.9, 0.55), (0.95, 0.85, 0.75), (1.3, 1.25, 1.0)])
+    litter = palette[np.minimum((leaf * 5).astype(int), 4)]
+    gaps = np.clip((0.3 - tile_noise(rng, n, 64)) * 5, 0, 1)
+    moss = np.clip((tile_fbm(rng, n, 5, 3) - 0.6) * 5, 0, 1)
+    forest = litter * tint(gaps, (0.45, 0.42, 0.4)) * tint(moss, (0.75, 1.35, 0.6)) * (0.9 + 0.2 * fine[..., None])
+    # Rock: pale lichen crusts, dark cracks, mineral speckle.
+    lichen = np.clip((tile_noise(rng, n, 24) - 0.7) * 5, 0, 1) * np.clip((fine - 0.3) * 3, 0, 1)
+    rock = (one * (0.85 + 0.3 * speck[..., None]) * tint(np.clip(h["cracks"] * 1.6 - 0.6, 0, 1), (0.55, 0.55, 0.55))
+            * tint(lichen, (1.45, 1.42, 1.15)))
+    layers = np.stack([sand, wet, grass, forest, rock])
+    layers = layers / layers.mean(axis=(1, 2), keepdims=True)      # mean factor exactly 1
+    return np.clip(layers * 0.5, 0.0, 1.0)
 
 
 @lru_cache(maxsize=1)
@@ -153,6 +208,13 @@ def build_terrain_detail() -> "EncodedTexture":
     """The terrain's detail normals, mipped and BC5-encoded once per process (rg8 where decoded)."""
     chain = [encode_normal(lvl) for lvl in mip_chain(terrain_detail_normals(), normal=True)]
     return _encode_levels(chain, "bc5")
+
+
+@lru_cache(maxsize=1)
+def build_terrain_detail_albedo() -> "EncodedTexture":
+    """The terrain's detail albedo, mipped and BC1-encoded (linear, not sRGB: it is a factor)."""
+    a = terrain_detail_albedo()
+    return _encode_levels(mip_chain(np.concatenate([a, np.ones(a.shape[:-1] + (1,))], -1)), "bc1l")
 
 
 def sprite_image(n: int = SPRITE_SIZE, seed: int = 11) -> np.ndarray:
@@ -210,7 +272,7 @@ def encode(rgba: np.ndarray, kind: str) -> bytes:
     texels = rgba[..., :2] if kind == "bc5" else rgba     # ISPC's BC5 reads an rg8 surface
     c = texels.shape[2]
     surface = ispc_texcomp.RGBASurface(np.ascontiguousarray(texels).tobytes(), w, h, w * c)
-    fn = {"bc1": ispc_texcomp.compress_blocks_bc1, "bc3": ispc_texcomp.compress_blocks_bc3,
+    fn = {"bc1": ispc_texcomp.compress_blocks_bc1, "bc1l": ispc_texcomp.compress_blocks_bc1, "bc3": ispc_texcomp.compress_blocks_bc3,
           "bc5": ispc_texcomp.compress_blocks_bc5}[kind]
     # The binding's output buffer is sized for 1 byte per texel: keep the blocks that were written.
     return bytes(fn(surface))[: (h // 4) * (w // 4) * BLOCK_BYTES[kind]]
@@ -265,7 +327,7 @@ def _unblock(texels: np.ndarray, h: int, w: int) -> np.ndarray:
 def decode(data: bytes, kind: str, h: int, w: int) -> np.ndarray:
     """BC blocks -> (h, w, C) uint8: bc1/bc3 rgba, bc5 rg."""
     b = np.frombuffer(data, np.uint8).reshape(-1, BLOCK_BYTES[kind])
-    if kind == "bc1":
+    if kind in ("bc1", "bc1l"):
         out = _color_blocks(b, False)
     elif kind == "bc3":
         out = _color_blocks(b[:, 8:], True)

@@ -6,15 +6,15 @@ shadow mask (`shadow_mask`) scales the sun's diffuse (R) and each point light's 
 (G, B, A; shaders/point_lights.wgsl, the lights from scene/lights.py, uploaded every frame).
 Metals, vegetation, the ocean and fog arrive with their own issues.
 
-Terrain detail normals (docs/geometry.md#main): tiling normal maps made at start-up in numpy
-(scene/textures.py terrain_detail_normals: sand ripples, grass tufts, rock cracks; BC5, decoded
-to rg8 on lavapipe like the objects' maps), the layer of the dominant material, two scales
-(`detail_scale` and 4.7x it, so neither tile repeats visibly), projected from above and, on steep
-faces, from the side facing the dominant horizontal axis (no streaks down cliffs), faded to the
-base normal between half and all of `detail_distance`. They sit in this first pass, where the
-terrain is lit, rather than the second (caustics) pass: a second pass can only add light, not
-bend the normal the sun light was computed with, and redrawing all the terrain on lavapipe
-costs its vertex shading again.
+Terrain detail (docs/geometry.md#main): tiling normal maps (sand ripples, grass tufts, rock
+cracks; BC5, decoded to rg8 on lavapipe like the objects' maps) and albedo factor maps (dry and
+wet sand, grass, forest floor, rock; BC1 / rgba8), made at start-up in numpy
+(scene/textures.py), read at two scales (`detail_scale` and 4.7x it, so neither tile repeats
+visibly) on the biplanar planes the base colour uses (shaders/terrain_albedo.wgsl: no streaks
+down cliffs), faded to the base normal and colour between half and all of `detail_distance`.
+They sit in this first pass, where the terrain is lit, rather than the second (caustics) pass:
+a second pass can only add light, not bend the normal the sun light was computed with, and
+redrawing all the terrain on lavapipe costs its vertex shading again.
 """
 
 from __future__ import annotations
@@ -23,13 +23,19 @@ from ...draw import draw_scene
 from ...draw.terrain import geometry_pipeline
 from ...graph import Buffer, Image, Input, Pass, Program, Sampler, Setting
 from ...scene.lights import pack_lights
-from ...scene.textures import build_terrain_detail, upload
+from ...scene.textures import build_terrain_detail, build_terrain_detail_albedo, upload
 
 
 def _detail_texture(p, ctx):
     """The terrain's detail normals: BC5 on GPUs, decoded rg8 where BC is slow or absent."""
     use_bc = ctx.gpu.has("texture-compression-bc") and not ctx.gpu.is_software
     return upload(ctx.device, build_terrain_detail(), use_bc, "terrain-detail-normals")
+
+
+def _detail_albedo_texture(p, ctx):
+    """The terrain's detail albedo factors: BC1 on GPUs, decoded rgba8 on the software adapter."""
+    use_bc = ctx.gpu.has("texture-compression-bc") and not ctx.gpu.is_software
+    return upload(ctx.device, build_terrain_detail_albedo(), use_bc, "terrain-detail-albedo")
 
 
 class MainPass(Pass):
@@ -43,12 +49,15 @@ class MainPass(Pass):
                                    range=(0, 4)),
         "detail_scale": Setting(4.0, "metres per tile of the finer detail scale (the coarser: 4.7x)",
                                 range=(0.01, 1000)),
+        "detail_albedo": Setting(1.0, "terrain detail albedo: how much of its factor applies (0: off)",
+                                 range=(0, 1)),
         "detail_distance": Setting(40.0, "metres where the detail has faded (from half of it)", range=(0.1, 1e4)),
     }
-    images = (Image("detail_normals", wgsl="texture_2d_array<f32>", texture=_detail_texture),)
+    images = (Image("detail_normals", wgsl="texture_2d_array<f32>", texture=_detail_texture),
+              Image("detail_albedo", wgsl="texture_2d_array<f32>", texture=_detail_albedo_texture))
     samplers = (Sampler("detail_sampler", address=("repeat", "repeat"), mipmap="linear"),)
     programs = {"terrain": Program("main.wgsl", ("frame", "ao", "shadow_mask", "point_lights", "detail_normals",
-                                                 "detail_sampler", "settings"))}
+                                                 "detail_albedo", "detail_sampler", "settings"))}
 
     def setup(self, ctx) -> None:
         self.pipeline = geometry_pipeline(ctx, ctx.program(self, "terrain"), self.name, "rgba16float",
