@@ -20,7 +20,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from land_metrics import (SHADED_EYE, caustics_ratio, cliff_isotropy, detail_variance, grass_to_ground,  # noqa: E402
+from land_metrics import (SHADED_EYE, caustics_ratio, cliff_isotropy, detail_variance, grass_to_ground, metal_highlight,  # noqa: E402
                           particles_in_shadow, sunlit_slope_flips, weapon_shadow_ratio)
 
 from atoll.api import Renderer, Settings, frame_report  # noqa: E402
@@ -53,6 +53,10 @@ def main() -> None:
             ratio, n = cliff_isotropy(r, size)
             print(f"cliff colour {size[0]}x{size[1]}: vertical / horizontal gradient energy {ratio:.2f} "
                   f"over {n} face pixels (target ~1)")
+        for face in ("container", "roof"):
+            ratio, n = metal_highlight(r, face)
+            print(f"{face} at 16:00, 320x180: {ratio:.2f}x as bright from the sun's mirror direction as from "
+                  f"the opposite azimuth ({n} pixels; ~1 without a visible lobe)")
         for t in ("10:00", "17:30"):
             ratio, n = grass_to_ground(r, t)
             print(f"grass at a grazing angle {t}: {ratio:.2f}x the ground behind it ({n} pixels)")

@@ -180,3 +180,39 @@ def cliff_isotropy(renderer, size=(320, 180), time="12:00") -> tuple[float, int]
     ex = np.mean(gx[face[:, 1:] & face[:, :-1]] ** 2)
     ey = np.mean(gy[face[1:] & face[:-1]] ** 2)
     return float(ey / ex), int(face.sum())
+
+
+# Up-facing metal faces in the objects' own frames: (kind, x half-size, y half-size, z of the
+# face at x = 0, dz/dx). The container's lid; the hut's corrugated roof, tilted 6 degrees seaward.
+METAL_FACES = {"container": ("container", 2.8, 1.0, 2.6, 0.0),
+               "roof": ("hut", 1.7, 2.2, 2.625, -0.105)}
+
+
+def metal_highlight(renderer, face="container", time="16:00", size=(320, 180), dist=14.0) -> tuple[float, int]:
+    """The Cook-Torrance lobe on an up-facing metal face in sun: its mean HDR luminance seen from
+    the sun's mirror direction over the same face seen from the opposite azimuth at the same
+    elevation. The diffuse term does not depend on the view (same N.L, shadow, albedo), so a
+    ratio near 1 means no visible specular. Returns (ratio, face pixels in the dimmer view)."""
+    from atoll.api import Settings
+    from atoll.scene.objects import place_objects
+
+    from atoll.scene.scene import island
+
+    kind, hx, hy, z0, slope = METAL_FACES[face]
+    sun = np.asarray(Settings(time=time).sun().direction(), np.float64)
+    m = np.asarray(place_objects(island(1)).instances[kind][0], np.float64).reshape(4, 4)
+    inv = np.linalg.inv(m)
+    centre = (m @ np.array([0.0, 0.0, z0, 1.0]))[:3]
+    means, counts = [], []
+    for side in (1.0, -1.0):
+        v = np.array([-sun[0] * side, -sun[1] * side, sun[2]])     # the mirror direction, or turned 180 degrees
+        renderer.render(Settings(width=size[0], height=size[1], eye=tuple(centre + dist * v),
+                                 look_at=tuple(centre), time=time))
+        p, _ = world_positions(renderer)
+        loc = np.einsum("ij,hwj->hwi", inv[:3, :3], p) + inv[:3, 3]
+        on = ((np.abs(loc[..., 0]) < hx) & (np.abs(loc[..., 1]) < hy)
+              & (np.abs(loc[..., 2] - (z0 + slope * loc[..., 0])) < 0.08))
+        lum = renderer.capture("hdr_color")[..., :3].astype(np.float64) @ np.array([0.2126, 0.7152, 0.0722])
+        means.append(float(lum[on].mean()) if on.any() else float("nan"))
+        counts.append(int(on.sum()))
+    return means[0] / means[1], min(counts)

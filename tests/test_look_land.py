@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from atoll.api import Settings
-from land_metrics import SHADED_EYE, caustics_ratio, cliff_isotropy, detail_variance, grass_to_ground, particles_in_shadow, sunlit_slope_flips, weapon_shadow_ratio
+from land_metrics import SHADED_EYE, caustics_ratio, cliff_isotropy, detail_variance, metal_highlight, grass_to_ground, particles_in_shadow, sunlit_slope_flips, weapon_shadow_ratio
 
 
 def test_sunlit_slopes_have_few_isolated_shadow_flips(renderer):
@@ -101,3 +101,14 @@ def test_cliff_colour_has_no_vertical_streaks(renderer):
     ratio, pixels = cliff_isotropy(renderer)
     assert pixels > 5000, "the view should hold the cliff face"
     assert 0.75 < ratio < 1.33, f"vertical / horizontal gradient energy {ratio:.2f} on the cliff"
+
+
+def test_metal_lids_and_roof_show_the_suns_highlight(renderer):
+    """The container's lid and the hut's corrugated roof at 16:00, seen from the sun's mirror
+    direction and from the opposite azimuth at the same height: the diffuse light is the same
+    both ways, so the face reads brighter toward the mirror only through its Cook-Torrance lobe
+    and sky reflection (measured 10x and 19x; a lobe lost under grunge would leave about 1x)."""
+    for face in ("container", "roof"):
+        ratio, pixels = metal_highlight(renderer, face, size=(240, 135))
+        assert pixels > 200, f"the {face} should be in view"
+        assert ratio > 2.0, f"the {face} is only {ratio:.2f}x as bright toward the sun's mirror direction"
