@@ -68,7 +68,7 @@ fn terrain_base(g: GroundWeights, nz: vec2f) -> vec3f {
     let sand = vec3f(0.78, 0.70, 0.52) * (0.88 + 0.18 * n1);
     let wet = vec3f(0.52, 0.44, 0.32) * (0.9 + 0.16 * n1);
     let grass = mix(vec3f(0.16, 0.30, 0.06), vec3f(0.30, 0.36, 0.10), n1) * (0.85 + 0.3 * n2);
-    let forest = mix(vec3f(0.12, 0.13, 0.05), vec3f(0.17, 0.19, 0.07), n1) * (0.85 + 0.3 * n2);
+    let forest = mix(vec3f(0.07, 0.12, 0.03), vec3f(0.12, 0.16, 0.05), n1) * (0.85 + 0.3 * n2);
     let rock = vec3f(0.36, 0.34, 0.31) * (0.75 + 0.35 * n1 + 0.1 * n2);
     return g.a.x * sand + g.a.y * wet + g.a.z * grass + g.a.w * forest + g.rock * rock;
 }
