@@ -152,7 +152,8 @@ def test_placement_follows_the_density_rule():
     j = np.round((y - t.origin[1]) / t.spacing).astype(int)
     h = t.heights[j, i]
     slope = 1.0 - t.normals[j, i, 2]
-    for name, kind in (("palm", KINDS[0]), ("bush", KINDS[1]), ("fern", KINDS[1]), ("grass", KINDS[2])):
+    for name, kind in (("palm", KINDS[0]), ("bush", KINDS[1]), ("fern", KINDS[1]), ("grass", KINDS[2]),
+                       ("tree", KINDS[0])):
         m = s == V.SPECIES.index(name)
         assert m.sum() > 100, name
         assert (h[m] > kind.band_m[0]).all() and (z[m] > 0).all(), name   # nothing under the sea / on bare sand
@@ -160,8 +161,11 @@ def test_placement_follows_the_density_rule():
     assert (h[s == 0] < KINDS[0].band_m[3]).all()
     # count matches the density: Poisson total within 5 sigma of the rule's expectation
     dens = placement_density(t.heights, 1.0 - t.normals[..., 2], clumping(t.seed, t.heights.shape[0]))
-    expect = dens[..., 0].sum() * V.RATE["palm"] * t.spacing ** 2
-    assert abs((s == 0).sum() - expect) < 5 * np.sqrt(expect)
+    for name in ("palm", "tree"):   # the palm kind's ground, shared by height
+        share = V.tree_share(t.heights)
+        expect = (dens[..., 0] * (share if name == "tree" else 1 - share)).sum() * V.RATE[name] * t.spacing ** 2
+        got = (s == V.SPECIES.index(name)).sum()
+        assert abs(got - expect) < 5 * np.sqrt(expect), (name, got, expect)
     assert 10_000 <= len(inst) < 100_000                    # tens of thousands by default
 
 

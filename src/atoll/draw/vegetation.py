@@ -36,10 +36,11 @@ TILE = 128           # atlas texels per view
 IMPOSTOR_MARGIN = 1.05
 SHADOW_RANGE_M = 500.0  # the sun cascades reach ~486 m (passes/sun_shadows)
 SHADOW_VIEWS = 5     # light views per frame the shadow instance buffer has room for (sun cascades)
-FAR_M = {"palm": 1800.0, "bush": 450.0, "fern": 260.0}     # impostors fade out beyond (our choice)
-SWITCH_RATIO = {"palm": 1.0, "bush": 0.55, "fern": 0.45}   # of the switch distance
-BEND = {"palm": 0.12, "bush": 0.25, "fern": 0.35, "grass": 0.6}  # main bending per plant height
-IMPOSTOR_SPECIES = ("palm", "bush", "fern")
+FAR_M = {"palm": 1800.0, "bush": 450.0, "fern": 260.0, "tree": 1800.0}   # impostors fade out beyond (our choice)
+SWITCH_RATIO = {"palm": 1.0, "bush": 0.55, "fern": 0.45, "tree": 1.0}   # of the switch distance
+BEND = {"palm": 0.12, "bush": 0.25, "fern": 0.35, "grass": 0.6, "tree": 0.06}  # main bending per plant height
+IMPOSTOR_SPECIES = ("palm", "bush", "fern", "tree")
+UNIFORM_FLOATS = 4 * (3 + 2 * len(SPECIES))   # foliage.wgsl Vegetation: wind, detail, size[], bend[], atlas
 # quality presets: density scale, switch distance m, grass distance m
 QUALITY = {0: (0.5, 45.0, 25.0), 1: (1.0, 70.0, 35.0), 2: (2.0, 100.0, 50.0), 3: (8.0, 140.0, 70.0)}
 
@@ -130,7 +131,7 @@ class VegetationDrawable:
         self.species = self.instances["yaw_phase"][:, 2].astype(np.int64)
         self.pos = self.instances["pos_scale"][:, :3].astype(np.float64)
         self.scale = self.instances["pos_scale"][:, 3].astype(np.float64)
-        self.uniform = device.create_buffer(label="vegetation-uniform", size=176,
+        self.uniform = device.create_buffer(label="vegetation-uniform", size=UNIFORM_FLOATS * 4,
                                             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
         self.instance_buf = None
         self.bake_ms = 0.0
@@ -208,7 +209,8 @@ class VegetationDrawable:
     # -- per frame ------------------------------------------------------------------------------
 
     def pack_uniform(self, params: dict, switch_m: float, grass_m: float) -> bytes:
-        u = np.zeros(44, np.float32)
+        u = np.zeros(UNIFORM_FLOATS, np.float32)
+        ns = len(SPECIES)
         d = np.array([params["wind_x"], params["wind_y"]], np.float64)
         d = d / max(np.linalg.norm(d), 1e-9)
         u[0:4] = (d[0], d[1], params["wind_strength"], params["detail_freq"])
@@ -220,8 +222,8 @@ class VegetationDrawable:
             far = FAR_M.get(name, grass_m)
             u[8 + 4 * s:12 + 4 * s] = (switch_m * SWITCH_RATIO.get(name, 1.0), far, hz, rx)
             row = IMPOSTOR_SPECIES.index(name) if imp else 0
-            u[24 + 4 * s:28 + 4 * s] = (BEND[name] / m.height, float(name != "grass"), float(imp), row)
-        u[40:44] = (VIEWS, len(IMPOSTOR_SPECIES), 0, 0)
+            u[8 + 4 * (ns + s):12 + 4 * (ns + s)] = (BEND[name] / m.height, float(name != "grass"), float(imp), row)
+        u[-4:] = (VIEWS, len(IMPOSTOR_SPECIES), 0, 0)
         return u.tobytes()
 
     def prepare(self, ctx, params: dict) -> None:

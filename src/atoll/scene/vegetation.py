@@ -1,6 +1,7 @@
 """Vegetation on the CPU: procedural plant meshes, leaf textures and instance placement (numpy).
 
-Species: palm (trunk + fronds of leaflets), broadleaf bush, fern, grass clump; each mesh is built
+Species: palm (trunk + fronds of leaflets), broadleaf bush, fern, grass clump, broadleaf tree
+(a forking trunk under a crown of leaf-card clumps); each mesh is built
 from a seed with texture coordinates (u, v, texture layer) and vertex colours that carry the
 wind's stiffness maps as in GPU Gems 3 ch. 16: R = leaf-edge stiffness (edge flutter amount),
 G = per-branch phase, B = branch stiffness (detail bending uses 1 - B), A = baked ambient
@@ -8,7 +9,8 @@ occlusion. Object space: metres, Z up, the plant's base at the origin.
 
 Placement uses scene/vegetation_density.py, the rule Terrain AO's vegetation height map is baked
 from, so the canopy that darkens the ground is the one that is drawn. The "bush" kind's density is
-shared by bushes and ferns.
+shared by bushes and ferns, the "palm" kind's by palms (toward the coast) and broadleaf trees
+(inland, TREE_SHARE by height), so the forest's canopy is the one Terrain AO bakes.
 """
 
 from __future__ import annotations
@@ -24,11 +26,20 @@ VERTEX_DTYPE = np.dtype([("position", np.float32, 3), ("normal", np.float32, 3),
 # float32 x 8: position xyz, scale | yaw, phase, species, tint
 INSTANCE_DTYPE = np.dtype([("pos_scale", np.float32, 4), ("yaw_phase", np.float32, 4)])
 
-SPECIES = ("palm", "bush", "fern", "grass")
-SPECIES_KIND = {"palm": 0, "bush": 1, "fern": 1, "grass": 2}   # index into vegetation_density.KINDS
+SPECIES = ("palm", "bush", "fern", "grass", "tree")
+SPECIES_KIND = {"palm": 0, "bush": 1, "fern": 1, "grass": 2, "tree": 0}   # index into vegetation_density.KINDS
 # Instances per square metre at full density and density scale 1 (our choice: crowns ~40 m2 apart).
-RATE = {"palm": 1 / 45.0, "bush": 1 / 14.0, "fern": 1 / 20.0, "grass": 1 / 6.0}
+# Trees: a crown ~7 m across every ~30 m2 of full density closes the canopy seen from above.
+RATE = {"palm": 1 / 45.0, "bush": 1 / 14.0, "fern": 1 / 20.0, "grass": 1 / 6.0, "tree": 1 / 30.0}
 FERN_SHARE = 0.4     # of the bush kind's ground
+TREE_BAND_M = (4.0, 14.0)   # the tree kind's share of the palm kind's ground grows over this height
+TREE_MAX_SHARE = 0.85       # palms keep a share inland too
+
+
+def tree_share(height: np.ndarray) -> np.ndarray:
+    """The broadleaf trees' share of the "palm" kind's ground at a height above the sea."""
+    t = np.clip((np.asarray(height, np.float64) - TREE_BAND_M[0]) / (TREE_BAND_M[1] - TREE_BAND_M[0]), 0, 1)
+    return TREE_MAX_SHARE * t * t * (3 - 2 * t)
 
 LAYER_PALM, LAYER_BROADLEAF, LAYER_FERN, LAYER_GRASS, LAYER_BARK = range(5)
 TEXTURE_SIZE = 128
@@ -176,8 +187,63 @@ def grass_mesh(seed: int) -> PlantMesh:
     return m
 
 
+def tree_mesh(seed: int) -> PlantMesh:
+    """A broadleaf tree: a tapering trunk that forks into three limbs under a crown of leaf-card
+    clumps. The leaves' normals point out of the crown's ellipsoid (it shades as one volume, lit
+    side to shadow side, rather than card by card) and their baked AO falls toward its core."""
+    rng = np.random.default_rng(seed * 31 + 5)
+    height = 8.0 + 2.0 * rng.random()
+    fork = 0.45 * height
+    sides, rings = 6, 4
+    a = np.linspace(0.0, 2 * np.pi, sides + 1)
+    ring = np.stack([np.cos(a), np.sin(a), np.zeros_like(a)], 1)
+
+    def limb(p0, p1, r0, r1, v0):
+        t = np.linspace(0.0, 1.0, rings)
+        c = p0[None] + (p1 - p0)[None] * t[:, None]
+        r = r0 + (r1 - r0) * t
+        pos = (c[:, None, :] + r[:, None, None] * ring[None]).reshape(-1, 3)
+        length = np.linalg.norm(p1 - p0)
+        uv = np.stack(np.broadcast_arrays(a[None, :] / (2 * np.pi) * 2, (v0 + t * length / 1.5)[:, None],
+                                          float(LAYER_BARK)), -1)
+        col = np.stack(np.broadcast_arrays(0.0, 0.0, 1.0, 0.5 + 0.2 * t[:, None] * np.ones_like(a)[None]), -1)
+        return pos, np.tile(ring, (rings, 1)), uv.reshape(-1, 3), col.reshape(-1, 4), _grid_indices(rings, sides + 1)[::-1].copy()
+
+    top = np.array([0.0, 0.0, fork])
+    parts = [limb(np.zeros(3), top, 0.32, 0.22, 0.0)]
+    crown_c = np.array([0.0, 0.0, 0.5 * (fork + height) + 0.4])
+    crown_r = np.array([3.4, 3.4, 0.5 * (height - fork) + 0.3])   # ellipsoid half-axes
+    for k in range(3):
+        az = 2 * np.pi * (k + 0.3 * rng.random()) / 3
+        tip = crown_c + np.array([np.cos(az) * 1.6, np.sin(az) * 1.6, 0.3 + rng.random()])
+        parts.append(limb(top, tip, 0.2, 0.07, fork / 1.5))
+    # Leaf clumps on the crown's shell (fewer inside, where they would not be seen).
+    cards = 56
+    for k in range(cards):
+        d = rng.normal(size=3)
+        d[2] = abs(d[2]) * 0.9 - 0.15            # more leaves on top and on the sides than below
+        d /= np.linalg.norm(d)
+        depth = 0.7 + 0.3 * rng.random()
+        p = crown_c + d * crown_r * depth
+        az = 2 * np.pi * rng.random()
+        right = np.array([-np.sin(az), np.cos(az), 0.0])
+        up = d + np.array([0.0, 0.0, 0.6]) + 0.3 * rng.normal(size=3)
+        up -= right * (up @ right)
+        up /= np.linalg.norm(up)
+        size = 1.5 + 0.5 * rng.random()
+        pos, _, uv, col, idx = _card(p - up * size * 0.5, right, up, size, size, LAYER_BROADLEAF,
+                                     rng.random(), 0.0, 0.0)
+        rel = (pos - crown_c) / crown_r
+        nrm = rel / crown_r + np.array([0.0, 0.0, 0.25])   # the ellipsoid's normal, a little skyward
+        shell = np.clip(np.linalg.norm(rel, axis=1), 0, 1)
+        col[:, 3] = 0.3 + 0.55 * shell * (0.75 + 0.25 * np.clip(rel[:, 2], -1, 1))
+        col[:, 2] = 1.0 - 0.6 * shell                       # outer twigs bend more
+        parts.append((pos, nrm, uv, col, idx))
+    return _merge("tree", parts)
+
+
 def species_meshes(seed: int) -> list[PlantMesh]:
-    return [palm_mesh(seed), bush_mesh(seed), fern_mesh(seed), grass_mesh(seed)]
+    return [palm_mesh(seed), bush_mesh(seed), fern_mesh(seed), grass_mesh(seed), tree_mesh(seed)]
 
 
 # -- leaf textures ------------------------------------------------------------------------------
@@ -266,6 +332,9 @@ def place(terrain, density_scale: float = 1.0, species_scale: dict | None = None
         d = dens[..., SPECIES_KIND[name]]
         if name in ("bush", "fern"):
             d = d * (FERN_SHARE if name == "fern" else 1 - FERN_SHARE)
+        if name in ("palm", "tree"):
+            share = tree_share(h)
+            d = d * (share if name == "tree" else 1 - share)
         scale = density_scale * (species_scale or {}).get(name, 1.0)   # a scene file's [vegetation]
         counts = rng.poisson(d * RATE[name] * cell * scale)
         jj, ii = np.nonzero(counts)

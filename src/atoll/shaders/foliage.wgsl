@@ -6,13 +6,13 @@
 #include "wind.wgsl"
 #include "foliage_light.wgsl"
 
-const SPECIES = 4u;
+const SPECIES = 5u;   // scene/vegetation.py SPECIES: palm, bush, fern, grass, tree
 
 struct Vegetation {
     wind: vec4f,       // xy: unit wind direction, z: strength, w: detail frequency
     detail: vec4f,     // x: leaf-edge amplitude (m), y: branch amplitude (m), z: cross-fade half band (m), w: alpha cut-off
-    size: array<vec4f, 4>,   // per species: x switch distance m, y max distance m, z impostor height m, w impostor half-width m
-    bend: array<vec4f, 4>,   // per species: x main bend scale (per m of plant height), y renormalise, z has impostor, w atlas row
+    size: array<vec4f, 5>,   // per species: x switch distance m, y max distance m, z impostor height m, w impostor half-width m
+    bend: array<vec4f, 5>,   // per species: x main bend scale (per m of plant height), y renormalise, z has impostor, w atlas row
     atlas: vec4f,      // x: views per species, y: rows
 }
 
