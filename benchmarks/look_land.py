@@ -20,7 +20,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from land_metrics import (SHADED_EYE, caustics_ratio, cliff_isotropy, detail_variance, grass_to_ground, metal_highlight,  # noqa: E402
+from land_metrics import (SHADED_EYE, caustics_ratio, cliff_isotropy, detail_variance, grass_to_ground, impostor_mismatch, metal_highlight,  # noqa: E402
                           particles_in_shadow, sunlit_slope_flips, weapon_shadow_ratio)
 
 from atoll.api import Renderer, Settings, frame_report  # noqa: E402
@@ -57,6 +57,11 @@ def main() -> None:
             ratio, n = metal_highlight(r, face)
             print(f"{face} at 16:00, 320x180: {ratio:.2f}x as bright from the sun's mirror direction as from "
                   f"the opposite azimuth ({n} pixels; ~1 without a visible lobe)")
+        for species in ("palm", "tree"):
+            mad, mean, cov, n = impostor_mismatch(r, species)
+            print(f"{species} mesh vs impostor at the switch (70 m, 320x180): per-pixel mean abs difference "
+                  f"{mad:.1f}/255, difference of means {mean:.1f}/255, impostor coverage {cov:.2f}x the mesh's "
+                  f"({n} pixels; targets 2/255 and within 15 %)")
         for t in ("10:00", "17:30"):
             ratio, n = grass_to_ground(r, t)
             print(f"grass at a grazing angle {t}: {ratio:.2f}x the ground behind it ({n} pixels)")

@@ -216,3 +216,75 @@ def metal_highlight(renderer, face="container", time="16:00", size=(320, 180), d
         means.append(float(lum[on].mean()) if on.any() else float("nan"))
         counts.append(int(on.sum()))
     return means[0] / means[1], min(counts)
+
+
+def impostor_view(species: str, distance: float, seed: int = 1):
+    """(eye, look_at, plant centre, plant height) for seeing one plant of `species` from
+    `distance` with nothing in the way: the most isolated of its instances (no other plant but
+    grass within 8 m), from the first of 24 azimuths whose sight line passes no other plant
+    within 3 m and clears the terrain; the eye level with the plant's middle."""
+    from atoll.scene import vegetation as V
+    from atoll.scene.scene import island
+
+    t = island(seed)
+    inst = V.place(t, 1.0)
+    sp = inst["yaw_phase"][:, 2].astype(int)
+    p = inst["pos_scale"][:, :3].astype(np.float64)
+    solid = p[sp != V.SPECIES.index("grass")]
+    mine = np.flatnonzero(sp == V.SPECIES.index(species))
+    rng = np.random.default_rng(3)
+    mine = rng.choice(mine, min(len(mine), 400), replace=False)
+    d = np.sqrt(((p[mine, None, :2] - solid[None, :, :2]) ** 2).sum(-1))
+    crowd = (d < 8.0).sum(1)                      # itself included
+    height = V.species_meshes(seed)[V.SPECIES.index(species)].height * float(inst["pos_scale"][0, 3])
+    for i in mine[np.argsort(crowd, kind="stable")]:
+        c = p[i]
+        mid = c + np.array([0.0, 0.0, 0.5 * height])
+        for a in np.linspace(0, 2 * np.pi, 24, endpoint=False):
+            eye = mid + distance * np.array([np.cos(a), np.sin(a), 0.0])
+            s = np.linspace(0.0, 1.0, 64)[:, None]
+            line = eye[None] * (1 - s) + mid[None] * s
+            ground = np.nan_to_num(t.height_at(line[:, 0], line[:, 1]), nan=-1e9)
+            if (ground > line[:, 2] - 1.0).any():
+                continue
+            # other plants near the sight line (2D distance to the segment, beyond 3 m of the target)
+            q = solid[:, :2] - eye[:2]
+            seg = mid[:2] - eye[:2]
+            u = np.clip(q @ seg / (seg @ seg), 0, 1)
+            off = np.linalg.norm(q - u[:, None] * seg[None], axis=1)
+            near_target = np.linalg.norm(solid[:, :2] - c[:2], axis=1) < 0.5
+            if ((off < 3.0 + 6.0 * u) & ~near_target & (u < 0.995)).any():
+                continue
+            return tuple(eye), tuple(mid), c, height
+    raise RuntimeError(f"no clear view of a {species}")
+
+
+def impostor_mismatch(renderer, species: str = "palm", size=(320, 180), time="12:00") -> tuple[float, float, float, int]:
+    """One plant at its switch distance (medium quality) drawn as its mesh (switch_scale 1.5) and
+    as its impostor (switch_scale 0.6): the mean absolute difference of the final 8-bit image
+    over the plant's pixels (per pixel: leaf against gap counts), the difference of the two
+    means there (the brightness or tint the switch pops by; largest channel), and the
+    impostor's coverage over the mesh's. A plant pixel is one
+    where that drawing is nearer than the view without vegetation and within the plant's depth
+    range (so plants behind it that switch too, and shadows on the ground, do not count).
+    Returns (per-pixel mean abs difference, |difference of means|, both in 1/255, coverage
+    ratio, plant pixels)."""
+    from atoll.api import Settings
+    from atoll.draw.vegetation import QUALITY, SWITCH_RATIO
+
+    switch = QUALITY[1][1] * SWITCH_RATIO.get(species, 1.0)
+    eye, at, c, height = impostor_view(species, switch)
+    img, dist = {}, {}
+    for tag, extra in (("mesh", {"set": {"vegetation": {"switch_scale": 1.5}}}),
+                       ("impostor", {"set": {"vegetation": {"switch_scale": 0.6}}}),
+                       ("bare", {"disable": ["vegetation"]})):
+        f = renderer.render(Settings(width=size[0], height=size[1], eye=eye, look_at=at, time=time, **extra))
+        img[tag] = f.image[..., :3].astype(np.float64)
+        p, _ = world_positions(renderer)
+        dist[tag] = np.linalg.norm(p - np.asarray(eye)[None, None], axis=-1)
+    r = max(height * 0.6, 2.0)
+    mine = {k: (dist[k] < dist["bare"] - 0.5) & (np.abs(dist[k] - switch) < r) for k in ("mesh", "impostor")}
+    plant = mine["mesh"] | mine["impostor"]
+    diff = (img["mesh"] - img["impostor"])[plant]
+    return (float(np.abs(diff).mean()), float(np.abs(diff.mean(0)).max()),
+            float(mine["impostor"].sum() / max(mine["mesh"].sum(), 1)), int(plant.sum()))

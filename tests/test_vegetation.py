@@ -266,3 +266,16 @@ def test_geometry_pass_before_the_vegetation_is_refused():
     FrameGraph([VegetationPass(), ZPrepass()])
     with pytest.raises(GraphError, match="vegetation_batches"):
         FrameGraph([ZPrepass(), VegetationPass()])
+
+
+def test_impostor_covers_what_its_mesh_covers_at_the_switch(renderer):
+    """A broadleaf tree 70 m away (the medium switch distance), drawn as its mesh and as its
+    impostor (tests/land_metrics.py impostor_mismatch): the impostor covers the same pixels
+    within 15 % (measured 1.04; the palm, 1.06, is left to benchmarks/look_land.py: its view
+    takes three times as long). The colour over those pixels still differs (the means by
+    12/255 for the tree, whose impostor trunk reads darker, 3.8/255 for the palm)."""
+    from land_metrics import impostor_mismatch
+
+    _, _, coverage, pixels = impostor_mismatch(renderer, "tree")
+    assert pixels > 300, "the tree should be in view"
+    assert abs(coverage - 1) < 0.15, f"the tree impostor covers {coverage:.2f}x its mesh's pixels"
