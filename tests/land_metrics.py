@@ -48,10 +48,13 @@ def isolated_flips(mask: np.ndarray, valid: np.ndarray, step: float = 0.3) -> fl
     return float((iso & v).sum() / max(v.sum(), 1))
 
 
-def sunlit_slope_flips(renderer) -> tuple[float, int]:
+def sunlit_slope_flips(renderer, ground=None) -> tuple[float, int]:
     """Isolated flips of the sun mask over the sunlit slopes of the last frame: ground pixels
     (not sky, not the sea) facing the sun (geometric N.L > 0.15) within 300 m, whose normal is
-    smooth (no depth edge: a silhouette's neighbours are another surface). Returns (fraction, pixels)."""
+    smooth (no depth edge: a silhouette's neighbours are another surface). `ground`: the linear
+    depth of the same view without vegetation, to leave the plants' own pixels out (a tree's
+    big leaf cards read as smooth sunlit surfaces, their dappled self-shadow as flips).
+    Returns (fraction, pixels)."""
     p, d = world_positions(renderer)
     n = depth_normals(p)
     sun = renderer.ctx.inputs.scene.sun.direction()
@@ -59,6 +62,8 @@ def sunlit_slope_flips(renderer) -> tuple[float, int]:
     rel = np.abs(np.gradient(d, axis=0)) + np.abs(np.gradient(d, axis=1))
     dist = np.linalg.norm(p - np.asarray(renderer.ctx.inputs.camera.eye)[None, None], axis=-1)
     valid = (d < 0.999) & (p[..., 2] > 0.3) & (ndl > 0.15) & (rel < 0.01 * d) & (dist < 300.0)
+    if ground is not None:
+        valid &= np.abs(d - ground) < 1e-3 * np.maximum(ground, 1e-6)
     mask = unit(renderer.capture("shadow_mask"))[..., 0]
     return isolated_flips(mask, valid), int(valid.sum())
 

@@ -247,8 +247,8 @@ def test_impostor_atlas_covers_every_view(renderer, grove):
     renderer.render(Settings(**dict(grove, width=160, height=90)))
     veg = renderer.ctx.get("vegetation_batches")
     albedo, normal = veg.atlas_images
-    from atoll.draw.vegetation import IMPOSTOR_SPECIES, TILE, VIEWS
-    cover = albedo[..., 3].reshape(len(IMPOSTOR_SPECIES), TILE, VIEWS, TILE).mean(axis=(1, 3)) / 255
+    from atoll.draw.vegetation import COLUMNS, IMPOSTOR_SPECIES, TILE
+    cover = albedo[..., 3].reshape(len(IMPOSTOR_SPECIES), TILE, COLUMNS, TILE).mean(axis=(1, 3)) / 255
     assert (cover > 0.05).all() and (cover < 0.9).all()
     # the normal atlas: unit normals where covered, leaves translucent, the palm trunk not
     n = normal[albedo[..., 3] > 0][:, :3] / 127.5 - 1

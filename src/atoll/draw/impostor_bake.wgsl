@@ -1,9 +1,9 @@
-// Impostor atlas bake (start-up): each species' real mesh seen from several directions around it,
-// orthographic, into one atlas tile per view: albedo x baked AO + coverage, and the visible side's
-// normal in the plant's own frame + translucency (1 leaf, 0 bark).
+// Impostor atlas bake (start-up): each species' real mesh seen from several directions around it
+// and from above, orthographic, into one atlas tile per view: albedo x baked AO + coverage, and
+// the visible side's normal in the plant's own frame + translucency (1 leaf, 0 bark).
 
 struct BakeView {
-    dir: vec4f,      // xy: direction from the plant toward the bake camera
+    dir: vec4f,      // xy: direction from the plant toward the bake camera; z = 1: from above
     extent: vec4f,   // x: half-width m, y: height m
 }
 
@@ -29,9 +29,15 @@ struct BakeOut {
 fn vs_main(v: BakeIn) -> BakeOut {
     let f = bake.dir.xy;
     let right = vec2f(-f.y, f.x);
-    let x = dot(v.position.xy, right) / bake.extent.x;
-    let y = v.position.z / bake.extent.y * 2.0 - 1.0;
-    let toward = dot(v.position.xy, f) / (2.0 * bake.extent.x + bake.extent.y);
+    var x = dot(v.position.xy, right) / bake.extent.x;
+    var y = v.position.z / bake.extent.y * 2.0 - 1.0;
+    var toward = dot(v.position.xy, f) / (2.0 * bake.extent.x + bake.extent.y);
+    if (bake.dir.z > 0.5) {
+        // From above: plant x right, plant y up the tile, the highest leaves nearest.
+        x = v.position.x / bake.extent.x;
+        y = v.position.y / bake.extent.x;
+        toward = v.position.z / bake.extent.y * 2.0 - 1.0;
+    }
     var out: BakeOut;
     out.clip = vec4f(x, y, 0.5 - 0.5 * toward, 1.0);
     out.normal = v.normal;
@@ -52,7 +58,7 @@ fn fs_main(in: BakeOut) -> BakeTargets {
         discard;
     }
     var n = normalize(in.normal);
-    if (dot(n, vec3f(bake.dir.xy, 0.0)) < 0.0) {
+    if (dot(n, bake.dir.xyz) < 0.0) {
         n = -n;   // the side the bake camera sees
     }
     var out: BakeTargets;

@@ -31,7 +31,8 @@ from ..gpu.textures import read_texture
 from ..gpu.wgsl import compile_wgsl
 
 HERE = __file__
-VIEWS = 8            # impostor views per species
+VIEWS = 8            # impostor views per species around it (the atlas has one more: from above)
+COLUMNS = VIEWS + 1  # atlas tiles per species row: the side views, then the top view
 TILE = 128           # atlas texels per view
 IMPOSTOR_MARGIN = 1.05
 SHADOW_RANGE_M = 500.0  # the sun cascades reach ~486 m (passes/sun_shadows)
@@ -150,7 +151,7 @@ class VegetationDrawable:
         t0 = time.perf_counter()
         dev = self.device
         rows = len(IMPOSTOR_SPECIES)
-        w, h = VIEWS * TILE, rows * TILE
+        w, h = COLUMNS * TILE, rows * TILE
         usage = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC
         albedo = dev.create_texture(size=(w, h, 1), format="rgba8unorm", usage=usage)
         normal = dev.create_texture(size=(w, h, 1), format="rgba8unorm", usage=usage)
@@ -169,12 +170,13 @@ class VegetationDrawable:
             depth_stencil={"format": "depth32float", "depth_write_enabled": True, "depth_compare": "less"},
             fragment={"module": module, "entry_point": "fs_main",
                       "targets": [{"format": "rgba8unorm"}, {"format": "rgba8unorm"}]})
-        slots = np.zeros((rows * VIEWS, 64), np.float32)
+        slots = np.zeros((rows * COLUMNS, 64), np.float32)
         for r, name in enumerate(IMPOSTOR_SPECIES):
             rx, hz = self.extents(name)
             for k in range(VIEWS):
                 a = 2 * np.pi * k / VIEWS
-                slots[r * VIEWS + k, :8] = (np.cos(a), np.sin(a), 0, 0, rx, hz, 0, 0)
+                slots[r * COLUMNS + k, :8] = (np.cos(a), np.sin(a), 0, 0, rx, hz, 0, 0)
+            slots[r * COLUMNS + VIEWS, :8] = (0, 0, 1, 0, rx, hz, 0, 0)   # from above: dir z = 1
         ubuf = dev.create_buffer_with_data(data=slots.tobytes(), usage=wgpu.BufferUsage.UNIFORM)
         bind = dev.create_bind_group(layout=layout, entries=[
             {"binding": 0, "resource": {"buffer": ubuf, "offset": 0, "size": 32}},
@@ -191,9 +193,9 @@ class VegetationDrawable:
         rp.set_index_buffer(self.indices, wgpu.IndexFormat.uint32)
         for r, name in enumerate(IMPOSTOR_SPECIES):
             first, count, base = self.ranges[SPECIES.index(name)]
-            for k in range(VIEWS):
+            for k in range(COLUMNS):
                 rp.set_viewport(k * TILE, r * TILE, TILE, TILE, 0.0, 1.0)
-                rp.set_bind_group(0, bind, [(r * VIEWS + k) * 256])
+                rp.set_bind_group(0, bind, [(r * COLUMNS + k) * 256])
                 rp.draw_indexed(count, 1, first, base, 0)
         rp.end()
         dev.queue.submit([enc.finish()])
@@ -223,7 +225,7 @@ class VegetationDrawable:
             u[8 + 4 * s:12 + 4 * s] = (switch_m * SWITCH_RATIO.get(name, 1.0), far, hz, rx)
             row = IMPOSTOR_SPECIES.index(name) if imp else 0
             u[8 + 4 * (ns + s):12 + 4 * (ns + s)] = (BEND[name] / m.height, float(name != "grass"), float(imp), row)
-        u[-4:] = (VIEWS, len(IMPOSTOR_SPECIES), 0, 0)
+        u[-4:] = (VIEWS, len(IMPOSTOR_SPECIES), COLUMNS, 0)
         return u.tobytes()
 
     def prepare(self, ctx, params: dict) -> None:
@@ -333,7 +335,7 @@ class VegetationDrawable:
                 "draw_calls": {k: v[0] for k, v in getattr(self, "drawn", {}).items()},
                 "triangles": {k: v[1] for k, v in getattr(self, "drawn", {}).items()},
                 "triangles_per_plant": {m.name: int(len(m.indices) // 3) for m in self.meshes},
-                "impostor_atlas": [VIEWS * TILE, len(IMPOSTOR_SPECIES) * TILE], "impostor_views": VIEWS,
+                "impostor_atlas": [COLUMNS * TILE, len(IMPOSTOR_SPECIES) * TILE], "impostor_views": COLUMNS,
                 "impostor_bake_ms": round(self.bake_ms, 1)}
 
     # -- pipelines and drawing ------------------------------------------------------------------

@@ -188,7 +188,7 @@ def grass_mesh(seed: int) -> PlantMesh:
 
 
 def tree_mesh(seed: int) -> PlantMesh:
-    """A broadleaf tree: a tapering trunk that forks into three limbs under a crown of leaf-card
+    """A broadleaf tree (264 triangles): a tapering trunk that forks into three limbs under a crown of leaf-card
     clumps. The leaves' normals point out of the crown's ellipsoid (it shades as one volume, lit
     side to shadow side, rather than card by card) and their baked AO falls toward its core."""
     rng = np.random.default_rng(seed * 31 + 5)
@@ -218,10 +218,13 @@ def tree_mesh(seed: int) -> PlantMesh:
         tip = crown_c + np.array([np.cos(az) * 1.6, np.sin(az) * 1.6, 0.3 + rng.random()])
         parts.append(limb(top, tip, 0.2, 0.07, fork / 1.5))
     # Leaf clumps on the crown's shell (fewer inside, where they would not be seen).
-    cards = 56
+    cards = 60
     for k in range(cards):
         d = rng.normal(size=3)
         d[2] = abs(d[2]) * 0.9 - 0.15            # more leaves on top and on the sides than below
+        if k % 5 == 0:
+            d[:2] *= 0.3                          # and a cap, so the crown is closed seen from above
+            d[2] = abs(d[2]) + 0.5
         d /= np.linalg.norm(d)
         depth = 0.7 + 0.3 * rng.random()
         p = crown_c + d * crown_r * depth

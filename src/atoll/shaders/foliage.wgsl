@@ -13,7 +13,7 @@ struct Vegetation {
     detail: vec4f,     // x: leaf-edge amplitude (m), y: branch amplitude (m), z: cross-fade half band (m), w: alpha cut-off
     size: array<vec4f, 5>,   // per species: x switch distance m, y max distance m, z impostor height m, w impostor half-width m
     bend: array<vec4f, 5>,   // per species: x main bend scale (per m of plant height), y renormalise, z has impostor, w atlas row
-    atlas: vec4f,      // x: views per species, y: rows
+    atlas: vec4f,      // x: side views per species, y: rows, z: atlas columns (the side views, then from above)
 }
 
 @group(1) @binding(0) var<uniform> veg: Vegetation;
@@ -105,7 +105,12 @@ fn plant_vertex(v: PlantIn, view_proj: mat4x4f) -> FoliageOut {
 
 // Impostor: an upright quad turned toward `toward` (camera, or the sun in shadow maps), showing
 // the atlas view nearest to that direction in the plant's own frame; its top sways with the
-// same main bending as the mesh.
+// same main bending as the mesh. Seen from more than TOP_VIEW_SIN above the horizon (a high
+// sun's shadow maps, a camera looking down), a level quad at the crown's height with the view
+// from above instead, turned with the plant: its shadow is the crown's footprint.
+const TOP_VIEW_SIN = 0.8;       // 53 degrees
+const TOP_VIEW_HEIGHT = 0.25;   // of the impostor's height: low, so the side impostor shadows itself only at the trunk, above the ground on slopes
+
 fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x4f) -> FoliageOut {
     var corners = array<vec2f, 6>(vec2f(-1.0, 0.0), vec2f(1.0, 0.0), vec2f(1.0, 1.0),
                                   vec2f(-1.0, 0.0), vec2f(1.0, 1.0), vec2f(-1.0, 1.0));
@@ -117,21 +122,30 @@ fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x
     if (dot(f, f) < 1e-8) {
         f = vec2f(1.0, 0.0);
     }
+    let top = toward.z > TOP_VIEW_SIN * length(toward);
     f = normalize(f);
     let right = vec3f(-f.y, f.x, 0.0);
     var rel = right * (k.x * veg.size[s].w * scale) + vec3f(0.0, 0.0, k.y * veg.size[s].z * scale);
+    let views = veg.atlas.x;
+    let a = atan2(f.y, f.x) - inst.yaw_phase.x;
+    var view = (floor(a / 6.2831853 * views + 0.5) % views + views) % views;
+    if (top) {
+        // the plant's frame turned by its yaw: tile x along plant x, tile up along plant y
+        let c = cos(inst.yaw_phase.x);
+        let sn = sin(inst.yaw_phase.x);
+        let local = vec2f(k.x, 2.0 * k.y - 1.0) * veg.size[s].w * scale;
+        rel = vec3f(c * local.x - sn * local.y, sn * local.x + c * local.y, TOP_VIEW_HEIGHT * veg.size[s].z * scale);
+        view = views;
+    }
     let gust = wind_gust(veg.wind.xy, veg.wind.z, frame.cam.w, inst.yaw_phase.y);
     rel = wind_main(rel, gust, veg.bend[s].x / scale, veg.bend[s].y);
     let world = base + rel;
-    let views = veg.atlas.x;
-    let a = atan2(f.y, f.x) - inst.yaw_phase.x;
-    let view = (floor(a / 6.2831853 * views + 0.5) % views + views) % views;
     var out: FoliageOut;
     let p = vec4f(world, 1.0);
     out.clip = view_proj * p;
     out.world = world;
-    out.normal = vec3f(f, 0.0);
-    out.uv = vec3f((view + (k.x + 1.0) * 0.5) / views, (veg.bend[s].w + 1.0 - k.y) / veg.atlas.y, inst.yaw_phase.x);
+    out.normal = select(vec3f(f, 0.0), vec3f(0.0, 0.0, 1.0), top);
+    out.uv = vec3f((view + (k.x + 1.0) * 0.5) / veg.atlas.z, (veg.bend[s].w + 1.0 - k.y) / veg.atlas.y, inst.yaw_phase.x);
     out.color = vec4f(1.0);
     out.view_z = -(frame.view * p).z;
     out.fade = instance_fade(base, s);
