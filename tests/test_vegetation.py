@@ -152,7 +152,8 @@ def test_placement_follows_the_density_rule():
     j = np.round((y - t.origin[1]) / t.spacing).astype(int)
     h = t.heights[j, i]
     slope = 1.0 - t.normals[j, i, 2]
-    for name, kind in (("palm", KINDS[0]), ("bush", KINDS[1]), ("fern", KINDS[1]), ("grass", KINDS[2])):
+    for name, kind in (("palm", KINDS[0]), ("bush", KINDS[1]), ("fern", KINDS[1]), ("grass", KINDS[2]),
+                       ("tree", KINDS[0])):
         m = s == V.SPECIES.index(name)
         assert m.sum() > 100, name
         assert (h[m] > kind.band_m[0]).all() and (z[m] > 0).all(), name   # nothing under the sea / on bare sand
@@ -160,8 +161,11 @@ def test_placement_follows_the_density_rule():
     assert (h[s == 0] < KINDS[0].band_m[3]).all()
     # count matches the density: Poisson total within 5 sigma of the rule's expectation
     dens = placement_density(t.heights, 1.0 - t.normals[..., 2], clumping(t.seed, t.heights.shape[0]))
-    expect = dens[..., 0].sum() * V.RATE["palm"] * t.spacing ** 2
-    assert abs((s == 0).sum() - expect) < 5 * np.sqrt(expect)
+    for name in ("palm", "tree"):   # the palm kind's ground, shared by height
+        share = V.tree_share(t.heights)
+        expect = (dens[..., 0] * (share if name == "tree" else 1 - share)).sum() * V.RATE[name] * t.spacing ** 2
+        got = (s == V.SPECIES.index(name)).sum()
+        assert abs(got - expect) < 5 * np.sqrt(expect), (name, got, expect)
     assert 10_000 <= len(inst) < 100_000                    # tens of thousands by default
 
 
@@ -243,8 +247,8 @@ def test_impostor_atlas_covers_every_view(renderer, grove):
     renderer.render(Settings(**dict(grove, width=160, height=90)))
     veg = renderer.ctx.get("vegetation_batches")
     albedo, normal = veg.atlas_images
-    from atoll.draw.vegetation import IMPOSTOR_SPECIES, TILE, VIEWS
-    cover = albedo[..., 3].reshape(len(IMPOSTOR_SPECIES), TILE, VIEWS, TILE).mean(axis=(1, 3)) / 255
+    from atoll.draw.vegetation import COLUMNS, IMPOSTOR_SPECIES, TILE
+    cover = albedo[..., 3].reshape(len(IMPOSTOR_SPECIES), TILE, COLUMNS, TILE).mean(axis=(1, 3)) / 255
     assert (cover > 0.05).all() and (cover < 0.9).all()
     # the normal atlas: unit normals where covered, leaves translucent, the palm trunk not
     n = normal[albedo[..., 3] > 0][:, :3] / 127.5 - 1
@@ -342,3 +346,16 @@ def test_shore_plants_appear_in_the_reflection(renderer):
     near = [changed[b - 2:b + 3, a - 2:a + 3].any() for a, b in zip(x[inside], y[inside])]
     assert np.mean(near) > 0.5
     assert changed.mean() < 0.5   # the sky and the far sea stay as they were
+
+
+def test_impostor_covers_what_its_mesh_covers_at_the_switch(renderer):
+    """A broadleaf tree 70 m away (the medium switch distance), drawn as its mesh and as its
+    impostor (tests/land_metrics.py impostor_mismatch): the impostor covers the same pixels
+    within 15 % (measured 1.04; the palm, 1.06, is left to benchmarks/look_land.py: its view
+    takes three times as long). The colour over those pixels still differs (the means by
+    12/255 for the tree, whose impostor trunk reads darker, 3.8/255 for the palm)."""
+    from land_metrics import impostor_mismatch
+
+    _, _, coverage, pixels = impostor_mismatch(renderer, "tree")
+    assert pixels > 300, "the tree should be in view"
+    assert abs(coverage - 1) < 0.15, f"the tree impostor covers {coverage:.2f}x its mesh's pixels"

@@ -38,15 +38,17 @@ from .vegetation_cull import (CAMERA, CASTERS, LIGHT_SLOTS, LIGHTS, OPEN, RECORD
                               SLOT_BYTES, VegetationCull, view_record)
 
 HERE = __file__
-VIEWS = 8            # impostor views per species
+VIEWS = 8            # impostor views per species around it (the atlas has one more: from above)
+COLUMNS = VIEWS + 1  # atlas tiles per species row: the side views, then the top view
 TILE = 128           # atlas texels per view
 IMPOSTOR_MARGIN = 1.05
 SHADOW_RANGE_M = 500.0  # the sun cascades reach ~486 m (passes/sun_shadows)
 SHADOW_VIEWS = 5     # light views per frame the shadow instance buffer has room for (sun cascades)
-FAR_M = {"palm": 1800.0, "bush": 450.0, "fern": 260.0}     # impostors fade out beyond (our choice)
-SWITCH_RATIO = {"palm": 1.0, "bush": 0.55, "fern": 0.45}   # of the switch distance
-BEND = {"palm": 0.12, "bush": 0.25, "fern": 0.35, "grass": 0.6}  # main bending per plant height
-IMPOSTOR_SPECIES = ("palm", "bush", "fern")
+FAR_M = {"palm": 1800.0, "bush": 450.0, "fern": 260.0, "tree": 1800.0}   # impostors fade out beyond (our choice)
+SWITCH_RATIO = {"palm": 1.0, "bush": 0.55, "fern": 0.45, "tree": 1.0}   # of the switch distance
+BEND = {"palm": 0.12, "bush": 0.25, "fern": 0.35, "grass": 0.6, "tree": 0.06}  # main bending per plant height
+IMPOSTOR_SPECIES = ("palm", "bush", "fern", "tree")
+UNIFORM_FLOATS = 4 * (3 + 2 * len(SPECIES))   # foliage.wgsl Vegetation: wind, detail, size[], bend[], atlas
 # quality presets: density scale, switch distance m, grass distance m
 QUALITY = {0: (0.5, 45.0, 25.0), 1: (1.0, 70.0, 35.0), 2: (2.0, 100.0, 50.0), 3: (8.0, 140.0, 70.0)}
 
@@ -136,7 +138,7 @@ class VegetationDrawable:
         self.species = self.instances["yaw_phase"][:, 2].astype(np.int64)
         self.pos = self.instances["pos_scale"][:, :3].astype(np.float64)
         self.scale = self.instances["pos_scale"][:, 3].astype(np.float64)
-        self.uniform = device.create_buffer(label="vegetation-uniform", size=176,
+        self.uniform = device.create_buffer(label="vegetation-uniform", size=UNIFORM_FLOATS * 4,
                                             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
         # bounding spheres (for culling): a height above the base, at least half the height wide
         self.heights = np.array([m.height for m in meshes])[self.species] * self.scale
@@ -164,7 +166,7 @@ class VegetationDrawable:
         t0 = time.perf_counter()
         dev = self.device
         rows = len(IMPOSTOR_SPECIES)
-        w, h = VIEWS * TILE, rows * TILE
+        w, h = COLUMNS * TILE, rows * TILE
         usage = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC
         albedo = dev.create_texture(size=(w, h, 1), format="rgba8unorm", usage=usage)
         normal = dev.create_texture(size=(w, h, 1), format="rgba8unorm", usage=usage)
@@ -183,12 +185,13 @@ class VegetationDrawable:
             depth_stencil={"format": "depth32float", "depth_write_enabled": True, "depth_compare": "less"},
             fragment={"module": module, "entry_point": "fs_main",
                       "targets": [{"format": "rgba8unorm"}, {"format": "rgba8unorm"}]})
-        slots = np.zeros((rows * VIEWS, 64), np.float32)
+        slots = np.zeros((rows * COLUMNS, 64), np.float32)
         for r, name in enumerate(IMPOSTOR_SPECIES):
             rx, hz = self.extents(name)
             for k in range(VIEWS):
                 a = 2 * np.pi * k / VIEWS
-                slots[r * VIEWS + k, :8] = (np.cos(a), np.sin(a), 0, 0, rx, hz, 0, 0)
+                slots[r * COLUMNS + k, :8] = (np.cos(a), np.sin(a), 0, 0, rx, hz, 0, 0)
+            slots[r * COLUMNS + VIEWS, :8] = (0, 0, 1, 0, rx, hz, 0, 0)   # from above: dir z = 1
         ubuf = dev.create_buffer_with_data(data=slots.tobytes(), usage=wgpu.BufferUsage.UNIFORM)
         bind = dev.create_bind_group(layout=layout, entries=[
             {"binding": 0, "resource": {"buffer": ubuf, "offset": 0, "size": 32}},
@@ -205,9 +208,9 @@ class VegetationDrawable:
         rp.set_index_buffer(self.indices, wgpu.IndexFormat.uint32)
         for r, name in enumerate(IMPOSTOR_SPECIES):
             first, count, base = self.ranges[SPECIES.index(name)]
-            for k in range(VIEWS):
+            for k in range(COLUMNS):
                 rp.set_viewport(k * TILE, r * TILE, TILE, TILE, 0.0, 1.0)
-                rp.set_bind_group(0, bind, [(r * VIEWS + k) * 256])
+                rp.set_bind_group(0, bind, [(r * COLUMNS + k) * 256])
                 rp.draw_indexed(count, 1, first, base, 0)
         rp.end()
         dev.queue.submit([enc.finish()])
@@ -223,7 +226,8 @@ class VegetationDrawable:
     # -- per frame ------------------------------------------------------------------------------
 
     def pack_uniform(self, params: dict, switch_m: float, grass_m: float) -> bytes:
-        u = np.zeros(44, np.float32)
+        u = np.zeros(UNIFORM_FLOATS, np.float32)
+        ns = len(SPECIES)
         d = np.array([params["wind_x"], params["wind_y"]], np.float64)
         d = d / max(np.linalg.norm(d), 1e-9)
         u[0:4] = (d[0], d[1], params["wind_strength"], params["detail_freq"])
@@ -235,8 +239,8 @@ class VegetationDrawable:
             far = FAR_M.get(name, grass_m)
             u[8 + 4 * s:12 + 4 * s] = (switch_m * SWITCH_RATIO.get(name, 1.0), far, hz, rx)
             row = IMPOSTOR_SPECIES.index(name) if imp else 0
-            u[24 + 4 * s:28 + 4 * s] = (BEND[name] / m.height, float(name != "grass"), float(imp), row)
-        u[40:44] = (VIEWS, len(IMPOSTOR_SPECIES), 0, 0)
+            u[8 + 4 * (ns + s):12 + 4 * (ns + s)] = (BEND[name] / m.height, float(name != "grass"), float(imp), row)
+        u[-4:] = (VIEWS, len(IMPOSTOR_SPECIES), COLUMNS, 0)
         return u.tobytes()
 
     def _ranges(self, kind: str, switch_m: float, grass_m: float, band: float) -> np.ndarray:
@@ -399,7 +403,7 @@ class VegetationDrawable:
                 "draw_calls": {k: v[0] for k, v in getattr(self, "drawn", {}).items()},
                 "triangles": {k: v[1] for k, v in getattr(self, "drawn", {}).items()},
                 "triangles_per_plant": {m.name: int(len(m.indices) // 3) for m in self.meshes},
-                "impostor_atlas": [VIEWS * TILE, len(IMPOSTOR_SPECIES) * TILE], "impostor_views": VIEWS,
+                "impostor_atlas": [COLUMNS * TILE, len(IMPOSTOR_SPECIES) * TILE], "impostor_views": COLUMNS,
                 "impostor_bake_ms": round(self.bake_ms, 1)}
 
     # -- pipelines and drawing ------------------------------------------------------------------
