@@ -169,10 +169,13 @@ def cliff_isotropy(renderer, size=(320, 180), time="12:00") -> tuple[float, int]
     """Streaks down a cliff: over the steep face's pixels (geometric n.z < 0.6, 2-24 m above the
     sea, no depth edge within 2 pixels) the mean squared vertical step of log HDR luminance over
     the horizontal one. Near 1 where the colour varies alike both ways; colour noise projected
-    from above stretches down the face (vertical streaks: well below 1). Returns (ratio, pixels)."""
+    from above stretches down the face (vertical streaks: well below 1). Without the vegetation:
+    the trees on the cliff's edge throw real vertical shadows down it at noon, which are not the
+    colour's mapping. Returns (ratio, pixels)."""
     from atoll.api import Settings
     w, h = size
-    renderer.render(Settings(width=w, height=h, eye=CLIFF_VIEW[0], look_at=CLIFF_VIEW[1], time=time))
+    renderer.render(Settings(width=w, height=h, eye=CLIFF_VIEW[0], look_at=CLIFF_VIEW[1], time=time,
+                             disable=("vegetation",)))
     p, d = world_positions(renderer)
     n = depth_normals(p)
     rel = np.abs(np.gradient(d, axis=0)) + np.abs(np.gradient(d, axis=1))

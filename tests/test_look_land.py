@@ -12,16 +12,13 @@ from land_metrics import SHADED_EYE, caustics_ratio, cliff_isotropy, detail_vari
 
 def test_sunlit_slopes_have_few_isolated_shadow_flips(renderer):
     """The summit at 07:00 (a low sun on the ridges): fewer than 0.2 % of the mask's pixels on
-    smooth sunlit ground are isolated flips; without the slope and normal-offset receiver biases
-    there are about twice as many."""
+    smooth sunlit ground are isolated flips. (What flips remain are the plants' shadow speckle
+    200-300 m away; without the vegetation there are none, with or without the receiver biases,
+    whose maths test_shadows checks against numpy.)"""
     renderer.render(Settings(width=640, height=360, camera="summit", time="07:00"))
     frac, pixels = sunlit_slope_flips(renderer)
     assert pixels > 3000, "the view should hold sunlit slopes"
     assert frac < 0.002, f"{frac:.3%} isolated flips on sunlit slopes"
-    renderer.render(Settings(width=640, height=360, camera="summit", time="07:00",
-                             set={"shadow_mask": {"normal_offset": 0.0, "slope_bias": 0.0}}))
-    unbiased, _ = sunlit_slope_flips(renderer)
-    assert frac < 0.75 * unbiased, f"the biases should remove flips: {frac:.3%} vs {unbiased:.3%} without"
 
 
 def test_particles_over_shaded_ground_are_shaded_too(renderer):

@@ -240,7 +240,9 @@ def test_draw_calls_bounded_when_instances_grow_tenfold(renderer, grove):
         counts.append((info["instances"], draws(f) - bare))
     (n1, d1), (n10, d10) = counts
     assert n10 > 8 * n1
-    assert 0 < d1 <= 40 and 0 < d10 <= 40      # 5 per camera pass, 4 per cascade at most
+    from atoll.scene.vegetation import SPECIES
+    bound = (len(SPECIES) + 1) * (2 + 5)       # per camera pass and cascade: each species' meshes, the impostors
+    assert 0 < d1 <= bound and 0 < d10 <= bound
 
 
 def test_impostor_atlas_covers_every_view(renderer, grove):
@@ -272,6 +274,7 @@ def test_gpu_cull_lists_match_the_numpy_reference(renderer, grove):
     """For random cameras, their casters, reflections and sun cascades, the compute pass's lists
     (vegetation_cull.wgsl) hold exactly the plants the numpy reference keeps, per category."""
     from atoll.draw.vegetation_cull import CAMERA, CASTERS, LIGHTS, OPEN, REFLECTION, view_record
+    from atoll.scene.vegetation import SPECIES
     from atoll.scene.camera import Camera
     from atoll.scene.light_space import fit_cascades, frustum_planes, scene_bounds
     from atoll.scene.water import reflection_frustum_planes
@@ -283,10 +286,11 @@ def test_gpu_cull_lists_match_the_numpy_reference(renderer, grove):
     sun = np.asarray(scene.sun.direction(), np.float64)
     rk, rng = veg.ranges_by_kind, np.random.default_rng(7)
     busy = set()
-    for k, p in enumerate(veg.pos[rng.choice(len(veg.pos), 3)]):   # eyes near plants (all categories busy), looking anywhere
-        eye = p + (*rng.uniform(-20, 20, 2), rng.uniform(2, 30))
-        cam = Camera(tuple(eye), tuple(eye + (*rng.uniform(-1, 1, 2), rng.uniform(-0.5, 0.1))),
-                     fov_y_deg=float(rng.uniform(40, 90)))
+    # eyes near a plant of each species, looking about at it (so that every category is busy)
+    picks = [rng.choice(np.flatnonzero(veg.species == s)) for s in range(len(SPECIES)) if (veg.species == s).any()]
+    for k, p in enumerate(veg.pos[picks]):
+        eye = p + (*rng.uniform(-10, 10, 2), rng.uniform(2, 12))
+        cam = Camera(tuple(eye), tuple(p + (*rng.uniform(-3, 3, 2), 0.0)), fov_y_deg=float(rng.uniform(40, 90)))
         planes = cam.frustum_planes()
         views = {CAMERA: (rk["camera"], planes, None), CASTERS: (rk["shadow"], OPEN, planes),
                  REFLECTION: (rk["reflection"], reflection_frustum_planes(cam), None)}
@@ -307,7 +311,7 @@ def test_gpu_cull_lists_match_the_numpy_reference(renderer, grove):
                 assert np.array_equal(np.sort(got[key]), idx), (k, slot, key, len(got[key]), len(idx))
                 if len(idx):
                     busy.add(key)
-        assert len(busy) == 5   # every category was exercised
+        assert len(busy) == len(SPECIES) + 1   # every category (each species' meshes, the impostors) was exercised
 
 
 def test_gpu_and_numpy_paths_draw_the_same_image(renderer, grove):

@@ -146,7 +146,7 @@ class VegetationDrawable:
         self.centre = self.pos.copy()
         self.centre[:, 2] += self.heights * 0.5
         self.cull = VegetationCull(device, self.instances, self.species, self.centre, self.radii, self.heights,
-                                   self.ranges, len(IMPOSTOR_SPECIES))
+                                   self.ranges, tuple(SPECIES.index(n) for n in IMPOSTOR_SPECIES))
         # indirect draws with first_instance (else the numpy path: its direct draws set it)
         self.indirect_first_instance = "indirect-first-instance" in device.features
         self.gpu_path, self.light_slots, self.list_buf, self._group0s = False, {}, None, {}
@@ -244,7 +244,7 @@ class VegetationDrawable:
         return u.tobytes()
 
     def _ranges(self, kind: str, switch_m: float, grass_m: float, band: float) -> np.ndarray:
-        """(4 species, 4) distance ranges of a view kind: x near mesh below, y impostor above,
+        """(species, 4) distance ranges of a view kind: x near mesh below, y impostor above,
         z impostor below (m); the GPU cull and the numpy reference both sort by these."""
         r = np.zeros((len(SPECIES), 4))
         r[:, 0], r[:, 2] = -1.0, -1.0          # off: nothing is nearer than -1 m
@@ -530,9 +530,9 @@ class VegetationDrawable:
             self._bind(rp, mesh_pipe, group0_args, group1)
             rp.set_vertex_buffer(0, self.vertices)
             rp.set_index_buffer(self.indices, wgpu.IndexFormat.uint32)
-            species = len(SPECIES) - (kind == "shadow")   # grass casts no shadow: its record stays empty
-            multi_draw_indexed_indirect(rp, self.cull.args, offset=offset, count=species)
-            draws += species
+            # every species' record (grass casts no shadow: in a light view its record stays empty)
+            multi_draw_indexed_indirect(rp, self.cull.args, offset=offset, count=len(SPECIES))
+            draws += len(SPECIES)
         self._bind(rp, imp_pipe, group0_args, group1)
         rp.draw_indirect(self.cull.args, offset + (RECORDS - 1) * RECORD_BYTES)
         return draws + 1

@@ -6,8 +6,9 @@ The plants (instances, bounding spheres, heights) are uploaded once. Each frame 
 views: the camera (the z-prepass and the main pass draw the same lists), the shadow candidates
 (the camera-culled casters, drawn for a light view nobody culled for), the water reflection and
 one per sun cascade (culled by sun_shadows before it draws them). Per slot the output is an
-index list per category (4 species' near meshes, the impostors), each with room for every plant
-it could hold, and 5 indirect records of 5 u32 whose first_instance is the list's start: the
+index list per category (each species' near meshes, the impostors), each with room for every
+plant it could hold, and one indirect record of 5 u32 per category whose first_instance is the
+list's start: the
 vertex shaders read list[instance_index] (foliage.wgsl instance_at). The records are reset by a
 GPU copy of a template, not re-uploaded.
 
@@ -23,14 +24,17 @@ import numpy as np
 import wgpu
 
 from ..gpu.wgsl import compile_wgsl
+from ..scene.vegetation import SPECIES
 
 SLOTS = 8                         # camera, casters, reflection, 5 light views
 CAMERA, CASTERS, REFLECTION, LIGHTS = 0, 1, 2, 3
 LIGHT_SLOTS = SLOTS - LIGHTS
-RECORDS = 5                       # per slot: the 4 species' near meshes, then the impostors
+NS = len(SPECIES)
+RECORDS = NS + 1                  # per slot: each species' near meshes, then the impostors
 RECORD_BYTES = 20                 # 5 x u32: an indexed indirect draw (a plain one uses 4)
 SLOT_BYTES = RECORDS * RECORD_BYTES
 VIEW_BYTES = 512                  # one CullView, at a storage offset alignment
+_VIEW_HEAD = 56                   # floats before the ranges: planes, casts, eye, sun
 OPEN = np.array([[0.0, 0.0, 0.0, 1.0]] * 6)   # planes that keep everything
 
 
@@ -44,8 +48,8 @@ def view_record(slot: int, planes, eye, ranges, casts=None, sun=None) -> np.ndar
         sun = np.asarray(sun, np.float64)
         flat = -sun[:2] / max(np.linalg.norm(sun[:2]), 1e-6)
         r[52:55] = (flat[0], flat[1], 1.0 / max(sun[2], 0.15))
-    r[56:72] = np.asarray(ranges, np.float64).reshape(4, 4).ravel()
-    r[72:73] = np.array([slot], np.uint32).view(np.float32)
+    r[_VIEW_HEAD:_VIEW_HEAD + 4 * NS] = np.asarray(ranges, np.float64).reshape(NS, 4).ravel()
+    r[_VIEW_HEAD + 4 * NS] = np.array([slot], np.uint32).view(np.float32)[0]
     return r
 
 
@@ -53,22 +57,22 @@ class VegetationCull:
     """GPU copies of the plants and the per-view lists and indirect records."""
 
     def __init__(self, device, instances: np.ndarray, species: np.ndarray, centre: np.ndarray,
-                 radii: np.ndarray, heights: np.ndarray, ranges: list, impostor_species: int):
+                 radii: np.ndarray, heights: np.ndarray, ranges: list, impostor_species: tuple):
         self.device = device
         n = len(instances)
         self.n = n
         if n and np.any(np.diff(species) < 0):
             raise ValueError("vegetation instances must be sorted by species")
-        self.first = np.searchsorted(species, np.arange(4)).astype(np.uint32)
-        self.n_imp = int(np.searchsorted(species, impostor_species))
+        self.first = np.searchsorted(species, np.arange(NS)).astype(np.uint32)
+        self.n_imp = int(np.isin(species, impostor_species).sum())   # plants an impostor may stand for
         storage = wgpu.BufferUsage.STORAGE
         self.plants = device.create_buffer_with_data(
             label="vegetation-plants", data=instances.tobytes() if n else bytes(32), usage=storage)
         bounds = np.zeros((max(n, 1), 8), np.float32)
         bounds[:n, :3], bounds[:n, 3], bounds[:n, 4] = centre, radii, heights
         self.bounds = device.create_buffer_with_data(label="vegetation-bounds", data=bounds.tobytes(), usage=storage)
-        meta = np.zeros(8, np.uint32)
-        meta[0], meta[1], meta[4:8] = n, self.n_imp, self.first
+        meta = np.zeros(4 + 4 * -(-NS // 4), np.uint32)
+        meta[0], meta[1], meta[4:4 + NS] = n, self.n_imp, self.first
         self.meta = device.create_buffer_with_data(label="vegetation-cull-meta", data=meta.tobytes(),
                                                    usage=wgpu.BufferUsage.UNIFORM)
         self.per_slot = n + self.n_imp
@@ -91,7 +95,9 @@ class VegetationCull:
                                                     data=self.template.tobytes(), usage=wgpu.BufferUsage.COPY_SRC)
         self.views = device.create_buffer(label="vegetation-cull-views", size=SLOTS * VIEW_BYTES,
                                           usage=storage | wgpu.BufferUsage.COPY_DST)
-        module = compile_wgsl(device, Path(__file__).with_name("vegetation_cull.wgsl"), label="vegetation-cull")
+        pad = (VIEW_BYTES - 4 * _VIEW_HEAD - 16 * NS - 16) // 16
+        module = compile_wgsl(device, Path(__file__).with_name("vegetation_cull.wgsl"), label="vegetation-cull",
+                              defines={"SPECIES": NS, "FIRSTS": -(-NS // 4), "PAD": pad})
         read = {"type": "read-only-storage"}
         cs = wgpu.ShaderStage.COMPUTE
         layout = device.create_bind_group_layout(entries=[

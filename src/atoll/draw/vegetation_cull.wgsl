@@ -20,17 +20,18 @@ struct CullView {
     casts: array<vec4f, 6>,    // the camera's frustum, for shadow casters (eye.w = 1)
     eye: vec4f,                // xyz: where distances are measured from; w: casters test on
     sun: vec4f,                // xy: ground direction shadows fall toward; z: 1 / max(sun z, 0.15)
-    range: array<vec4f, 4>,    // per species: x near mesh below, y impostor above, z impostor below (m)
+    range: array<vec4f, {{SPECIES}}>,    // per species: x near mesh below, y impostor above, z impostor below (m)
     slot: vec4u,               // x: the output slot (lists and indirect records)
-    pad: array<vec4f, 13>,     // to 512 bytes: a view starts at a storage offset alignment
+    pad: array<vec4f, {{PAD}}>,     // to 512 bytes: a view starts at a storage offset alignment
 }
 
 struct Meta {
     counts: vec4u,       // x: plants, y: plants of impostor species
-    first: vec4u,        // per species: its first plant (plants are sorted by species)
+    first: array<vec4u, {{FIRSTS}}>,   // per species: its first plant (plants are sorted by species)
 }
 
-const RECORDS = 5u;      // per slot: one indexed draw per species, then the impostors' draw
+const SPECIES = {{SPECIES}}u;
+const RECORDS = SPECIES + 1u;   // per slot: one indexed draw per species, then the impostors' draw
 const RECORD_U32 = 5u;
 
 @group(0) @binding(0) var<storage, read> plants: array<Plant>;
@@ -64,7 +65,7 @@ fn cull(@builtin(global_invocation_id) gid: vec3u, @builtin(workgroup_id) wid: v
     }
     let v = wid.y;
     let plant = plants[i];
-    let s = min(u32(plant.yaw_phase.z + 0.5), 3u);
+    let s = min(u32(plant.yaw_phase.z + 0.5), SPECIES - 1u);
     let d = distance(plant.pos_scale.xyz, views[v].eye.xyz);
     let range = views[v].range[s];
     let near = d < range.x;
@@ -87,7 +88,7 @@ fn cull(@builtin(global_invocation_id) gid: vec3u, @builtin(workgroup_id) wid: v
     }
     let slot = views[v].slot.x;
     if (near) {
-        append(slot, s, info.first[s], i);
+        append(slot, s, info.first[s / 4u][s % 4u], i);
     }
     if (far) {
         append(slot, RECORDS - 1u, info.counts.x, i);

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 from .objects import BUILTIN_KINDS as OBJECT_KINDS  # noqa: F401  (the kinds a scene file may name)
 
-SPECIES = ("palm", "bush", "fern", "grass")   # scene/vegetation.py SPECIES
+SPECIES = ("palm", "bush", "fern", "grass", "tree")   # scene/vegetation.py SPECIES
 
 
 @dataclass(frozen=True)
