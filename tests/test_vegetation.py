@@ -279,7 +279,7 @@ def test_gpu_cull_lists_match_the_numpy_reference(renderer, grove):
     from atoll.scene.light_space import fit_cascades, frustum_planes, scene_bounds
     from atoll.scene.water import reflection_frustum_planes
 
-    renderer.render(Settings(**dict(grove, width=64, height=36)))
+    renderer.render(Settings(**dict(grove, width=64, height=36), params={"vegetation": {"gpu_cull": 1}}))
     veg = renderer.ctx.get("vegetation_batches")
     assert veg.gpu_path
     scene, dev = renderer.ctx.inputs.scene, renderer.gpu.device
@@ -316,7 +316,7 @@ def test_gpu_cull_lists_match_the_numpy_reference(renderer, grove):
 
 def test_gpu_and_numpy_paths_draw_the_same_image(renderer, grove):
     small = dict(grove, width=160, height=90, seconds=2.0)
-    gpu = renderer.render(Settings(**small)).image.astype(np.int16)
+    gpu = renderer.render(Settings(**small, params={"vegetation": {"gpu_cull": 1}})).image.astype(np.int16)
     assert renderer.ctx.get("vegetation_batches").gpu_path
     ref = renderer.render(Settings(**small, params={"vegetation": {"gpu_cull": 0}})).image.astype(np.int16)
     assert not renderer.ctx.get("vegetation_batches").gpu_path

@@ -293,7 +293,9 @@ class VegetationDrawable:
         refl_planes = reflection_frustum_planes(cam, WATER_LEVEL)
         self.ranges_by_kind = {k: self._ranges(k, switch_m, grass_m, band) for k in ("camera", "shadow", "reflection")}
         self.device.queue.write_buffer(self.uniform, 0, self.pack_uniform(params, switch_m, grass_m))
-        self.gpu_path = bool(params.get("gpu_cull", 1)) and self.cull.fits and self.indirect_first_instance
+        mode = int(params.get("gpu_cull", 2))
+        wanted = mode == 1 or (mode == 2 and not ctx.gpu.is_software)
+        self.gpu_path = wanted and self.cull.fits and self.indirect_first_instance
         self.drawn = {}          # pass -> (vegetation draw calls, triangles) this frame
         self.light_slots = {}
         self.eye, self.sun, self.camera_planes = np.asarray(cam.eye, np.float64), sun, planes
@@ -530,12 +532,27 @@ class VegetationDrawable:
             self._bind(rp, mesh_pipe, group0_args, group1)
             rp.set_vertex_buffer(0, self.vertices)
             rp.set_index_buffer(self.indices, wgpu.IndexFormat.uint32)
-            # every species' record (grass casts no shadow: in a light view its record stays empty)
-            multi_draw_indexed_indirect(rp, self.cull.args, offset=offset, count=len(SPECIES))
-            draws += len(SPECIES)
+            # each species' record; in a light view not grass's (it casts no shadow: its record is
+            # empty, and lavapipe leaks host memory on every empty indirect draw)
+            for first, count in self._record_runs(kind):
+                multi_draw_indexed_indirect(rp, self.cull.args, offset=offset + first * RECORD_BYTES, count=count)
+                draws += count
         self._bind(rp, imp_pipe, group0_args, group1)
         rp.draw_indirect(self.cull.args, offset + (RECORDS - 1) * RECORD_BYTES)
         return draws + 1
+
+    @staticmethod
+    def _record_runs(kind: str) -> list[tuple[int, int]]:
+        """(first record, count) runs of the species drawn in a view kind: all of them, or in a
+        light view all but grass."""
+        drawn = [s for s, name in enumerate(SPECIES) if kind != "shadow" or name != "grass"]
+        runs: list[list[int]] = []
+        for s in drawn:
+            if runs and runs[-1][0] + runs[-1][1] == s:
+                runs[-1][1] += 1
+            else:
+                runs.append([s, 1])
+        return [tuple(r) for r in runs]
 
     def _draw_lists(self, ctx, rp, view, kind, mesh_pipe, imp_pipe, group0_args) -> tuple[int, int]:
         """The numpy path: the reference's lists, drawn directly."""
