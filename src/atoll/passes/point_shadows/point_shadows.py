@@ -65,6 +65,7 @@ class PointShadowPass(Pass):
     def setup(self, ctx) -> None:
         self._lights = None    # (light key, table texture) the face matrices were uploaded for
         self._drawn = None     # what the atlas was last drawn for
+        self._selected = None  # (lights and eye, terrain, the faces' patch selections)
         self.kept = False      # this frame kept the atlas of an earlier frame
 
     def neutralised(self, ctx) -> None:
@@ -98,7 +99,7 @@ class PointShadowPass(Pass):
         (kept while the lights, the terrain and the eye stay)."""
         terrain, eye = ctx.inputs.scene.terrain, ctx.inputs.camera.eye
         key = (self._lights[0], tuple(map(float, eye)))
-        kept = getattr(self, "_selected", None)
+        kept = self._selected
         if kept is not None and kept[0] == key and kept[1] is terrain:
             return kept[2]
         out = []
