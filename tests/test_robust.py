@@ -210,3 +210,22 @@ def test_frame_texture_estimate_matches_what_allocate_creates(renderer):
     grown = gpu_counts()["Texture"]["resource_mem"] - before
     estimated = r.graph.texture_bytes(r.ctx, 240, 136) - before_est
     assert grown > 0 and abs(estimated - grown) < 0.05 * grown
+
+
+def test_primed_c_types_are_the_ones_cffi_would_parse(renderer):
+    """gpu/cffi_types: the cached pointer and array types wgpu-py creates its structs with are
+    the very types cffi's parser makes for the same spellings (a sample: parsing is slow)."""
+    from wgpu.backends.wgpu_native._ffi import ffi
+
+    from atoll.gpu import cffi_types
+
+    cffi_types.prime()   # the renderer fixture primed already: a second call adds nothing
+    assert cffi_types.prime() == 0
+    names = [s for s, _ in cffi_types.spellings(ffi)]
+    assert len(names) > 400 and "WGPURenderPassDescriptor *" in names and "WGPUTextureFormat[]" in names
+    sample = names[::45] + ["WGPURenderPassDescriptor *", "WGPUTextureFormat[]", "WGPUBindGroupLayout[]",
+                            "WGPUBufferDescriptor *"]
+    with ffi._lock:
+        for spelled in sample:
+            primed = ffi._parsed_types[spelled][0]
+            assert primed is ffi._get_cached_btype(ffi._parser.parse_type(spelled)), spelled

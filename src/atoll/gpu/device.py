@@ -104,6 +104,9 @@ def create_gpu(choice: str | None = None) -> Gpu:
     _quiet_mesa()
     import wgpu
 
+    from .cffi_types import prime
+
+    prime()   # wgpu's C type names without cffi's parser: ~2 s less per process
     try:
         adapters = wgpu.gpu.enumerate_adapters_sync()
     except Exception:  # wgpu-native raises when no backend loads at all
