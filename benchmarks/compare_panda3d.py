@@ -5,7 +5,8 @@
 Panda3D 1.10 (its own venv in benchmarks/.panda-venv, made on first use) renders atoll's island
 heightmap as a GeoMipTerrain (64-cell blocks, like atoll's patches) with a 2048^2 shadow map and
 CommonFilters SSAO (16 samples), bloom and volumetric light (32 samples), on llvmpipe through
-OpenGL under Xvfb; atoll renders its whole frame (`atoll bench`) at presets medium and very_high.
+OpenGL under Xvfb; atoll renders its whole frame (`atoll bench`) at presets medium and very_high (and,
+with `--four`, medium cut down to Panda3D's four effects: FOUR_OFF below).
 Each configuration runs in its own process, `--runs` times, interleaved (Panda3D, then atoll's
 presets, run after run); the table gives medians over the runs of each run's median per-frame
 wall time (each frame read back, so it has finished) and of its median per-frame process CPU
@@ -28,6 +29,14 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 PANDA_VENV = HERE / ".panda-venv"
+
+
+# `--four`: atoll's frame cut down to what the Panda3D scene has: the terrain, a sea and a sky under
+# the sun's shadows, SSAO, bloom (with the exposure and tone curve it needs) and sun shafts.
+# Everything else is switched off, and so are the plants (the Panda3D island has none).
+FOUR_OFF = ("reflection,point_shadows,terrain_ao,high_clouds,low_clouds,caustics,weapon,particles,fog,"
+            "motion_blur,dof,chroma_shift,radial_blur,wet_screen,vignette,ui")
+FOUR_ONLY = ["--disable", FOUR_OFF, "--set", "vegetation.density_scale=0"]
 
 
 def panda_python() -> str:
@@ -59,6 +68,8 @@ def main() -> None:
     ap.add_argument("--camera", default="beach")
     ap.add_argument("--presets", default="medium,very_high")
     ap.add_argument("--json", default=None)
+    ap.add_argument("--four", action="store_true",
+                    help="also time atoll medium with only Panda3D's four effects (FOUR_ONLY below)")
     ap.add_argument("--src", default=None,
                     help="comma-separated atoll source folders (each put on PYTHONPATH) to compare in the same "
                          "interleaved run, e.g. a before and an after checkout's src/; default: the installed atoll")
@@ -85,8 +96,9 @@ def main() -> None:
         for size in a.sizes.split(","):
             w, hh = map(int, size.split("x"))
             srcs = a.src.split(",") if a.src else [None]
+            presets = a.presets.split(",") + (["four"] if a.four else [])
             configs = {(f"{p}@{Path(src).resolve().parent.name}" if src and len(srcs) > 1 else p): (p, src)
-                       for src in srcs for p in a.presets.split(",")}
+                       for src in srcs for p in presets}
             panda, atoll = [], {label: [] for label in configs}
             panda_cpu, atoll_cpu = [], {p: [] for p in atoll}
             for run in range(a.runs):
@@ -108,9 +120,11 @@ def main() -> None:
                     print(f"{step}: atoll {label}, {a.frames} frames ({time.perf_counter() - t0:.0f} s so far) ...",
                           file=sys.stderr, flush=True)
                     js = tmp / f"atoll-{size}-{label.replace('@', '-')}.json"
+                    extra = FOUR_ONLY if preset == "four" else []
                     subprocess.run([sys.executable, "-m", "atoll", "bench", "--width", str(w), "--height", str(hh),
-                                    "--camera", a.camera, "--preset", preset, "--frames", str(a.frames),
-                                    "--json", str(js)], capture_output=True, text=True, check=True, env=env)
+                                    "--camera", a.camera, "--preset", "medium" if preset == "four" else preset,
+                                    "--frames", str(a.frames), "--json", str(js), *extra],
+                                   capture_output=True, text=True, check=True, env=env)
                     frame = json.loads(js.read_text())["frame"]
                     atoll[label].append(frame["wall_ms"]["median"])
                     atoll_cpu[label].append(frame["process_cpu_ms"]["median"])
