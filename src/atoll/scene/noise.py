@@ -15,12 +15,11 @@ def value_noise(rng: np.random.Generator, n: int, cells: int) -> np.ndarray:
     u = np.linspace(0.0, cells, n, endpoint=True)
     i = np.minimum(u.astype(np.int64), cells - 1)
     t = _fade(u - i)
-    a = lattice[np.ix_(i, i)]
-    b = lattice[np.ix_(i, i + 1)]
-    c = lattice[np.ix_(i + 1, i)]
-    d = lattice[np.ix_(i + 1, i + 1)]
     tx, ty = t[None, :], t[:, None]
-    return (a * (1 - tx) + b * tx) * (1 - ty) + (c * (1 - tx) + d * tx) * ty
+    # Along x on the lattice's rows first (cells + 1 of them, not n), then along y: the same
+    # products and sums as the four-corner form, in the same order, so the same bits.
+    rows = lattice[:, i] * (1 - tx) + lattice[:, i + 1] * tx
+    return rows[i] * (1 - ty) + rows[i + 1] * ty
 
 
 def fbm(rng: np.random.Generator, n: int, base_cells: int, octaves: int, gain: float = 0.5,
