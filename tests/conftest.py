@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -24,6 +27,19 @@ def render(renderer):
         return frame, renderer.capture
 
     return go
+
+
+@pytest.fixture(scope="session")
+def beach_capture(tmp_path_factory):
+    """`atoll capture --report` of the beach at 320x180, run once: the CLI's capture test and the
+    frame report's tests read the same folder (a capture is one of the suite's longest renders)."""
+    out = tmp_path_factory.mktemp("beach") / "cap"
+    r = subprocess.run([sys.executable, "-m", "atoll", "capture", "--report", "--out", str(out),
+                        "--width", "320", "--height", "180", "--camera", "beach"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert "index.html" in r.stderr
+    return out
 
 
 def view_vectors(camera, width: int, height: int) -> np.ndarray:

@@ -19,10 +19,10 @@ def atoll(*args, env=None, cwd=None):
                           env=e, cwd=cwd, timeout=300)
 
 
-def test_render_writes_a_png(tmp_path):
-    out = tmp_path / "island.png"
-    r = atoll("render", "--out", str(out), "--width", "320", "--height", "180")
+def test_render_writes_a_png_by_default_to_out_island_png(tmp_path):
+    r = atoll("render", "--width", "320", "--height", "180", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
+    out = tmp_path / "out" / "island.png"
     img = np.asarray(Image.open(out))
     assert img.shape == (180, 320, 3) and img.std() > 10
     umask = os.umask(0)
@@ -30,16 +30,9 @@ def test_render_writes_a_png(tmp_path):
     assert out.stat().st_mode & 0o777 == 0o666 & ~umask, "written with the user's usual permissions"
 
 
-def test_render_defaults_to_out_island_png(tmp_path):
-    r = atoll("render", "--width", "64", "--height", "36", cwd=tmp_path)
-    assert r.returncode == 0, r.stderr
-    assert Image.open(tmp_path / "out" / "island.png").size == (64, 36)
-
-
-def test_capture_writes_frame_json_and_every_resource(tmp_path):
-    r = atoll("capture", "--out", str(tmp_path / "cap"), "--width", "320", "--height", "180", "--camera", "beach")
-    assert r.returncode == 0, r.stderr
-    meta = json.loads((tmp_path / "cap" / "frame.json").read_text())
+def test_capture_writes_frame_json_and_every_resource(beach_capture):
+    cap = beach_capture   # conftest: `atoll capture --report --out DIR --width 320 --height 180 --camera beach`
+    meta = json.loads((cap / "frame.json").read_text())
     from atoll.frame.frame import pass_names
 
     assert [p["name"] for p in meta["passes"]] == pass_names()  # every pass of the frame, in its order
@@ -55,11 +48,11 @@ def test_capture_writes_frame_json_and_every_resource(tmp_path):
         w, h = res["size"]
         for f in res.get("files", []):
             if f.endswith(".npy"):
-                assert np.load(tmp_path / "cap" / f).shape[-3:-1] == (h, w), f  # (layers,) H, W, C
+                assert np.load(cap / f).shape[-3:-1] == (h, w), f  # (layers,) H, W, C
             else:
-                assert Image.open(tmp_path / "cap" / f).size == (w, h), f
+                assert Image.open(cap / f).size == (w, h), f
         assert "files" in res, f"{name} was not captured"
-    depth = np.load(tmp_path / "cap" / "linear_depth.npy")
+    depth = np.load(cap / "linear_depth.npy")
     assert depth.dtype == np.float32 and depth.max() == 1.0
 
 

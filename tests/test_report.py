@@ -9,7 +9,6 @@ import json
 import re
 import shutil
 import subprocess
-import sys
 from html.parser import HTMLParser
 
 import numpy as np
@@ -49,14 +48,8 @@ class _Page(HTMLParser):
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory):
-    out = tmp_path_factory.mktemp("report") / "cap"
-    r = subprocess.run([sys.executable, "-m", "atoll", "capture", "--report", "--out", str(out),
-                        "--width", "320", "--height", "180", "--camera", "beach"],
-                       capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
-    assert "index.html" in r.stderr
-    return out
+def report(beach_capture):
+    return beach_capture   # conftest: one capture --report of the beach, shared with test_cli
 
 
 def test_the_page_walks_every_pass_in_order(report):
