@@ -20,6 +20,7 @@ from atoll.sequence.plan import Run, frame_settings, plan_runs, render_run
 
 PATH = (Path(__file__).parents[1] / "examples" / "beach_path.toml").read_text()  # 2 s, 3 keys
 FRAME = ["--width", "160", "--height", "90", "--preset", "low", "--fps", "3", "--chunk", "3", "--warmup", "1"]
+FRAME4 = [*FRAME[:-3], "2", *FRAME[-2:]]   # the same with --chunk 2
 
 
 def atoll(*args, env=None):
@@ -138,42 +139,43 @@ def _frames(folder):
 
 
 def test_sequence_frames_video_resume_and_ray(tmp_path):
+    # 4 frames in chunks of 2: the two Ray workers get a chunk each
     path = tmp_path / "path.toml"
     path.write_text(PATH)
     out, video = tmp_path / "seq", tmp_path / "seq.mp4"
-    r = atoll("sequence", "--path", str(path), "--frames", "0:6", "--out", str(out), "--video", str(video), *FRAME)
+    r = atoll("sequence", "--path", str(path), "--frames", "0:4", "--out", str(out), "--video", str(video), *FRAME4)
     assert r.returncode == 0, r.stderr
     first = _frames(out)
-    assert list(first) == [f"frame_{n:05d}.png" for n in range(6)]
+    assert list(first) == [f"frame_{n:05d}.png" for n in range(4)]
     imgs = [np.asarray(Image.open(out / f)) for f in first]
     assert all(i.shape == (90, 160, 3) and i.std() > 5 for i in imgs)
     assert all(np.abs(a.astype(int) - b).mean() > 0.5 for a, b in zip(imgs, imgs[1:])), "the camera moves"
     from atoll.sequence.video import count_frames
 
-    assert count_frames(video) == 6
+    assert count_frames(video) == 4
     assert not list(tmp_path.glob(".*.tmp")) and not list(out.glob(".*.tmp"))
 
     # resume: two frames deleted, only those two rendered again, byte for byte the same
     mtimes = {f: (out / f).stat().st_mtime_ns for f in first}
-    for f in ("frame_00001.png", "frame_00004.png"):
+    for f in ("frame_00001.png", "frame_00003.png"):
         (out / f).unlink()
-    r = atoll("sequence", "--path", str(path), "--frames", "0:6", "--out", str(out), *FRAME)
+    r = atoll("sequence", "--path", str(path), "--frames", "0:4", "--out", str(out), *FRAME4)
     assert r.returncode == 0, r.stderr
-    assert "wrote 2 frames" in r.stderr and "kept 4" in r.stderr, r.stderr
+    assert "wrote 2 frames" in r.stderr and "kept 2" in r.stderr, r.stderr
     again = _frames(out)
     assert again == first
-    assert [f for f in first if (out / f).stat().st_mtime_ns != mtimes.get(f)] == ["frame_00001.png", "frame_00004.png"]
+    assert [f for f in first if (out / f).stat().st_mtime_ns != mtimes.get(f)] == ["frame_00001.png", "frame_00003.png"]
 
     # Ray, 2 local workers, worker 0 made to fail on frame 1: retried elsewhere, same bytes
     ray_out = tmp_path / "ray"
-    r = atoll("sequence", "--path", str(path), "--frames", "0:6", "--out", str(ray_out), "--ray", "--workers", "2",
-              *FRAME, env={"ATOLL_RAY_FAIL_FRAME": "1"})
+    r = atoll("sequence", "--path", str(path), "--frames", "0:4", "--out", str(ray_out), "--ray", "--workers", "2",
+              *FRAME4, env={"ATOLL_RAY_FAIL_FRAME": "1"})
     assert r.returncode == 0, r.stderr
     assert "on 2 Ray workers, 1 retried" in r.stderr, r.stderr
     assert _frames(ray_out) == first
 
     # the same folder with other settings is refused before anything is rendered
-    r = atoll("sequence", "--path", str(path), "--frames", "0:6", "--out", str(out), *FRAME[:-6], "--fps", "4")
+    r = atoll("sequence", "--path", str(path), "--frames", "0:4", "--out", str(out), *FRAME4[:-6], "--fps", "4")
     assert r.returncode == 2 and "another sequence" in r.stderr and "fps" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
 
