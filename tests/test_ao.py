@@ -48,24 +48,33 @@ def _planes_depth(kind: str) -> np.ndarray:
 
 
 def _ssao(renderer, depth, params=None, blur=True):
+    """Raw (at ssao.scale, full size unless params say otherwise) and blurred AO of a crafted depth."""
     passes = [SsaoPass()] + ([SsaoBlurPass()] if blur else [])
     g = run_passes(renderer, passes, {"linear_depth": (depth, "r32float")},
-                   Settings(params={"ssao": params or {}}), camera=_camera())
+                   Settings(params={"ssao": {"scale": 1.0, **(params or {})}}), camera=_camera())
     raw = g.capture("ssao_raw")[..., 0] / 255.0
     return raw, (g.capture("ao")[..., 0] / 255.0 if blur else None)
 
 
+def screen_pixels(n_raw: int, n: int) -> np.ndarray:
+    """The screen pixel each raw texel stands for along one axis (ssao.wgsl screen_pixel)."""
+    return np.minimum(np.floor((np.arange(n_raw) + 0.5) * n / n_raw).astype(np.int64), n - 1)
+
+
 def ssao_numpy(depth: np.ndarray, far: float, amount=1.0, bias=0.075, radius=1.0, radius_z=1.0, taps=16,
-               filtered=True):
-    """The SSAO formulas of crysis-techniques.md section 2, as the pass runs them."""
-    d = depth.astype(np.float64)
-    h, w = d.shape
+               filtered=True, scale=1.0):
+    """The SSAO formulas of crysis-techniques.md section 2, as the pass runs them, per raw texel
+    (`scale` of the screen; each stands for one screen pixel, its rotation by its own index)."""
+    full = depth.astype(np.float64)
+    h, w = full.shape
     h2, w2 = round(h * 0.5), round(w * 0.5)
     jj = np.minimum(2 * np.arange(h2)[:, None, None, None] + np.array([0, 1])[None, None, :, None], h - 1)
     ii = np.minimum(2 * np.arange(w2)[None, :, None, None] + np.array([0, 1])[None, None, None, :], w - 1)
-    small = d[jj, ii].mean(axis=(2, 3))                                # 2x2 mean, edge clamped
-    y, x = np.mgrid[0:h, 0:w]
-    uv = np.stack([(x + 0.5) / w, (y + 0.5) / h], -1)
+    small = full[jj, ii].mean(axis=(2, 3))                             # 2x2 mean, edge clamped
+    py, px = screen_pixels(round(h * scale), h), screen_pixels(round(w * scale), w)
+    d = full[np.ix_(py, px)]
+    y, x = np.mgrid[0:len(py), 0:len(px)]
+    uv = np.stack([(px[x] + 0.5) / w, (py[y] + 0.5) / h], -1)
     dm = d * far
     s = np.stack([np.full_like(d, radius), np.full_like(d, radius), np.full_like(d, radius_z)], -1)
     s = s * (np.clip(dm / 5.3, 0, 1) * (1 + dm / 8))[..., None]
@@ -146,30 +155,34 @@ def test_noise_repeats_every_4_pixels_and_the_blur_removes_it(renderer):
     assert ao[16:-16, 16:-16].std() < 0.1 * inner.std(), "the blur removes the pattern"
 
 
-@pytest.mark.parametrize("filtered", [1, 0])
-def test_raw_ssao_matches_numpy(renderer, filtered):
+@pytest.mark.parametrize("filtered, scale", [(1, 1.0), (0, 1.0), (1, 0.5)])
+def test_raw_ssao_matches_numpy(renderer, filtered, scale):
     if filtered and not renderer.gpu.has("float32-filterable"):
         pytest.skip("no float32-filterable: the pass takes nearest texels")
     depth = _planes_depth("concave")
     depth[100:150, 40:120] = 4.0 / FAR      # a foreground block in front of the crease
     depth[:20] = 1.0                          # sky along the top
-    raw, _ = _ssao(renderer, depth, {"filtered": filtered}, blur=False)
-    ref = ssao_numpy(depth, FAR, filtered=bool(filtered))
+    raw, _ = _ssao(renderer, depth, {"filtered": filtered, "scale": scale}, blur=False)
+    assert raw.shape == (round(H * scale), round(W * scale))
+    ref = ssao_numpy(depth, FAR, filtered=bool(filtered), scale=scale)
     err = np.abs(raw - ref)
     # On lavapipe all pixels agree within 8-bit rounding. Allowed: float32 vs float64 and a sampler's
     # sub-texel precision (8 bits on many GPUs) can flip a ray end lying right at a surface (the
     # depth test ramps over 1/32 of the radius); one tap of 16 moves the result by at most 2/16.
     assert np.mean(err <= 0.5 / 255 + 1e-4) > 0.995, f"{np.mean(err > 0.5 / 255 + 1e-4):.4f} of pixels differ"
     assert err.max() <= 0.13
-    assert (raw[:20] == 1.0).all(), "sky reads 1"
+    assert (raw[:round(20 * scale) - 1] == 1.0).all(), "sky reads 1"
 
 
 def test_raw_target_carries_the_centre_depth_for_the_blur(renderer):
+    """At the default half size: each raw texel holds the depth of the screen pixel it stands for."""
     depth = _planes_depth("concave")
     depth[:20] = 1.0
     g = run_passes(renderer, [SsaoPass()], {"linear_depth": (depth, "r32float")}, camera=_camera())
     _, stored = unpack_raw(g.capture("ssao_raw"))
-    assert np.abs(stored - depth).max() <= 0.6 / 16777215 + 1e-7 * depth.max()
+    assert stored.shape == (H // 2, W // 2)
+    want = depth[np.ix_(screen_pixels(H // 2, H), screen_pixels(W // 2, W))]
+    assert np.abs(stored - want).max() <= 0.6 / 16777215 + 1e-7 * depth.max()
 
 
 def test_foreground_object_does_not_darken_the_background(renderer):
@@ -194,11 +207,15 @@ def unpack_raw(raw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return b[..., 0] / 255.0, (b[..., 1] * 65536 + b[..., 2] * 256 + b[..., 3]) / 16777215.0
 
 
-def blur_numpy(raw: np.ndarray, falloff: float = 35.0) -> np.ndarray:
-    """The blur's maths: a 4x4 window (-2..+1), weights by the depth difference from the centre's
-    plane (slopes from the smoother side of each axis) relative to the centre depth."""
-    a, d = unpack_raw(raw)
-    h, w = a.shape
+def blur_numpy(raw: np.ndarray, depth: np.ndarray | None = None, falloff: float = 35.0) -> np.ndarray:
+    """The blur's maths per screen pixel: a 4x4 window of raw texels (pixels -2..+1 when the raw
+    is full size, else the 4 texels around the pixel each way), weights by the depth difference
+    from the pixel's plane (its linear depth `depth`, slopes from the smoother side of each axis)
+    relative to its depth; a window wholly across an edge takes the nearest raw texel."""
+    a, dr = unpack_raw(raw)
+    d = dr if depth is None else depth.astype(np.float64)
+    h, w = d.shape
+    rh, rw = a.shape
     y, x = np.mgrid[0:h, 0:w]
 
     def at(dy, dx):
@@ -209,17 +226,28 @@ def blur_numpy(raw: np.ndarray, falloff: float = 35.0) -> np.ndarray:
         return np.where(np.abs(back) < np.abs(fwd), back, fwd)
 
     gx, gy = one_sided(at(0, -1), at(0, 1)), one_sided(at(-1, 0), at(1, 0))
-    total, weight = np.zeros_like(a), np.zeros_like(a)
-    for dy in range(-2, 2):
-        for dx in range(-2, 2):
-            yy, xx = np.clip(y + dy, 0, h - 1), np.clip(x + dx, 0, w - 1)
-            wgt = np.clip(1 - falloff * np.abs(d[yy, xx] - (d + dx * gx + dy * gy)) / d, 0, 1)
+    ky, kx = rh / h, rw / w
+    qy, qx = (y + 0.5) * ky - 0.5, (x + 0.5) * kx - 0.5
+    same = (rh, rw) == (h, w)
+    fy, fx = (y - 2, x - 2) if same else (np.floor(qy).astype(np.int64) - 1, np.floor(qx).astype(np.int64) - 1)
+    total, weight = np.zeros_like(d), np.zeros_like(d)
+    for oy in range(4):
+        for ox in range(4):
+            ty, tx = fy + oy, fx + ox
+            yy, xx = np.clip(ty, 0, rh - 1), np.clip(tx, 0, rw - 1)
+            sy, sx = np.floor((ty + 0.5) / ky), np.floor((tx + 0.5) / kx)   # the pixel the texel stands for
+            wgt = np.clip(1 - falloff * np.abs(dr[yy, xx] - (d + (sx - x) * gx + (sy - y) * gy)) / d, 0, 1)
             total += wgt * a[yy, xx]
             weight += wgt
-    return np.where(d >= 1.0, 1.0, total / weight)
+    nearest = a[np.clip(np.round(qy).astype(np.int64), 0, rh - 1), np.clip(np.round(qx).astype(np.int64), 0, rw - 1)]
+    out = np.where(weight > 1e-3, total / np.maximum(weight, 1e-9), nearest)
+    return np.where(d >= 1.0, 1.0, out)
 
 
-def test_blur_matches_numpy_and_never_leaks_across_a_depth_edge(renderer):
+@pytest.mark.parametrize("scale", [1.0, 0.5])
+def test_blur_matches_numpy_and_never_leaks_across_a_depth_edge(renderer, scale):
+    """Full size: the CE5-style 4x4 blur. Half size (ssao.scale 0.5): the same window over the raw
+    texels around each pixel, weighed against the pixel's own depth (the upsample keeps the edge)."""
     rng = np.random.default_rng(11)
     ao = rng.uniform(0.0, 1.0, (H, W))
     depth = np.full((H, W), 50.0 / FAR)
@@ -228,10 +256,13 @@ def test_blur_matches_numpy_and_never_leaks_across_a_depth_edge(renderer):
     ao[:, W // 2:] = rng.uniform(0.7, 1.0, (H, W - W // 2))          # light background
     depth[H // 2:, W // 2:] *= 1.0 + 0.02 * np.arange(H - H // 2)[:, None]   # a grazing plane's rows
     depth[:10] = 1.0
-    raw = pack_raw(ao, depth)
-    g = run_passes(renderer, [SsaoBlurPass()], {"ssao_raw": (raw, "rgba8unorm")})
+    pick = np.ix_(screen_pixels(round(H * scale), H), screen_pixels(round(W * scale), W))
+    raw = pack_raw(ao[pick], depth[pick])                           # what the SSAO pass leaves
+    g = run_passes(renderer, [SsaoBlurPass()], {"linear_depth": (depth.astype(np.float32), "r32float"),
+                                                "ssao_raw": (raw, "rgba8unorm")}, scales={"ssao_raw": scale})
     out = g.capture("ao").astype(np.float64) / 255
-    assert np.abs(out[..., 0] - blur_numpy(raw)).max() <= 1 / 255 + 1e-3
+    assert out.shape[:2] == (H, W)
+    assert np.abs(out[..., 0] - blur_numpy(raw, depth)).max() <= 1 / 255 + 1e-3
     assert (out[..., 1:] == 1.0).all(), "G, B, A start open (1)"
     edge_bg = out[10:, W // 2:W // 2 + 2, 0]
     assert edge_bg.min() >= 0.7 - 1 / 255, "the background beside the edge takes no foreground AO"
@@ -426,11 +457,12 @@ def test_each_ao_pass_can_be_disabled_and_the_frame_renders(render, disabled):
 
 
 def test_main_pass_darkens_only_where_ao_is_below_one(render):
-    lit, capture = render(camera="beach")
+    # The ocean off in both: its refraction draws neighbouring pixels (whose AO differs) over the floor.
+    lit, capture = render(camera="beach", disable=("ocean",))
     ao = capture("ao")
     hdr = capture("hdr_color")[..., :3].astype(np.float32)
     geometry = capture("linear_depth")[..., 0] < 1.0
-    _, capture_off = render(camera="beach", disable=("ssao", "ssao_blur", "terrain_ao"))
+    _, capture_off = render(camera="beach", disable=("ocean", "ssao", "ssao_blur", "terrain_ao"))
     hdr_off = capture_off("hdr_color")[..., :3].astype(np.float32)
     occ = np.minimum(ao[..., 0], ao[..., 1])
     open_ = geometry & (occ == 255)

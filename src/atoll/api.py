@@ -619,13 +619,14 @@ def _write_capture(renderer: Renderer, frame: Frame, out: Path, npy: bool, keep:
 def run_passes(renderer: Renderer, passes: list, inputs: dict, settings: Settings | None = None,
                camera=None, scene: Scene | None = None, terrain=None,
                size: tuple[int, int] | None = None, disable: tuple[str, ...] = (),
-               keep_transients: bool = False) -> FrameGraph:
+               keep_transients: bool = False, scales: dict[str, float] | None = None) -> FrameGraph:
     """Run some passes alone on crafted inputs ({name: (array, format)}), on the renderer's device.
 
     The frame uniforms come from `settings` (and `camera`, else the settings' camera); returns the
     graph, whose capture(name) reads any resource back. For pass tests: see graph/feed.py.
     A crafted `scene` (with its `terrain`, a draw.terrain.TerrainDrawable) replaces the island for geometry passes; `size`
-    (width, height) stands in when no input gives it; `disable` names passes left at neutral.
+    (width, height) stands in when no input gives it; `disable` names passes left at neutral;
+    `scales` gives an input's size relative to the screen where it is not 1 ({name: 0.5}).
     """
     from .graph.feed import Feed
 
@@ -634,7 +635,7 @@ def run_passes(renderer: Renderer, passes: list, inputs: dict, settings: Setting
     s = replace(s, width=w, height=h)
     scene = scene or build_scene(s.seed, s.sun(), s.scene)
     camera = camera or scene.camera(s.camera, s.eye, s.look_at, aspect=w / h)
-    graph = FrameGraph([Feed(inputs)] + list(passes), frozenset(disable))
+    graph = FrameGraph([Feed(inputs, scales)] + list(passes), frozenset(disable))
     graph.keep_transients = keep_transients
     ctx = FrameContext(gpu=renderer.gpu, cache=renderer.ctx.cache, frame_buffer=renderer.ctx.frame_buffer,
                        inputs=FrameInputs(scene=scene, settings=s, camera=camera,

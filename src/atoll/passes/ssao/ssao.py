@@ -1,7 +1,8 @@
 """SSAO as Crysis does it (crysis-techniques.md section 2): depth only, no normals, into R.
 
 Two dispatches in one compute pass: the 2x2-mean downscale of linear depth that the taps read
-(`ao_depth`, half size), then per full-size pixel the 8 cube-corner rays mirrored about the 4x4
+(`ao_depth`, half size), then per raw texel (`scale`: every pixel, or at half size one pixel of
+each 2x2 block, the lower right, which the blur brings back to full size) the 8 cube-corner rays mirrored about the 4x4
 rotation vector of that pixel, scaled with distance, compared against the depth at their ends
 over the full sphere, out-of-range taps pulled to 0.55, and `saturate(lerp(0.9, 2 mean - bias,
 amount))`. `taps` = 16 adds the high-quality second tap per direction at half the offset.
@@ -63,7 +64,7 @@ class SsaoPass(Pass):
     purpose = "screen-space AO from depth alone (8/16 mirrored cube-corner taps on half-size depth)"
     inputs = ("linear_depth",)
     outputs = (
-        Tex("ssao_raw", "rgba8unorm", neutral=(1.0, 1.0, 1.0, 1.0), storage=True, display="unit",
+        Tex("ssao_raw", "rgba8unorm", scale="scale", neutral=(1.0, 1.0, 1.0, 1.0), storage=True, display="unit",
             about="raw SSAO before the blur (R); G B A: linear depth, 24-bit fixed point, high byte first"),
     )
     transients = (
@@ -78,6 +79,9 @@ class SsaoPass(Pass):
         "taps": Setting(16, "8, or 16 with a second tap per direction at half the offset", choices=(8, 16),
                         presets={"low": 8}),
         "filtered": Setting(1, "1: bilinear depth taps where r32float filters, 0: nearest", choices=(0, 1)),
+        "scale": Setting(0.5, "size of the raw AO relative to the screen (0.5: one pixel of each 2x2 block, a "
+                         "quarter of the work; the blur fills in the rest by depth)", range=(0.25, 1),
+                         presets={"very_high": 1.0}),
         "depth_scale": Setting(0.5, "size of the depth the taps read, relative to the screen", range=(0.125, 1),
                                presets={"low": 0.25, "very_high": 1.0}),
     }

@@ -51,11 +51,19 @@ fn pack_raw(ao: f32, d: f32) -> vec4f {
     return vec4f(ao, vec3f(vec3u(q >> 16u, (q >> 8u) & 255u, q & 255u)) / 255.0);
 }
 
+// The screen pixel a raw texel stands for: itself at full size; at half size the lower right
+// of its 2x2 block (the one nearest the block's centre from below), whose depth the raw stores.
+fn screen_pixel(id: vec2u, size: vec2u, full: vec2u) -> vec2u {
+    return min(vec2u(floor((vec2f(id) + 0.5) * vec2f(full) / vec2f(size))), full - 1u);
+}
+
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3u) {
     let size = textureDimensions(ssao_out);
     if (any(id.xy >= size)) { return; }
-    let d = textureLoad(linear_depth, id.xy, 0).r;
+    let full = textureDimensions(linear_depth);
+    let px = screen_pixel(id.xy, size, full);
+    let d = textureLoad(linear_depth, px, 0).r;
     if (is_sky(d)) {
         textureStore(ssao_out, id.xy, pack_raw(1.0, d));
         return;
@@ -69,8 +77,8 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     softness = 64.0 / s.z;
     centre_depth = d;
 
-    let uv = pixel_uv(id.xy, size);
-    let r = kernel.rot[(id.y & 3u) * 4u + (id.x & 3u)].xyz;
+    let uv = pixel_uv(px, full);
+    let r = kernel.rot[(id.y & 3u) * 4u + (id.x & 3u)].xyz;   // the pattern repeats every 4 raw texels
     let hq = settings.taps > 12.0;
     var sum = 0.0;
     for (var i = 0; i < 8; i++) {

@@ -8,9 +8,14 @@ difference, so AO never bleeds across a depth edge. One change from CE5 (which c
 d_centre itself): d_expected follows the centre's depth slope, taken per axis from the
 neighbour on the side without an edge; without it a plane seen at a grazing angle (the sea
 toward the horizon) changes depth by several per cent a row, its taps get no weight and the
-4-row pattern stays as horizontal bands. 20 single-texel loads (not CE5's 4 bilinear taps,
-which mix a 2x2 across an edge before weighting); the window is pixels -2..+1 around the
-centre. Creates the AO target: R = SSAO, G = B = A = 1; Terrain AO writes G after it.
+4-row pattern stays as horizontal bands. 16 single-texel loads of the raw and 5 of linear depth
+(not CE5's 4 bilinear taps, which mix a 2x2 across an edge before weighting); the window is
+pixels -2..+1 around the centre. Where the raw is half size (`ssao.scale` 0.5, one pixel of each
+2x2 block computed), the window is the 4x4 raw texels around the pixel, each weighed by the depth
+of the pixel it stands for against this pixel's own linear depth and slope: a joint bilateral
+upsample, so edges stay sharp at full size (a pixel whose window lies wholly across an edge, on
+a thin object, takes its nearest raw texel). Creates the AO target: R = SSAO, G = B = A = 1;
+Terrain AO writes G after it.
 """
 
 from __future__ import annotations
@@ -21,10 +26,11 @@ from ...graph import Compute, Pass, Setting, Tex, write
 class SsaoBlurPass(Pass):
     name = "ssao_blur"
     purpose = "depth-aware 4x4 (noise-period) blur of the raw SSAO into the AO target's R"
-    inputs = ("ssao_raw",)
+    inputs = ("ssao_raw", "linear_depth")
     outputs = (Tex("ao", "rgba8unorm", neutral=(1.0, 1.0, 1.0, 1.0), storage=True,
                    about="ambient occlusion: R = SSAO (blurred), G = terrain AO, 1 = open"),)
     settings = {
         "depth_falloff": Setting(35.0, "weight = saturate(1 - falloff |d_i - d_expected| / d_centre)", range=(0, 1e4)),
     }
-    programs = {"blur": Compute("ssao_blur.wgsl", ("frame", "settings", "ssao_raw", write("ao", "ao_out")), grid="ao")}
+    programs = {"blur": Compute("ssao_blur.wgsl", ("frame", "settings", "ssao_raw", "linear_depth", write("ao", "ao_out")),
+                                grid="ao")}
