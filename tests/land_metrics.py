@@ -226,73 +226,113 @@ def metal_highlight(renderer, face="container", time="16:00", size=(320, 180), d
     return means[0] / means[1], min(counts)
 
 
-def impostor_view(species: str, distance: float, seed: int = 1):
+def only(species: str):
+    """The built-in island with one species' plants only and no objects (scene/spec.py)."""
+    from atoll.scene.spec import SPECIES, SceneSpec
+
+    return SceneSpec(vegetation=tuple((s, float(s == species)) for s in SPECIES), island_objects=False)
+
+
+def impostor_view(species: str, distance: float, seed: int = 1, views: str = "any"):
     """(eye, look_at, plant centre, plant height) for seeing one plant of `species` from
-    `distance` with nothing in the way: the most isolated of its instances (no other plant but
-    grass within 8 m), from the first of 24 azimuths whose sight line passes no other plant
-    within 3 m and clears the terrain; the eye level with the plant's middle."""
+    `distance` with nothing in the way, on the island holding that species only (`only`): the
+    most isolated of its instances (no other within 8 m), from the first azimuth whose sight line
+    passes no other plant within 3 m and clears the terrain; the eye level with the plant's
+    middle. `views`: "any" (24 azimuths), "baked" (the directions an atlas view was baked from,
+    in the plant's frame) or "between" (half-way between two of them)."""
+    from atoll.draw.vegetation import VIEWS
     from atoll.scene import vegetation as V
     from atoll.scene.scene import island
 
     t = island(seed)
-    inst = V.place(t, 1.0)
-    sp = inst["yaw_phase"][:, 2].astype(int)
+    inst = V.place(t, 1.0, only(species).vegetation_scale())
     p = inst["pos_scale"][:, :3].astype(np.float64)
-    solid = p[sp != V.SPECIES.index("grass")]
-    mine = np.flatnonzero(sp == V.SPECIES.index(species))
+    mine = np.arange(len(p))
     rng = np.random.default_rng(3)
     mine = rng.choice(mine, min(len(mine), 400), replace=False)
-    d = np.sqrt(((p[mine, None, :2] - solid[None, :, :2]) ** 2).sum(-1))
+    d = np.sqrt(((p[mine, None, :2] - p[None, :, :2]) ** 2).sum(-1))
     crowd = (d < 8.0).sum(1)                      # itself included
-    height = V.species_meshes(seed)[V.SPECIES.index(species)].height * float(inst["pos_scale"][0, 3])
+    base_height = V.species_meshes(seed)[V.SPECIES.index(species)].height
     for i in mine[np.argsort(crowd, kind="stable")]:
         c = p[i]
+        height = base_height * float(inst["pos_scale"][i, 3])
         mid = c + np.array([0.0, 0.0, 0.5 * height])
-        for a in np.linspace(0, 2 * np.pi, 24, endpoint=False):
-            eye = mid + distance * np.array([np.cos(a), np.sin(a), 0.0])
-            s = np.linspace(0.0, 1.0, 64)[:, None]
+        lift = np.array([0.0, 0.0, max(2.0 - 0.5 * height, 0.0)])   # an eye 2 m over low plants
+        yaw = float(inst["yaw_phase"][i, 0])
+        if views == "any":
+            azimuths = np.linspace(0, 2 * np.pi, 24, endpoint=False)
+        else:
+            azimuths = yaw + 2 * np.pi * (np.arange(VIEWS) + (0.5 if views == "between" else 0.0)) / VIEWS
+        for a in azimuths:
+            eye = mid + lift + distance * np.array([np.cos(a), np.sin(a), 0.0])
+            s = np.linspace(0.0, 0.9, 64)[:, None]
             line = eye[None] * (1 - s) + mid[None] * s
             ground = np.nan_to_num(t.height_at(line[:, 0], line[:, 1]), nan=-1e9)
-            if (ground > line[:, 2] - 1.0).any():
+            if (ground > line[:, 2] - 0.5 * (1.0 - s[:, 0] / 0.9) - 0.2).any():
                 continue
             # other plants near the sight line (2D distance to the segment, beyond 3 m of the target)
-            q = solid[:, :2] - eye[:2]
+            q = p[:, :2] - eye[:2]
             seg = mid[:2] - eye[:2]
             u = np.clip(q @ seg / (seg @ seg), 0, 1)
             off = np.linalg.norm(q - u[:, None] * seg[None], axis=1)
-            near_target = np.linalg.norm(solid[:, :2] - c[:2], axis=1) < 0.5
+            near_target = np.linalg.norm(p[:, :2] - c[:2], axis=1) < 0.5
             if ((off < 3.0 + 6.0 * u) & ~near_target & (u < 0.995)).any():
                 continue
             return tuple(eye), tuple(mid), c, height
     raise RuntimeError(f"no clear view of a {species}")
 
 
-def impostor_mismatch(renderer, species: str = "palm", size=(320, 180), time="12:00") -> tuple[float, float, float, int]:
-    """One plant at its switch distance (medium quality) drawn as its mesh (switch_scale 1.5) and
-    as its impostor (switch_scale 0.6): the mean absolute difference of the final 8-bit image
-    over the plant's pixels (per pixel: leaf against gap counts), the difference of the two
-    means there (the brightness or tint the switch pops by; largest channel), and the
-    impostor's coverage over the mesh's. A plant pixel is one
-    where that drawing is nearer than the view without vegetation and within the plant's depth
-    range (so plants behind it that switch too, and shadows on the ground, do not count).
-    Returns (per-pixel mean abs difference, |difference of means|, both in 1/255, coverage
-    ratio, plant pixels)."""
+def impostor_compare(renderer, species: str = "palm", size=(320, 180), time="12:00", views: str = "any",
+                     vegetation: dict | None = None, keep: bool = False, disable: tuple = ()) -> dict:
+    """One plant at its switch distance (medium quality; alone on the island with its species,
+    `only`) drawn as its mesh (switch_scale 1.5) and as its impostor (switch_scale 0.6). A plant
+    pixel is one where that drawing is nearer than the view without vegetation and within the
+    plant's depth range (so plants behind it, and shadows on the ground, do not count). Returns
+    mad: the mean absolute difference of the final 8-bit image over the union of both drawings'
+    plant pixels (leaf against gap counts), mean: the difference of the two means there (largest
+    channel: the brightness or tint the switch pops by), coverage: impostor pixels over mesh
+    pixels, pixels: the union; and the parts: shading (the mean absolute difference where both
+    cover the pixel: the lighting), silhouette (the pixels only one of them covers, over the
+    union: the geometry), both (pixels). `vegetation`: more of the pass's parameters for both
+    drawings; `disable`: passes left out of both (to part the terms); `keep`: the images and masks
+    too."""
     from atoll.api import Settings
     from atoll.draw.vegetation import QUALITY, SWITCH_RATIO
 
     switch = QUALITY[1][1] * SWITCH_RATIO.get(species, 1.0)
-    eye, at, c, height = impostor_view(species, switch)
-    img, dist = {}, {}
-    for tag, extra in (("mesh", {"set": {"vegetation": {"switch_scale": 1.5}}}),
-                       ("impostor", {"set": {"vegetation": {"switch_scale": 0.6}}}),
+    eye, at, c, height = impostor_view(species, switch, views=views)
+    img, dist, pos = {}, {}, {}
+    # every cascade drawn each frame: the far ones otherwise keep the last frame's casters
+    fresh = {"sun_shadows": {"far_refresh": 5}}
+    off = {"disable": list(disable)} if disable else {}
+    for tag, extra in (("mesh", {"set": {"vegetation": {**(vegetation or {}), "switch_scale": 1.5}, **fresh}, **off}),
+                       ("impostor", {"set": {"vegetation": {**(vegetation or {}), "switch_scale": 0.6}, **fresh}, **off}),
                        ("bare", {"disable": ["vegetation"]})):
-        f = renderer.render(Settings(width=size[0], height=size[1], eye=eye, look_at=at, time=time, **extra))
+        f = renderer.render(Settings(width=size[0], height=size[1], eye=eye, look_at=at, time=time,
+                                     scene=only(species), **extra))
         img[tag] = f.image[..., :3].astype(np.float64)
         p, _ = world_positions(renderer)
         dist[tag] = np.linalg.norm(p - np.asarray(eye)[None, None], axis=-1)
-    r = max(height * 0.6, 2.0)
-    mine = {k: (dist[k] < dist["bare"] - 0.5) & (np.abs(dist[k] - switch) < r) for k in ("mesh", "impostor")}
+        pos[tag] = p
+        if keep and tag != "bare":
+            for name in ("shadow_mask", "ao"):
+                img[f"{tag}_{name}"] = renderer.capture(name).astype(np.float64)
+    reach = max(height * 0.6, 2.0)   # the crown's half-width at most (scene/vegetation.py radii)
+    mine = {k: (dist[k] < dist["bare"] - 0.5) & (np.linalg.norm(pos[k][..., :2] - c[:2], axis=-1) < reach)
+            & (pos[k][..., 2] < c[2] + 1.1 * height) for k in ("mesh", "impostor")}
     plant = mine["mesh"] | mine["impostor"]
-    diff = (img["mesh"] - img["impostor"])[plant]
-    return (float(np.abs(diff).mean()), float(np.abs(diff.mean(0)).max()),
-            float(mine["impostor"].sum() / max(mine["mesh"].sum(), 1)), int(plant.sum()))
+    both = mine["mesh"] & mine["impostor"]
+    diff = img["mesh"] - img["impostor"]
+    out = {"mad": float(np.abs(diff[plant]).mean()), "mean": float(np.abs(diff[plant].mean(0)).max()),
+           "coverage": float(mine["impostor"].sum() / max(mine["mesh"].sum(), 1)), "pixels": int(plant.sum()),
+           "shading": float(np.abs(diff[both]).mean()) if both.any() else 0.0,
+           "silhouette": float((plant & ~both).sum() / max(plant.sum(), 1)), "both": int(both.sum())}
+    if keep:
+        out.update(images=img, masks=mine)
+    return out
+
+
+def impostor_mismatch(renderer, species: str = "palm", size=(320, 180), time="12:00") -> tuple[float, float, float, int]:
+    """impostor_compare's (mad, mean, coverage, pixels) from any clear azimuth."""
+    m = impostor_compare(renderer, species, size, time)
+    return m["mad"], m["mean"], m["coverage"], m["pixels"]

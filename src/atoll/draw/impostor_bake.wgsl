@@ -1,6 +1,9 @@
 // Impostor atlas bake (start-up): each species' real mesh seen from several directions around it
-// and from above, orthographic, into one atlas tile per view: albedo x baked AO + coverage, and
-// the visible side's normal in the plant's own frame + translucency (1 leaf, 0 bark).
+// and from above, orthographic, into one atlas tile per view: albedo + coverage, the visible
+// side's normal in the plant's own frame + translucency (1 leaf, 0 bark), and the baked AO and
+// the depth toward the bake camera. AO stays apart from the albedo because the mesh applies it
+// to the ambient light only; the depth puts the impostor's pixels where the mesh's would be, for
+// the depth-based shadow mask, the screen AO and the shadow maps.
 
 struct BakeView {
     dir: vec4f,      // xy: direction from the plant toward the bake camera; z = 1: from above
@@ -23,6 +26,7 @@ struct BakeOut {
     @location(0) normal: vec3f,
     @location(1) uv: vec3f,
     @location(2) ao: f32,
+    @location(3) depth: f32,   // 0..1 toward the bake camera (foliage.wgsl impostor_offset decodes it)
 }
 
 @vertex
@@ -38,17 +42,25 @@ fn vs_main(v: BakeIn) -> BakeOut {
         y = v.position.y / bake.extent.x;
         toward = v.position.z / bake.extent.y * 2.0 - 1.0;
     }
+    // side views: the offset from the plant's axis toward the camera over the half-width; from
+    // above: the height over the impostor's height
+    var depth = 0.5 + 0.5 * dot(v.position.xy, f) / bake.extent.x;
+    if (bake.dir.z > 0.5) {
+        depth = v.position.z / bake.extent.y;
+    }
     var out: BakeOut;
     out.clip = vec4f(x, y, 0.5 - 0.5 * toward, 1.0);
     out.normal = v.normal;
     out.uv = v.uv;
     out.ao = v.color.a;
+    out.depth = clamp(depth, 0.0, 1.0);
     return out;
 }
 
 struct BakeTargets {
     @location(0) albedo: vec4f,
     @location(1) normal: vec4f,
+    @location(2) extra: vec4f,   // r: baked AO, g: depth toward the bake camera
 }
 
 @fragment
@@ -62,7 +74,8 @@ fn fs_main(in: BakeOut) -> BakeTargets {
         n = -n;   // the side the bake camera sees
     }
     var out: BakeTargets;
-    out.albedo = vec4f(tex.rgb * in.ao, 1.0);
+    out.albedo = vec4f(tex.rgb, 1.0);
     out.normal = vec4f(n * 0.5 + 0.5, select(1.0, 0.0, in.uv.z > 3.5));
+    out.extra = vec4f(in.ao, in.depth, 0.0, 1.0);
     return out;
 }

@@ -95,6 +95,30 @@ def _weighted_mips(img: np.ndarray, coverage: np.ndarray, levels: int) -> list[n
     return out
 
 
+def _dilated(levels: list[np.ndarray], coverage: list[np.ndarray], channels: int, steps: int = 4) -> list[np.ndarray]:
+    """Each mip with its empty texels (coverage 0) filled from their covered neighbours, `steps`
+    texels out: bilinear filtering at a cut-out's edge then blends toward the plant's own colour
+    and normal, not toward the cleared black (a dark fringe) or a zero normal."""
+    out = []
+    for img, cov in zip(levels, coverage):
+        val = img[..., :channels].astype(np.float32)
+        have = cov > 0
+        for _ in range(steps):
+            acc = np.zeros_like(val)
+            cnt = np.zeros(have.shape, np.float32)
+            for axis, shift in ((0, 1), (0, -1), (1, 1), (1, -1)):
+                h = np.roll(have, shift, axis)
+                acc += np.roll(val, shift, axis) * h[..., None]
+                cnt += h
+            fill = ~have & (cnt > 0)
+            val[fill] = acc[fill] / cnt[fill][:, None]
+            have = have | fill
+        res = img.copy()
+        res[..., :channels] = np.round(val).astype(np.uint8)
+        out.append(res)
+    return out
+
+
 def _in_planes(centre: np.ndarray, radius: np.ndarray, planes: np.ndarray) -> np.ndarray:
     """Spheres inside (or cutting) every plane. Plane by plane: a (N, 3) @ (3, 6) matmul goes
     through BLAS threads that fight lavapipe's for the cores (50 ms for 55k spheres, here ~1 ms)."""
@@ -170,6 +194,7 @@ class VegetationDrawable:
         usage = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC
         albedo = dev.create_texture(size=(w, h, 1), format="rgba8unorm", usage=usage)
         normal = dev.create_texture(size=(w, h, 1), format="rgba8unorm", usage=usage)
+        extra = dev.create_texture(size=(w, h, 1), format="rgba8unorm", usage=usage)
         depth = dev.create_texture(size=(w, h, 1), format="depth32float", usage=wgpu.TextureUsage.RENDER_ATTACHMENT)
         module = compile_wgsl(dev, Path(__file__).with_name("impostor_bake.wgsl"), label="impostor-bake")
         vis = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
@@ -184,7 +209,7 @@ class VegetationDrawable:
             primitive={"topology": "triangle-list", "cull_mode": "none"},
             depth_stencil={"format": "depth32float", "depth_write_enabled": True, "depth_compare": "less"},
             fragment={"module": module, "entry_point": "fs_main",
-                      "targets": [{"format": "rgba8unorm"}, {"format": "rgba8unorm"}]})
+                      "targets": [{"format": "rgba8unorm"}] * 3})
         slots = np.zeros((rows * COLUMNS, 64), np.float32)
         for r, name in enumerate(IMPOSTOR_SPECIES):
             rx, hz = self.extents(name)
@@ -200,7 +225,7 @@ class VegetationDrawable:
         enc = dev.create_command_encoder()
         rp = enc.begin_render_pass(
             color_attachments=[{"view": t.create_view(), "clear_value": (0, 0, 0, 0), "load_op": "clear",
-                                "store_op": "store"} for t in (albedo, normal)],
+                                "store_op": "store"} for t in (albedo, normal, extra)],
             depth_stencil_attachment={"view": depth.create_view(), "depth_clear_value": 1.0,
                                       "depth_load_op": "clear", "depth_store_op": "store"})
         rp.set_pipeline(pipe)
@@ -214,13 +239,19 @@ class VegetationDrawable:
                 rp.draw_indexed(count, 1, first, base, 0)
         rp.end()
         dev.queue.submit([enc.finish()])
-        a, n = read_texture(dev, albedo), read_texture(dev, normal)
-        for t in (albedo, normal, depth):
+        a, n, e = read_texture(dev, albedo), read_texture(dev, normal), read_texture(dev, extra)
+        for t in (albedo, normal, extra, depth):
             t.destroy()
         self.atlas_images = (a, n)   # kept for tests and captures
+        self.atlas_extra_image = e   # AO, depth
         levels = 6
-        self.atlas_albedo = _texture_with_mips(dev, veg_cpu.mip_chain(a, levels), "impostor-albedo")
-        self.atlas_normal = _texture_with_mips(dev, _weighted_mips(n, a[..., 3], levels), "impostor-normal")
+        albedo_mips = veg_cpu.mip_chain(a, levels)
+        cover = [m[..., 3] for m in albedo_mips]
+        self.atlas_albedo = _texture_with_mips(dev, _dilated(albedo_mips, cover, 3), "impostor-albedo")
+        self.atlas_normal = _texture_with_mips(dev, _dilated(_weighted_mips(n, a[..., 3], levels), cover, 4),
+                                               "impostor-normal")
+        self.atlas_extra = _texture_with_mips(dev, _dilated(_weighted_mips(e, a[..., 3], levels), cover, 4),
+                                              "impostor-extra")
         self.bake_ms = (time.perf_counter() - t0) * 1e3
 
     # -- per frame ------------------------------------------------------------------------------
@@ -420,7 +451,8 @@ class VegetationDrawable:
             {"binding": 3, "visibility": frag, "texture": {"sample_type": "float"}},
             {"binding": 4, "visibility": frag, "texture": {"sample_type": "float"}},
             {"binding": 5, "visibility": vis, "buffer": {"type": "read-only-storage"}},
-            {"binding": 6, "visibility": vis, "buffer": {"type": "read-only-storage"}}]))
+            {"binding": 6, "visibility": vis, "buffer": {"type": "read-only-storage"}},
+            {"binding": 7, "visibility": frag, "texture": {"sample_type": "float"}}]))
 
     def _group1(self, ctx, lists):
         # kept on self, not in ctx's cache: a rebuilt VegetationDrawable (new density) must not find
@@ -438,7 +470,8 @@ class VegetationDrawable:
             {"binding": 3, "resource": self.atlas_albedo.create_view()},
             {"binding": 4, "resource": self.atlas_normal.create_view()},
             {"binding": 5, "resource": {"buffer": self.cull.plants}},
-            {"binding": 6, "resource": {"buffer": lists}}])
+            {"binding": 6, "resource": {"buffer": lists}},
+            {"binding": 7, "resource": self.atlas_extra.create_view()}])
 
     def _camera_layout(self, ctx, main: bool):
         vis = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT

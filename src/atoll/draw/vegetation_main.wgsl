@@ -23,9 +23,29 @@ fn screen_terms(clip: vec4f) -> vec2f {
     return vec2f(textureLoad(shadow_mask, px, 0).r, min(a.r, a.g));
 }
 
+const LEAF_TRANSLUCENCY = 0.7;   // bark 0
+
 fn tinted(albedo: vec3f, tint: f32) -> vec3f {
     // per-instance colour variation: drier, yellower plants here and there
     return albedo * mix(vec3f(0.9, 1.0, 0.9), vec3f(1.15, 1.05, 0.75), tint);
+}
+
+// The one shading of a plant pixel, for the mesh and its impostor alike (the impostor passes
+// the atlas's albedo, normal, baked AO and translucency where the mesh has its texture and
+// vertex attributes): two-sided (the side facing the camera), tinted per instance, snow on top,
+// the screen's shadow mask and AO.
+fn plant_shade(tex: vec3f, tint: f32, normal: vec3f, world: vec3f, clip: vec4f, baked_ao: f32,
+               translucency: f32) -> vec3f {
+    let v = normalize(frame.cam_pos.xyz - world);
+    // tested against the view vector, so it does not depend on the winding
+    var n = normalize(normal);
+    if (dot(n, v) < 0.0) {
+        n = -n;
+    }
+    let st = screen_terms(clip);
+    let albedo = snow_apply(tinted(tex, tint), n, world);
+    return foliage_light(albedo, n, frame.sun_dir.xyz, v, frame.sun_color.rgb,
+                         frame.ambient.rgb, st.x, st.y * baked_ao, translucency);
 }
 
 @fragment
@@ -34,41 +54,36 @@ fn fs_mesh(in: FoliageOut) -> @location(0) vec4f {
     if (tex.a < veg.detail.w || !mesh_kept(in)) {
         discard;
     }
-    let v = normalize(frame.cam_pos.xyz - in.world);
-    // two-sided: the side the camera sees is lit with its own normal, the vertex normal flipped
-    // on the back (tested against the view vector, so it does not depend on the winding)
-    var n = normalize(in.normal);
-    if (dot(n, v) < 0.0) {
-        n = -n;
-    }
+    var n = in.normal;
     let bark = in.uv.z > 3.5;
     // Grass blades shade mostly like the ground they stand on (their normal 70 % toward up): seen
     // edge-on at grazing angles a card's own normal is horizontal and turns the tuft into a
     // dark streak; a lawn reads as its canopy, not as single blades.
     let grass = abs(in.uv.z - 3.0) < 0.5;
-    n = select(n, normalize(mix(n, vec3f(0.0, 0.0, 1.0), 0.7)), grass);
-    let st = screen_terms(in.clip);
-    let translucency = select(0.7, 0.0, bark);
-    // snow on the up-facing side of leaves and fronds (shaders/snow.wgsl)
-    let albedo = snow_apply(tinted(tex.rgb, in.tint), n, in.world);
-    let c = foliage_light(albedo, n, frame.sun_dir.xyz, v, frame.sun_color.rgb,
-                          frame.ambient.rgb, st.x, st.y * in.color.a, translucency);
+    if (grass) {
+        let v = frame.cam_pos.xyz - in.world;
+        n = normalize(mix(normalize(n) * sign(dot(n, v) + 1e-9), vec3f(0.0, 0.0, 1.0), 0.7));
+    }
+    let c = plant_shade(tex.rgb, in.tint, n, in.world, in.clip, in.color.a, select(LEAF_TRANSLUCENCY, 0.0, bark));
     return vec4f(c, 1.0);
 }
 
+struct ImpostorPixel {
+    @location(0) color: vec4f,
+    @builtin(frag_depth) depth: f32,
+}
+
 @fragment
-fn fs_impostor(in: FoliageOut) -> @location(0) vec4f {
+fn fs_impostor(in: FoliageOut) -> ImpostorPixel {
     let tex = impostor_sample(in);
     if (tex.a < veg.detail.w || !impostor_kept(in)) {
         discard;
     }
     let nt = textureSample(impostor_normal, leaf_sampler, in.uv.xy);
+    let extra = textureSample(impostor_extra, leaf_sampler, in.uv.xy);
     // atlas normals are in the plant's frame at yaw 0: turn them with the instance
-    let n = normalize(rotate_z(nt.xyz * 2.0 - 1.0, cos(in.uv.z), sin(in.uv.z)));
-    let v = normalize(frame.cam_pos.xyz - in.world);
-    let st = screen_terms(in.clip);
-    let albedo = snow_apply(tinted(tex.rgb, in.tint), n, in.world);
-    let c = foliage_light(albedo, n, frame.sun_dir.xyz, v, frame.sun_color.rgb,
-                          frame.ambient.rgb, st.x, st.y, nt.a * 0.7);
-    return vec4f(c, 1.0);
+    let n = rotate_z(nt.xyz * 2.0 - 1.0, cos(in.uv.z), sin(in.uv.z));
+    let world = impostor_world(in, extra);
+    let c = plant_shade(tex.rgb, in.tint, n, world, in.clip, extra.r, nt.a * LEAF_TRANSLUCENCY);
+    return ImpostorPixel(vec4f(c, 1.0), impostor_depth(world, frame.view_proj));
 }

@@ -20,11 +20,19 @@ fn fs_mesh(in: FoliageOut) -> @location(0) vec4f {
     return vec4f(in.view_z * frame.cam.z, 0.0, 0.0, 1.0);
 }
 
+struct ImpostorDepth {
+    @location(0) linear: vec4f,
+    @builtin(frag_depth) depth: f32,
+}
+
 @fragment
-fn fs_impostor(in: FoliageOut) -> @location(0) vec4f {
+fn fs_impostor(in: FoliageOut) -> ImpostorDepth {
     let a = impostor_sample(in).a;
     if (a < veg.detail.w || !impostor_kept(in)) {
         discard;
     }
-    return vec4f(in.view_z * frame.cam.z, 0.0, 0.0, 1.0);
+    // where the mesh's surface is (foliage.wgsl impostor_world), in both depths
+    let world = impostor_world(in, textureSample(impostor_extra, leaf_sampler, in.uv.xy));
+    let view_z = -(frame.view * vec4f(world, 1.0)).z;
+    return ImpostorDepth(vec4f(view_z * frame.cam.z, 0.0, 0.0, 1.0), impostor_depth(world, frame.view_proj));
 }

@@ -21,6 +21,7 @@ struct Vegetation {
 @group(1) @binding(2) var leaf_sampler: sampler;
 @group(1) @binding(3) var impostor_albedo: texture_2d<f32>;
 @group(1) @binding(4) var impostor_normal: texture_2d<f32>;
+@group(1) @binding(7) var impostor_extra: texture_2d<f32>;   // r: baked AO, g: depth toward the bake camera
 
 // The plants, uploaded once, and this frame's per-view lists of plant indices (culled on the GPU,
 // draw/vegetation_cull.py, or by the numpy reference): an instance is list[instance_index], the
@@ -73,6 +74,9 @@ struct FoliageOut {
     @location(4) view_z: f32,
     @location(5) @interpolate(flat) fade: vec2f,   // x: near->far switch (0 mesh, 1 impostor), y: fade-out
     @location(6) @interpolate(flat) tint: f32,
+    // impostor: the world offset per unit of the atlas's depth (xyz) and that depth's zero (w);
+    // the mesh: zero
+    @location(7) @interpolate(flat) depth_axis: vec4f,
 }
 
 fn species_of(yaw_phase: vec4f) -> u32 {
@@ -128,6 +132,7 @@ fn plant_vertex(v: PlantIn, view_proj: mat4x4f) -> FoliageOut {
     out.view_z = -(frame.view * p).z;
     out.fade = instance_fade(v.pos_scale.xyz, species_of(v.yaw_phase));
     out.tint = v.yaw_phase.w;
+    out.depth_axis = vec4f(0.0);
     return out;
 }
 
@@ -173,6 +178,10 @@ fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x
     out.clip = view_proj * p;
     out.world = world;
     out.normal = select(vec3f(f, 0.0), vec3f(0.0, 0.0, 1.0), top);
+    // atlas depth d: side views d = 0.5 + 0.5 * offset toward the camera / half-width, from
+    // above d = height / impostor height (impostor_bake.wgsl)
+    out.depth_axis = select(vec4f(vec3f(f, 0.0) * 2.0 * veg.size[s].w * scale, 0.5),
+                            vec4f(0.0, 0.0, veg.size[s].z * scale, TOP_VIEW_HEIGHT), top);
     out.uv = vec3f((view + (k.x + 1.0) * 0.5) / veg.atlas.z, (veg.bend[s].w + 1.0 - k.y) / veg.atlas.y, inst.yaw_phase.x);
     out.color = vec4f(1.0);
     out.view_z = -(frame.view * p).z;
@@ -210,4 +219,17 @@ fn leaf_sample(in: FoliageOut) -> vec4f {
 
 fn impostor_sample(in: FoliageOut) -> vec4f {
     return textureSample(impostor_albedo, leaf_sampler, in.uv.xy);
+}
+
+// The impostor pixel's world position: the quad's point moved along the view by the atlas's
+// depth, where the mesh's surface is. Every pass that draws impostors writes its depth from it
+// (impostor_depth), so the prepass and the main pass agree (depth EQUAL) and the shadow mask,
+// the screen AO and the shadow maps see the plant's volume instead of a flat card.
+fn impostor_world(in: FoliageOut, extra: vec4f) -> vec3f {
+    return in.world + in.depth_axis.xyz * (extra.g - in.depth_axis.w);
+}
+
+fn impostor_depth(world: vec3f, view_proj: mat4x4f) -> f32 {
+    let c = view_proj * vec4f(world, 1.0);
+    return clamp(c.z / c.w, 0.0, 1.0);
 }
