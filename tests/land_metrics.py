@@ -226,11 +226,15 @@ def metal_highlight(renderer, face="container", time="16:00", size=(320, 180), d
     return means[0] / means[1], min(counts)
 
 
-def only(species: str):
-    """The built-in island with one species' plants only and no objects (scene/spec.py)."""
+IMPOSTOR_PLANTS = ("palm", "tree", "bush", "fern")
+
+
+def only(species=IMPOSTOR_PLANTS):
+    """The built-in island with these species' plants only (by default those with impostors: no
+    grass) and no objects (scene/spec.py)."""
     from atoll.scene.spec import SPECIES, SceneSpec
 
-    return SceneSpec(vegetation=tuple((s, float(s == species)) for s in SPECIES), island_objects=False)
+    return SceneSpec(vegetation=tuple((s, float(s in species)) for s in SPECIES), island_objects=False)
 
 
 def impostor_view(species: str, distance: float, seed: int = 1, views: str = "any"):
@@ -245,9 +249,9 @@ def impostor_view(species: str, distance: float, seed: int = 1, views: str = "an
     from atoll.scene.scene import island
 
     t = island(seed)
-    inst = V.place(t, 1.0, only(species).vegetation_scale())
+    inst = V.place(t, 1.0, only((species,)).vegetation_scale())
     p = inst["pos_scale"][:, :3].astype(np.float64)
-    mine = np.arange(len(p))
+    mine = np.flatnonzero(inst["yaw_phase"][:, 2].astype(int) == V.SPECIES.index(species))
     rng = np.random.default_rng(3)
     mine = rng.choice(mine, min(len(mine), 400), replace=False)
     d = np.sqrt(((p[mine, None, :2] - p[None, :, :2]) ** 2).sum(-1))
@@ -283,9 +287,8 @@ def impostor_view(species: str, distance: float, seed: int = 1, views: str = "an
 
 
 def impostor_compare(renderer, species: str = "palm", size=(320, 180), time="12:00", views: str = "any",
-                     vegetation: dict | None = None, keep: bool = False, disable: tuple = ()) -> dict:
-    """One plant at its switch distance (medium quality; alone on the island with its species,
-    `only`) drawn as its mesh (switch_scale 1.5) and as its impostor (switch_scale 0.6). A plant
+                     vegetation: dict | None = None, keep: bool = False, disable: tuple = (), fov: float | None = None) -> dict:
+    """One plant at its switch distance (medium quality; alone on the island with its species, `only`) drawn as its mesh (switch_scale 1.5) and as its impostor (switch_scale 0.6). A plant
     pixel is one where that drawing is nearer than the view without vegetation and within the
     plant's depth range (so plants behind it, and shadows on the ground, do not count). Returns
     mad: the mean absolute difference of the final 8-bit image over the union of both drawings'
@@ -294,7 +297,8 @@ def impostor_compare(renderer, species: str = "palm", size=(320, 180), time="12:
     pixels, pixels: the union; and the parts: shading (the mean absolute difference where both
     cover the pixel: the lighting), silhouette (the pixels only one of them covers, over the
     union: the geometry), both (pixels). `vegetation`: more of the pass's parameters for both
-    drawings; `disable`: passes left out of both (to part the terms); `keep`: the images and masks
+    drawings; `disable`: passes left out of both (to part the terms); `fov`: degrees (half the
+    default at half the size: the plant as large in pixels as in the full-size frame); `keep`: the images and masks
     too."""
     from atoll.api import Settings
     from atoll.draw.vegetation import QUALITY, SWITCH_RATIO
@@ -309,7 +313,7 @@ def impostor_compare(renderer, species: str = "palm", size=(320, 180), time="12:
                        ("impostor", {"set": {"vegetation": {**(vegetation or {}), "switch_scale": 0.6}, **fresh}, **off}),
                        ("bare", {"disable": ["vegetation"]})):
         f = renderer.render(Settings(width=size[0], height=size[1], eye=eye, look_at=at, time=time,
-                                     scene=only(species), **extra))
+                                     fov=fov, scene=only((species,)), **extra))
         img[tag] = f.image[..., :3].astype(np.float64)
         p, _ = world_positions(renderer)
         dist[tag] = np.linalg.norm(p - np.asarray(eye)[None, None], axis=-1)
@@ -336,3 +340,28 @@ def impostor_mismatch(renderer, species: str = "palm", size=(320, 180), time="12
     """impostor_compare's (mad, mean, coverage, pixels) from any clear azimuth."""
     m = impostor_compare(renderer, species, size, time)
     return m["mad"], m["mean"], m["coverage"], m["pixels"]
+
+
+def fade_stipple(renderer, size=(320, 180), time="12:00", vegetation: dict | None = None) -> tuple[float, int]:
+    """A still camera on the forest 70 m off (the trees' switch, medium quality, full fov at half
+    size as in impostor_compare): the fraction of the plant pixels in the cross-fade band (+-
+    fade_band_m around the switch) that are isolated in the plant mask (a plant pixel with no
+    plant among its 8 neighbours, or a hole with plants all around): the stipple of a dithered
+    cross-fade. Returns (fraction, band pixels)."""
+    from atoll.api import Settings
+    from atoll.draw.vegetation import QUALITY
+
+    switch = QUALITY[1][1]
+    eye, at, _, _ = impostor_view("tree", switch)
+    dist = {}
+    fresh = {"sun_shadows": {"far_refresh": 5}}
+    for tag, extra in (("plants", {"set": {"vegetation": dict(vegetation or {}), **fresh}}),
+                       ("bare", {"disable": ["vegetation"]})):
+        renderer.render(Settings(width=size[0], height=size[1], eye=eye, look_at=at, time=time,
+                                 fov=32.2, **extra))
+        p, _ = world_positions(renderer)
+        dist[tag] = np.linalg.norm(p - np.asarray(eye)[None, None], axis=-1)
+    plant = dist["plants"] < dist["bare"] - 0.5
+    band = (vegetation or {}).get("fade_band_m", 6.0)
+    near = np.abs(np.where(plant, dist["plants"], dist["bare"]) - switch) < band + 2.0
+    return isolated_flips(plant.astype(np.float64), near, step=0.5), int(near.sum())

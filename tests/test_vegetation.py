@@ -316,9 +316,12 @@ def test_gpu_cull_lists_match_the_numpy_reference(renderer, grove):
 
 def test_gpu_and_numpy_paths_draw_the_same_image(renderer, grove):
     small = dict(grove, width=160, height=90, seconds=2.0)
-    gpu = renderer.render(Settings(**small, params={"vegetation": {"gpu_cull": 1}})).image.astype(np.int16)
+    # every cascade redrawn: the far ones are otherwise redrawn in turn and may still hold an
+    # earlier frame's swaying plants (a 1/255 difference after another test's frame)
+    fresh = {"sun_shadows": {"far_refresh": 5}}
+    gpu = renderer.render(Settings(**small, params={"vegetation": {"gpu_cull": 1}, **fresh})).image.astype(np.int16)
     assert renderer.ctx.get("vegetation_batches").gpu_path
-    ref = renderer.render(Settings(**small, params={"vegetation": {"gpu_cull": 0}})).image.astype(np.int16)
+    ref = renderer.render(Settings(**small, params={"vegetation": {"gpu_cull": 0}, **fresh})).image.astype(np.int16)
     assert not renderer.ctx.get("vegetation_batches").gpu_path
     assert np.abs(gpu - ref).max() == 0
 

@@ -41,6 +41,7 @@ HERE = __file__
 VIEWS = 8            # impostor views per species around it (the atlas has one more: from above)
 COLUMNS = VIEWS + 1  # atlas tiles per species row: the side views, then the top view
 TILE = 128           # atlas texels per view
+ATLAS_LEVELS = 6     # mips of the atlas, each baked at its size (128 .. 4 texels a view)
 IMPOSTOR_MARGIN = 1.05
 SHADOW_RANGE_M = 500.0  # the sun cascades reach ~486 m (passes/sun_shadows)
 SHADOW_VIEWS = 5     # light views per frame the shadow instance buffer has room for (sun cascades)
@@ -190,12 +191,6 @@ class VegetationDrawable:
         t0 = time.perf_counter()
         dev = self.device
         rows = len(IMPOSTOR_SPECIES)
-        w, h = COLUMNS * TILE, rows * TILE
-        usage = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC
-        albedo = dev.create_texture(size=(w, h, 1), format="rgba8unorm", usage=usage)
-        normal = dev.create_texture(size=(w, h, 1), format="rgba8unorm", usage=usage)
-        extra = dev.create_texture(size=(w, h, 1), format="rgba8unorm", usage=usage)
-        depth = dev.create_texture(size=(w, h, 1), format="depth32float", usage=wgpu.TextureUsage.RENDER_ATTACHMENT)
         module = compile_wgsl(dev, Path(__file__).with_name("impostor_bake.wgsl"), label="impostor-bake")
         vis = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
         layout = dev.create_bind_group_layout(entries=[
@@ -222,36 +217,44 @@ class VegetationDrawable:
             {"binding": 0, "resource": {"buffer": ubuf, "offset": 0, "size": 32}},
             {"binding": 1, "resource": self.leaf_tex.create_view(dimension="2d-array")},
             {"binding": 2, "resource": self.sampler}])
-        enc = dev.create_command_encoder()
-        rp = enc.begin_render_pass(
-            color_attachments=[{"view": t.create_view(), "clear_value": (0, 0, 0, 0), "load_op": "clear",
-                                "store_op": "store"} for t in (albedo, normal, extra)],
-            depth_stencil_attachment={"view": depth.create_view(), "depth_clear_value": 1.0,
-                                      "depth_load_op": "clear", "depth_store_op": "store"})
-        rp.set_pipeline(pipe)
-        rp.set_vertex_buffer(0, self.vertices)
-        rp.set_index_buffer(self.indices, wgpu.IndexFormat.uint32)
-        for r, name in enumerate(IMPOSTOR_SPECIES):
-            first, count, base = self.ranges[SPECIES.index(name)]
-            for k in range(COLUMNS):
-                rp.set_viewport(k * TILE, r * TILE, TILE, TILE, 0.0, 1.0)
-                rp.set_bind_group(0, bind, [(r * COLUMNS + k) * 256])
-                rp.draw_indexed(count, 1, first, base, 0)
-        rp.end()
-        dev.queue.submit([enc.finish()])
-        a, n, e = read_texture(dev, albedo), read_texture(dev, normal), read_texture(dev, extra)
-        for t in (albedo, normal, extra, depth):
-            t.destroy()
-        self.atlas_images = (a, n)   # kept for tests and captures
-        self.atlas_extra_image = e   # AO, depth
-        levels = 6
-        albedo_mips = veg_cpu.mip_chain(a, levels)
-        cover = [m[..., 3] for m in albedo_mips]
-        self.atlas_albedo = _texture_with_mips(dev, _dilated(albedo_mips, cover, 3), "impostor-albedo")
-        self.atlas_normal = _texture_with_mips(dev, _dilated(_weighted_mips(n, a[..., 3], levels), cover, 4),
-                                               "impostor-normal")
-        self.atlas_extra = _texture_with_mips(dev, _dilated(_weighted_mips(e, a[..., 3], levels), cover, 4),
-                                              "impostor-extra")
+        # Every mip level is a bake of its own at its size, not a filtered copy of the first: the
+        # mesh drawn that small (its leaf textures at the matching mip, its thin fronds and
+        # twigs kept or lost by the same pixel sampling) is what the impostor shows there, so
+        # mesh and impostor cover alike at the switch whatever its size on screen.
+        mips = {"albedo": [], "normal": [], "extra": []}
+        usage = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC
+        for level in range(ATLAS_LEVELS):
+            tile = TILE >> level
+            w, h = COLUMNS * tile, rows * tile
+            targets = [dev.create_texture(size=(w, h, 1), format="rgba8unorm", usage=usage) for _ in mips]
+            depth = dev.create_texture(size=(w, h, 1), format="depth32float", usage=wgpu.TextureUsage.RENDER_ATTACHMENT)
+            enc = dev.create_command_encoder()
+            rp = enc.begin_render_pass(
+                color_attachments=[{"view": t.create_view(), "clear_value": (0, 0, 0, 0), "load_op": "clear",
+                                    "store_op": "store"} for t in targets],
+                depth_stencil_attachment={"view": depth.create_view(), "depth_clear_value": 1.0,
+                                          "depth_load_op": "clear", "depth_store_op": "store"})
+            rp.set_pipeline(pipe)
+            rp.set_vertex_buffer(0, self.vertices)
+            rp.set_index_buffer(self.indices, wgpu.IndexFormat.uint32)
+            for r, name in enumerate(IMPOSTOR_SPECIES):
+                first, count, base = self.ranges[SPECIES.index(name)]
+                for k in range(COLUMNS):
+                    rp.set_viewport(k * tile, r * tile, tile, tile, 0.0, 1.0)
+                    rp.set_bind_group(0, bind, [(r * COLUMNS + k) * 256])
+                    rp.draw_indexed(count, 1, first, base, 0)
+            rp.end()
+            dev.queue.submit([enc.finish()])
+            for key, t in zip(mips, targets):
+                mips[key].append(read_texture(dev, t))
+                t.destroy()
+            depth.destroy()
+        self.atlas_images = (mips["albedo"][0], mips["normal"][0])   # kept for tests and captures
+        self.atlas_extra_image = mips["extra"][0]   # AO, depth
+        cover = [m[..., 3] for m in mips["albedo"]]
+        self.atlas_albedo = _texture_with_mips(dev, _dilated(mips["albedo"], cover, 3), "impostor-albedo")
+        self.atlas_normal = _texture_with_mips(dev, _dilated(mips["normal"], cover, 4), "impostor-normal")
+        self.atlas_extra = _texture_with_mips(dev, _dilated(mips["extra"], cover, 4), "impostor-extra")
         self.bake_ms = (time.perf_counter() - t0) * 1e3
 
     # -- per frame ------------------------------------------------------------------------------

@@ -16,7 +16,7 @@ fn vs_impostor(@builtin(vertex_index) index: u32, @builtin(instance_index) i: u3
 fn fs_impostor(in: FoliageOut) -> @location(0) vec4f {
     let tex = impostor_sample(in);
     if (tex.a < veg.detail.w || in.world.z < light.position_radius.w
-        || in.fade.y >= fract(fade_dither(in.clip.xy) + 0.5)) {
+        || in.fade.y >= 0.5) {
         discard;
     }
     let nt = textureSample(impostor_normal, leaf_sampler, in.uv.xy);
