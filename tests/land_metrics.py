@@ -343,25 +343,40 @@ def impostor_mismatch(renderer, species: str = "palm", size=(320, 180), time="12
 
 
 def fade_stipple(renderer, size=(320, 180), time="12:00", vegetation: dict | None = None) -> tuple[float, int]:
-    """A still camera on the forest 70 m off (the trees' switch, medium quality, full fov at half
-    size as in impostor_compare): the fraction of the plant pixels in the cross-fade band (+-
-    fade_band_m around the switch) that are isolated in the plant mask (a plant pixel with no
-    plant among its 8 neighbours, or a hole with plants all around): the stipple of a dithered
-    cross-fade. Returns (fraction, band pixels)."""
+    """A still camera on trees about 70 m off (the switch at medium quality; the island with
+    trees only): each plant pixel whose plant lies in the cross-fade band (+-fade_band_m around
+    the switch) is labelled by which drawing it shows, the all-mesh or the all-impostor frame's
+    (where those differ by more than 8/255); returns the fraction of the pairs of such
+    neighbouring pixels (side by side or one above the other) whose labels differ (the stipple
+    of a per-pixel dithered cross-fade: about half; a plant that switches whole: its outline
+    only), and the labelled pixels' count."""
     from atoll.api import Settings
     from atoll.draw.vegetation import QUALITY
 
     switch = QUALITY[1][1]
     eye, at, _, _ = impostor_view("tree", switch)
-    dist = {}
+    img, dist = {}, {}
     fresh = {"sun_shadows": {"far_refresh": 5}}
-    for tag, extra in (("plants", {"set": {"vegetation": dict(vegetation or {}), **fresh}}),
+    veg = dict(vegetation or {})
+    for tag, extra in (("fade", {"set": {"vegetation": veg, **fresh}}),
+                       ("mesh", {"set": {"vegetation": {**veg, "switch_scale": 3.0}, **fresh}}),
+                       ("impostor", {"set": {"vegetation": {**veg, "switch_scale": 0.3}, **fresh}}),
                        ("bare", {"disable": ["vegetation"]})):
-        renderer.render(Settings(width=size[0], height=size[1], eye=eye, look_at=at, time=time,
-                                 fov=32.2, **extra))
+        f = renderer.render(Settings(width=size[0], height=size[1], eye=eye, look_at=at, time=time,
+                                     fov=32.2, scene=only(("tree",)), **extra))
+        img[tag] = f.image[..., :3].astype(np.float64)
         p, _ = world_positions(renderer)
         dist[tag] = np.linalg.norm(p - np.asarray(eye)[None, None], axis=-1)
-    plant = dist["plants"] < dist["bare"] - 0.5
-    band = (vegetation or {}).get("fade_band_m", 6.0)
-    near = np.abs(np.where(plant, dist["plants"], dist["bare"]) - switch) < band + 2.0
-    return isolated_flips(plant.astype(np.float64), near, step=0.5), int(near.sum())
+    band = veg.get("fade_band_m", 6.0)
+    plant = (dist["fade"] < dist["bare"] - 0.5) & (np.abs(dist["fade"] - switch) < band + 3.0)
+    to_mesh = np.abs(img["fade"] - img["mesh"]).sum(-1)
+    to_imp = np.abs(img["fade"] - img["impostor"]).sum(-1)
+    apart = plant & (np.abs(img["mesh"] - img["impostor"]).max(-1) > 8)
+    label = to_mesh < to_imp
+    pairs = flips = 0
+    for a, b, la, lb in ((apart[:, 1:], apart[:, :-1], label[:, 1:], label[:, :-1]),
+                         (apart[1:], apart[:-1], label[1:], label[:-1])):
+        both = a & b
+        pairs += int(both.sum())
+        flips += int((both & (la != lb)).sum())
+    return flips / max(pairs, 1), int(apart.sum())

@@ -1,5 +1,5 @@
 // Vegetation shared by every pass that draws it (prepass, sun shadows, main): the per-instance
-// vertex maths with wind (wind.wgsl), the impostor quads, the near/far cross-fade, the alpha test
+// vertex maths with wind (wind.wgsl), the impostor quads, the near/far switch, the alpha test
 // and the two-sided + translucent foliage lighting. Group 0 belongs to the calling pass (frame
 // uniforms at binding 0); group 1 is the vegetation's own data (draw/vegetation.py).
 #include "frame.wgsl"
@@ -72,7 +72,7 @@ struct FoliageOut {
     @location(2) uv: vec3f,           // mesh: leaf texture uv + layer; impostor: atlas uv, z = yaw
     @location(3) color: vec4f,
     @location(4) view_z: f32,
-    @location(5) @interpolate(flat) fade: vec2f,   // x: near->far switch (0 mesh, 1 impostor), y: fade-out
+    @location(5) @interpolate(flat) fade: vec2f,   // x: near->far switch (0 mesh, 1 impostor), y: faded out (1)
     @location(6) @interpolate(flat) tint: f32,
     // impostor: the world offset per unit of the atlas's depth (xyz) and that depth's zero (w);
     // the mesh: zero
@@ -83,15 +83,20 @@ fn species_of(yaw_phase: vec4f) -> u32 {
     return min(u32(yaw_phase.z + 0.5), SPECIES - 1u);
 }
 
-// Cross-fade weights from the instance's distance to the camera (the same in every pass).
-fn instance_fade(base: vec3f, s: u32) -> vec2f {
+// Which drawing of the instance its distance to the camera keeps (the same in every pass): x the
+// near->far switch (0 mesh, 1 impostor), y the fade-out (1 gone). Each plant switches whole at
+// its own distance within +-band (a hash of its phase): a still camera shows every plant either
+// as its mesh or as its impostor, never a per-pixel stipple of both, and the switches spread
+// over the band instead of a ring that pops at once.
+fn instance_fade(base: vec3f, s: u32, yaw_phase: vec4f) -> vec2f {
     let dist = distance(base, frame.cam_pos.xyz);
     let band = veg.detail.z;
+    let h = fract(yaw_phase.y * 1013.0 + yaw_phase.w * 0.618034);   // the phase's low digits: not the sway's
     var t = 0.0;
     if (veg.bend[s].z > 0.5) {
-        t = clamp((dist - (veg.size[s].x - band)) / (2.0 * band), 0.0, 1.0);
+        t = step(mix(-band, band, h), dist - veg.size[s].x);
     }
-    let out = clamp((dist - (veg.size[s].y - 2.0 * band)) / (2.0 * band), 0.0, 1.0);
+    let out = step(mix(-2.0 * band, 0.0, h), dist - veg.size[s].y);
     return vec2f(t, out);
 }
 
@@ -130,7 +135,7 @@ fn plant_vertex(v: PlantIn, view_proj: mat4x4f) -> FoliageOut {
     out.uv = v.uv;
     out.color = v.color;
     out.view_z = -(frame.view * p).z;
-    out.fade = instance_fade(v.pos_scale.xyz, species_of(v.yaw_phase));
+    out.fade = instance_fade(v.pos_scale.xyz, species_of(v.yaw_phase), v.yaw_phase);
     out.tint = v.yaw_phase.w;
     out.depth_axis = vec4f(0.0);
     return out;
@@ -185,7 +190,7 @@ fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x
     out.uv = vec3f((view + (k.x + 1.0) * 0.5) / veg.atlas.z, (veg.bend[s].w + 1.0 - k.y) / veg.atlas.y, inst.yaw_phase.x);
     out.color = vec4f(1.0);
     out.view_z = -(frame.view * p).z;
-    out.fade = instance_fade(base, s);
+    out.fade = instance_fade(base, s, inst.yaw_phase);
     out.tint = inst.yaw_phase.w;
     return out;
 }
@@ -197,20 +202,12 @@ fn impostor_toward_camera(index: u32, instance: u32, view_proj: mat4x4f) -> Foli
     return impostor_vertex(index, inst, frame.cam_pos.xyz - inst.pos_scale.xyz, view_proj);
 }
 
-// Ordered dither of the cross-fade: mesh and impostor keep complementary pixels, so the switch
-// is a stipple that moves with distance instead of a pop, and needs no blending (alpha test only).
-fn fade_dither(pixel: vec2f) -> f32 {
-    return fract(52.9829189 * fract(dot(floor(pixel), vec2f(0.06711056, 0.00583715))));
-}
-
 fn mesh_kept(in: FoliageOut) -> bool {
-    let d = fade_dither(in.clip.xy);
-    return in.fade.x < d && in.fade.y < fract(d + 0.5);
+    return in.fade.x < 0.5 && in.fade.y < 0.5;
 }
 
 fn impostor_kept(in: FoliageOut) -> bool {
-    let d = fade_dither(in.clip.xy);
-    return in.fade.x >= d && in.fade.y < fract(d + 0.5);
+    return in.fade.x >= 0.5 && in.fade.y < 0.5;
 }
 
 fn leaf_sample(in: FoliageOut) -> vec4f {
