@@ -227,6 +227,7 @@ def metal_highlight(renderer, face="container", time="16:00", size=(320, 180), d
 
 
 IMPOSTOR_PLANTS = ("palm", "tree", "bush", "fern")
+HALF_FOV = 32.2   # degrees: at half the size the view as sharp as the default 60 degrees at full size
 
 
 def only(species=IMPOSTOR_PLANTS):
@@ -287,7 +288,7 @@ def impostor_view(species: str, distance: float, seed: int = 1, views: str = "an
 
 
 def impostor_compare(renderer, species: str = "palm", size=(320, 180), time="12:00", views: str = "any",
-                     vegetation: dict | None = None, keep: bool = False, disable: tuple = (), fov: float | None = None) -> dict:
+                     vegetation: dict | None = None, keep: bool = False, disable: tuple = (), fov: float = HALF_FOV) -> dict:
     """One plant at its switch distance (medium quality; alone on the island with its species, `only`) drawn as its mesh (switch_scale 1.5) and as its impostor (switch_scale 0.6). A plant
     pixel is one where that drawing is nearer than the view without vegetation and within the
     plant's depth range (so plants behind it, and shadows on the ground, do not count). Returns
@@ -297,33 +298,35 @@ def impostor_compare(renderer, species: str = "palm", size=(320, 180), time="12:
     pixels, pixels: the union; and the parts: shading (the mean absolute difference where both
     cover the pixel: the lighting), silhouette (the pixels only one of them covers, over the
     union: the geometry), both (pixels). `vegetation`: more of the pass's parameters for both
-    drawings; `disable`: passes left out of both (to part the terms); `fov`: degrees (half the
-    default at half the size: the plant as large in pixels as in the full-size frame); `keep`: the images and masks
-    too."""
+    drawings; `disable`: passes left out of both (to part the terms); `fov`: degrees (by default the plant
+    as large in pixels as in a 640x360 frame); `keep`: the images and masks too."""
     from atoll.api import Settings
     from atoll.draw.vegetation import QUALITY, SWITCH_RATIO
 
     switch = QUALITY[1][1] * SWITCH_RATIO.get(species, 1.0)
     eye, at, c, height = impostor_view(species, switch, views=views)
-    img, dist, pos = {}, {}, {}
+    img, pos = {}, {}
     # every cascade drawn each frame: the far ones otherwise keep the last frame's casters
     fresh = {"sun_shadows": {"far_refresh": 5}}
     off = {"disable": list(disable)} if disable else {}
     for tag, extra in (("mesh", {"set": {"vegetation": {**(vegetation or {}), "switch_scale": 1.5}, **fresh}, **off}),
-                       ("impostor", {"set": {"vegetation": {**(vegetation or {}), "switch_scale": 0.6}, **fresh}, **off}),
-                       ("bare", {"disable": ["vegetation"]})):
+                       ("impostor", {"set": {"vegetation": {**(vegetation or {}), "switch_scale": 0.6}, **fresh}, **off})):
         f = renderer.render(Settings(width=size[0], height=size[1], eye=eye, look_at=at, time=time,
                                      fov=fov, scene=only((species,)), **extra))
         img[tag] = f.image[..., :3].astype(np.float64)
-        p, _ = world_positions(renderer)
-        dist[tag] = np.linalg.norm(p - np.asarray(eye)[None, None], axis=-1)
-        pos[tag] = p
-        if keep and tag != "bare":
+        pos[tag], _ = world_positions(renderer)
+        if keep:
             for name in ("shadow_mask", "ao"):
                 img[f"{tag}_{name}"] = renderer.capture(name).astype(np.float64)
-    reach = max(height * 0.6, 2.0)   # the crown's half-width at most (scene/vegetation.py radii)
-    mine = {k: (dist[k] < dist["bare"] - 0.5) & (np.linalg.norm(pos[k][..., :2] - c[:2], axis=-1) < reach)
-            & (pos[k][..., 2] < c[2] + 1.1 * height) for k in ("mesh", "impostor")}
+    # the plant's pixels: inside its cylinder (the crown's half-width at most, scene/vegetation.py
+    # radii) and above the ground there (its species alone on the island, nothing else is)
+    terrain = renderer.ctx.inputs.scene.terrain
+    reach = max(height * 0.6, 2.0)
+    mine = {}
+    for k, p in pos.items():
+        ground = np.nan_to_num(terrain.height_at(p[..., 0].ravel(), p[..., 1].ravel()), nan=1e9).reshape(p.shape[:2])
+        mine[k] = ((np.linalg.norm(p[..., :2] - c[:2], axis=-1) < reach) & (p[..., 2] > ground + 0.25)
+                   & (p[..., 2] < c[2] + 1.1 * height))
     plant = mine["mesh"] | mine["impostor"]
     both = mine["mesh"] & mine["impostor"]
     diff = img["mesh"] - img["impostor"]
@@ -363,7 +366,7 @@ def fade_stipple(renderer, size=(320, 180), time="12:00", vegetation: dict | Non
                        ("impostor", {"set": {"vegetation": {**veg, "switch_scale": 0.3}, **fresh}}),
                        ("bare", {"disable": ["vegetation"]})):
         f = renderer.render(Settings(width=size[0], height=size[1], eye=eye, look_at=at, time=time,
-                                     fov=32.2, scene=only(("tree",)), **extra))
+                                     fov=HALF_FOV, scene=only(("tree",)), **extra))
         img[tag] = f.image[..., :3].astype(np.float64)
         p, _ = world_positions(renderer)
         dist[tag] = np.linalg.norm(p - np.asarray(eye)[None, None], axis=-1)

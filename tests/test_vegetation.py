@@ -355,14 +355,37 @@ def test_shore_plants_appear_in_the_reflection(renderer):
     assert changed.mean() < 0.5   # the sky and the far sea stay as they were
 
 
-def test_impostor_covers_what_its_mesh_covers_at_the_switch(renderer):
-    """A broadleaf tree 70 m away (the medium switch distance), drawn as its mesh and as its
-    impostor (tests/land_metrics.py impostor_mismatch): the impostor covers the same pixels
-    within 15 % (measured 1.04; the palm, 1.06, is left to benchmarks/look_land.py: its view
-    takes three times as long). The colour over those pixels still differs (the means by
-    12/255 for the tree, whose impostor trunk reads darker, 3.8/255 for the palm)."""
-    from land_metrics import impostor_mismatch
+# measured at rest (wind 0), 320x180 at 32.2 degrees (a 640x360 frame's pixels): coverage ratio,
+# difference of the means in 1/255; the bounds leave room for the adapter's rounding
+SWITCH_MATCH = {"palm": (0.95, 11.7, 14.0), "tree": (1.02, 1.3, 3.0), "bush": (1.05, 2.0, 4.0),
+                "fern": (0.80, 4.5, 7.0)}
 
-    _, _, coverage, pixels = impostor_mismatch(renderer, "tree")
-    assert pixels > 300, "the tree should be in view"
-    assert abs(coverage - 1) < 0.15, f"the tree impostor covers {coverage:.2f}x its mesh's pixels"
+
+@pytest.mark.parametrize("species", sorted(SWITCH_MATCH))
+def test_impostor_matches_its_mesh_at_the_switch(renderer, species):
+    """Each species' plant alone at its switch distance (medium quality), drawn as its mesh and
+    as its impostor, in the rest pose (tests/land_metrics.py impostor_compare): the impostor
+    covers its mesh's pixels within 15 % (the fern, 20 pixels at this size, within 25 %), and the
+    two means over the plant differ by little (the palm most: its impostor's fronds read
+    brighter). The per-pixel difference is left to benchmarks/look_land.py: it is 17-29/255,
+    mostly leaf-against-gap pixels of the silhouette and single texels of the leaves."""
+    from land_metrics import impostor_compare
+
+    bound = SWITCH_MATCH[species][2]
+    m = impostor_compare(renderer, species, vegetation={"wind_strength": 0.0})
+    assert m["pixels"] > (15 if species == "fern" else 80), f"the {species} should be in view"
+    tol = 0.25 if species == "fern" else 0.15
+    assert abs(m["coverage"] - 1) < tol, f"the {species} impostor covers {m['coverage']:.2f}x its mesh's pixels"
+    assert m["mean"] < bound, f"the {species}'s mesh and impostor means differ by {m['mean']:.1f}/255"
+
+
+def test_switch_band_shows_no_stipple_at_a_still_camera(renderer):
+    """Trees 70 m off, in the near/far band: each plant shows whole as its mesh or as its
+    impostor (per plant switch distance), so neighbouring pixels agree on which one they show
+    (tests/land_metrics.py fade_stipple; the per-pixel dithered cross-fade it replaced: 70 % of
+    neighbouring pairs disagreed)."""
+    from land_metrics import fade_stipple
+
+    frac, pixels = fade_stipple(renderer)
+    assert pixels > 150, "trees should stand in the band"
+    assert frac < 0.05, f"{frac:.1%} of neighbouring pixel pairs in the band switch drawing"
