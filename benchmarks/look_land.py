@@ -9,6 +9,8 @@
 - the weapon's light with the sun's shadows over without (in the hill's shadow; in sun);
 - the terrain detail normals' effect on the shading by distance (variance, inland from the hut);
 - grass seen at a grazing angle over the ground behind it;
+- each impostor species against its mesh at the switch (with wind and at rest), the switch band's
+  stipple at a still camera, the overview's canopy coverage (meshes against impostors);
 - instance counts (vegetation by species, objects) and triangles per frame (overview, beach).
 The measurements are tests/land_metrics.py's, shared with tests/test_look_land.py.
 """
@@ -20,7 +22,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from land_metrics import (SHADED_EYE, caustics_ratio, cliff_isotropy, detail_variance, grass_to_ground, impostor_mismatch, metal_highlight,  # noqa: E402
+from land_metrics import (IMPOSTOR_PLANTS, SHADED_EYE, canopy_coverage, caustics_ratio, cliff_isotropy,  # noqa: E402
+                          detail_variance, fade_stipple, grass_to_ground, impostor_compare, metal_highlight, only,
                           particles_in_shadow, sunlit_slope_flips, weapon_shadow_ratio)
 
 from atoll.api import Renderer, Settings, frame_report  # noqa: E402
@@ -57,11 +60,21 @@ def main() -> None:
             ratio, n = metal_highlight(r, face)
             print(f"{face} at 16:00, 320x180: {ratio:.2f}x as bright from the sun's mirror direction as from "
                   f"the opposite azimuth ({n} pixels; ~1 without a visible lobe)")
-        for species in ("palm", "tree"):
-            mad, mean, cov, n = impostor_mismatch(r, species)
-            print(f"{species} mesh vs impostor at the switch (70 m, 320x180): per-pixel mean abs difference "
-                  f"{mad:.1f}/255, difference of means {mean:.1f}/255, impostor coverage {cov:.2f}x the mesh's "
-                  f"({n} pixels; targets 2/255 and within 15 %)")
+        for species in IMPOSTOR_PLANTS:
+            for label, veg in (("wind", {}), ("rest", {"wind_strength": 0.0})):
+                m = impostor_compare(r, species, vegetation=veg)
+                print(f"{species} mesh vs impostor at the switch ({label}; 320x180 at 32.2 deg = a 640x360 frame's "
+                      f"pixels): per-pixel mean abs difference {m['mad']:.1f}/255 (where both cover: "
+                      f"{m['shading']:.1f}; covered by one only: {m['silhouette']:.0%} of the pixels), difference "
+                      f"of means {m['mean']:.1f}/255, impostor coverage {m['coverage']:.2f}x the mesh's "
+                      f"({m['pixels']} pixels; targets 2/255 and within 15 %)")
+        frac, n = fade_stipple(r)
+        print(f"switch band, still camera: {frac:.1%} of neighbouring plant pixel pairs show different drawings ({n} px)")
+        cov, n = canopy_coverage(r, size=(640, 360))
+        mesh, _ = canopy_coverage(r, size=(640, 360), vegetation={"switch_scale": 16.0}, scene=only())
+        imp, _ = canopy_coverage(r, size=(640, 360), vegetation={"switch_scale": 0.0}, scene=only())
+        print(f"overview 12:00 640x360: plants cover {cov:.1%} of the forest's land pixels ({n}); without grass, "
+              f"all meshes {mesh:.1%}, all impostors {imp:.1%} ({imp / max(mesh, 1e-9):.2f}x)")
         for t in ("10:00", "17:30"):
             ratio, n = grass_to_ground(r, t)
             print(f"grass at a grazing angle {t}: {ratio:.2f}x the ground behind it ({n} pixels)")

@@ -383,3 +383,31 @@ def fade_stipple(renderer, size=(320, 180), time="12:00", vegetation: dict | Non
         pairs += int(both.sum())
         flips += int((both & (la != lb)).sum())
     return flips / max(pairs, 1), int(apart.sum())
+
+
+def canopy_coverage(renderer, size=(320, 180), time="12:00", vegetation: dict | None = None,
+                    scene=None) -> tuple[float, int]:
+    """The overview at noon: the fraction of the forest's land pixels (the ground where the
+    trees' and palms' placement density, scene/vegetation_density.py, is above half) that a
+    plant covers (nearer than the ground by 0.3 m). Returns (fraction, forest pixels)."""
+    from atoll.api import Settings
+    from atoll.scene.vegetation import SPECIES_KIND
+    from atoll.scene.vegetation_density import clumping, placement_density
+
+    dist = {}
+    for tag, extra in (("plants", {"set": {"vegetation": dict(vegetation or {})}}), ("bare", {"disable": ["vegetation"]})):
+        renderer.render(Settings(width=size[0], height=size[1], camera="overview", time=time, scene=scene, **extra))
+        p, _ = world_positions(renderer)
+        dist[tag] = np.linalg.norm(p - np.asarray(renderer.ctx.inputs.camera.eye)[None, None], axis=-1)
+        if tag == "bare":
+            ground = p
+    t = renderer.ctx.inputs.scene.terrain
+    n = t.heights.shape[0]
+    dens = placement_density(t.heights.astype(np.float64), 1.0 - t.normals[..., 2].astype(np.float64),
+                             clumping(t.seed, n))[..., SPECIES_KIND["tree"]]
+    i = np.clip(np.round((ground[..., 0] - t.origin[0]) / t.spacing).astype(int), 0, n - 1)
+    j = np.clip(np.round((ground[..., 1] - t.origin[1]) / t.spacing).astype(int), 0, n - 1)
+    land = np.isfinite(t.height_at(ground[..., 0].ravel(), ground[..., 1].ravel())).reshape(i.shape)
+    forest = land & (dens[j, i] > 0.5) & (ground[..., 2] > 0.2)
+    covered = dist["plants"] < dist["bare"] - 0.3
+    return float(covered[forest].mean()), int(forest.sum())
