@@ -8,11 +8,12 @@ instanced mesh draw for the near ones and, for all species together, one instanc
 for the far ones, as index lists with indirect draws; the numpy `reference` does the same on the
 CPU (the tests' reference; gpu_cull 0). A pass therefore issues at most 5 draws for vegetation
 whatever the instance count. Near and far overlap over a band around each species' switch
-distance, where the two cross-fade by complementary dithering (foliage.wgsl).
+distance, where each plant switches whole at its own distance (foliage.wgsl instance_fade).
 
 The impostor atlas is rendered at start-up from the real meshes: VIEWS directions around each
-species (our choice: 8, the technique does not give the count), albedo x baked AO with coverage,
-and the visible side's normal with translucency, so impostors are lit like the meshes.
+species (our choice: 8, the technique does not give the count) and one from above, each mip
+baked at its own size: albedo with coverage, the visible side's normal with translucency, the
+baked AO and depth, so impostors are shaded by the mesh's function and write its depth.
 
 The vegetation pass (passes/vegetation) prepares the frame's batches before any geometry pass
 runs; those then call `draw(ctx, rp, view, phase)` (draw/__init__.py) in the phases "prepass",

@@ -12,8 +12,8 @@ Presets (`quality` 0-3: low, medium, high, highest, the quality presets' low .. 
 the density, the near/far switch distance and the grass distance; `density_scale` and
 `switch_scale` scale them. The technique does not give Crysis's switch distance (unconfirmed);
 ours: palms switch to impostors at 70 m by default, bushes at 55 % and ferns at 45 % of that,
-grass fades out at 35 m, with a dithered cross-fade over +-fade_band_m. Wind: direction (wind_x,
-wind_y), strength (0 = rest pose), detail frequency and the leaf-edge / branch amplitudes in
+grass fades out at 35 m; within +-fade_band_m each plant switches whole at its own distance.
+Wind: direction (wind_x, wind_y), strength (0 = rest pose), detail frequency and the leaf-edge / branch amplitudes in
 metres (CE5's defaults 0.2 and -0.5 are in its own units; ours are scaled for metre-sized
 plants); Settings.seconds drives time. See docs/vegetation.md.
 """
@@ -39,7 +39,7 @@ class VegetationPass(Pass):
                                "2: the compute pass on GPUs, the numpy reference on the software adapter "
                                "(where the compute path's host memory grows, docs/vegetation.md)",
                             choices=(0, 1, 2)),
-        "fade_band_m": Setting(6.0, "half-width of the near/far cross-fade, metres", range=(0, 100)),
+        "fade_band_m": Setting(6.0, "half-width of the near/far switch band (each plant switches at its own distance in it), metres", range=(0, 100)),
         "wind_x": Setting(1.0, "wind direction (normalised), world x", range=(-100, 100)),
         "wind_y": Setting(0.35, "wind direction (normalised), world y", range=(-100, 100)),
         "wind_strength": Setting(1.0, "wind strength (0: rest pose)", range=(0, 100)),
