@@ -322,6 +322,7 @@ class VegetationDrawable:
         first-instance): the reference's index lists, uploaded."""
         _, switch_m, grass_m = preset(params)
         band = float(params["fade_band_m"])
+        self.impostor_depth = bool(params.get("impostor_depth", 1))
         cam = ctx.inputs.camera
         sun = np.asarray(ctx.inputs.scene.sun.direction(), np.float64)
         planes = cam.frustum_planes()
@@ -490,7 +491,10 @@ class VegetationDrawable:
         from .terrain import light_view_layout
 
         depth_fmt = {"shadow": "depth32float", "reflection": ctx.formats.get("reflection_depth")}.get(kind, ctx.formats["depth"])
-        key = ("vegetation-pipelines", kind, depth_fmt)
+        # impostors that write the atlas's depth (the mesh's surface) or stay flat cards (cheaper:
+        # a written depth turns the early depth test off)
+        written = getattr(self, "impostor_depth", True) and kind != "reflection"
+        key = ("vegetation-pipelines", kind, depth_fmt, written)
 
         def build():
             file = {"prepass": "vegetation_prepass.wgsl", "main": "vegetation_main.wgsl",
@@ -507,7 +511,8 @@ class VegetationDrawable:
             targets = [] if kind == "shadow" else [{"format": "r32float" if kind == "prepass" else "rgba16float"}]
             out = []
             # the instances come from the plant buffer through the lists (foliage.wgsl instance_at)
-            for vs, fs, buffers in (("vs_mesh", "fs_mesh", [MESH_LAYOUT]), ("vs_impostor", "fs_impostor", [])):
+            for vs, fs, buffers in (("vs_mesh", "fs_mesh", [MESH_LAYOUT]),
+                                    ("vs_impostor", "fs_impostor_depth" if written else "fs_impostor", [])):
                 if kind == "reflection" and vs == "vs_mesh":
                     out.append(None)
                     continue

@@ -68,22 +68,40 @@ fn fs_mesh(in: FoliageOut) -> @location(0) vec4f {
     return vec4f(c, 1.0);
 }
 
+// The impostor pixel's colour at `world` (the card's point, or the mesh's surface from the atlas
+// depth); false where the alpha test or the switch drops it.
+fn impostor_color(in: FoliageOut, world: vec3f, extra: vec4f) -> vec3f {
+    let tex = impostor_sample(in);
+    let nt = textureSample(impostor_normal, leaf_sampler, in.uv.xy);
+    // atlas normals are in the plant's frame at yaw 0: turn them with the instance
+    let n = rotate_z(nt.xyz * 2.0 - 1.0, cos(in.uv.z), sin(in.uv.z));
+    return plant_shade(tex.rgb, in.tint, n, world, in.clip, extra.r, nt.a * LEAF_TRANSLUCENCY);
+}
+
+fn impostor_dropped(in: FoliageOut) -> bool {
+    return impostor_sample(in).a < veg.detail.w || !impostor_kept(in);
+}
+
+@fragment
+fn fs_impostor(in: FoliageOut) -> @location(0) vec4f {
+    if (impostor_dropped(in)) {
+        discard;
+    }
+    let extra = textureSample(impostor_extra, leaf_sampler, in.uv.xy);
+    return vec4f(impostor_color(in, in.world, extra), 1.0);
+}
+
 struct ImpostorPixel {
     @location(0) color: vec4f,
     @builtin(frag_depth) depth: f32,
 }
 
 @fragment
-fn fs_impostor(in: FoliageOut) -> ImpostorPixel {
-    let tex = impostor_sample(in);
-    if (tex.a < veg.detail.w || !impostor_kept(in)) {
+fn fs_impostor_depth(in: FoliageOut) -> ImpostorPixel {
+    if (impostor_dropped(in)) {
         discard;
     }
-    let nt = textureSample(impostor_normal, leaf_sampler, in.uv.xy);
     let extra = textureSample(impostor_extra, leaf_sampler, in.uv.xy);
-    // atlas normals are in the plant's frame at yaw 0: turn them with the instance
-    let n = rotate_z(nt.xyz * 2.0 - 1.0, cos(in.uv.z), sin(in.uv.z));
     let world = impostor_world(in, extra);
-    let c = plant_shade(tex.rgb, in.tint, n, world, in.clip, extra.r, nt.a * LEAF_TRANSLUCENCY);
-    return ImpostorPixel(vec4f(c, 1.0), impostor_depth(world, frame.view_proj));
+    return ImpostorPixel(vec4f(impostor_color(in, world, extra), 1.0), impostor_depth(world, frame.view_proj));
 }

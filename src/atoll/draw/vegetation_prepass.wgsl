@@ -20,13 +20,21 @@ fn fs_mesh(in: FoliageOut) -> @location(0) vec4f {
     return vec4f(in.view_z * frame.cam.z, 0.0, 0.0, 1.0);
 }
 
+@fragment
+fn fs_impostor(in: FoliageOut) -> @location(0) vec4f {
+    if (impostor_sample(in).a < veg.detail.w || !impostor_kept(in)) {
+        discard;
+    }
+    return vec4f(in.view_z * frame.cam.z, 0.0, 0.0, 1.0);
+}
+
 struct ImpostorDepth {
     @location(0) linear: vec4f,
     @builtin(frag_depth) depth: f32,
 }
 
 @fragment
-fn fs_impostor(in: FoliageOut) -> ImpostorDepth {
+fn fs_impostor_depth(in: FoliageOut) -> ImpostorDepth {
     let a = impostor_sample(in).a;
     if (a < veg.detail.w || !impostor_kept(in)) {
         discard;

@@ -29,12 +29,20 @@ fn fs_mesh(in: FoliageOut) {
 const IMPOSTOR_CASTER_BIAS_M = 0.3;
 
 @fragment
-fn fs_impostor(in: FoliageOut) -> @builtin(frag_depth) f32 {
+fn fs_impostor(in: FoliageOut) {
     if (impostor_sample(in).a < veg.detail.w || !impostor_kept(in)) {
         discard;
     }
-    // the caster's depth where the mesh's leaves are, as the light sees them (foliage.wgsl)
-    // Written depth skips the pipeline's slope bias: the same push away from the light instead
+}
+
+@fragment
+fn fs_impostor_depth(in: FoliageOut) -> @builtin(frag_depth) f32 {
+    if (impostor_sample(in).a < veg.detail.w || !impostor_kept(in)) {
+        discard;
+    }
+    // the caster's depth where the mesh's leaves are, as the light sees them (foliage.wgsl
+    // impostor_world), so the crown shadows what lies under it as the mesh does. A written
+    // depth skips the pipeline's slope bias: the same push away from the light instead.
     let world = impostor_world(in, textureSample(impostor_extra, leaf_sampler, in.uv.xy));
     return impostor_depth(world - frame.sun_dir.xyz * IMPOSTOR_CASTER_BIAS_M, light.view_proj);
 }
