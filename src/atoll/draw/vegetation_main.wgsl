@@ -33,15 +33,17 @@ fn tinted(albedo: vec3f, tint: f32) -> vec3f {
 // The one shading of a plant pixel, for the mesh and its impostor alike (the impostor passes
 // the atlas's albedo, normal, baked AO and translucency where the mesh has its texture and
 // vertex attributes): two-sided (the side facing the camera), tinted per instance, snow on top,
-// the screen's shadow mask and AO.
+// the screen's shadow mask and AO. `to_up`: how far the normal of the side seen turns toward up
+// (grass blades).
 fn plant_shade(tex: vec3f, tint: f32, normal: vec3f, world: vec3f, clip: vec4f, baked_ao: f32,
-               translucency: f32) -> vec3f {
+               translucency: f32, to_up: f32) -> vec3f {
     let v = normalize(frame.cam_pos.xyz - world);
     // tested against the view vector, so it does not depend on the winding
     var n = normalize(normal);
     if (dot(n, v) < 0.0) {
         n = -n;
     }
+    n = normalize(mix(n, vec3f(0.0, 0.0, 1.0), to_up));
     let st = screen_terms(clip);
     let albedo = snow_apply(tinted(tex, tint), n, world);
     return foliage_light(albedo, n, frame.sun_dir.xyz, v, frame.sun_color.rgb,
@@ -54,17 +56,13 @@ fn fs_mesh(in: FoliageOut) -> @location(0) vec4f {
     if (tex.a < veg.detail.w || !mesh_kept(in)) {
         discard;
     }
-    var n = in.normal;
     let bark = in.uv.z > 3.5;
     // Grass blades shade mostly like the ground they stand on (their normal 70 % toward up): seen
     // edge-on at grazing angles a card's own normal is horizontal and turns the tuft into a
     // dark streak; a lawn reads as its canopy, not as single blades.
     let grass = abs(in.uv.z - 3.0) < 0.5;
-    if (grass) {
-        let v = frame.cam_pos.xyz - in.world;
-        n = normalize(mix(normalize(n) * sign(dot(n, v) + 1e-9), vec3f(0.0, 0.0, 1.0), 0.7));
-    }
-    let c = plant_shade(tex.rgb, in.tint, n, in.world, in.clip, in.color.a, select(LEAF_TRANSLUCENCY, 0.0, bark));
+    let c = plant_shade(tex.rgb, in.tint, in.normal, in.world, in.clip, in.color.a,
+                        select(LEAF_TRANSLUCENCY, 0.0, bark), select(0.0, 0.7, grass));
     return vec4f(c, 1.0);
 }
 
@@ -75,7 +73,7 @@ fn impostor_color(in: FoliageOut, world: vec3f, extra: vec4f) -> vec3f {
     let nt = textureSample(impostor_normal, leaf_sampler, in.uv.xy);
     // atlas normals are in the plant's frame at yaw 0: turn them with the instance
     let n = rotate_z(nt.xyz * 2.0 - 1.0, cos(in.uv.z), sin(in.uv.z));
-    return plant_shade(tex.rgb, in.tint, n, world, in.clip, extra.r, nt.a * LEAF_TRANSLUCENCY);
+    return plant_shade(tex.rgb, in.tint, n, world, in.clip, extra.r, nt.a * LEAF_TRANSLUCENCY, 0.0);
 }
 
 fn impostor_dropped(in: FoliageOut) -> bool {
