@@ -3,6 +3,7 @@
 // shadow from the deferred shadow mask.
 #include "foliage.wgsl"
 #include "snow.wgsl"
+#include "terrain_albedo.wgsl"
 
 @group(0) @binding(1) var ao: texture_2d<f32>;
 @group(0) @binding(2) var shadow_mask: texture_2d<f32>;
@@ -24,6 +25,7 @@ fn screen_terms(clip: vec4f) -> vec2f {
 }
 
 const LEAF_TRANSLUCENCY = 0.7;   // bark 0
+const GRASS_GROUND_M = vec2f(12.0, 40.0);   // grass blades fade into the ground's grass over this (edge-on: 1.5x the distance)
 
 fn tinted(albedo: vec3f, tint: f32) -> vec3f {
     // per-instance colour variation: drier, yellower plants here and there
@@ -32,10 +34,10 @@ fn tinted(albedo: vec3f, tint: f32) -> vec3f {
 
 // The one shading of a plant pixel, for the mesh and its impostor alike (the impostor passes
 // the atlas's albedo, normal, baked AO and translucency where the mesh has its texture and
-// vertex attributes): two-sided (the side facing the camera), tinted per instance, snow on top,
-// the screen's shadow mask and AO. `to_up`: how far the normal of the side seen turns toward up
-// (grass blades).
-fn plant_shade(tex: vec3f, tint: f32, normal: vec3f, world: vec3f, clip: vec4f, baked_ao: f32,
+// vertex attributes, each tinted per instance): two-sided (the side facing the camera), snow on
+// top, the screen's shadow mask and AO. `to_up`: how far the normal of the side seen turns
+// toward up (grass blades).
+fn plant_shade(tinted_albedo: vec3f, normal: vec3f, world: vec3f, clip: vec4f, baked_ao: f32,
                translucency: f32, to_up: f32) -> vec3f {
     let v = normalize(frame.cam_pos.xyz - world);
     // tested against the view vector, so it does not depend on the winding
@@ -45,7 +47,7 @@ fn plant_shade(tex: vec3f, tint: f32, normal: vec3f, world: vec3f, clip: vec4f, 
     }
     n = normalize(mix(n, vec3f(0.0, 0.0, 1.0), to_up));
     let st = screen_terms(clip);
-    let albedo = snow_apply(tinted(tex, tint), n, world);
+    let albedo = snow_apply(tinted_albedo, n, world);
     return foliage_light(albedo, n, frame.sun_dir.xyz, v, frame.sun_color.rgb,
                          frame.ambient.rgb, st.x, st.y * baked_ao, translucency);
 }
@@ -59,10 +61,22 @@ fn fs_mesh(in: FoliageOut) -> @location(0) vec4f {
     let bark = in.uv.z > 3.5;
     // Grass blades shade mostly like the ground they stand on (their normal 70 % toward up): seen
     // edge-on at grazing angles a card's own normal is horizontal and turns the tuft into a
-    // dark streak; a lawn reads as its canopy, not as single blades.
+    // dark streak; a lawn reads as its canopy, not as single blades. Farther, and sooner the more
+    // edge-on they are seen, they take the ground's own grass colour, normal and light (the
+    // blades' dry tint read as yellow streaks along a raised grass distance).
     let grass = abs(in.uv.z - 3.0) < 0.5;
-    let c = plant_shade(tex.rgb, in.tint, in.normal, in.world, in.clip, in.color.a,
-                        select(LEAF_TRANSLUCENCY, 0.0, bark), select(0.0, 0.7, grass));
+    var albedo = tinted(tex.rgb, in.tint);
+    var to_up = 0.0;
+    var ao = in.color.a;
+    if (grass) {
+        let to_eye = frame.cam_pos.xyz - in.world;
+        let edge_on = 1.0 - abs(to_eye.z) / max(length(to_eye), 1e-4);
+        let f = smoothstep(GRASS_GROUND_M.x, GRASS_GROUND_M.y, length(to_eye) * (0.5 + edge_on));
+        albedo = mix(albedo, ground_grass_albedo(in.world), f);
+        to_up = mix(0.7, 1.0, f);
+        ao = mix(ao, 1.0, f);
+    }
+    let c = plant_shade(albedo, in.normal, in.world, in.clip, ao, select(LEAF_TRANSLUCENCY, 0.0, bark), to_up);
     return vec4f(c, 1.0);
 }
 
@@ -73,7 +87,7 @@ fn impostor_color(in: FoliageOut, world: vec3f, extra: vec4f) -> vec3f {
     let nt = textureSample(impostor_normal, leaf_sampler, in.uv.xy);
     // atlas normals are in the plant's frame at yaw 0: turn them with the instance
     let n = rotate_z(nt.xyz * 2.0 - 1.0, cos(in.uv.z), sin(in.uv.z));
-    return plant_shade(tex.rgb, in.tint, n, world, in.clip, extra.r, nt.a * LEAF_TRANSLUCENCY, 0.0);
+    return plant_shade(tinted(tex.rgb, in.tint), n, world, in.clip, extra.r, nt.a * LEAF_TRANSLUCENCY, 0.0);
 }
 
 fn impostor_dropped(in: FoliageOut) -> bool {

@@ -62,12 +62,22 @@ fn ground_weights(m: vec4f, p: vec3f, jitter: f32) -> GroundWeights {
     return GroundWeights(vec4f(m.x * (1.0 - wet), m.x * wet, m.y * (1.0 - forest), m.y * forest) / s, m.z / s);
 }
 
+// The grass layer's colour from the noise (also the far grass blades', foliage: they fade into it).
+fn grass_layer(nz: vec2f) -> vec3f {
+    return mix(vec3f(0.16, 0.30, 0.06), vec3f(0.30, 0.36, 0.10), nz.x) * (0.85 + 0.3 * nz.y);
+}
+
+// The grass layer's colour on level ground at p.
+fn ground_grass_albedo(p: vec3f) -> vec3f {
+    return grass_layer(terrain_noise(p, terrain_planes(vec3f(0.0, 0.0, 1.0))));
+}
+
 fn terrain_base(g: GroundWeights, nz: vec2f) -> vec3f {
     let n1 = nz.x;
     let n2 = nz.y;
     let sand = vec3f(0.78, 0.70, 0.52) * (0.88 + 0.18 * n1);
     let wet = vec3f(0.52, 0.44, 0.32) * (0.9 + 0.16 * n1);
-    let grass = mix(vec3f(0.16, 0.30, 0.06), vec3f(0.30, 0.36, 0.10), n1) * (0.85 + 0.3 * n2);
+    let grass = grass_layer(nz);
     let forest = mix(vec3f(0.07, 0.12, 0.03), vec3f(0.12, 0.16, 0.05), n1) * (0.85 + 0.3 * n2);
     let rock = vec3f(0.36, 0.34, 0.31) * (0.75 + 0.35 * n1 + 0.1 * n2);
     return g.a.x * sand + g.a.y * wet + g.a.z * grass + g.a.w * forest + g.rock * rock;
