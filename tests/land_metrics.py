@@ -339,12 +339,6 @@ def impostor_compare(renderer, species: str = "palm", size=(320, 180), time="12:
     return out
 
 
-def impostor_mismatch(renderer, species: str = "palm", size=(320, 180), time="12:00") -> tuple[float, float, float, int]:
-    """impostor_compare's (mad, mean, coverage, pixels) from any clear azimuth."""
-    m = impostor_compare(renderer, species, size, time)
-    return m["mad"], m["mean"], m["coverage"], m["pixels"]
-
-
 def fade_stipple(renderer, size=(320, 180), time="12:00", vegetation: dict | None = None) -> tuple[float, int]:
     """A still camera on trees about 70 m off (the switch at medium quality; the island with
     trees only): each plant pixel whose plant lies in the cross-fade band (+-fade_band_m around
@@ -411,24 +405,3 @@ def canopy_coverage(renderer, size=(320, 180), time="12:00", vegetation: dict | 
     forest = land & (dens[j, i] > 0.5) & (ground[..., 2] > 0.2)
     covered = dist["plants"] < dist["bare"] - 0.3
     return float(covered[forest].mean()), int(forest.sum())
-
-
-def far_grass_to_ground(renderer, time="10:00", size=(320, 180), switch_scale=2.5, beyond=30.0) -> tuple[float, float, int]:
-    """Grass farther than `beyond` m with the grass distance raised (switch_scale: 35 m x it),
-    eye low over the grass looking along it (GRAZING_VIEW): the plants' pixels' mean colour over
-    the ground's behind them (vegetation off), as (luminance ratio, yellowness ratio: (R - B) /
-    G over the ground's, pixels). Blades that keep their own dry tint and upright light far off
-    read as yellow streaks."""
-    from atoll.api import Settings
-    img = []
-    for off in ([], ["vegetation"]):
-        renderer.render(Settings(width=size[0], height=size[1], eye=GRAZING_VIEW[0], look_at=GRAZING_VIEW[1], time=time,
-                                 disable=off + ["motion_blur"], set={} if off else {"vegetation": {"switch_scale": switch_scale}}))
-        img.append(renderer.capture("hdr_color")[..., :3].astype(np.float64))
-        if not off:
-            p, _ = world_positions(renderer)
-    dist = np.linalg.norm(p - np.asarray(GRAZING_VIEW[0])[None, None], axis=-1)
-    plants = (np.abs(img[0] - img[1]).max(-1) > 1e-3 * np.maximum(img[1].max(-1), 1e-3)) & (dist > beyond) & (dist < 400)
-    lum = [im[plants] @ np.array([0.2126, 0.7152, 0.0722]) for im in img]
-    yellow = [((im[plants][:, 0] - im[plants][:, 2]) / np.maximum(im[plants][:, 1], 1e-6)).mean() for im in img]
-    return float(lum[0].mean() / max(lum[1].mean(), 1e-6)), float(yellow[0] / max(yellow[1], 1e-6)), int(plants.sum())
