@@ -8,11 +8,12 @@ instanced mesh draw for the near ones and, for all species together, one instanc
 for the far ones, as index lists with indirect draws; the numpy `reference` does the same on the
 CPU (the tests' reference; gpu_cull 0). A pass therefore issues at most 5 draws for vegetation
 whatever the instance count. Near and far overlap over a band around each species' switch
-distance, where the two cross-fade by complementary dithering (foliage.wgsl).
+distance, where each plant switches whole at its own distance (foliage.wgsl instance_fade).
 
 The impostor atlas is rendered at start-up from the real meshes: VIEWS directions around each
-species (our choice: 8, the technique does not give the count), albedo x baked AO with coverage,
-and the visible side's normal with translucency, so impostors are lit like the meshes.
+species (our choice: 8, the technique does not give the count) and one from above, each mip
+baked at its own size: albedo with coverage, the visible side's normal with translucency, the
+baked AO and depth, so impostors are shaded by the mesh's function and write its depth.
 
 The vegetation pass (passes/vegetation) prepares the frame's batches before any geometry pass
 runs; those then call `draw(ctx, rp, view, phase)` (draw/__init__.py) in the phases "prepass",
@@ -41,6 +42,7 @@ HERE = __file__
 VIEWS = 8            # impostor views per species around it (the atlas has one more: from above)
 COLUMNS = VIEWS + 1  # atlas tiles per species row: the side views, then the top view
 TILE = 128           # atlas texels per view
+ATLAS_LEVELS = 6     # mips of the atlas, each baked at its size (128 .. 4 texels a view)
 IMPOSTOR_MARGIN = 1.05
 SHADOW_RANGE_M = 500.0  # the sun cascades reach ~486 m (passes/sun_shadows)
 SHADOW_VIEWS = 5     # light views per frame the shadow instance buffer has room for (sun cascades)
@@ -92,6 +94,30 @@ def _weighted_mips(img: np.ndarray, coverage: np.ndarray, levels: int) -> list[n
         c = cov.reshape(h, 2, w, 2, 1).sum(axis=(1, 3))
         cur, cov = q / np.maximum(c, 1e-6), c / 4
         out.append(np.round(np.clip(cur, 0, 1) * 255).astype(np.uint8))
+    return out
+
+
+def _dilated(levels: list[np.ndarray], coverage: list[np.ndarray], channels: int, steps: int = 4) -> list[np.ndarray]:
+    """Each mip with its empty texels (coverage 0) filled from their covered neighbours, `steps`
+    texels out: bilinear filtering at a cut-out's edge then blends toward the plant's own colour
+    and normal, not toward the cleared black (a dark fringe) or a zero normal."""
+    out = []
+    for img, cov in zip(levels, coverage):
+        val = img[..., :channels].astype(np.float32)
+        have = cov > 0
+        for _ in range(steps):
+            acc = np.zeros_like(val)
+            cnt = np.zeros(have.shape, np.float32)
+            for axis, shift in ((0, 1), (0, -1), (1, 1), (1, -1)):
+                h = np.roll(have, shift, axis)
+                acc += np.roll(val, shift, axis) * h[..., None]
+                cnt += h
+            fill = ~have & (cnt > 0)
+            val[fill] = acc[fill] / cnt[fill][:, None]
+            have = have | fill
+        res = img.copy()
+        res[..., :channels] = np.round(val).astype(np.uint8)
+        out.append(res)
     return out
 
 
@@ -166,11 +192,6 @@ class VegetationDrawable:
         t0 = time.perf_counter()
         dev = self.device
         rows = len(IMPOSTOR_SPECIES)
-        w, h = COLUMNS * TILE, rows * TILE
-        usage = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC
-        albedo = dev.create_texture(size=(w, h, 1), format="rgba8unorm", usage=usage)
-        normal = dev.create_texture(size=(w, h, 1), format="rgba8unorm", usage=usage)
-        depth = dev.create_texture(size=(w, h, 1), format="depth32float", usage=wgpu.TextureUsage.RENDER_ATTACHMENT)
         module = compile_wgsl(dev, Path(__file__).with_name("impostor_bake.wgsl"), label="impostor-bake")
         vis = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
         layout = dev.create_bind_group_layout(entries=[
@@ -184,7 +205,7 @@ class VegetationDrawable:
             primitive={"topology": "triangle-list", "cull_mode": "none"},
             depth_stencil={"format": "depth32float", "depth_write_enabled": True, "depth_compare": "less"},
             fragment={"module": module, "entry_point": "fs_main",
-                      "targets": [{"format": "rgba8unorm"}, {"format": "rgba8unorm"}]})
+                      "targets": [{"format": "rgba8unorm"}] * 3})
         slots = np.zeros((rows * COLUMNS, 64), np.float32)
         for r, name in enumerate(IMPOSTOR_SPECIES):
             rx, hz = self.extents(name)
@@ -197,30 +218,44 @@ class VegetationDrawable:
             {"binding": 0, "resource": {"buffer": ubuf, "offset": 0, "size": 32}},
             {"binding": 1, "resource": self.leaf_tex.create_view(dimension="2d-array")},
             {"binding": 2, "resource": self.sampler}])
-        enc = dev.create_command_encoder()
-        rp = enc.begin_render_pass(
-            color_attachments=[{"view": t.create_view(), "clear_value": (0, 0, 0, 0), "load_op": "clear",
-                                "store_op": "store"} for t in (albedo, normal)],
-            depth_stencil_attachment={"view": depth.create_view(), "depth_clear_value": 1.0,
-                                      "depth_load_op": "clear", "depth_store_op": "store"})
-        rp.set_pipeline(pipe)
-        rp.set_vertex_buffer(0, self.vertices)
-        rp.set_index_buffer(self.indices, wgpu.IndexFormat.uint32)
-        for r, name in enumerate(IMPOSTOR_SPECIES):
-            first, count, base = self.ranges[SPECIES.index(name)]
-            for k in range(COLUMNS):
-                rp.set_viewport(k * TILE, r * TILE, TILE, TILE, 0.0, 1.0)
-                rp.set_bind_group(0, bind, [(r * COLUMNS + k) * 256])
-                rp.draw_indexed(count, 1, first, base, 0)
-        rp.end()
-        dev.queue.submit([enc.finish()])
-        a, n = read_texture(dev, albedo), read_texture(dev, normal)
-        for t in (albedo, normal, depth):
-            t.destroy()
-        self.atlas_images = (a, n)   # kept for tests and captures
-        levels = 6
-        self.atlas_albedo = _texture_with_mips(dev, veg_cpu.mip_chain(a, levels), "impostor-albedo")
-        self.atlas_normal = _texture_with_mips(dev, _weighted_mips(n, a[..., 3], levels), "impostor-normal")
+        # Every mip level is a bake of its own at its size, not a filtered copy of the first: the
+        # mesh drawn that small (its leaf textures at the matching mip, its thin fronds and
+        # twigs kept or lost by the same pixel sampling) is what the impostor shows there, so
+        # mesh and impostor cover alike at the switch whatever its size on screen.
+        mips = {"albedo": [], "normal": [], "extra": []}
+        usage = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC
+        for level in range(ATLAS_LEVELS):
+            tile = TILE >> level
+            w, h = COLUMNS * tile, rows * tile
+            targets = [dev.create_texture(size=(w, h, 1), format="rgba8unorm", usage=usage) for _ in mips]
+            depth = dev.create_texture(size=(w, h, 1), format="depth32float", usage=wgpu.TextureUsage.RENDER_ATTACHMENT)
+            enc = dev.create_command_encoder()
+            rp = enc.begin_render_pass(
+                color_attachments=[{"view": t.create_view(), "clear_value": (0, 0, 0, 0), "load_op": "clear",
+                                    "store_op": "store"} for t in targets],
+                depth_stencil_attachment={"view": depth.create_view(), "depth_clear_value": 1.0,
+                                          "depth_load_op": "clear", "depth_store_op": "store"})
+            rp.set_pipeline(pipe)
+            rp.set_vertex_buffer(0, self.vertices)
+            rp.set_index_buffer(self.indices, wgpu.IndexFormat.uint32)
+            for r, name in enumerate(IMPOSTOR_SPECIES):
+                first, count, base = self.ranges[SPECIES.index(name)]
+                for k in range(COLUMNS):
+                    rp.set_viewport(k * tile, r * tile, tile, tile, 0.0, 1.0)
+                    rp.set_bind_group(0, bind, [(r * COLUMNS + k) * 256])
+                    rp.draw_indexed(count, 1, first, base, 0)
+            rp.end()
+            dev.queue.submit([enc.finish()])
+            for key, t in zip(mips, targets):
+                mips[key].append(read_texture(dev, t))
+                t.destroy()
+            depth.destroy()
+        self.atlas_images = (mips["albedo"][0], mips["normal"][0])   # kept for tests and captures
+        self.atlas_extra_image = mips["extra"][0]   # AO, depth
+        cover = [m[..., 3] for m in mips["albedo"]]
+        self.atlas_albedo = _texture_with_mips(dev, _dilated(mips["albedo"], cover, 3), "impostor-albedo")
+        self.atlas_normal = _texture_with_mips(dev, _dilated(mips["normal"], cover, 4), "impostor-normal")
+        self.atlas_extra = _texture_with_mips(dev, _dilated(mips["extra"], cover, 4), "impostor-extra")
         self.bake_ms = (time.perf_counter() - t0) * 1e3
 
     # -- per frame ------------------------------------------------------------------------------
@@ -287,6 +322,7 @@ class VegetationDrawable:
         first-instance): the reference's index lists, uploaded."""
         _, switch_m, grass_m = preset(params)
         band = float(params["fade_band_m"])
+        self.impostor_depth = bool(params.get("impostor_depth", 1))
         cam = ctx.inputs.camera
         sun = np.asarray(ctx.inputs.scene.sun.direction(), np.float64)
         planes = cam.frustum_planes()
@@ -420,7 +456,8 @@ class VegetationDrawable:
             {"binding": 3, "visibility": frag, "texture": {"sample_type": "float"}},
             {"binding": 4, "visibility": frag, "texture": {"sample_type": "float"}},
             {"binding": 5, "visibility": vis, "buffer": {"type": "read-only-storage"}},
-            {"binding": 6, "visibility": vis, "buffer": {"type": "read-only-storage"}}]))
+            {"binding": 6, "visibility": vis, "buffer": {"type": "read-only-storage"}},
+            {"binding": 7, "visibility": frag, "texture": {"sample_type": "float"}}]))
 
     def _group1(self, ctx, lists):
         # kept on self, not in ctx's cache: a rebuilt VegetationDrawable (new density) must not find
@@ -438,7 +475,8 @@ class VegetationDrawable:
             {"binding": 3, "resource": self.atlas_albedo.create_view()},
             {"binding": 4, "resource": self.atlas_normal.create_view()},
             {"binding": 5, "resource": {"buffer": self.cull.plants}},
-            {"binding": 6, "resource": {"buffer": lists}}])
+            {"binding": 6, "resource": {"buffer": lists}},
+            {"binding": 7, "resource": self.atlas_extra.create_view()}])
 
     def _camera_layout(self, ctx, main: bool):
         vis = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
@@ -453,7 +491,10 @@ class VegetationDrawable:
         from .terrain import light_view_layout
 
         depth_fmt = {"shadow": "depth32float", "reflection": ctx.formats.get("reflection_depth")}.get(kind, ctx.formats["depth"])
-        key = ("vegetation-pipelines", kind, depth_fmt)
+        # impostors that write the atlas's depth (the mesh's surface) or stay flat cards (cheaper:
+        # a written depth turns the early depth test off)
+        written = getattr(self, "impostor_depth", True) and kind != "reflection"
+        key = ("vegetation-pipelines", kind, depth_fmt, written)
 
         def build():
             file = {"prepass": "vegetation_prepass.wgsl", "main": "vegetation_main.wgsl",
@@ -470,7 +511,8 @@ class VegetationDrawable:
             targets = [] if kind == "shadow" else [{"format": "r32float" if kind == "prepass" else "rgba16float"}]
             out = []
             # the instances come from the plant buffer through the lists (foliage.wgsl instance_at)
-            for vs, fs, buffers in (("vs_mesh", "fs_mesh", [MESH_LAYOUT]), ("vs_impostor", "fs_impostor", [])):
+            for vs, fs, buffers in (("vs_mesh", "fs_mesh", [MESH_LAYOUT]),
+                                    ("vs_impostor", "fs_impostor_depth" if written else "fs_impostor", [])):
                 if kind == "reflection" and vs == "vs_mesh":
                     out.append(None)
                     continue
