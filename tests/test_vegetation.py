@@ -372,7 +372,8 @@ def test_impostor_matches_its_mesh_at_the_switch(renderer, species):
     from land_metrics import impostor_compare
 
     bound = SWITCH_MATCH[species][2]
-    m = impostor_compare(renderer, species, vegetation={"wind_strength": 0.0})
+    # impostor_depth 1 (high and very_high; medium keeps flat cards for the software adapter's time)
+    m = impostor_compare(renderer, species, vegetation={"wind_strength": 0.0, "impostor_depth": 1})
     assert m["pixels"] > (15 if species == "fern" else 80), f"the {species} should be in view"
     tol = 0.25 if species == "fern" else 0.15
     assert abs(m["coverage"] - 1) < tol, f"the {species} impostor covers {m['coverage']:.2f}x its mesh's pixels"

@@ -322,7 +322,7 @@ class VegetationDrawable:
         first-instance): the reference's index lists, uploaded."""
         _, switch_m, grass_m = preset(params)
         band = float(params["fade_band_m"])
-        self.impostor_depth = bool(params.get("impostor_depth", 1))
+        self.impostor_depth = bool(params.get("impostor_depth", 0))
         cam = ctx.inputs.camera
         sun = np.asarray(ctx.inputs.scene.sun.direction(), np.float64)
         planes = cam.frustum_planes()

@@ -39,10 +39,10 @@ class VegetationPass(Pass):
                                "2: the compute pass on GPUs, the numpy reference on the software adapter "
                                "(where the compute path's host memory grows, docs/vegetation.md)",
                             choices=(0, 1, 2)),
-        "impostor_depth": Setting(1, "1: impostors write the depth of the mesh's surface from the atlas (shadow mask, "
+        "impostor_depth": Setting(0, "1: impostors write the depth of the mesh's surface from the atlas (shadow mask, "
                                      "screen AO and casters see the plant's volume); 0: flat cards (cheaper: a written "
                                      "depth turns the early depth test off; the sun cascades take ~2x on lavapipe)",
-                                  choices=(0, 1)),
+                                  choices=(0, 1), presets={"high": 1, "very_high": 1}),
         "fade_band_m": Setting(6.0, "half-width of the near/far switch band (each plant switches at its own distance in it), metres", range=(0, 100)),
         "wind_x": Setting(1.0, "wind direction (normalised), world x", range=(-100, 100)),
         "wind_y": Setting(0.35, "wind direction (normalised), world y", range=(-100, 100)),
