@@ -62,6 +62,9 @@ def test_short_soak_does_not_grow_after_warm_up(renderer):
     assert g["gpu_objects"] == 0, result.samples[-1].by_kind
     assert g["gpu_mb"] == 0
     assert g["cache_entries"] == 0
+    # no shader compiled again every frame (lavapipe JIT code: it once did ~2 a frame for the
+    # cascades' impostors, whose vertex shader branched on the sun; docs/vegetation.md)
+    assert result.samples[-1].jit_maps < 0 or g["jit_maps"] == 0, g
     # host RSS: ~0.08 MB a frame here (allocator noise, the sky-state cache filling); lavapipe's
     # per-frame shader variants for motion blur (1.3 MB a frame), the shadow mask (0.55) or the
     # sun shafts' attenuation switch (0.7) fail it, as would any 1 MB a frame

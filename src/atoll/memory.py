@@ -19,10 +19,12 @@ class MemorySample:
     gpu_bytes: int                   # bytes of live textures and buffers
     by_kind: dict = field(default_factory=dict)  # kind -> live count ("Texture", "BindGroup", ...)
     cache_entries: int = 0           # FrameContext's pipeline cache
+    jit_maps: int = -1               # executable anonymous mappings (Linux; -1 elsewhere): JIT code
 
     def to_dict(self) -> dict:
         return {"frame": self.frame, "host_rss_mb": round(self.host_rss / 2**20, 2), "gpu_objects": self.gpu_objects,
-                "gpu_mb": round(self.gpu_bytes / 2**20, 3), "cache_entries": self.cache_entries, "by_kind": self.by_kind}
+                "gpu_mb": round(self.gpu_bytes / 2**20, 3), "cache_entries": self.cache_entries,
+                "jit_maps": self.jit_maps, "by_kind": self.by_kind}
 
 
 def gpu_counts() -> dict:
@@ -42,6 +44,16 @@ def host_rss() -> int:
     return psutil.Process().memory_info().rss
 
 
+def jit_maps() -> int:
+    """Executable mappings without a file: code a JIT made (lavapipe compiles each shader variant
+    into some). One that keeps rising over frames is a shader compiled again every frame."""
+    try:
+        with open("/proc/self/maps") as f:
+            return sum(1 for line in f if len(line.split()) < 6 and "x" in line.split()[1])
+    except OSError:
+        return -1
+
+
 def sample(frame: int = 0, ctx=None) -> MemorySample:
     """One sample after a garbage collection, so objects only waiting on a cycle do not count."""
     gc.collect()
@@ -49,4 +61,4 @@ def sample(frame: int = 0, ctx=None) -> MemorySample:
     total = counts.pop("total", {})
     return MemorySample(frame, host_rss(), int(total.get("count", 0)), int(total.get("resource_mem", 0)),
                         {k: v["count"] for k, v in counts.items() if v.get("count")},
-                        len(ctx.cache) if ctx is not None else 0)
+                        len(ctx.cache) if ctx is not None else 0, jit_maps())

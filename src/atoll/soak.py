@@ -63,7 +63,8 @@ class SoakResult:
         last = self.samples[-1]
         return {"host_mb": (last.host_rss - base.host_rss) / 2**20, "gpu_objects": last.gpu_objects - base.gpu_objects,
                 "gpu_mb": (last.gpu_bytes - base.gpu_bytes) / 2**20,
-                "cache_entries": last.cache_entries - base.cache_entries, "from": base.frame, "to": last.frame}
+                "cache_entries": last.cache_entries - base.cache_entries, "jit_maps": last.jit_maps - base.jit_maps,
+                "from": base.frame, "to": last.frame}
 
 
 def run(frames: int, at: tuple[int, ...], width: int = 64, height: int = 36, renderer: Renderer | None = None,

@@ -293,8 +293,7 @@ class VegetationDrawable:
         refl_planes = reflection_frustum_planes(cam, WATER_LEVEL)
         self.ranges_by_kind = {k: self._ranges(k, switch_m, grass_m, band) for k in ("camera", "shadow", "reflection")}
         self.device.queue.write_buffer(self.uniform, 0, self.pack_uniform(params, switch_m, grass_m))
-        mode = int(params.get("gpu_cull", 2))
-        wanted = mode == 1 or (mode == 2 and not ctx.gpu.is_software)
+        wanted = int(params.get("gpu_cull", 1)) == 1
         self.gpu_path = wanted and self.cull.fits and self.indirect_first_instance
         self.drawn = {}          # pass -> (vegetation draw calls, triangles) this frame
         self.light_slots = {}

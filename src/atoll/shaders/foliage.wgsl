@@ -146,25 +146,21 @@ fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x
     let s = species_of(inst.yaw_phase);
     let base = inst.pos_scale.xyz;
     let scale = inst.pos_scale.w;
-    var f = toward.xy;
-    if (dot(f, f) < 1e-8) {
-        f = vec2f(1.0, 0.0);
-    }
+    // select(), not if: in the shadow maps `toward` is the sun, a uniform, and lavapipe compiled
+    // shader variants specialised on such a branch condition every frame, kept (docs/vegetation.md)
+    let f = normalize(select(toward.xy, vec2f(1.0, 0.0), dot(toward.xy, toward.xy) < 1e-8));
     let top = toward.z > TOP_VIEW_SIN * length(toward);
-    f = normalize(f);
     let right = vec3f(-f.y, f.x, 0.0);
-    var rel = right * (k.x * veg.size[s].w * scale) + vec3f(0.0, 0.0, k.y * veg.size[s].z * scale);
+    let side = right * (k.x * veg.size[s].w * scale) + vec3f(0.0, 0.0, k.y * veg.size[s].z * scale);
     let views = veg.atlas.x;
     let a = atan2(f.y, f.x) - inst.yaw_phase.x;
-    var view = (floor(a / 6.2831853 * views + 0.5) % views + views) % views;
-    if (top) {
-        // the plant's frame turned by its yaw: tile x along plant x, tile up along plant y
-        let c = cos(inst.yaw_phase.x);
-        let sn = sin(inst.yaw_phase.x);
-        let local = vec2f(k.x, 2.0 * k.y - 1.0) * veg.size[s].w * scale;
-        rel = vec3f(c * local.x - sn * local.y, sn * local.x + c * local.y, TOP_VIEW_HEIGHT * veg.size[s].z * scale);
-        view = views;
-    }
+    // from above: the plant's frame turned by its yaw, tile x along plant x, tile up along plant y
+    let c = cos(inst.yaw_phase.x);
+    let sn = sin(inst.yaw_phase.x);
+    let local = vec2f(k.x, 2.0 * k.y - 1.0) * veg.size[s].w * scale;
+    let above = vec3f(c * local.x - sn * local.y, sn * local.x + c * local.y, TOP_VIEW_HEIGHT * veg.size[s].z * scale);
+    var rel = select(side, above, top);
+    let view = select((floor(a / 6.2831853 * views + 0.5) % views + views) % views, views, top);
     let gust = wind_gust(veg.wind.xy, veg.wind.z, frame.cam.w, inst.yaw_phase.y);
     rel = wind_main(rel, gust, veg.bend[s].x / scale, veg.bend[s].y);
     let world = base + rel;

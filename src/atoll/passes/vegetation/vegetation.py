@@ -35,10 +35,8 @@ class VegetationPass(Pass):
                            choices=(0, 1, 2, 3), presets={"low": 0, "medium": 1, "high": 2, "very_high": 3}),
         "density_scale": Setting(1.0, "times the quality's density", range=(0, 16)),
         "switch_scale": Setting(1.0, "times the quality's switch and grass distances", range=(0, 16)),
-        "gpu_cull": Setting(2, "1: cull per view in a compute pass with indirect draws; 0: the numpy reference; "
-                               "2: the compute pass on GPUs, the numpy reference on the software adapter "
-                               "(where the compute path's host memory grows, docs/vegetation.md)",
-                            choices=(0, 1, 2)),
+        "gpu_cull": Setting(1, "1: cull per view in a compute pass with indirect draws; 0: the numpy reference "
+                               "(the same image)", choices=(0, 1)),
         "fade_band_m": Setting(6.0, "half-width of the near/far cross-fade, metres", range=(0, 100)),
         "wind_x": Setting(1.0, "wind direction (normalised), world x", range=(-100, 100)),
         "wind_y": Setting(0.35, "wind direction (normalised), world y", range=(-100, 100)),
