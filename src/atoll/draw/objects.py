@@ -166,6 +166,7 @@ class DrawTable:
         # (3, 6) and an axis-1 reduction take 4x longer).
         self._centres = np.ascontiguousarray(self.spheres[:, :3].T)
         self._radii = np.ascontiguousarray(self.spheres[:, 3])
+        self._seen: dict = {}   # (planes, among) bytes -> records: the views of a still camera and sun
 
     def near(self, centre, radius: float) -> np.ndarray:
         """Indices of the objects whose spheres touch a sphere: a lamp's reach, culled once for
@@ -176,7 +177,16 @@ class DrawTable:
     def visible(self, planes: np.ndarray, among: np.ndarray | None = None) -> np.ndarray:
         """The draw records of the objects (of `among`, indices in order, if given) whose spheres
         touch the frustum (planes: (6, 4), inside >= 0), with runs of consecutive rows of one mesh
-        merged into one instanced draw."""
+        merged into one instanced draw. Views seen lately (the same planes) get their last answer."""
+        key = (planes.tobytes(), None if among is None else among.tobytes())
+        out = self._seen.get(key)
+        if out is None:
+            if len(self._seen) >= 64:   # about a frame's views; a moving camera starts over
+                self._seen.clear()
+            out = self._seen[key] = self._visible(planes, among)
+        return out
+
+    def _visible(self, planes: np.ndarray, among: np.ndarray | None) -> np.ndarray:
         centres, radii, records = ((self._centres, self._radii, self.records) if among is None else
                                    (self._centres[:, among], self._radii[among], self.records[among]))
         d = planes[:, :3] @ centres

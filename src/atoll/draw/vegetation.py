@@ -150,6 +150,7 @@ class VegetationDrawable:
         # indirect draws with first_instance (else the numpy path: its direct draws set it)
         self.indirect_first_instance = "indirect-first-instance" in device.features
         self.gpu_path, self.light_slots, self.list_buf, self._group0s = False, {}, None, {}
+        self._light_records = None   # (key, the sun cascades' cull records) of the last frame
         self.bake_ms = 0.0
         self._bake_impostors()
         self.batches = {"camera": [], "shadow": [], "reflection": []}
@@ -341,13 +342,18 @@ class VegetationDrawable:
             return
         from ..scene.light_space import frustum_planes
 
-        records = []
-        for k, vp in enumerate(view_projs[:LIGHT_SLOTS]):
-            vp = np.asarray(vp, np.float64)
-            self.light_slots[vp.tobytes()] = LIGHTS + k
-            records.append(view_record(LIGHTS + k, frustum_planes(vp), self.eye, self.ranges_by_kind["shadow"],
-                                       self.camera_planes, self.sun))
-        self.cull.cull(ctx, encoder, LIGHTS, records)
+        keys = [np.asarray(vp, np.float64).tobytes() for vp in view_projs[:LIGHT_SLOTS]]
+        shadow = self.ranges_by_kind["shadow"]
+        # a still camera and sun: the same records as the last frame's (made once)
+        key = (keys, self.eye.tobytes(), self.sun.tobytes(), self.camera_planes.tobytes(), shadow.tobytes())
+        kept = self._light_records
+        if kept is None or kept[0] != key:
+            records = [view_record(LIGHTS + k, frustum_planes(np.asarray(vp, np.float64)), self.eye, shadow,
+                                   self.camera_planes, self.sun) for k, vp in enumerate(view_projs[:LIGHT_SLOTS])]
+            kept = self._light_records = (key, records)
+        for k, vp_key in enumerate(keys):
+            self.light_slots[vp_key] = LIGHTS + k
+        self.cull.cull(ctx, encoder, LIGHTS, kept[1])
 
     def _fit_buffer(self, buf, nbytes: int, label: str):
         if buf is not None and buf.size >= nbytes:

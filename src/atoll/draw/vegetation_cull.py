@@ -119,6 +119,7 @@ class VegetationCull:
             {"binding": 4, "resource": {"buffer": self.args}},
             {"binding": 5, "resource": {"buffer": self.lists}}])
         self.groups = max(1, -(-n // 256))
+        self._written: dict = {}   # first slot -> the view records last uploaded there
 
     def begin(self, encoder) -> None:
         """This frame's records start from zero instances (a GPU copy of the template)."""
@@ -128,7 +129,10 @@ class VegetationCull:
         """Cull into the consecutive slots from first_slot (one view record each)."""
         if not records or not self.n:
             return
-        self.device.queue.write_buffer(self.views, first_slot * VIEW_BYTES, np.concatenate(records).tobytes())
+        data = np.concatenate(records).tobytes()
+        if self._written.get(first_slot) != data:   # a still view uploads nothing
+            self.device.queue.write_buffer(self.views, first_slot * VIEW_BYTES, data)
+            self._written[first_slot] = data
         cp = ctx.compute_pass(encoder) if ctx is not None else encoder.begin_compute_pass(label="vegetation-cull")
         cp.set_pipeline(self.pipeline)
         cp.set_bind_group(0, self.bind, [first_slot * VIEW_BYTES])

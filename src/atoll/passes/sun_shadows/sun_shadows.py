@@ -28,13 +28,15 @@ See docs/shadows.md.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ...draw import View, draw_scene
 from ...draw.terrain import LIGHT_SLOT, light_view_pipeline
 from ...graph import Buffer, Input, Pass, Program, Setting, Tex
 from ...graph.context import unchanged
-from ...scene.light_space import columns, fit_cascades, frustum_planes, scene_bounds
+from ...scene.light_space import columns, fit_cascades, scene_bounds
 
 CASCADES = 5
 RESOLUTION = 1024
@@ -76,12 +78,16 @@ class SunShadowPass(Pass):
         self.cascades = []
 
     def setup(self, ctx) -> None:
+        self._fitted = None    # (terrain, fit key, cascades): a still camera and sun fit nothing
+        self._views = None     # (cascades, per cascade (View, patches key), slots bytes, table bytes)
         self.drawn = {}        # cascade -> what its layer was last drawn for (see _stale)
         self.turn = 0          # which of the standing far cascades is redrawn this frame
         self.skipped = []      # this frame's cascades kept from an earlier frame (report)
 
     def neutralised(self, ctx) -> None:
         self.drawn = {}
+        if getattr(self, "_views", None) is not None:
+            self._views["table_in"] = None   # the neutral clear zeroed the table
 
     def _stale(self, ctx, p, sun_up: bool) -> list[bool]:
         """Per fitted cascade, whether its layer must be drawn this frame. A cascade from
@@ -104,11 +110,22 @@ class SunShadowPass(Pass):
         return [k not in self.skipped for k in range(len(keys))]
 
     def _fit(self, ctx) -> list:
+        """The cascades, fitted again only when the camera, the sun, the terrain or the settings
+        changed (the boxes depend on nothing else)."""
         camera = self.focus or ctx.inputs.camera
         p = self.values(ctx)
         count = int(p["cascades"])
-        return fit_cascades(camera, ctx.inputs.scene.sun.direction(), scene_bounds(ctx.inputs.scene), self.resolution(ctx),
-                            p["first_split"], p["split_ratio"], count, snap=bool(p["snap"]))
+        sun = ctx.inputs.scene.sun.direction()
+        terrain = ctx.inputs.scene.terrain
+        key = (tuple(map(float, camera.eye)), tuple(map(float, camera.target)), float(camera.fov_y_deg),
+               float(camera.near), float(camera.far), float(camera.aspect), tuple(map(float, sun)),
+               self.resolution(ctx), float(p["first_split"]), float(p["split_ratio"]), count, bool(p["snap"]))
+        kept = getattr(self, "_fitted", None)
+        if kept is None or kept[0] is not terrain or kept[1] != key:
+            cascades = fit_cascades(camera, sun, scene_bounds(ctx.inputs.scene), self.resolution(ctx),
+                                    p["first_split"], p["split_ratio"], count, snap=bool(p["snap"]))
+            kept = self._fitted = (terrain, key, cascades)
+        return kept[2]
 
     @staticmethod
     def resolution(ctx) -> int:
@@ -121,17 +138,14 @@ class SunShadowPass(Pass):
         pipeline = light_view_pipeline(ctx, prog, self.name, "depth32float", cull_mode="front",
                                        depth_bias=int(p["depth_bias"]), slope_bias=float(p["slope_bias"]))
         bind = prog.bind_group(ctx)
-        slots = np.zeros((CASCADES, LIGHT_SLOT // 4), np.float32)
-        table = np.zeros((CASCADES, TABLE_WIDTH, 4), np.float32)
-        for k, c in enumerate(self.cascades):
-            slots[k, :16] = c.view_proj.T.ravel()
-            table[k, :4] = columns(c.view_proj)
-            table[k, 4] = (1.0, c.texel, c.depth_range, c.far)
-            table[k, 5] = (*c.center, c.radius)
-        ctx.write_buffer(self, "light", slots.tobytes())
-        ctx.device.queue.write_texture({"texture": ctx.textures["sun_cascades"], "mip_level": 0, "origin": (0, 0, 0)},
-                                       table.tobytes(), {"offset": 0, "bytes_per_row": TABLE_WIDTH * 16,
-                                                         "rows_per_image": CASCADES}, (TABLE_WIDTH, CASCADES, 1))
+        table_tex = ctx.textures["sun_cascades"]
+        views = self._cascade_views(ctx, bind)
+        ctx.write_buffer(self, "light", views["slots"])
+        if views.get("table_in") is not table_tex:   # the table changes with the boxes only
+            ctx.device.queue.write_texture({"texture": table_tex, "mip_level": 0, "origin": (0, 0, 0)},
+                                           views["table"], {"offset": 0, "bytes_per_row": TABLE_WIDTH * 16,
+                                                            "rows_per_image": CASCADES}, (TABLE_WIDTH, CASCADES, 1))
+            views["table_in"] = table_tex
         sun_up = ctx.inputs.scene.sun.direction()[2] > -0.05
         terrain = bool(p["terrain"])
         stale = self._stale(ctx, p, sun_up)
@@ -152,11 +166,31 @@ class SunShadowPass(Pass):
             if sun_up:  # below the horizon the sun casts nothing: the cleared map says lit, N.L says dark
                 rp.set_pipeline(pipeline)
                 rp.set_bind_group(0, bind, [k * LIGHT_SLOT])
-                eye = ctx.inputs.camera.eye
-                patches = ctx.inputs.scene.terrain.select_draws(eye, frustum_planes(c.view_proj)) if terrain else ()
-                view = View.light(eye, c.view_proj, (bind, [k * LIGHT_SLOT]), patches)
+                view = views["views"][k]
+                if terrain:   # the patches follow the eye's LOD rings: selected each frame
+                    view = replace(view, patches=ctx.inputs.scene.terrain.select_draws(view.eye, view.planes))
                 draw_scene(ctx, rp, view, "shadow", ctx.get("vegetation_batches"))
             rp.end()
+
+    def _cascade_views(self, ctx, bind) -> dict:
+        """Per fitted cascade its light View (planes, view-projection, group 0), the light slots'
+        bytes and the table's: made again only when the cascades were fitted again (or the eye or
+        the bind group changed)."""
+        eye = tuple(map(float, ctx.inputs.camera.eye))
+        kept = self._views
+        if kept is not None and kept["cascades"] is self.cascades and kept["eye"] == eye and kept["bind"] is bind:
+            return kept
+        slots = np.zeros((CASCADES, LIGHT_SLOT // 4), np.float32)
+        table = np.zeros((CASCADES, TABLE_WIDTH, 4), np.float32)
+        for k, c in enumerate(self.cascades):
+            slots[k, :16] = c.view_proj.T.ravel()
+            table[k, :4] = columns(c.view_proj)
+            table[k, 4] = (1.0, c.texel, c.depth_range, c.far)
+            table[k, 5] = (*c.center, c.radius)
+        views = [View.light(eye, c.view_proj, (bind, [k * LIGHT_SLOT])) for k, c in enumerate(self.cascades)]
+        self._views = {"cascades": self.cascades, "eye": eye, "bind": bind, "views": views,
+                       "slots": slots.tobytes(), "table": table.tobytes(), "table_in": None}
+        return self._views
 
     def report(self, ctx) -> dict:
         p = self.values(ctx)
