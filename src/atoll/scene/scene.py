@@ -119,11 +119,21 @@ def build_scene(seed: int = 1, sun: Sun | None = None, spec: SceneSpec | None = 
     sun = sun or Sun()
     spec = spec or DEFAULT
     terrain = terrain_for(spec.terrain, seed, spec.sea_level)
-    cams = presets(terrain, sun)
+    # built every frame: the presets (shore searches) and the island's lamps are kept on the
+    # terrain per sun direction (the only other thing they depend on)
+    kept = terrain.__dict__.setdefault("_scene_cache", {})
+    key = tuple(float(x) for x in sun.direction())
+    if key not in kept:
+        if len(kept) >= 8:
+            kept.clear()
+        kept[key] = presets(terrain, sun)
+    cams = dict(kept[key])
     shift = np.array([0.0, 0.0, spec.sea_level])
     cams.update({name: (tuple(np.subtract(eye, shift)), tuple(np.subtract(at, shift)))
                  for name, eye, at in spec.cameras})
-    lights = default_lights(terrain) if spec.island_lights else []
+    if spec.island_lights and "_lamps" not in terrain.__dict__:
+        terrain.__dict__["_lamps"] = default_lights(terrain)
+    lights = list(terrain.__dict__["_lamps"]) if spec.island_lights else []
     lights += [PointLight(tuple(np.subtract(li.position, shift)), li.color, li.intensity, li.radius, li.name)
                for li in spec.lights]
     return Scene(terrain=terrain, sun=sun, presets=cams, lights=lights, spec=spec,

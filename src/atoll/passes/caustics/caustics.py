@@ -82,14 +82,21 @@ class CausticsPass(Pass):
         deepest = WATER_LEVEL - 3.9 * self.value(ctx, "depth_fade")
         farthest = float(np.sqrt(self.value(ctx, "distance_k") / (0.075 * 0.02)))
         eye = np.asarray(ctx.inputs.camera.eye, dtype=np.float64)
-        draws = []
         wet = self._wet(ctx.inputs.scene.terrain)
         camera = ctx.inputs.drawables.camera
-        for d in camera.patches:
-            box = wet.get(tuple(d))
-            if box is not None and box[1][2] > deepest and \
-                    np.linalg.norm(np.maximum(np.maximum(box[0] - eye, 0), eye - box[1])) < farthest:
-                draws.append(d)
+        # the same camera patches, eye and settings as the last frame: the same patches
+        key = (camera.patches, tuple(eye), deepest, farthest)
+        kept = getattr(self, "_drawn", None)
+        if kept is not None and kept[0] is self._terrain and kept[1] == key:
+            draws = kept[2]
+        else:
+            draws = []
+            for d in camera.patches:
+                box = wet.get(tuple(d))
+                if box is not None and box[1][2] > deepest and \
+                        np.linalg.norm(np.maximum(np.maximum(box[0] - eye, 0), eye - box[1])) < farthest:
+                    draws.append(d)
+            self._drawn = (self._terrain, key, draws)
         rp = ctx.render_pass(
             encoder,
             color_attachments=[{"view": ctx.view("hdr_color"), "load_op": "load", "store_op": "store"},

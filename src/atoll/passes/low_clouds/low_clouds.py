@@ -87,6 +87,7 @@ class LowCloudsPass(Pass):
         self._atlas = None
         self._ranges: list[tuple[int, int, int]] = []   # this frame's stale slots: (cluster, first sprite, count)
         self._shown = 0                                  # this frame's quads
+        self._still = None                               # (atlas, what update() depended on) of the last frame
 
     def setup(self, ctx) -> None:
         def pipe(program: str, vs: str, fs: str, target: dict):
@@ -114,12 +115,20 @@ class LowCloudsPass(Pass):
         if atlas is not self._atlas:
             self._state, self._atlas = {}, atlas
         cam = ctx.inputs.camera
+        seed = ctx.inputs.settings.seed if ctx.inputs.settings else 1
+        still = (tuple(map(float, cam.eye)), tuple(map(float, cam.target)), float(cam.fov_y_deg), float(cam.aspect),
+                 ctx.height, tuple(map(float, ctx.inputs.scene.sun.direction())), tuple(sorted(p.items())), seed)
+        if self._still is not None and self._still[0] is atlas and self._still[1] == still and not self.last_rendered:
+            # nothing moved since a frame that rendered no slot: the same quads, nothing stale
+            self._ranges = []
+            return
+        self._still = (atlas, still)
         eye = np.asarray(cam.eye, np.float64)
         planes = cam.frustum_planes()
         sky_state = atmosphere.state_for(ctx.inputs.scene.sun)
         key_dir, key = sky_state.key_light(atmosphere.LOW_CLOUD_HEIGHT)
         sky = sky_state.sky_light(atmosphere.LOW_CLOUD_HEIGHT)
-        all_clusters = clusters(ctx.inputs.settings.seed if ctx.inputs.settings else 1)
+        all_clusters = clusters(seed)
         visible = [k for k, c in enumerate(all_clusters)
                    if (planes[:, :3] @ c.centre + planes[:, 3] > -c.radius).all()]
         stale = []
