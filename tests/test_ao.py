@@ -396,7 +396,8 @@ def test_terrain_ao_fades_out_beyond_the_fade_distance(renderer, island_scene, t
     assert (faded == 255).all()
 
 
-def test_weapon_in_front_of_the_patch_boxes_is_not_marked(renderer, island_scene, terrain_mesh):
+@pytest.mark.parametrize("batched", [0, 1])
+def test_weapon_in_front_of_the_patch_boxes_is_not_marked(renderer, island_scene, terrain_mesh, batched):
     cam = island_scene.camera("overview", aspect=W / H)
     top = max(p.aabb_max[2] for p in island_scene.terrain.patches) + BOX_HEIGHT
     assert cam.eye[2] > top, "the camera is outside every box"
@@ -404,7 +405,7 @@ def test_weapon_in_front_of_the_patch_boxes_is_not_marked(renderer, island_scene
     e = np.asarray(cam.eye)
     c = e + 1.5 * f + 0.45 * r - 0.2 * u          # lower right, 1.5 m ahead: the weapon
     quad = _quad([c - 0.3 * r - 0.2 * u, c + 0.3 * r - 0.2 * u, c + 0.3 * r + 0.2 * u, c - 0.3 * r + 0.2 * u])
-    g = _terrain_ao(renderer, island_scene, terrain_mesh, quad, cam)
+    g = _terrain_ao(renderer, island_scene, terrain_mesh, quad, cam, {"batched": batched})
     d = g.capture("linear_depth")[..., 0] * FAR
     mask = g.capture("terrain_ao_mask")[..., 0]
     weapon = d < 3.0
@@ -416,10 +417,13 @@ def test_weapon_in_front_of_the_patch_boxes_is_not_marked(renderer, island_scene
     assert land.sum() > 5000 and (mask[land] == 255).mean() > 0.98, "the island behind it is marked"
 
 
-def test_stencil_mask_and_terrain_ao_match_numpy_on_the_island(renderer, island_scene, terrain_mesh):
+@pytest.mark.parametrize("batched", [0, 1])
+def test_stencil_mask_and_terrain_ao_match_numpy_on_the_island(renderer, island_scene, terrain_mesh, batched):
+    """Patch by patch and batched (one instanced draw of boxes counting in the stencil, one of
+    rectangles): the same mask and the same G where the surface lies inside a drawn box."""
     cam = island_scene.camera("beach", aspect=W / H)
     sea = sea_mesh(SEA_EXTENT)
-    g = _terrain_ao(renderer, island_scene, terrain_mesh, sea, cam)
+    g = _terrain_ao(renderer, island_scene, terrain_mesh, sea, cam, {"batched": batched})
     d = g.capture("linear_depth")[..., 0].astype(np.float64)
     mask = g.capture("terrain_ao_mask")[..., 0] == 255
     ao_g = g.capture("ao")[..., 1] / 255
@@ -431,7 +435,7 @@ def test_stencil_mask_and_terrain_ao_match_numpy_on_the_island(renderer, island_
     hi = np.array([p[i].aabb_max[2] for i in range(len(p))])[k] + BOX_HEIGHT
     inside = (d < 1.0) & np.isin(k, list(drawn)) & (world[..., 2] >= lo) & (world[..., 2] <= hi)
     assert mask.sum() > 0.2 * (d < 1.0).sum()
-    assert (mask == inside).mean() > 0.995, "stencil == 6 exactly where the surface is inside a drawn box"
+    assert (mask == inside).mean() > 0.995, "the stencil marks exactly where the surface is inside a drawn box"
     assert (ao_g[~mask] == 1.0).all(), "outside the mask G stays open"
     params = dict(TAO.TerrainAoPass().defaults())
     ref = _expected_g(island_scene, k[mask], world[mask], d[mask] * FAR, params)

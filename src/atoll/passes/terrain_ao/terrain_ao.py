@@ -4,12 +4,22 @@ Per terrain patch the frame draws, in one render pass over the prepass depth-ste
 only): its AABB, bottom at the patch's lowest point and stretched `box_height` m upward, twice with
 depth test on (less-equal), depth and colour writes off, stencil ALWAYS, KEEP except
 depth-fail = REPLACE: first culling front faces with reference 6 (marks every pixel whose surface
-is in front of the box's back faces), then culling back faces with reference 0 (clears the pixels
-whose surface is in front of its front faces: the weapon, objects before the box). Stencil 6 is
-left exactly where the visible surface lies inside the box. Then the box's screen rectangle with
-stencil EQUAL 6 writes G only, and its stencil pass op zeroes the marks, so the next patch's
-rectangle never sees them (one stencil reference per pass in WebGPU: set_stencil_reference between
-draws). The same rectangle draw writes 1 into `terrain_ao_mask`: the stencil mask made visible.
+is in front of the box's back faces), then culling back faces, ZERO on depth-fail (clears the
+pixels whose surface is in front of its front faces: the weapon, objects before the box). Stencil
+6 is left exactly where the visible surface lies inside the box. Then the box's screen rectangle
+with stencil EQUAL 6 writes G only, and its stencil pass op zeroes the marks, so the next patch's
+rectangle never sees them. The same rectangle draw writes 1 into `terrain_ao_mask`: the stencil
+mask made visible.
+
+`batched` 1 (high and very_high, the GPU presets) draws the same boxes and rectangles without the
+patch order: every box in one instanced draw, both faces, counting where the depth test fails (a
+back face behind the surface +1, a front face -1, wrapping). The count is 1 exactly where the
+surface lies inside a box and 0 in front of it or beyond, in any order and with the eye inside a
+box (as z-fail shadow volumes). Then every rectangle in one instanced draw with NOT-EQUAL 0, each
+taking the surface over its own footprint (the boxes stand side by side; elsewhere it discards).
+Two draws a frame instead of ~300 commands; on the software rasteriser the rectangles then shade
+every marked pixel under them before discarding, so the pass took about twice as long there
+(35 -> 60-80 cpu-ms at 640x360), hence patch by patch at low and medium.
 
 The shader: P = camera + per-vertex view vector * d; patch UV = (P.xy - the patch's min corner) /
 patch size (the report's "corner nearest the world origin": Crysis's terrain starts at the origin;
@@ -76,7 +86,7 @@ class TerrainAoPass(Pass):
         Tex("terrain_info1", "rgba16float", fixed=(ATLAS, ATLAS), display="unit",
             about="TerrainInfo1 atlas: R = A = height in the patch's z range, G = vegetation height / 32 m"),
         Tex("terrain_ao_mask", "r8unorm", display="unit",
-            about="the Terrain AO stencil mask (stencil == 6 inside the patch boxes), made visible"),
+            about="the Terrain AO stencil mask (the surface inside a patch box), made visible"),
     )
     settings = {
         "canopy_darkening": Setting(0.1, "TerrainAOInfo.g: 1 / metres under the vegetation top to go dark",
@@ -84,6 +94,10 @@ class TerrainAoPass(Pass):
         "fade_distance": Setting(1024.0, "metres (view depth) where the effect has faded out", range=(1, 1e6)),
         "strength": Setting(1.0, "1 - TerrainAOInfo.r", range=(0, 4)),
         "box_height": Setting(40.0, "metres the AABB is stretched above the patch's highest point", range=(0, 1e4)),
+        "batched": Setting(0, "1: all boxes in one draw counting in the stencil, all rectangles in another (2 draws "
+                              "a frame, for GPUs); 0: patch by patch, 3 draws each (the software rasteriser: its "
+                              "stencil test rejects the other patches' pixels before they are shaded, ~half the "
+                              "pass's time)", choices=(0, 1), presets={"high": 1, "very_high": 1}),
     }
     buffers = (Buffer("patches", "array<Patch>", kind="storage", size=48),)   # per patch: lo, hi, tile (grows)
     samplers = (Sampler("bilinear"),)
@@ -98,32 +112,40 @@ class TerrainAoPass(Pass):
         depth_fmt = ctx.formats["depth"]
         silent = [{"format": "rgba8unorm", "write_mask": 0}, {"format": "r8unorm", "write_mask": 0}]
 
-        def box(cull: str, depth_fail: str):
-            st = _stencil("always", depth_fail=depth_fail)
-            return ctx.pipeline((self.name, "box", cull, depth_fmt), lambda: dev.create_render_pipeline(
-                label=f"{self.name}:box-cull-{cull}", layout=self.layout,
+        def boxes(cull: str, front: dict, back: dict, label: str):
+            return ctx.pipeline((self.name, label, depth_fmt), lambda: dev.create_render_pipeline(
+                label=f"{self.name}:{label}", layout=self.layout,
                 vertex={"module": module, "entry_point": "vs_box", "buffers": [
                     {"array_stride": 12, "step_mode": "vertex",
                      "attributes": [{"format": "float32x3", "offset": 0, "shader_location": 0}]}]},
                 primitive={"topology": "triangle-list", "cull_mode": cull, "front_face": "ccw"},
                 depth_stencil={"format": depth_fmt, "depth_write_enabled": False, "depth_compare": "less-equal",
-                               "stencil_front": st, "stencil_back": st,
+                               "stencil_front": front, "stencil_back": back,
                                "stencil_read_mask": 0xFF, "stencil_write_mask": 0xFF},
                 fragment={"module": module, "entry_point": "fs_box", "targets": silent}))
 
-        self.box_back = box("front", "replace")   # rasterises the back faces: marks 6 (the reference)
-        self.box_front = box("back", "zero")      # rasterises the front faces: clears
-        st = _stencil("equal", pass_op="zero")
-        self.rect = ctx.pipeline((self.name, "rect", depth_fmt), lambda: dev.create_render_pipeline(
-            label=f"{self.name}:rect", layout=self.layout,
-            vertex={"module": module, "entry_point": "vs_rect"},
-            primitive={"topology": "triangle-list", "cull_mode": "none"},
-            depth_stencil={"format": depth_fmt, "depth_write_enabled": False, "depth_compare": "always",
-                           "stencil_front": st, "stencil_back": st,
-                           "stencil_read_mask": 0xFF, "stencil_write_mask": 0xFF},
-            fragment={"module": module, "entry_point": "fs_rect", "targets": [
-                {"format": "rgba8unorm", "write_mask": wgpu.ColorWrite.GREEN},
-                {"format": "r8unorm", "write_mask": wgpu.ColorWrite.RED}]}))
+        def rect(compare: str):
+            st = _stencil(compare, pass_op="zero")
+            return ctx.pipeline((self.name, "rect", compare, depth_fmt), lambda: dev.create_render_pipeline(
+                label=f"{self.name}:rect-{compare}", layout=self.layout,
+                vertex={"module": module, "entry_point": "vs_rect"},
+                primitive={"topology": "triangle-list", "cull_mode": "none"},
+                depth_stencil={"format": depth_fmt, "depth_write_enabled": False, "depth_compare": "always",
+                               "stencil_front": st, "stencil_back": st,
+                               "stencil_read_mask": 0xFF, "stencil_write_mask": 0xFF},
+                fragment={"module": module, "entry_point": "fs_rect", "targets": [
+                    {"format": "rgba8unorm", "write_mask": wgpu.ColorWrite.GREEN},
+                    {"format": "r8unorm", "write_mask": wgpu.ColorWrite.RED}]}))
+
+        # Patch by patch: the back faces mark 6 (the reference), the front faces clear, the
+        # rectangle takes EQUAL 6 and zeroes.
+        self._patchwise = lambda: (boxes("front", *[_stencil("always", depth_fail="replace")] * 2, "box-back"),
+                                   boxes("back", *[_stencil("always", depth_fail="zero")] * 2, "box-front"),
+                                   rect("equal"))
+        # Batched: both faces in one draw counting (front -1, back +1), the rectangles NOT-EQUAL 0.
+        self._batched = lambda: (boxes("none", _stencil("always", depth_fail="decrement-wrap"),
+                                       _stencil("always", depth_fail="increment-wrap"), "boxes"),
+                                 rect("not-equal"))
         self.box_vb = ctx.pipeline(("terrain-ao-box",), lambda: dev.create_buffer_with_data(
             label="terrain-ao-box", data=_unit_box().tobytes(), usage=wgpu.BufferUsage.VERTEX))
         self._terrain = None      # the terrain whose patches and TerrainInfo are on the GPU
@@ -138,7 +160,7 @@ class TerrainAoPass(Pass):
         for k, p in enumerate(terrain.patches):
             size = p.aabb_max[0] - p.aabb_min[0]
             rec[k, 0] = (p.aabb_min[0], p.aabb_min[1], p.aabb_min[2], 1.0 / size)
-            rec[k, 1] = (p.aabb_max[0], p.aabb_max[1], p.aabb_max[2], 0.0)
+            rec[k, 1] = (p.aabb_max[0], p.aabb_max[1], p.aabb_max[2], float(p.aabb_max[2] >= _SKIP_BELOW_M))
             rec[k, 2, :2] = info.tiles[k]
         ctx.write_buffer(self, "patches", rec.tobytes())
         # Which patch a terrain draw belongs to: its LOD ranges' first indices.
@@ -151,7 +173,10 @@ class TerrainAoPass(Pass):
         self._terrain = terrain
 
     def patches_drawn(self, ctx) -> list[int]:
-        """Indices of the patches this frame draws (and whose terrain rises above -2 m)."""
+        """Indices of the patches whose boxes are drawn: patch by patch, those the camera draws;
+        batched, all of them (the frustum clips the rest). Never those wholly under the sea."""
+        if self.value(ctx, "batched"):
+            return [k for k in range(len(ctx.inputs.scene.terrain.patches)) if k not in self.skip]
         ks = (self.patch_of.get(first) for first, _ in ctx.inputs.drawables.camera.patches)
         return [k for k in ks if k is not None and k not in self.skip]
 
@@ -167,16 +192,28 @@ class TerrainAoPass(Pass):
                  "store_op": "store"}],
             depth_stencil_attachment={"view": ctx.view("depth"), "depth_read_only": True,
                                       "stencil_load_op": "load", "stencil_store_op": "store"})
-        rp.set_stencil_reference(_STENCIL_MARK)
-        drawn = self.patches_drawn(ctx)
         rp.set_bind_group(0, ctx.program(self, "terrain_ao").bind_group(ctx))
         rp.set_vertex_buffer(0, self.box_vb)
-        for k in drawn:
-            rp.set_pipeline(self.box_back)
-            rp.draw(36, 1, 0, k)
-            rp.set_pipeline(self.box_front)
-            rp.draw(36, 1, 0, k)
-            rp.set_pipeline(self.rect)
-            rp.draw(6, 1, 0, k)
+        if self.value(ctx, "batched"):
+            boxes, rect = self._batched()
+            n = len(terrain.patches)   # the patches under the sea are flagged off in their records
+            rp.set_stencil_reference(0)
+            rp.set_pipeline(boxes)
+            rp.draw(36, n, 0, 0)
+            rp.set_pipeline(rect)
+            rp.draw(6, n, 0, 0)
+            drawn = n - len(self.skip)
+            ctx.count(draws=2, triangles=14 * drawn)
+        else:
+            back, front, rect = self._patchwise()
+            drawn = self.patches_drawn(ctx)
+            rp.set_stencil_reference(_STENCIL_MARK)
+            for k in drawn:
+                rp.set_pipeline(back)
+                rp.draw(36, 1, 0, k)
+                rp.set_pipeline(front)
+                rp.draw(36, 1, 0, k)
+                rp.set_pipeline(rect)
+                rp.draw(6, 1, 0, k)
+            ctx.count(draws=3 * len(drawn), triangles=26 * len(drawn))
         rp.end()
-        ctx.count(draws=3 * len(drawn), triangles=26 * len(drawn))

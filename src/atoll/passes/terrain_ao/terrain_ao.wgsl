@@ -1,11 +1,12 @@
 // Terrain AO (docs/ambient-occlusion.md#terrain_ao), into the AO target's G channel.
-// vs_box/fs_box: a patch's stretched AABB, drawn twice for the stencil (no colour writes).
-// vs_rect/fs_rect: the patch's screen rectangle, stencil EQUAL 6, writing G and the mask.
+// vs_box/fs_box: every patch's stretched AABB in one instanced draw, counting in the stencil
+// (no colour writes). vs_rect/fs_rect: every patch's screen rectangle in one instanced draw,
+// stencil NOT-EQUAL 0, each writing G and the mask where the surface lies over its own patch.
 #include "depth.wgsl"
 
 struct Patch {
     lo: vec4f,     // x0, y0, z_min, 1 / patch size
-    hi: vec4f,     // x1, y1, z_max
+    hi: vec4f,     // x1, y1, z_max, 1 = drawn (0: the patch lies under the sea, skipped)
     tile: vec4f,   // tile origin in the TerrainInfo atlases (texels)
 }
 
@@ -16,7 +17,7 @@ const VEG_UNIT_M = 32.0;       // TerrainInfo1.G * 32 m = vegetation height
 
 // Boxes grow by a few centimetres so that a surface lying exactly on a face shared by two patches
 // (their seams) is inside one of them despite rounding; overlaps are harmless, each patch's
-// rectangle consumes its own marks.
+// rectangle takes only the surface over its own footprint.
 const BOX_MARGIN_M = 0.05;
 
 fn box_corner(p: Patch, unit: vec3f) -> vec3f {
@@ -25,9 +26,12 @@ fn box_corner(p: Patch, unit: vec3f) -> vec3f {
     return mix(lo, hi, unit);
 }
 
+const OFF_SCREEN = vec4f(2.0, 2.0, 2.0, 1.0);   // every corner here: nothing is rasterised
+
 @vertex
 fn vs_box(@location(0) unit: vec3f, @builtin(instance_index) k: u32) -> @builtin(position) vec4f {
-    return frame.view_proj * vec4f(box_corner(patches[k], unit), 1.0);
+    let p = patches[k];
+    return select(OFF_SCREEN, frame.view_proj * vec4f(box_corner(p, unit), 1.0), p.hi.w > 0.5);
 }
 
 struct Targets {
@@ -71,7 +75,7 @@ fn vs_rect(@builtin(vertex_index) i: u32, @builtin(instance_index) k: u32) -> Re
     let cy = select(0.0, 1.0, i == 2u || i == 4u || i == 5u);
     let ndc = mix(r.xy, r.zw, vec2f(cx, cy));
     var out: RectOut;
-    out.position = vec4f(ndc, 0.0, 1.0);
+    out.position = select(OFF_SCREEN, vec4f(ndc, 0.0, 1.0), patches[k].hi.w > 0.5);
     // The per-vertex view vector (the report's extra vertex stream): linear across the screen.
     out.view_vec = view_vector(vec2f(0.5 + 0.5 * ndc.x, 0.5 - 0.5 * ndc.y));
     out.patch_index = k;
@@ -83,6 +87,12 @@ fn fs_rect(in: RectOut) -> Targets {
     let d = textureLoad(linear_depth, vec2i(in.position.xy), 0).r;
     let world = frame.cam_pos.xyz + in.view_vec * d;      // one MAD
     let p = patches[in.patch_index];
+    // The stencil says the surface lies in some patch's box; this rectangle takes it where it lies
+    // over this patch (the boxes stand side by side: the footprint says which). A discarded
+    // fragment leaves the stencil for the patch it belongs to.
+    if (any(world.xy < p.lo.xy) || any(world.xy >= p.hi.xy)) {
+        discard;
+    }
     // Patch UV from the corner nearest the origin, / patch size; into the patch's atlas tile.
     let uv = saturate((world.xy - p.lo.xy) * p.lo.w);
     let atlas = vec2f(textureDimensions(info0));
