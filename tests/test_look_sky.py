@@ -37,11 +37,12 @@ def test_noon_zenith_is_saturated_blue(renderer, time):
     assert zenith_blue_red(renderer, time=time) >= 2.2
 
 
-@pytest.mark.parametrize("camera", ["sea", "summit", "overview"])
+@pytest.mark.parametrize("camera", ["sea", "summit", "overview", "beach"])
 def test_a_subpixel_turn_barely_changes_the_sky(renderer, camera):
-    # the high clouds are prefiltered (mip chain, footprint 5 px), the low clouds' impostors are
-    # drawn at about their screen size with soft rims: a 0.3 px turn changes sky pixels by at most
-    # 1/255 on average (point-sampled mip 0: 1.2-2.2/255; the beach view is at 1.05/255)
+    # the high clouds are prefiltered (mip chain, footprint 5 px overhead, 8 px low in the sky
+    # where the detail is sub-pixel), the low clouds' impostors are drawn at about their screen
+    # size with soft rims: a 0.3 px turn changes sky pixels by at most 1/255 on average
+    # (point-sampled mip 0: 1.2-2.2/255; one 5 px footprint left the beach view at 1.07/255)
     assert turn_shimmer(renderer, camera) <= 1.0 / 255
 
 

@@ -20,3 +20,11 @@ fn high_cloud_uv(eye: vec3f, dir: vec3f, height: f32, tile: f32, wind: vec2f) ->
     let t = (height - eye.z) / max(dir.z, 1e-3);
     return (eye.xy + dir.xy * t + wind) / tile;
 }
+
+// The trace's footprint in pixels: `near` where a texel covers a pixel or more (overhead, where
+// the gaps between the cirrus must stay clear), rising to `far` from 2 to ~6 texels per pixel or
+// more (low in the sky, where the detail is finer than a pixel and shimmers as the view turns).
+fn high_cloud_prefilter(dx: vec2f, dy: vec2f, texels: f32, near: f32, far: f32) -> f32 {
+    let rho = max(length(dx), length(dy)) * texels;   // texels per pixel, the longer axis
+    return mix(near, far, smoothstep(1.0, 2.5, log2(max(rho, 1e-6))));
+}

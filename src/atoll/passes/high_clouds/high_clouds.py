@@ -15,7 +15,10 @@ keeps sunlit cirrus near white at noon), sky_mul 1.5 as CE; 6 km up, one texture
 Prefilter: the density is also kept with its full box-filtered mip chain (`density_mips`, 256
 to 1) and every tap of the trace is a trilinear textureSampleGrad with the plane's own uv derivatives per pixel, so far away, where a
 pixel covers many texels, the clouds average into a thin haze (the chain's coarse levels)
-instead of sparkling; alpha still fades over the last `horizon_fade` of dir.z.
+instead of sparkling; alpha still fades over the last `horizon_fade` of dir.z. The footprint
+grows from `prefilter` pixels where a texel covers half a pixel or more (overhead: the blue gaps
+between the cirrus stay clear) to `prefilter_far` where a pixel covers ~6 texels (low in the sky,
+where the cirrus' detail is finer than a pixel and a turn of the view shimmers it).
 
 Clouds occlude the stars: the sky pass drew them under the plane, and the clouds' alpha
 (opacity^2) lets thin cloud show them. Where the sky pass is in the frame, this pass recomputes
@@ -57,6 +60,8 @@ class HighCloudsPass(Pass):
         "wind_y": Setting(4.0, "wind, metres per second (y)", range=(-1000, 1000)),
         "prefilter": Setting(5.0, "the trace's texture footprint, in pixels (the mip chain's filter width)",
                              range=(0.25, 16)),
+        "prefilter_far": Setting(8.0, "... where a pixel covers ~6 texels or more (low in the sky: detail finer than a pixel)",
+                                 range=(0.25, 16)),
         "star_cover": Setting(6.0, "how much cloud opacity hides the stars: they show e^(-cover T)",
                               range=(0, 100)),
         "horizon_fade": Setting(0.25, "dir.z over which alpha fades in above the horizon", range=(0, 1)),

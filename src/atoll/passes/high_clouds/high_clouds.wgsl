@@ -18,8 +18,10 @@ fn fs_main(in: FullscreenOut) -> @location(0) vec4f {
     // clamp keeps rays at the horizon finite (their alpha is faded to 0 below).
     let uv = high_cloud_uv(frame.cam_pos.xyz, dir, settings.height, settings.tile,
                            vec2f(settings.wind_x, settings.wind_y) * frame.cam.w);
-    let dx = dpdx(uv) * settings.prefilter;
-    let dy = dpdy(uv) * settings.prefilter;
+    let f = high_cloud_prefilter(dpdx(uv), dpdy(uv), f32(textureDimensions(density_tex).x), settings.prefilter,
+                                 settings.prefilter_far);
+    let dx = dpdx(uv) * f;
+    let dy = dpdy(uv) * f;
     if (!is_sky(d) || dir.z <= 1e-3) { return vec4f(0.0); }
     // CryEngine's DistanceClouds shading: opacity T(uv), 8 taps toward the light, c = 2^-(A sum),
     // colour = lerp(sky_mul sky, sun_mul sun, c), alpha = opacity^saturation. The plane's
