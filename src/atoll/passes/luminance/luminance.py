@@ -18,7 +18,8 @@ resolve multiply it by the manual --exposure. Disabled, the pass leaves (0, 1, 0
 1, i.e. the manual exposure alone.
 
 Choices where the sources are silent: speed 1.0 per second (CE5's r_HDREyeAdaptationSpeed
-default), exposure clamped to [0.05, 8].
+default), exposure clamped to [0.05, 64] (the top only in a moonless night: a moonlit
+scene gets 16-53 from the key; 8 showed it nearly black, docs/post.md#luminance).
 """
 
 from __future__ import annotations
@@ -48,7 +49,7 @@ class LuminancePass(Pass):
         "speed": Setting(1.0, "eye adaptation rate, per second (1 - exp(-speed dt) of the way each frame)",
                          range=(0, 1000)),
         "min_exposure": Setting(0.05, "lowest automatic exposure", range=(0, 1e4)),
-        "max_exposure": Setting(8.0, "highest automatic exposure", range=(0, 1e4)),
+        "max_exposure": Setting(64.0, "highest automatic exposure", range=(0, 1e4)),
     }
     buffers = (
         Buffer("step", "Step", size=16),                          # x: dt of this frame, < 0: converge at once

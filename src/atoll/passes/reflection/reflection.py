@@ -8,7 +8,7 @@ quarter at the low preset, full size at very_high). Simplified shaders: terrain 
 sky ambient, then the sky along the reflected rays: the sky pass's own model (the atmosphere
 LUT with the phase functions applied per pixel, shaders/atmosphere.wgsl sky_model, with the sky
 pass's mie_g), so a mirrored direction matches the sky pass's pixel; the moon and its corona at
-reduced cost (an untextured disc, sky_moon_simple) and the stars. The reflection runs before the
+reduced cost (an untextured disc, sky_moon_simple) and the stars (dimmed: `stars`). The reflection runs before the
 sky pass, so it keeps its own copy of the LUT (`sky_table`, re-uploaded when the sun or the moon
 moved, from the same cached state). The high clouds too, at reduced cost: the same density, mip
 chain and shading with the high_clouds pass's settings, but 3 trace taps of a longer stride for
@@ -53,6 +53,9 @@ class ReflectionPass(Pass):
         "lod_distance": Setting(48.0, "metres per terrain LOD step: coarser than the camera's 96", range=(1, 1e4)),
         "vegetation": Setting(1, "1: the plants as impostors in the reflection; 0: none", choices=(0, 1)),
         "scale": Setting(0.5, "size relative to the screen", range=(0.125, 1), presets={"low": 0.25, "very_high": 1.0}),
+        # the waves break each star's mirror image into glints that a half-size target draws as
+        # bright dashes all over a night sea (at full strength, once the night was exposed to read)
+        "stars": Setting(0.15, "the stars in the mirror, of the sky pass's brightness", range=(0, 1)),
     }
     buffers = (
         # the mirrored view-projection, the water level, 1 / size, the moon's corona, the high clouds
@@ -106,6 +109,7 @@ class ReflectionPass(Pass):
         ctx.write_buffer(self, "sky", atmosphere.pack_sky_state(state, *sizes))
         self._moon = [sky["moon_glow"], sky["glow_inner"], sky["glow_outer"], sky["mie_g"]] if sky else \
             [0.0, 1.0, 1.0, atmosphere.MIE_G]
+        self._stars = self.values(ctx)["stars"] * (sky["stars"] if sky else 1.0)
         c = params.get("high_clouds")
         on = c is not None and (settings is None or "high_clouds" not in settings.disable)
         self._clouds = [0.0] * 12
@@ -128,7 +132,7 @@ class ReflectionPass(Pass):
         w, h = self.size
         mirror = reflection_view_proj(cam, WATER_LEVEL)
         mirror_vp = mirror.T.ravel()
-        data = np.concatenate([mirror_vp, [WATER_LEVEL, 0.0, 1.0 / w, 1.0 / h], self._moon,
+        data = np.concatenate([mirror_vp, [WATER_LEVEL, self._stars, 1.0 / w, 1.0 / h], self._moon,
                                self._clouds]).astype(np.float32)
         ctx.write_buffer(self, "refl", data.tobytes())
         view = np.concatenate([mirror_vp, [0.0, 0.0, 0.0, WATER_LEVEL]]).astype(np.float32)

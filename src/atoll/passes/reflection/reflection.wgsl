@@ -11,7 +11,7 @@
 
 struct Reflection {
     view_proj: mat4x4f,   // camera view-projection x mirror about z = level
-    plane: vec4f,         // x: water level, zw: 1 / target size
+    plane: vec4f,         // x: water level, y: the stars' brightness, zw: 1 / target size
     moon: vec4f,          // the sky pass's corona C, k inner, k outer, and its Mie g
     clouds: array<vec4f, 3>,  // high_clouds: (height, tile, wind drift xy), (step, attenuation,
                               // alpha_saturation, horizon_fade), (sun_mul, sky_mul, prefilter, on)
@@ -71,7 +71,7 @@ fn fs_sky(@builtin(position) frag: vec4f) -> @location(0) vec4f {
     // a reflection pixel's angular size: the far plane's width over its distance, per texel
     let px = length(frame.far_corners[1].xyz - frame.far_corners[0].xyz) * refl.plane.z / frame.cam.y;
     let lum = dot(c, vec3f(0.2126, 0.7152, 0.0722));
-    c += sky_moon_simple(sky, r, refl.moon.x, refl.moon.y, refl.moon.z) + sky_stars(sky, r, px, lum);
+    c += sky_moon_simple(sky, r, refl.moon.x, refl.moon.y, refl.moon.z) + sky_stars(sky, r, px, lum) * refl.plane.y;
     if (hc[2].w > 0.5 && r.z > 1e-3) {
         let k = high_cloud_trace(clouds, wrap_sampler, uv, dx, dy, sky.key_dir.xy, hc[1].x, 3, hc[1].y);
         let color = mix(hc[2].y * sky.sky_high.rgb, hc[2].x * sky.key_high.rgb, k.y);

@@ -4,6 +4,10 @@
     x = Y + saturation (x - Y)                       (Y: Rec. 709 luminance; clamped at 0)
     ldr = sRGB(grade(filmic(bias * x, white)))       grade(y) = y^contrast / 0.18^(contrast - 1)
 
+At night (the adapted luminance L_a under 8 night_luminance) the saturation moves toward
+night_saturation and the colour toward a blue tint, log-linearly down to night_luminance:
+scotopic vision, so a moonlit scene reads blue, not as a dim day.
+
 exposure = adapted_luminance.g (the luminance pass: clamp(k / L_a) with CryEngine's scene key
 k = 1.03 - 2 / (2 + log2(L_a + 1))) times the manual --exposure (frame.post.x). With the
 luminance pass disabled the automatic part is 1. The curve is Hable's filmic toe-and-shoulder
@@ -37,6 +41,8 @@ class TonemapPass(Pass):
         "white": Setting(11.2, "the input the curve maps to 1", range=(0.01, 1000)),
         "saturation": Setting(1.55, "chroma about the luminance before the curve (1: none)", range=(0, 4)),
         "contrast": Setting(1.5, "power of the graded curve about mid-grey 0.18 (1: none)", range=(0.25, 4)),
+        "night_luminance": Setting(1e-3, "adapted luminance at and below which vision is fully scotopic", range=(1e-9, 1e3)),
+        "night_saturation": Setting(0.5, "the saturation there (faded in from 8x night_luminance)", range=(0, 4)),
     }
     samplers = (Sampler("lin"),)
     programs = {"resolve": Compute("tonemap.wgsl", (

@@ -4,14 +4,25 @@
 #include "tonemap_curves.wgsl"
 #bindings
 
+// the night's blue tint, of unit Rec. 709 luminance
+const SCOTOPIC_TINT = vec3f(0.80, 1.0, 1.55);
+
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3u) {
     let size = textureDimensions(ldr);
     if (any(id.xy >= size)) { return; }
     let uv = (vec2f(id.xy) + 0.5) / vec2f(size);
-    let exposure = textureLoad(adapted, vec2u(0u), 0).g * frame.post.x;
+    let a = textureLoad(adapted, vec2u(0u), 0);
+    let exposure = a.g * frame.post.x;
     // Bloom is already in exposed units (the bright pass applied the same exposure).
-    let x = textureLoad(hdr, id.xy, 0).rgb * exposure + settings.bloom * textureSampleLevel(bloom, lin, uv, 0.0).rgb;
-    let y = filmic(saturate_about_luminance(x, settings.saturation) * settings.bias, settings.white);
+    var x = textureLoad(hdr, id.xy, 0).rgb * exposure + settings.bloom * textureSampleLevel(bloom, lin, uv, 0.0).rgb;
+    // Scotopic vision once the eye has adapted to the dark (a.r: the adapted luminance; 0 when
+    // the luminance pass is off): colour fades and shifts blue, so a moonlit night reads blue
+    // rather than as a dim day; log-linear from night_luminance x 8 down to night_luminance.
+    let night = select(clamp(log2(settings.night_luminance * 8.0 / max(a.r, 1e-9)) / 3.0, 0.0, 1.0), 0.0, a.r <= 0.0);
+    let sat = mix(settings.saturation, settings.night_saturation, night);
+    x = saturate_about_luminance(x, sat);
+    x *= mix(vec3f(1.0), SCOTOPIC_TINT, night);
+    let y = filmic(x * settings.bias, settings.white);
     textureStore(ldr, id.xy, vec4f(linear_to_srgb(grade_contrast(y, settings.contrast)), 1.0));
 }
