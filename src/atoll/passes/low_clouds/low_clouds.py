@@ -18,7 +18,16 @@ meet geometry: alpha x saturate((scene depth - quad depth) / fade).
 Choices (unconfirmed): 12 cumulus 0.5-1.5 km wide, 2.2-5.8 km from the island, base about 1.2 km; fixed 256 slots
 (CryEngine sized impostors to their projected bounds); lighting by an analytic sum in place of
 CryEngine's render-and-read-back; the pass runs after the main pass (the clouds need the scene's
-depth to fade into it) and before the fog, which hazes them with the sky.
+depth to fade into it) and before the fog.
+
+Lighting toward a low sun (#21): the side of a heap that faces the eye is lit by the half of the
+sky behind the viewer (facing_sky: the atmosphere model's radiance, blue away from the sun),
+the top by the sky overhead; the key light's wrap fades out over the puffs' far half; the thin
+rims scatter it forward (`silver`). Each quad is hazed by the air in front of it as the sky is:
+colour x T_air + sky(dir) x (1 - T_air) / (1 - T_space) (aerial_haze, the model's Rayleigh and
+Mie extinction along eye -> cloud), so far cumulus low over the horizon fade into the horizon's
+haze. Before, a backlit heap was lit by a wrap of 0.2-0.4 of the orange sun and the sky
+overhead, and read as a small brown smudge against the bright sky near the sun.
 
 The atlas is an output, not a transient: what it holds must survive from frame to frame (a pooled
 texture would be overwritten by other passes' scratch). The CPU work (which clusters show, which
@@ -31,16 +40,43 @@ import math
 
 import numpy as np
 
-from ...graph import Buffer, Pass, Program, Sampler, Setting, Tex, Use
+from ...graph import Buffer, Input, Pass, Program, Sampler, Setting, Tex, Use
 from ...scene import atmosphere
 from .clusters import CLUSTERS, PARTICLES, clusters, light_particles, phase_hg
 
 SLOT = 256
 ATLAS = (4 * SLOT, 3 * SLOT)
-SPRITE_BYTES, QUAD_BYTES = 80, 64      # WGSL Sprite, Quad
+SPRITE_BYTES, QUAD_BYTES = 96, 96      # WGSL Sprite, Quad
 PREMULTIPLIED = {"color": {"src_factor": "one", "dst_factor": "one-minus-src-alpha", "operation": "add"},
                  "alpha": {"src_factor": "one", "dst_factor": "one-minus-src-alpha", "operation": "add"}}
 KEEP_ALPHA = {"color": PREMULTIPLIED["color"], "alpha": {"src_factor": "zero", "dst_factor": "one", "operation": "add"}}
+
+
+def facing_sky(state, fwd, n: int = 5) -> np.ndarray:
+    """(3,) the mean sky radiance over the half of the sky that faces the eye (the side of a cloud
+    the viewer sees looks back toward them): from the horizon up to 60 degrees, 120 degrees of
+    azimuth either side of the direction back to the eye. Backlit toward a low sun, that is the
+    blue sky away from the sun, so the body reads grey-blue and not the sun's orange."""
+    back = -np.asarray(fwd[:2], np.float64)
+    az0 = math.atan2(back[1], back[0]) if np.linalg.norm(back) > 1e-9 else 0.0
+    az, el = np.meshgrid(az0 + np.radians(np.linspace(-60, 60, n)), np.radians([4.0, 20.0, 45.0]))
+    dirs = np.stack([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)], -1).reshape(-1, 3)
+    return atmosphere.sky_radiance(state, dirs).mean(0)
+
+
+def aerial_haze(eye, centre, samples: int = 16) -> tuple[np.ndarray, np.ndarray]:
+    """(3,) transmittance of the air from the eye to a cloud, and (3,) the fraction of the sky's
+    radiance in that direction that is scattered in before the cloud: (1 - T_cloud) / (1 -
+    T_to_space), so a far cumulus low over the horizon fades into the same haze as the sky."""
+    v = np.asarray(centre, np.float64) - np.asarray(eye, np.float64)
+    dist = float(np.linalg.norm(v))
+    z = np.asarray(eye, np.float64)[2] + v[2] * (np.arange(samples) + 0.5) / samples
+    z = np.maximum(z, 0.0)
+    tau = dist * (np.exp(-z / atmosphere.H_RAYLEIGH).mean() * atmosphere.BETA_RAYLEIGH
+                  + np.exp(-z / atmosphere.H_MIE).mean() * atmosphere.BETA_MIE_EXT)
+    t_cloud = np.exp(-tau)
+    t_space = atmosphere.transmittance(v / max(dist, 1e-9) * np.array([1.0, 1.0, 1.0]), 0.0)
+    return t_cloud, np.minimum((1.0 - t_cloud) / np.maximum(1.0 - t_space, 1e-3), 1.0)
 
 
 def _basis(eye, centre):
@@ -54,7 +90,7 @@ def _basis(eye, centre):
 class LowCloudsPass(Pass):
     name = "low_clouds"
     purpose = "low cloud clusters: sprites into reused impostors, projected back with a soft depth fade"
-    inputs = ("linear_depth",)
+    inputs = ("linear_depth", Input("sky_lut", optional=True, format="rgba16float"))   # the sky's, for the haze
     modifies = ("hdr_color",)
     outputs = (Tex("cloud_impostors", "rgba16float", fixed=ATLAS, display="hdr",
                    about="low cloud impostors, one 256x256 slot per cluster (premultiplied)"),)
@@ -66,17 +102,18 @@ class LowCloudsPass(Pass):
         "fade": Setting(150.0, "metres over which an impostor fades into the geometry in front of it",
                         range=(1e-3, 1e5)),
         "opacity": Setting(1.0, "the clouds' opacity (scene files: weather.clouds)", range=(0, 1)),
-        "silver": Setting(0.12, "key light scattered forward through the clouds' thin rims (x 4 pi HG phase, g 0.6)",
+        "silver": Setting(0.35, "key light scattered forward through the clouds' thin rims (x 4 pi HG phase, g 0.6)",
                           range=(0, 10)),
     }
     buffers = (Buffer("sprites", "array<Sprite>", kind="storage", size=CLUSTERS * PARTICLES * SPRITE_BYTES),
-               Buffer("quads", "array<Quad>", kind="storage", size=CLUSTERS * QUAD_BYTES))
-    samplers = (Sampler("atlas_sampler"),)
+               Buffer("quads", "array<Quad>", kind="storage", size=CLUSTERS * QUAD_BYTES),
+               Buffer("sky", "SkyState", size=atmosphere.SKY_STATE_BYTES))   # this frame's sun and moon
+    samplers = (Sampler("atlas_sampler"), Sampler("lut_sampler", address=("repeat", "clamp-to-edge")))
     programs = {
         # the slots' sprites: a bind group of its own, without the atlas it draws into
         "sprites": Program("low_clouds_sprites.wgsl", ("sprites",)),
         "quads": Program("low_clouds.wgsl", ("frame", "quads", Use("cloud_impostors", "atlas"), "atlas_sampler",
-                                             "linear_depth", "settings")),
+                                             "linear_depth", "settings", "sky_lut", "lut_sampler", "sky")),
     }
 
     def __init__(self):
@@ -136,20 +173,25 @@ class LowCloudsPass(Pass):
             if self._stale(k, fwd, key_dir, size, p):
                 stale.append((k, fwd, right, up, size))
         self.last_rendered = [k for k, *_ in stale]
-        self._ranges = self._sprites(ctx, all_clusters, stale, key_dir, key, sky, p["silver"]) if stale else []
-        self._shown = self._quads(ctx, all_clusters, [k for k in visible if k in self._state], eye)
+        self._ranges = self._sprites(ctx, all_clusters, stale, key_dir, key, sky, p["silver"], sky_state, eye) \
+            if stale else []
+        ctx.write_buffer(self, "sky", atmosphere.pack_sky_state(sky_state))
+        sky_params = ctx.inputs.params.get("sky")
+        mie_g = sky_params["mie_g"] if sky_params else atmosphere.MIE_G
+        self._shown = self._quads(ctx, all_clusters, [k for k in visible if k in self._state], eye, mie_g)
 
-    def _sprites(self, ctx, all_clusters, stale, key_dir, key, sky, silver) -> list:
+    def _sprites(self, ctx, all_clusters, stale, key_dir, key, sky, silver, sky_state, eye) -> list:
         """The stale slots' sprites into the sprites buffer; their new state."""
         data, ranges = [], []
         light = np.asarray(key_dir, np.float64)
         for k, fwd, right, up, size in stale:
             c = all_clusters[k]
             sun, skylight = light_particles(c, light, key, sky)
+            side = facing_sky(sky_state, fwd) * (skylight / np.maximum(np.asarray(sky), 1e-9)).mean(1, keepdims=True)
             depth = c.offsets @ fwd
             order = np.argsort(-depth)                  # back to front
             x, y = (c.offsets @ right) / c.radius, (c.offsets @ up) / c.radius
-            rows = np.zeros((len(order), 20), np.float32)
+            rows = np.zeros((len(order), 24), np.float32)
             rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3] = x[order], y[order], c.radii[order] / c.radius, 0.7
             rows[:, 4:7] = sun[order]
             rows[:, 7] = silver * 4 * np.pi * phase_hg(float(fwd @ light), 0.6)
@@ -159,6 +201,7 @@ class LowCloudsPass(Pass):
             rows[:, 15] = up[2]
             rows[:, 16] = fwd[2]
             rows[:, 17] = (np.arange(len(order)) * 7.31 + k * 1.7) % 13.0
+            rows[:, 20:23] = side[order]
             ranges.append((k, len(data) and sum(len(d) for d in data), len(order), size))
             data.append(rows)
             self._state[k] = {"fwd": fwd, "right": right * c.radius, "up": up * c.radius, "key": np.asarray(key_dir),
@@ -168,7 +211,7 @@ class LowCloudsPass(Pass):
         ctx.write_buffer(self, "sprites", np.concatenate(data).tobytes())
         return ranges
 
-    def _quads(self, ctx, all_clusters, shown, eye) -> int:
+    def _quads(self, ctx, all_clusters, shown, eye, mie_g) -> int:
         """The shown impostors' world quads, far first, into the quads buffer."""
         if not shown:
             return 0
@@ -178,8 +221,9 @@ class LowCloudsPass(Pass):
             st = self._state[k]
             x0, y0, n = (k % 4) * SLOT, (k // 4) * SLOT, st["size"]
             rect = [(x0 + 0.5) / ATLAS[0], (y0 + 0.5) / ATLAS[1], (x0 + n - 0.5) / ATLAS[0], (y0 + n - 0.5) / ATLAS[1]]
+            t_cloud, haze = aerial_haze(eye, all_clusters[k].centre)
             rows.append(np.concatenate([np.append(all_clusters[k].centre, 0), np.append(st["right"], 0),
-                                        np.append(st["up"], 0), rect]))
+                                        np.append(st["up"], 0), rect, np.append(t_cloud, mie_g), np.append(haze, 0)]))
         ctx.write_buffer(self, "quads", np.asarray(rows, np.float32).tobytes())
         return len(shown)
 

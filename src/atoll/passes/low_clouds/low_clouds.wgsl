@@ -1,6 +1,7 @@
 // Low clouds, second half: the impostors as world-space quads over the scene, faded where they
 // meet geometry (linear depth). The slots are drawn by low_clouds_sprites.wgsl.
 #include "depth.wgsl"
+#include "atmosphere.wgsl"
 #include "corners.wgsl"
 #bindings
 
@@ -9,12 +10,16 @@ struct Quad {
     right: vec4f,   // xyz: half-width vector (world)
     up: vec4f,      // xyz: half-height vector (world)
     rect: vec4f,    // atlas uv: x0, y0, x1, y1
+    air: vec4f,     // rgb: transmittance of the air from the eye to the cloud, w: the sky's Mie g
+    haze: vec4f,    // rgb: the share of the sky's radiance scattered in before the cloud
 }
 
 struct QuadOut {
     @builtin(position) position: vec4f,
     @location(0) uv: vec2f,
     @location(1) view_z: f32,
+    @location(2) @interpolate(flat) index: u32,
+    @location(3) world: vec3f,
 }
 
 @vertex
@@ -27,6 +32,8 @@ fn vs_quad(@builtin(vertex_index) v: u32, @builtin(instance_index) i: u32) -> Qu
     let t = corner * vec2f(0.5, -0.5) + 0.5;
     out.uv = mix(q.rect.xy, q.rect.zw, t);
     out.view_z = -(frame.view * p).z;
+    out.index = i;
+    out.world = p.xyz;
     return out;
 }
 
@@ -42,5 +49,10 @@ fn fs_quad(in: QuadOut) -> @location(0) vec4f {
     let d = textureLoad(linear_depth, vec2u(in.position.xy), 0).r;
     // fades into geometry; the open sky (depth 1) is behind every cloud
     let soft = select(clamp((d * frame.cam.y - in.view_z) / settings.fade, 0.0, 1.0), 1.0, d >= 1.0);
-    return c * soft * settings.opacity;
+    // aerial perspective: the air in front of the cloud dims it and adds the sky's in-scatter
+    let q = quads[in.index];
+    let sky_dir = normalize(in.world - frame.cam_pos.xyz);
+    let air = sky_model(sky_lut, lut_sampler, sky, sky_dir, q.air.w) * q.haze.rgb;
+    let hazed = vec4f(c.rgb * q.air.rgb + air * c.a, c.a);
+    return hazed * soft * settings.opacity;
 }

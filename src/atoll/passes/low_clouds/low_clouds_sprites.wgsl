@@ -14,6 +14,7 @@ struct Sprite {
     sky: vec4f,     // rgb: sky light on the puff, w: its centre's height above the base (impostor units)
     light: vec4f,   // xyz: key light direction in the impostor's frame (right, up, toward the eye), w: up.z
     misc: vec4f,    // x: the view direction's z (world), y: noise seed
+    side: vec4f,    // rgb: the sky light on the side that faces the eye (the sky behind the viewer)
 }
 
 struct SpriteOut {
@@ -48,10 +49,14 @@ fn fs_sprite(in: SpriteOut) -> @location(0) vec4f {
     let ragged = (2.0 * value_noise2(q) + value_noise2(q * 2.03 + 17.0)) / 3.0;   // than the slot holds
     let dens = clamp((1.0 - r2) * 1.8 - 0.25 + (ragged - 0.5) * 1.1, 0.0, 1.0);
     let a = s.pos.w * dens * smoothstep(0.0, 0.05, above_base);
-    let diffuse = 0.6 + 0.4 * dot(n, s.light.xyz);           // soft: light diffuses into the puff
-    let sky = 0.7 + 0.5 * n_up;                                // the top sees the sky, the base the sea
+    // soft: light diffuses into the puff's lit half, but its far side gets little (a backlit
+    // heap lit by a wrapped 0.2-0.4 of the orange sun read brown)
+    let nl = dot(n, s.light.xyz);
+    let diffuse = select(0.6 * (1.0 + nl), 0.6 + 0.4 * nl, nl >= 0.0);
+    // the top sees the sky overhead, the side toward the eye the sky behind the viewer, the base the sea
+    let sky = mix(s.side.rgb, s.sky.rgb, clamp(n_up, 0.0, 1.0)) * (0.9 + 0.4 * n_up);
     let silver = s.sun.w * (1.0 - dens);                       // thin rims scatter the sun forward
-    let c = s.sun.rgb * (diffuse + silver) + s.sky.rgb * sky;
+    let c = s.sun.rgb * (diffuse + silver) + sky;
     return vec4f(c * a, a);
 }
 
