@@ -4,6 +4,8 @@
     x = Y + saturation (x - Y)                       (Y: Rec. 709 luminance; clamped at 0)
     ldr = sRGB(grade(filmic(bias * x, white)))       grade(y) = y^contrast / 0.18^(contrast - 1)
 
+The saturation rolls off from `saturation` to `saturation_bright` as the exposed luminance goes
+from bright_from to bright_to (lit grass read lime, bright shallows clipped to green-cyan).
 At night (the adapted luminance L_a under 8 night_luminance) the saturation moves toward
 night_saturation and the colour toward a blue tint, log-linearly down to night_luminance:
 scotopic vision, so a moonlit scene reads blue, not as a dim day.
@@ -41,6 +43,10 @@ class TonemapPass(Pass):
         "white": Setting(11.2, "the input the curve maps to 1", range=(0.01, 1000)),
         "saturation": Setting(1.55, "chroma about the luminance before the curve (1: none)", range=(0, 4)),
         "contrast": Setting(1.5, "power of the graded curve about mid-grey 0.18 (1: none)", range=(0.25, 4)),
+        "saturation_bright": Setting(1.1, "... for bright colours (exposed luminance from bright_from to bright_to)",
+                                     range=(0, 4)),
+        "bright_from": Setting(0.15, "exposed luminance where the saturation starts rolling off", range=(0, 100)),
+        "bright_to": Setting(0.6, "... and where it reaches saturation_bright", range=(0, 100)),
         "night_luminance": Setting(1e-3, "adapted luminance at and below which vision is fully scotopic", range=(1e-9, 1e3)),
         "night_saturation": Setting(0.5, "the saturation there (faded in from 8x night_luminance)", range=(0, 4)),
     }

@@ -20,7 +20,10 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     // the luminance pass is off): colour fades and shifts blue, so a moonlit night reads blue
     // rather than as a dim day; log-linear from night_luminance x 8 down to night_luminance.
     let night = select(clamp(log2(settings.night_luminance * 8.0 / max(a.r, 1e-9)) / 3.0, 0.0, 1.0), 0.0, a.r <= 0.0);
-    let sat = mix(settings.saturation, settings.night_saturation, night);
+    // the grade's saturation rolls off for bright colours (lit grass read lime, the brightest
+    // shallows clipped to green-cyan) and keeps its full value for the dim sea and the sky
+    let bright = smoothstep(settings.bright_from, settings.bright_to, dot(x, vec3f(0.2126, 0.7152, 0.0722)));
+    let sat = mix(mix(settings.saturation, settings.saturation_bright, bright), settings.night_saturation, night);
     x = saturate_about_luminance(x, sat);
     x *= mix(vec3f(1.0), SCOTOPIC_TINT, night);
     let y = filmic(x * settings.bias, settings.white);
