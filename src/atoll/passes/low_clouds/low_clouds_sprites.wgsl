@@ -52,7 +52,7 @@ fn fs_sprite(in: SpriteOut) -> @location(0) vec4f {
     // soft: light diffuses into the puff's lit half, but its far side gets little (a backlit
     // heap lit by a wrapped 0.2-0.4 of the orange sun read brown)
     let nl = dot(n, s.light.xyz);
-    let diffuse = select(0.6 * (1.0 + nl), 0.6 + 0.4 * nl, nl >= 0.0);
+    let diffuse = select(0.6 * (1.0 + nl) * (1.0 + nl), 0.6 + 0.4 * nl, nl >= 0.0);
     // the top sees the sky overhead, the side toward the eye the sky behind the viewer, the base the sea
     let sky = mix(s.side.rgb, s.sky.rgb, clamp(n_up, 0.0, 1.0)) * (0.9 + 0.4 * n_up);
     let silver = s.sun.w * (1.0 - dens);                       // thin rims scatter the sun forward
