@@ -118,7 +118,7 @@ def foliage_numpy(n, l, v, translucency, albedo=np.array([0.3, 0.5, 0.1]), sun=3
     front = max(ndl, 0)
     spec = max(n @ h, 0) ** 24 * 0.08 * front
     e = np.clip(v @ -l, 0, 1)
-    back = np.clip(e ** 4 * 0.6 + 0.4 * np.clip(0.6 * -ndl + 0.4, 0, 1), 0, 1) * (ndl <= 0)
+    back = np.clip(e ** 4 * 0.6 + 0.4 * np.clip(0.6 * -ndl + 0.4, 0, 1), 0, 1) * (ndl <= 0) * np.exp(-2.0 * max(-ndl, 0))
     return sun * (albedo * front + albedo * np.array([1, 1, 0.6]) * back * translucency + spec) \
         + albedo * amb * (0.75 + 0.25 * n[2])
 
