@@ -7,7 +7,9 @@ One model gives everything the frame's lighting needs (docs/sky.md#sky):
 - the sunlight (and moonlight) reaching a given height: the light times the transmittance along
   its path, so the sun reddens and dies at the horizon, and the earth's shadow brings the night;
 - the sky's ambient (its irradiance on an upward surface) integrated from the same radiance;
-- the fog colour, which the fog pass reads from the same LUT at the horizon (aerial perspective).
+- the fog colour, which the fog pass reads from the same LUT at the horizon (aerial perspective);
+- an approximate multiple scattering (isotropic, all orders, `_ms_table`) folded into the
+  Rayleigh block, so every reader of the LUT or of `sky_radiance` gets it.
 
 Choices (the reference leaves them open or gives CryEngine's editor units):
 - Geometry and scale heights are CryEngine's: earth radius 6368 km, atmosphere 100 km, Rayleigh
@@ -45,6 +47,15 @@ H_MIE = 1200.0
 BETA_RAYLEIGH = np.array([5.8e-6, 13.5e-6, 33.1e-6])   # per metre at sea level (R, G, B)
 BETA_MIE = 21e-6
 BETA_MIE_EXT = BETA_MIE / 0.9
+# The haze's forward peak (delta-M scaling): the part f of Mie scattering that turns light by a
+# few degrees only goes on as if unscattered, so the scattered light's paths (the view ray, the
+# light's path to each sample, the multiple scattering) see the Mie extinction less f sigma_s;
+# the sun's own disc and the ground's sunlight keep the full extinction. Without it the low,
+# hazy air darkened the sky's last 3 degrees into a grey band (0 degrees 22 % under 3 degrees at
+# noon; now 12 %). f = 0.3, about half delta-M's g^2 = 0.58: the full value whitened the horizon
+# until the open sea's reflection fell to blue/red 1.32 (#21 wants 1.4).
+MIE_FORWARD = 0.3
+BETA_MIE_DIFFUSE = BETA_MIE_EXT - MIE_FORWARD * BETA_MIE
 # Ozone absorbs (no scattering) in the Chappuis band: without it the twilight zenith turns grey-
 # yellow instead of blue (Hulburt 1953). Values and the tent profile (peak 25 km, half-width
 # 15 km) after Hillaire 2020.
@@ -100,7 +111,7 @@ def _densities(h):
     return np.exp(-h / H_RAYLEIGH), np.exp(-h / H_MIE), np.maximum(1 - np.abs(h - 25e3) / 15e3, 0.0)
 
 
-def optical_depth_to_top(r, mu, samples: int = 24) -> np.ndarray:
+def optical_depth_to_top(r, mu, samples: int = 24, mie_ext: float = BETA_MIE_EXT) -> np.ndarray:
     """Optical depth (..., 3) from radius r toward cosine mu to space; inf where the earth blocks."""
     r = np.asarray(r, dtype=np.float64)
     mu = np.asarray(mu, dtype=np.float64)
@@ -113,7 +124,7 @@ def optical_depth_to_top(r, mu, samples: int = 24) -> np.ndarray:
     dr = np.trapezoid(rho_r, t, axis=-1)
     dm = np.trapezoid(rho_m, t, axis=-1)
     do = np.trapezoid(rho_o, t, axis=-1)
-    tau = dr[..., None] * BETA_RAYLEIGH + dm[..., None] * BETA_MIE_EXT + do[..., None] * BETA_OZONE
+    tau = dr[..., None] * BETA_RAYLEIGH + dm[..., None] * mie_ext + do[..., None] * BETA_OZONE
     return np.where(_hits_ground(r, mu)[..., None], np.inf, tau)
 
 
@@ -155,13 +166,55 @@ def inscatter(dirs, light_dir, height: float = 2.0, samples: int = 40, light_sam
     def cum(rho):
         return np.concatenate([np.zeros_like(t[..., :1]), np.cumsum(0.5 * (rho[..., 1:] + rho[..., :-1]) * seg, -1)], -1)
 
-    tau_view = cum(rho_r)[..., None] * BETA_RAYLEIGH + cum(rho_m)[..., None] * BETA_MIE_EXT + cum(rho_o)[..., None] * BETA_OZONE
+    tau_view = cum(rho_r)[..., None] * BETA_RAYLEIGH + cum(rho_m)[..., None] * BETA_MIE_DIFFUSE + cum(rho_o)[..., None] * BETA_OZONE
     mu_light = (px * sd[0] + py * sd[1] + pz * sd[2]) / r
-    tau_light = optical_depth_to_top(r, mu_light, light_samples)
+    tau_light = optical_depth_to_top(r, mu_light, light_samples, BETA_MIE_DIFFUSE)
     trans = np.exp(-(tau_view + tau_light))                      # (..., N, 3)
     ray = np.trapezoid(rho_r[..., None] * trans, t[..., None], axis=-2) * BETA_RAYLEIGH
     mie = np.trapezoid(rho_m[..., None] * trans, t[..., None], axis=-2) * BETA_MIE
-    return ray, mie
+    # Multiple scattering (isotropic, docs/sky.md#multiple-scattering): each sample also scatters
+    # the light that the air around it has already scattered once, sigma_s T_light F(h) / (4 pi).
+    # It joins the Rayleigh term divided by its phase, so every reader that applies phase_R (the
+    # sky pass, the reflection, the fog, sky_radiance) gets it back isotropic.
+    sigma_s = rho_r[..., None] * BETA_RAYLEIGH + rho_m[..., None] * (BETA_MIE * (1 - MIE_FORWARD))
+    ms = np.trapezoid(sigma_s * trans * _ms_factor(r - R_GROUND), t[..., None], axis=-2) / (4 * math.pi)
+    return ray + ms / phase_rayleigh(d @ sd)[..., None], mie
+
+
+MS_HEIGHTS = np.linspace(0.0, 30e3, 31)   # above ~30 km the air scatters too little to matter
+
+
+@lru_cache(maxsize=1)
+def _ms_table() -> np.ndarray:
+    """F(h) (len(MS_HEIGHTS), 3): how much once-scattered light a point at height h bathes in, per
+    unit of the light reaching it, with every higher order summed (Hillaire 2020's f_ms idea):
+    a = the mean over the sphere of directions of the fraction of light sent that way that the air
+    scatters before it leaves (integral of sigma_s T along the ray; to the ground, which adds
+    nothing, or to space), which for light scattered isotropically at the point is what returns
+    to it once scattered; orders 2, 3, ... form the series a + a^2 + ... = a / (1 - a). Local
+    sunlight stands in for the sunlight along those rays (the approximation)."""
+    mu = (np.arange(64) + 0.5) / 32 - 1.0                         # uniform in cos: equal solid angles
+    r = (R_GROUND + MS_HEIGHTS)[:, None] * np.ones_like(mu)[None]
+    m = np.broadcast_to(mu, r.shape)
+    disc = r * r * (m * m - 1) + R_GROUND * R_GROUND
+    ground = (m < 0) & (disc >= 0)
+    length = np.where(ground, -r * m - np.sqrt(np.maximum(disc, 0.0)), _to_top(r, m))
+    t = length[..., None] * (np.linspace(0.0, 1.0, 48) ** 2)
+    h = np.sqrt(r[..., None] ** 2 + t * t + 2 * r[..., None] * t * m[..., None]) - R_GROUND
+    rho_r, rho_m, rho_o = _densities(h)
+    sig_t = rho_r[..., None] * BETA_RAYLEIGH + rho_m[..., None] * BETA_MIE_DIFFUSE + rho_o[..., None] * BETA_OZONE
+    sig_s = rho_r[..., None] * BETA_RAYLEIGH + rho_m[..., None] * (BETA_MIE * (1 - MIE_FORWARD))
+    seg = np.diff(t, axis=-1)[..., None]
+    tau = np.concatenate([np.zeros_like(sig_t[..., :1, :]), np.cumsum(0.5 * (sig_t[..., 1:, :] + sig_t[..., :-1, :]) * seg, -2)], -2)
+    a = np.trapezoid(sig_s * np.exp(-tau), t[..., None], axis=-2).mean(1)   # (heights, 3)
+    return a / (1.0 - a)
+
+
+def _ms_factor(h) -> np.ndarray:
+    """F at heights h (...) -> (..., 3), interpolated in the table, held beyond its top."""
+    f = _ms_table()
+    h = np.asarray(h, dtype=np.float64)
+    return np.stack([np.interp(h, MS_HEIGHTS, f[:, k]) for k in range(3)], -1)
 
 
 # -- the sun, the moon and the stars -----------------------------------------------------------

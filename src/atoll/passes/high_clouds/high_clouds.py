@@ -9,9 +9,9 @@ opacity^alpha_saturation, blended premultiplied. toL is the key light's directio
 tangent space (world x, y). Sun and sky colours come from the atmosphere model at the plane's
 height (so the clouds stay lit for a while after sunset on the ground).
 
-Choices (unconfirmed): CryEngine's step 0.004, attenuation 0.6 and saturation 2; sun_mul 5
+Choices (unconfirmed): CryEngine's step 0.004, attenuation 0.6 and saturation 2; sun_mul 5.5
 against the reference's sun factor 4 (the prefilter's averaging lowers the brightest texels; 5
-keeps sunlit cirrus near white at noon), sky_mul 1.5 as CE; 6 km up, one texture tile per 9 km.
+kept sunlit cirrus near white at noon, 5.5 once the multiply scattered sky lowered the exposure), sky_mul 1.5 as CE; 6 km up, one texture tile per 9 km.
 Prefilter: the density is also kept with its full box-filtered mip chain (`density_mips`, 256
 to 1) and every tap of the trace is a trilinear textureSampleGrad with the plane's own uv derivatives per pixel, so far away, where a
 pixel covers many texels, the clouds average into a thin haze (the chain's coarse levels)
@@ -54,7 +54,7 @@ class HighCloudsPass(Pass):
         "step": Setting(0.004, "texture-space step of the 8-tap trace", range=(0, 1)),
         "attenuation": Setting(0.6, "A of c = 2^-(A sum)", range=(0, 100)),
         "alpha_saturation": Setting(2.0, "alpha = opacity^saturation", range=(0, 100)),
-        "sun_mul": Setting(5.0, "multiplier of the key light's colour", range=(0, 100)),
+        "sun_mul": Setting(5.5, "multiplier of the key light's colour", range=(0, 100)),
         "sky_mul": Setting(1.5, "multiplier of the sky light's colour", range=(0, 100)),
         "wind_x": Setting(12.0, "wind, metres per second (x)", range=(-1000, 1000)),
         "wind_y": Setting(4.0, "wind, metres per second (y)", range=(-1000, 1000)),
