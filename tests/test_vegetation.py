@@ -118,17 +118,18 @@ def foliage_numpy(n, l, v, translucency, albedo=np.array([0.3, 0.5, 0.1]), sun=3
     front = max(ndl, 0)
     spec = max(n @ h, 0) ** 24 * 0.08 * front
     e = np.clip(v @ -l, 0, 1)
-    back = np.clip(e ** 4 * 0.6 + 0.4 * np.clip(0.6 * -ndl + 0.4, 0, 1), 0, 1) * (ndl <= 0) * np.exp(-2.0 * max(-ndl, 0))
+    back = np.clip(e ** 4 * 0.6 + 0.4 * np.clip(0.6 * -ndl + 0.4, 0, 1), 0, 1) * (ndl <= 0) * np.exp(-3.0 * max(-ndl, 0))
     return sun * (albedo * front + albedo * np.array([1, 1, 0.6]) * back * translucency + spec) \
         + albedo * amb * (0.75 + 0.25 * n[2])
 
 
 def test_leaf_lit_from_behind_brighter_looking_toward_the_sun(renderer, tmp_path):
-    """A leaf seen from its shadowed side with the sun behind it: looking into the sun (through
-    the leaf) it glows; looking across it (sun off to the side behind) it is darker; a leaf with no
-    translucency (bark) gets ambient only."""
+    """A leaf seen from its shadowed side with the sun behind it, near its crown's rim (the light
+    crosses a short chord of the crown): looking into the sun (through the leaf) it glows; looking
+    across it (sun off to the side behind) it is darker; a leaf with no translucency (bark) gets
+    ambient only."""
     n = np.array([0.0, -1.0, 0.0])                     # the side facing the camera, which is at -y
-    l = np.array([0.0, 0.8, 0.6]) / 1.0                # the sun behind the leaf (+y), up
+    l = np.array([0.0, 0.35, 0.94])                    # the sun behind the leaf (+y), high
     toward = -l                                        # eye exactly opposite the sun
     across = np.array([0.8, -0.6, 0.0])                # eye on the same side, looking away from the sun
     cases = [(toward, 1.0), (across, 1.0), (toward, 0.0)]

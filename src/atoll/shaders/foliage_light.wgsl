@@ -7,10 +7,10 @@
 // tinted by the transmittance colour (1, 1, 0.6), times the crown's transmittance (below). Ambient tinted by 0.75 + 0.25 N.z times AO.
 // The leaves' normals are their crown's (scene/vegetation.py: a crown shades as one volume), so
 // light seen through the far side of a crown has crossed it along a chord 2 R (-N.L) long: it
-// falls off as exp(-CROWN_TAU (-N.L)), CROWN_TAU the optical depth of a crown's diameter.
-// Without it every crown's underside at noon glowed 4x its sky light (the beach's darkest 5 %
-// read LDR 63, #21 item 4).
-const CROWN_TAU: f32 = 2.0;
+// falls off as exp(-CROWN_TAU (-N.L)), CROWN_TAU the optical depth of a crown's diameter (3: a
+// leaf area index near 6). Without it every crown's underside at noon glowed 4x its sky light
+// (the beach's luma p5 read 63, #21 item 4).
+const CROWN_TAU: f32 = 3.0;
 
 fn foliage_light(albedo: vec3f, n: vec3f, l: vec3f, v: vec3f, sun: vec3f, ambient: vec3f,
                  shadow: f32, ao: f32, translucency: f32) -> vec3f {
