@@ -40,11 +40,12 @@ def test_caustics_are_bounded_by_the_floor_they_light(renderer):
 
 
 def test_weapon_takes_the_suns_shadow_at_the_eye(renderer):
-    """The weapon in the hill's shadow at 17:30 loses its sunlight (ambient and lamps stay: 0.79x
-    the unshadowed weapon), and keeps it where the eye stands in sun (the beach camera)."""
+    """The weapon in the hill's shadow at 17:30 loses its sunlight (ambient and lamps stay: 0.86x
+    the unshadowed weapon, 0.79x before the sky's multiple scattering raised the ambient,
+    docs/sky.md#multiple-scattering), and keeps it where the eye stands in sun (the beach camera)."""
     shaded = weapon_shadow_ratio(renderer, *SHADED_EYE)
     sunny = weapon_shadow_ratio(renderer, camera="beach")
-    assert shaded < 0.85, f"in the hill's shadow the weapon keeps {shaded:.2f} of its light"
+    assert shaded < 0.9, f"in the hill's shadow the weapon keeps {shaded:.2f} of its light"
     assert sunny > 0.98, f"in sun the weapon reads {sunny:.2f} of its light"
 
 
