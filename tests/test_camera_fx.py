@@ -349,8 +349,10 @@ def test_snow_coverage_by_normal_and_amount(renderer, tmp_path):
 
 
 def test_snow_whitens_the_island(render):
-    frame, _ = render(camera="overview")
-    snowy, _ = render(camera="overview", snow=8.0)
+    # the eye adaptation held (luminance off): the white island lowers the exposure by 7 %, which
+    # darkens the sea around it in 5 % of the changed pixels, not what the snow does
+    frame, _ = render(camera="overview", disable=("luminance",))
+    snowy, _ = render(camera="overview", snow=8.0, disable=("luminance",))
     a, b = frame.image[..., :3].astype(float), snowy.image[..., :3].astype(float)
     changed = np.abs(b - a).max(-1) > 8
     assert changed.mean() > 0.05                                 # the island turned white...
