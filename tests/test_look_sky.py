@@ -30,6 +30,8 @@ def test_open_sea_at_noon_reads_blue_and_sunlit_clouds_near_white(renderer, came
         assert m["sea_blue_red"] >= 1.4, m
     if camera != "overview":   # the overview's sky is a strip at the horizon: clouds there are haze
         assert m["cloud_max"] >= 220, m
+    if camera == "beach":   # item 4's contrast: the beach's luma spans at least 40..220 (p5..p95)
+        assert m["luma_p5"] <= 40 and m["luma_p95"] >= 220, m
 
 
 @pytest.mark.parametrize("time", ["12:00", "10:30", "14:00"])

@@ -43,6 +43,21 @@ def _sky(renderer, time, eye=(0.0, 0.0, 2.0), look=(1000.0, 0.0, 2.0), **params)
     return g.capture("hdr_color")[..., :3].astype(np.float64), cam, g
 
 
+@pytest.mark.parametrize("hours,least", [(12.0, 0.85), (6.5, 0.7), (17.5, 0.7)])
+def test_model_horizon_is_haze_not_a_dark_band(hours, least):
+    """With multiple scattering the sky's last degrees are its haze: toward, across and away from
+    the sun the radiance at 0 degrees is at least `least` of the brightest of 1-5 degrees
+    (single scattering alone: 0.78 at noon, 0.60-0.66 across and away from a sun 8 degrees up)."""
+    sun = Sun(hours)
+    st = A.state_for(sun)
+    el = np.radians([0.0, 1.0, 2.0, 3.0, 5.0])
+    for off in (0.0, math.pi / 2, math.pi):
+        az = math.atan2(sun.direction()[1], sun.direction()[0]) + off
+        d = np.stack([np.cos(el) * math.cos(az), np.cos(el) * math.sin(az), np.sin(el)], -1)
+        lum = A.sky_radiance(st, d) @ np.array([0.2126, 0.7152, 0.0722])
+        assert lum[0] >= least * lum[1:].max(), (off, lum)
+
+
 def test_model_zenith_bluer_than_horizon_and_sunset_reddens():
     # Noon at 45 N on the equinox: the sun 45 degrees up, clear of the zenith (at the default
     # 12 N in June the noon sun is 11 degrees from the zenith, whose aureole whitens it).
