@@ -8,7 +8,7 @@ fn vs_mesh(m: MeshIn, @builtin(instance_index) i: u32) -> FoliageOut {
 
 @vertex
 fn vs_impostor(@builtin(vertex_index) index: u32, @builtin(instance_index) i: u32) -> FoliageOut {
-    return impostor_toward_camera(index, i, frame.view_proj);
+    return impostor_toward_camera(index, i, frame.view_proj, 1.0);
 }
 
 @fragment

@@ -9,7 +9,7 @@
 
 @vertex
 fn vs_impostor(@builtin(vertex_index) index: u32, @builtin(instance_index) i: u32) -> FoliageOut {
-    return impostor_toward_camera(index, i, light.view_proj);
+    return impostor_toward_camera(index, i, light.view_proj, 0.0);
 }
 
 @fragment

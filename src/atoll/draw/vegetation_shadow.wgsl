@@ -16,7 +16,7 @@ fn vs_mesh(m: MeshIn, @builtin(instance_index) i: u32) -> FoliageOut {
 
 @vertex
 fn vs_impostor(@builtin(vertex_index) index: u32, @builtin(instance_index) i: u32) -> FoliageOut {
-    return impostor_vertex(index, instance_at(i), frame.sun_dir.xyz, light.view_proj);
+    return impostor_vertex(index, instance_at(i), frame.sun_dir.xyz, light.view_proj, 0.0);
 }
 
 @fragment

@@ -149,7 +149,12 @@ fn plant_vertex(v: PlantIn, view_proj: mat4x4f) -> FoliageOut {
 const TOP_VIEW_SIN = 0.8;       // 53 degrees
 const TOP_VIEW_HEIGHT = 0.25;   // of the impostor's height: low, so the side impostor shadows itself only at the trunk, above the ground on slopes
 
-fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x4f) -> FoliageOut {
+// `lean` (0 or 1): the side quad leans back about its foot by the elevation e of `toward`, facing
+// it square, and grows taller by the crown's depth seen from there: the mesh spans about
+// height cos(e) + CROWN_DEPTH width sin(e) across the view, an upright card height cos(e) only
+// (from the overview, 24 degrees up, the impostors covered 0.83x the meshes' pixels).
+const CROWN_DEPTH = 1.0;   // of the plant's full width
+fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x4f, lean: f32) -> FoliageOut {
     var corners = array<vec2f, 6>(vec2f(-1.0, 0.0), vec2f(1.0, 0.0), vec2f(1.0, 1.0),
                                   vec2f(-1.0, 0.0), vec2f(1.0, 1.0), vec2f(-1.0, 1.0));
     let k = corners[index % 6u];
@@ -161,7 +166,11 @@ fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x
     let f = normalize(select(toward.xy, vec2f(1.0, 0.0), dot(toward.xy, toward.xy) < 1e-8));
     let top = toward.z > TOP_VIEW_SIN * length(toward);
     let right = vec3f(-f.y, f.x, 0.0);
-    let side = right * (k.x * veg.size[s].w * scale) + vec3f(0.0, 0.0, k.y * veg.size[s].z * scale);
+    let e = clamp(toward.z / max(length(toward), 1e-6), 0.0, 1.0) * lean;   // sin(elevation)
+    let up = vec3f(-f * e, sqrt(1.0 - e * e));
+    let facing = vec3f(f * sqrt(1.0 - e * e), e);
+    let tall = sqrt(1.0 - e * e) + CROWN_DEPTH * 2.0 * veg.size[s].w / veg.size[s].z * e;
+    let side = right * (k.x * veg.size[s].w * scale) + up * (k.y * veg.size[s].z * scale * tall);
     let views = veg.atlas.x;
     let a = atan2(f.y, f.x) - inst.yaw_phase.x;
     // from above: the plant's frame turned by its yaw, tile x along plant x, tile up along plant y
@@ -178,10 +187,10 @@ fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x
     let p = vec4f(world, 1.0);
     out.clip = view_proj * p;
     out.world = world;
-    out.normal = select(vec3f(f, 0.0), vec3f(0.0, 0.0, 1.0), top);
+    out.normal = select(facing, vec3f(0.0, 0.0, 1.0), top);
     // atlas depth d: side views d = 0.5 + 0.5 * offset toward the camera / half-width, from
     // above d = height / impostor height (impostor_bake.wgsl)
-    out.depth_axis = select(vec4f(vec3f(f, 0.0) * 2.0 * veg.size[s].w * scale, 0.5),
+    out.depth_axis = select(vec4f(facing * 2.0 * veg.size[s].w * scale, 0.5),
                             vec4f(0.0, 0.0, veg.size[s].z * scale, TOP_VIEW_HEIGHT), top);
     out.uv = vec3f((view + (k.x + 1.0) * 0.5) / veg.atlas.z, (veg.bend[s].w + 1.0 - k.y) / veg.atlas.y, inst.yaw_phase.x);
     out.color = vec4f(1.0);
@@ -193,9 +202,9 @@ fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x
 
 // The impostor of list entry `instance` turned toward the camera (the reflection's mirrored
 // eye has the camera's x, y, so the same quad), drawn with view_proj.
-fn impostor_toward_camera(index: u32, instance: u32, view_proj: mat4x4f) -> FoliageOut {
+fn impostor_toward_camera(index: u32, instance: u32, view_proj: mat4x4f, lean: f32) -> FoliageOut {
     let inst = instance_at(instance);
-    return impostor_vertex(index, inst, frame.cam_pos.xyz - inst.pos_scale.xyz, view_proj);
+    return impostor_vertex(index, inst, frame.cam_pos.xyz - inst.pos_scale.xyz, view_proj, lean);
 }
 
 fn mesh_kept(in: FoliageOut) -> bool {
