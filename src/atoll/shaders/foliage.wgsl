@@ -149,11 +149,13 @@ fn plant_vertex(v: PlantIn, view_proj: mat4x4f) -> FoliageOut {
 const TOP_VIEW_SIN = 0.8;       // 53 degrees
 const TOP_VIEW_HEIGHT = 0.25;   // of the impostor's height: low, so the side impostor shadows itself only at the trunk, above the ground on slopes
 
-// `lean` (0 or 1): the side quad leans back about its foot by the elevation e of `toward`, facing
-// it square, and grows taller by the crown's depth seen from there: the mesh spans about
-// height cos(e) + CROWN_DEPTH width sin(e) across the view, an upright card height cos(e) only
-// (from the overview, 24 degrees up, the impostors covered 0.83x the meshes' pixels).
-const CROWN_DEPTH = 1.0;   // of the plant's full width
+// `lean` (0 or 1, where `toward` is a point's offset): the side quad leans back about its foot
+// by the elevation e of that point seen from the plant's middle, facing it square, and grows
+// taller by the crown's depth seen from there: the mesh spans about height cos(e) + CROWN_DEPTH
+// width sin(e) across the view, an upright card height cos(e) only (from the overview, 24
+// degrees up, the impostors covered 0.83x the meshes' pixels).
+const CROWN_DEPTH = 1.0;   // of the plant's full width, at most its height (a wide fern's side view smeared: 3x the mean difference at the switch)
+
 fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x4f, lean: f32) -> FoliageOut {
     var corners = array<vec2f, 6>(vec2f(-1.0, 0.0), vec2f(1.0, 0.0), vec2f(1.0, 1.0),
                                   vec2f(-1.0, 0.0), vec2f(1.0, 1.0), vec2f(-1.0, 1.0));
@@ -166,10 +168,12 @@ fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x
     let f = normalize(select(toward.xy, vec2f(1.0, 0.0), dot(toward.xy, toward.xy) < 1e-8));
     let top = toward.z > TOP_VIEW_SIN * length(toward);
     let right = vec3f(-f.y, f.x, 0.0);
-    let e = clamp(toward.z / max(length(toward), 1e-6), 0.0, 1.0) * lean;   // sin(elevation)
+    // sin(elevation) of the eye seen from the plant's middle (level with it at the switch: no change)
+    let mid = toward - vec3f(0.0, 0.0, 0.5 * veg.size[s].z * scale * lean);
+    let e = clamp(mid.z / max(length(mid), 1e-6), 0.0, 1.0) * lean;
     let up = vec3f(-f * e, sqrt(1.0 - e * e));
     let facing = vec3f(f * sqrt(1.0 - e * e), e);
-    let tall = sqrt(1.0 - e * e) + CROWN_DEPTH * 2.0 * veg.size[s].w / veg.size[s].z * e;
+    let tall = sqrt(1.0 - e * e) + CROWN_DEPTH * min(2.0 * veg.size[s].w / veg.size[s].z, 1.0) * e;
     let side = right * (k.x * veg.size[s].w * scale) + up * (k.y * veg.size[s].z * scale * tall);
     let views = veg.atlas.x;
     let a = atan2(f.y, f.x) - inst.yaw_phase.x;
