@@ -47,10 +47,21 @@ def grade(y, contrast):
     return np.clip(np.maximum(y, 0.0) ** contrast / 0.18 ** (contrast - 1.0), 0.0, 1.0)
 
 
-def resolve(hdr, bloom, exposure, bloom_amount, bias, white, saturation=1.0, contrast=1.0):
-    """The tonemap pass: sRGB(grade(filmic(bias saturate(hdr exposure + amount bloom))))."""
+def smoothstep(e0, e1, x):
+    t = np.clip((np.asarray(x, np.float64) - e0) / (e1 - e0), 0.0, 1.0)
+    return t * t * (3 - 2 * t)
+
+
+def resolve(hdr, bloom, exposure, bloom_amount, bias, white, saturation=1.0, contrast=1.0,
+            saturation_bright=None, bright=(0.15, 0.6)):
+    """The tonemap pass: sRGB(grade(filmic(bias saturate(hdr exposure + amount bloom)))); with
+    `saturation_bright`, the saturation rolls off toward it over the exposed luminance `bright`
+    (the eye adapted to daylight: no scotopic step)."""
     x = np.asarray(hdr, np.float64) * exposure + bloom_amount * np.asarray(bloom, np.float64)
-    return srgb(grade(filmic(bias * saturate(x, saturation), white), contrast))
+    s = saturation
+    if saturation_bright is not None:
+        s = saturation + (saturation_bright - saturation) * smoothstep(bright[0], bright[1], x @ LUMA)[..., None]
+    return srgb(grade(filmic(bias * saturate(x, s), white), contrast))
 
 
 def bilinear_up(src, h, w):

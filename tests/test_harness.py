@@ -23,7 +23,8 @@ def test_tonemap_on_crafted_hdr_matches_numpy(renderer):
     out = graph.capture("ldr_color")[..., :3].astype(np.float64) / 255
     p = graph.ctx.inputs.params["tonemap"]
     # bloom is fed at full size, so its bilinear lookup at pixel centres is the texel itself
+    # adapted luminance 0.3: far above night_luminance, so no scotopic step
     ref = resolve(hdr[..., :3], bloom[..., :3], 0.7 * 1.5, p["bloom"], p["bias"], p["white"],
-                  p["saturation"], p["contrast"])
+                  p["saturation"], p["contrast"], p["saturation_bright"], (p["bright_from"], p["bright_to"]))
     assert np.abs(out - ref).max() <= 1.0 / 255 + 1e-6
     assert out.std() > 0.1  # the crafted input spans the curve, not one end of it
