@@ -124,7 +124,7 @@ class TerrainAoPass(Pass):
                                "stencil_read_mask": 0xFF, "stencil_write_mask": 0xFF},
                 fragment={"module": module, "entry_point": "fs_box", "targets": silent}))
 
-        def rect(compare: str):
+        def rect(compare: str, entry: str):
             st = _stencil(compare, pass_op="zero")
             return ctx.pipeline((self.name, "rect", compare, depth_fmt), lambda: dev.create_render_pipeline(
                 label=f"{self.name}:rect-{compare}", layout=self.layout,
@@ -133,7 +133,7 @@ class TerrainAoPass(Pass):
                 depth_stencil={"format": depth_fmt, "depth_write_enabled": False, "depth_compare": "always",
                                "stencil_front": st, "stencil_back": st,
                                "stencil_read_mask": 0xFF, "stencil_write_mask": 0xFF},
-                fragment={"module": module, "entry_point": "fs_rect", "targets": [
+                fragment={"module": module, "entry_point": entry, "targets": [
                     {"format": "rgba8unorm", "write_mask": wgpu.ColorWrite.GREEN},
                     {"format": "r8unorm", "write_mask": wgpu.ColorWrite.RED}]}))
 
@@ -141,11 +141,11 @@ class TerrainAoPass(Pass):
         # rectangle takes EQUAL 6 and zeroes.
         self._patchwise = lambda: (boxes("front", *[_stencil("always", depth_fail="replace")] * 2, "box-back"),
                                    boxes("back", *[_stencil("always", depth_fail="zero")] * 2, "box-front"),
-                                   rect("equal"))
+                                   rect("equal", "fs_rect"))
         # Batched: both faces in one draw counting (front -1, back +1), the rectangles NOT-EQUAL 0.
         self._batched = lambda: (boxes("none", _stencil("always", depth_fail="decrement-wrap"),
                                        _stencil("always", depth_fail="increment-wrap"), "boxes"),
-                                 rect("not-equal"))
+                                 rect("not-equal", "fs_rect_own"))
         self.box_vb = ctx.pipeline(("terrain-ao-box",), lambda: dev.create_buffer_with_data(
             label="terrain-ao-box", data=_unit_box().tobytes(), usage=wgpu.BufferUsage.VERTEX))
         self._terrain = None      # the terrain whose patches and TerrainInfo are on the GPU

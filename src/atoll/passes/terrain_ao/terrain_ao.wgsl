@@ -82,17 +82,34 @@ fn vs_rect(@builtin(vertex_index) i: u32, @builtin(instance_index) k: u32) -> Re
     return out;
 }
 
+fn rect_world(in: RectOut) -> vec4f {
+    let d = textureLoad(linear_depth, vec2i(in.position.xy), 0).r;
+    return vec4f(frame.cam_pos.xyz + in.view_vec * d, d);      // one MAD
+}
+
+// Patch by patch: the stencil holds only this patch's marks. No discard here: with one, the
+// software rasteriser tests the stencil after the shader, shading the whole rectangle.
 @fragment
 fn fs_rect(in: RectOut) -> Targets {
-    let d = textureLoad(linear_depth, vec2i(in.position.xy), 0).r;
-    let world = frame.cam_pos.xyz + in.view_vec * d;      // one MAD
+    return terrain_ao_at(rect_world(in), patches[in.patch_index]);
+}
+
+// Batched: the stencil says the surface lies in some patch's box; this rectangle takes it where
+// it lies over this patch (the boxes stand side by side: the footprint says which). A discarded
+// fragment leaves the stencil for the patch it belongs to.
+@fragment
+fn fs_rect_own(in: RectOut) -> Targets {
+    let w = rect_world(in);
     let p = patches[in.patch_index];
-    // The stencil says the surface lies in some patch's box; this rectangle takes it where it lies
-    // over this patch (the boxes stand side by side: the footprint says which). A discarded
-    // fragment leaves the stencil for the patch it belongs to.
-    if (any(world.xy < p.lo.xy) || any(world.xy >= p.hi.xy)) {
+    if (any(w.xy < p.lo.xy) || any(w.xy >= p.hi.xy)) {
         discard;
     }
+    return terrain_ao_at(w, p);
+}
+
+fn terrain_ao_at(w: vec4f, p: Patch) -> Targets {
+    let world = w.xyz;
+    let d = w.w;
     // Patch UV from the corner nearest the origin, / patch size; into the patch's atlas tile.
     let uv = saturate((world.xy - p.lo.xy) * p.lo.w);
     let atlas = vec2f(textureDimensions(info0));
