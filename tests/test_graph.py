@@ -36,10 +36,12 @@ def test_the_frame_is_consistent_and_in_order():
     g = FrameGraph(build_passes())
     names = [p["name"] for p in g.describe()]
     assert names.index("zprepass") < names.index("main") < names.index("tonemap")
-    # The sky creates the HDR target; clouds blend over it, the main pass shades geometry, fog last.
+    # The high clouds' layer comes first; the sky creates the HDR target under it, the main pass
+    # shades geometry, low clouds blend over, fog last.
+    assert names.index("high_clouds") < names.index("sky")
     assert g.writers["hdr_color"][0] == "sky" and "main" in g.writers["hdr_color"]
     w = g.writers["hdr_color"]
-    assert w.index("high_clouds") < w.index("main") < w.index("low_clouds") < w.index("fog")
+    assert w.index("main") < w.index("low_clouds") < w.index("fog")
 
 
 def test_unknown_or_required_pass_cannot_be_disabled():

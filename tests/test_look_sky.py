@@ -102,7 +102,7 @@ def test_clouds_occlude_stars(renderer):
     spikes = []
     for rho in (0, 153):
         hc = HighCloudsPass(np.full((256, 256), rho, np.uint8))
-        g = run_passes(renderer, [SkyPass(), hc], {"linear_depth": (sky_only, "r32float")}, s)
+        g = run_passes(renderer, [hc, SkyPass()], {"linear_depth": (sky_only, "r32float")}, s)
         lum = g.capture("hdr_color")[..., :3].astype(float) @ np.array([0.2126, 0.7152, 0.0722])
         spikes.append(np.percentile(lum - np.median(lum), 99.9))
     assert spikes[1] < 0.1 * spikes[0], spikes

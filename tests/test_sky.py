@@ -125,33 +125,48 @@ def _run_high(renderer, rho: int, time="12:00"):
     size = 256
     hc.density = np.full((size, size), rho, np.uint8)
     s = Settings(time=time, eye=(0.0, 0.0, 2.0), look_at=(0.0, 1000.0, 900.0))
-    base = np.zeros((H, W, 4), np.float16)
-    base[..., :3] = 0.25
-    g = run_passes(renderer, [hc], {"linear_depth": (SKY_ONLY, "r32float"), "hdr_color": (base, "rgba16float")}, s)
-    return g.capture("hdr_color").astype(np.float64), g.ctx, hc
+    g = run_passes(renderer, [hc], {}, s, size=(W, H))
+    return g.capture("cloud_layer").astype(np.float64), g.capture("cloud_cover")[..., 0] / 255.0, g.ctx, hc
 
 
 def test_cloud_trace_zero_density_gives_no_cloud(renderer):
-    out, _, _ = _run_high(renderer, 0)
-    assert np.abs(out[..., :3] - 0.25).max() < 1e-3
-    assert (out[..., 3] == 0).all()                # alpha of the HDR target kept
+    layer, cover, _, _ = _run_high(renderer, 0)
+    assert layer.shape[:2] == (H // 2, W // 2)      # drawn at half size
+    assert np.abs(layer).max() < 1e-6 and cover.max() == 0
 
 
 def test_cloud_trace_uniform_density_matches_the_closed_form(renderer):
     rho_u8 = 153
-    out, ctx, hc = _run_high(renderer, rho_u8)
+    layer, cover, ctx, hc = _run_high(renderer, rho_u8)
     p = ctx.inputs.params["high_clouds"]
     rho = rho_u8 / 255
     st = A.state_for(ctx.inputs.scene.sun)
     key_dir, key_high = st.key_light(p["height"])
     c = 2.0 ** (-p["attenuation"] * 8 * rho)       # the 8-sample sum of a constant texture
     colour = (1 - c) * p["sky_mul"] * st.sky_light(p["height"]) + c * p["sun_mul"] * key_high
-    dirs = view_vectors(ctx.inputs.camera, W, H)
+    dirs = view_vectors(ctx.inputs.camera, W // 2, H // 2)
     dz = (dirs / np.linalg.norm(dirs, axis=-1, keepdims=True))[..., 2]
     t = np.clip(dz / p["horizon_fade"], 0, 1)
-    alpha = rho ** p["alpha_saturation"] * t * t * (3 - 2 * t)
-    ref = colour * alpha[..., None] + 0.25 * (1 - alpha[..., None])
-    assert np.abs(out[..., :3] - ref).max() < 2e-3 * max(1.0, ref.max())
+    fade = t * t * (3 - 2 * t)
+    alpha = rho ** p["alpha_saturation"] * fade
+    assert np.abs(layer[..., :3] - colour * alpha[..., None]).max() < 2e-3 * max(1.0, colour.max())
+    assert np.abs(layer[..., 3] - alpha).max() < 2e-3
+    assert np.abs(cover - (1 - np.exp(-p["star_cover"] * rho)) * fade).max() < 1.5 / 255
+
+
+def test_sky_lays_the_cloud_layer_over_its_radiance(renderer):
+    # the sky pass's composite against numpy: sky (1 - alpha) + premultiplied cloud, per pixel,
+    # from a crafted half-size layer upsampled bilinearly (a constant layer: no filter to model)
+    s = Settings(time="12:00", eye=(0.0, 0.0, 2.0), look_at=(1000.0, 0.0, 300.0))
+    bare = run_passes(renderer, [SkyPass()], {"linear_depth": (SKY_ONLY, "r32float")}, s).capture("hdr_color")
+    layer = np.zeros((H // 2, W // 2, 4), np.float16)
+    layer[...] = (0.5, 0.4, 0.3, 0.25)
+    cover = np.zeros((H // 2, W // 2, 1), np.uint8)
+    g = run_passes(renderer, [SkyPass()], {"linear_depth": (SKY_ONLY, "r32float"),
+                                           "cloud_layer": (layer, "rgba16float"), "cloud_cover": (cover, "r8unorm")},
+                   s, scales={"cloud_layer": 0.5, "cloud_cover": 0.5})
+    out, ref = g.capture("hdr_color")[..., :3].astype(float), bare[..., :3].astype(float) * 0.75 + (0.5, 0.4, 0.3)
+    assert np.abs(out - ref).max() < 2e-3 * max(1.0, ref.max())
 
 
 # -- fog --------------------------------------------------------------------------------------

@@ -52,8 +52,8 @@ def build_passes() -> list:
         SsaoBlurPass(),     # depth-aware 4x4 blur -> ao.R (ao = AO target, G/B/A = 1)
         TerrainAoPass(),    # patch stencil boxes + screen rectangles -> ao.G
         ShadowMaskPass(),   # per-pixel shadow factor per light: R sun, G/B/A lamps
-        SkyPass(),          # atmosphere LUT + sky at the far plane (the HDR target's first writer)
-        HighCloudsPass(),   # high cloud plane over the sky, 8-tap trace toward the sun
+        HighCloudsPass(),   # high cloud plane, 8-tap trace toward the sun, into a half-size layer
+        SkyPass(),          # atmosphere LUT + sky at the far plane under the cloud layer (the HDR target's first writer)
         MainPass(),         # HDR lighting, depth EQUAL, no depth writes
         OceanWavesPass(),   # Tessendorf FFT waves (numpy) -> displacement/slope textures
         CausticsPass(),     # terrain second pass: caustics added under the water

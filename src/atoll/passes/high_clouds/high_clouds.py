@@ -1,11 +1,11 @@
 """The high cloud plane (docs/sky.md#high_clouds); the low cloud clusters are passes/low_clouds.
 
-high_clouds: one plane parallel to the ground, `height` metres up, drawn over the sky's far-plane
+high_clouds: one plane parallel to the ground, `height` metres up, seen in the sky's far-plane
 pixels. Its density comes from a procedural, tileable cirrus texture (scene/clouds.py) that the
 wind moves with Settings.seconds; shading is CryEngine's DistanceClouds: opacity = T(uv), a trace
 of 8 taps toward the light at a fixed texture-space step, density = sum_{i=0..7} T(uv + i toL
 step), c = 2^(-attenuation density), colour = lerp(sky_mul sky, sun_mul sun, c), alpha =
-opacity^alpha_saturation, blended premultiplied. toL is the key light's direction in the plane's
+opacity^alpha_saturation, kept premultiplied. toL is the key light's direction in the plane's
 tangent space (world x, y). Sun and sky colours come from the atmosphere model at the plane's
 height (so the clouds stay lit for a while after sunset on the ground).
 
@@ -20,34 +20,39 @@ grows from `prefilter` pixels where a texel covers half a pixel or more (overhea
 between the cirrus stay clear) to `prefilter_far` where a pixel covers ~6 texels (low in the sky,
 where the cirrus' detail is finer than a pixel and a turn of the view shimmers it).
 
-Clouds occlude the stars: the sky pass drew them under the plane, and the clouds' alpha
-(opacity^2) lets thin cloud show them. Where the sky pass is in the frame, this pass recomputes
-the very stars it drew (shaders/atmosphere.wgsl sky_stars, with the sky's luminance from the same
-LUT) and takes away what a cover of 1 - e^(-star_cover opacity) hides beyond the alpha, so a
-star behind a cloud of opacity T shows e^(-star_cover T) of itself.
+Drawn small, composited by the sky: the trace runs at `scale` of the screen (0.5: a quarter of the
+pixels) into `cloud_layer` (premultiplied colour, alpha) for every direction above the horizon,
+and the sky pass lays it over its own radiance with one bilinear tap per sky pixel. The layer is
+a function of direction alone, so there are no edges against geometry to respect; its footprint
+is computed in screen pixels (the derivatives times `scale`), so the filter and the mip levels
+are those of a full-size trace, and the prefilter's 5-8 pixel footprint hides the upsampling.
+On lavapipe at 1280x720 the full-size pass cost about 220 cpu-ms (9 trilinear taps a sky pixel).
+
+Clouds occlude the stars: `cloud_cover` holds 1 - e^(-star_cover opacity) (faded like alpha),
+and the sky pass dims its stars by 1 - max(alpha, cover) where the rest of the sky gets 1 - alpha,
+so a star behind a cloud of opacity T shows e^(-star_cover T) of itself.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ...graph import Buffer, Fullscreen, Image, Input, Pass, Sampler, Setting, Tex, Use
+from ...graph import Buffer, Fullscreen, Image, Pass, Sampler, Setting, Tex, Use
 from ...scene import atmosphere
 from ...scene.clouds import cirrus_density, mipped_texture
 
 DENSITY_SIZE = 256
-# premultiplied over the sky, the HDR target's alpha kept
-OVER_KEEP_ALPHA = {"color": {"src_factor": "one", "dst_factor": "one-minus-src-alpha", "operation": "add"},
-                   "alpha": {"src_factor": "zero", "dst_factor": "one", "operation": "add"}}
 
 
 class HighCloudsPass(Pass):
     name = "high_clouds"
     purpose = "high cloud plane: density texture traced 8 steps toward the sun, over the sky"
-    inputs = ("linear_depth", Input("sky_lut", optional=True, format="rgba16float"))   # the sky's, for its stars
-    modifies = ("hdr_color",)
     outputs = (Tex("cloud_density", "r8unorm", fixed=(DENSITY_SIZE, DENSITY_SIZE), display="unit",
-                   about="high cloud density (procedural, tileable)"),)
+                   about="high cloud density (procedural, tileable)"),
+               Tex("cloud_layer", "rgba16float", scale="scale", display="hdr",
+                   about="the high clouds over every direction above the horizon: premultiplied colour, alpha"),
+               Tex("cloud_cover", "r8unorm", scale="scale", display="unit",
+                   about="how much of a star the high clouds hide: 1 - e^(-star_cover opacity)"))
     settings = {
         "height": Setting(atmosphere.HIGH_CLOUD_HEIGHT, "the plane's height (metres)", range=(1, 1e5)),
         "tile": Setting(9000.0, "metres of plane per texture repeat", range=(1, 1e6)),
@@ -65,17 +70,16 @@ class HighCloudsPass(Pass):
         "star_cover": Setting(6.0, "how much cloud opacity hides the stars: they show e^(-cover T)",
                               range=(0, 100)),
         "horizon_fade": Setting(0.25, "dir.z over which alpha fades in above the horizon", range=(0, 1)),
+        "scale": Setting(0.5, "size of the cloud layer relative to the screen (the sky pass upsamples it)",
+                         range=(0.125, 1)),
     }
-    buffers = (Buffer("sky", "SkyState", size=atmosphere.SKY_STATE_BYTES),   # this frame's lights
-               Buffer("stars", "SkyStars", size=16))   # the sky pass's star brightness (0: none) and mie_g
+    buffers = (Buffer("sky", "SkyState", size=atmosphere.SKY_STATE_BYTES),)   # this frame's lights
     # the density with its mip chain (written in update, from the same array as cloud_density)
     images = (Image("density_mips", texture=lambda p, ctx: mipped_texture(ctx.device, cirrus_density(DENSITY_SIZE))),)
-    samplers = (Sampler("wrap_sampler", address=("repeat", "repeat"), mipmap="linear"),
-                Sampler("lut_sampler", address=("repeat", "clamp-to-edge")))
-    programs = {"plane": Fullscreen("high_clouds.wgsl", ("frame", "linear_depth", Use("density_mips", "density_tex"),
-                                                         "wrap_sampler", "sky", "settings", "sky_lut",
-                                                         "lut_sampler", "stars"),
-                                    targets=(("hdr_color", OVER_KEEP_ALPHA),))}
+    samplers = (Sampler("wrap_sampler", address=("repeat", "repeat"), mipmap="linear"),)
+    programs = {"plane": Fullscreen("high_clouds.wgsl", ("frame", Use("density_mips", "density_tex"),
+                                                         "wrap_sampler", "sky", "settings"),
+                                    targets=("cloud_layer", "cloud_cover"))}
 
     def __init__(self, density: np.ndarray | None = None):
         # A crafted density (tests) replaces the procedural texture; same size.
@@ -90,8 +94,3 @@ class HighCloudsPass(Pass):
             mipped_texture(ctx.device, d, mipped)
             self._uploaded = (tex, mipped, id(self.density))
         ctx.write_buffer(self, "sky", atmosphere.pack_sky_state(atmosphere.state_for(ctx.inputs.scene.sun)))
-        sky = ctx.inputs.params.get("sky")
-        drawn = sky is not None and ctx.inputs.settings is not None and "sky" not in ctx.inputs.settings.disable
-        stars = [sky["stars"], sky["mie_g"], 0.0, 0.0] if drawn else [0.0, 0.0, 0.0, 0.0]
-        ctx.write_buffer(self, "stars", np.array(stars, np.float32).tobytes())
-

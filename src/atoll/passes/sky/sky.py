@@ -13,7 +13,10 @@ at any LUT size), then adds the sun's disc (limb-darkened, radiance = sunlight /
 capped for rgba16float), the moon from its texture at the moon's direction, lit by the sun with
 Lommel-Seeliger shading (so its phase follows the real geometry and the full moon looks flat, as
 it does), with CryEngine's corona C / (1.05 + m k), m = 1 - dir.moon, and stars that turn with
-sidereal time and fade as the sky brightens. Geometry pixels get 0 (the main pass shades them).
+sidereal time and fade as the sky brightens. The high clouds' layer (passes/high_clouds, drawn
+small before this pass) goes over all of it with one bilinear tap: the sky's radiance times
+1 - alpha plus the clouds' premultiplied colour, the stars times 1 - max(alpha, cover). Geometry
+pixels get 0 (the main pass shades them).
 
 Choices (unconfirmed in the reference): LUT 64 x 32 per block (CE5's sky-dome size), elevation
 mapped v = sqrt(el / 90 deg); the moon drawn 3x its true size (CryEngine exposes a moon size
@@ -22,7 +25,7 @@ too; at 60 degrees field of view the true moon is 5 pixels wide at 720p); 0.26 d
 
 from __future__ import annotations
 
-from ...graph import Buffer, Compute, Image, Pass, Sampler, Setting, Tex, Use, write
+from ...graph import Buffer, Compute, Image, Input, Pass, Sampler, Setting, Tex, Use, write
 from ...graph.context import unchanged
 from ...scene import atmosphere
 from .moon import moon_texture
@@ -34,7 +37,9 @@ MOON_SIZE = 256
 class SkyPass(Pass):
     name = "sky"
     purpose = "sky radiance at the far plane: LUT x phase per pixel, sun disc, moon, stars"
-    inputs = ("linear_depth",)
+    # the high clouds (none: a clear sky)
+    inputs = ("linear_depth", Input("cloud_layer", optional=True, format="rgba16float"),
+              Input("cloud_cover", optional=True, format="r8unorm"))
     outputs = (
         Tex("hdr_color", "rgba16float", storage=True, about="the HDR scene (linear light)"),
         Tex("sky_lut", "rgba16float", fixed=LUT_SIZE, display="hdr",
@@ -55,9 +60,11 @@ class SkyPass(Pass):
     # procedural moon: albedo (rgb, x0.5) with maria and craters, disc in alpha
     images = (Image("moon_albedo", "rgba8unorm", lambda p: moon_texture(MOON_SIZE)),)
     buffers = (Buffer("sky", "SkyState", size=atmosphere.SKY_STATE_BYTES),)   # this frame's sun, moon, stars
-    samplers = (Sampler("lut_sampler", address=("repeat", "clamp-to-edge")),)   # the LUT's own addressing
+    samplers = (Sampler("lut_sampler", address=("repeat", "clamp-to-edge")),   # the LUT's own addressing
+                Sampler("layer_sampler"))                                       # the cloud layer's upsampling
     programs = {"sky": Compute("sky.wgsl", ("frame", "linear_depth", write("hdr_color", "hdr_out"), "sky_lut",
-                                            Use("moon_albedo", "moon_tex"), "lut_sampler", "sky", "settings"),
+                                            Use("moon_albedo", "moon_tex"), "lut_sampler", "sky", "settings",
+                                            "cloud_layer", "cloud_cover", "layer_sampler"),
                                grid="hdr_color")}
 
     def __init__(self):

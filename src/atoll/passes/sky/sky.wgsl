@@ -1,5 +1,5 @@
 // Sky at the far plane: where linear depth is 1 the view vector is the sky direction.
-// Radiance = LUT x phase (sun and moon) + sun disc + moon + corona + stars.
+// Radiance = LUT x phase (sun and moon) + sun disc + moon + corona + stars, under the high clouds' layer.
 #include "depth.wgsl"
 #include "atmosphere.wgsl"
 
@@ -59,9 +59,15 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     var c = sky_model(sky_lut, lut_sampler, sky, dir, settings.mie_g);
     let lum = luminance_sky(c);
     let above = smoothstep(-0.01, 0.0, dir.z);    // the sea's haze hides what sets below the horizon
-    c += (sun_disc(dir, px) + sky_stars(sky, dir, px, lum) * settings.stars) * above;
+    c += sun_disc(dir, px) * above;
     let up_hint = select(vec3f(0.0, 0.0, 1.0), vec3f(0.0, 1.0, 0.0), abs(sky.moon_dir.z) > 0.999);
     c += moon(dir, px, up_hint) * above;
+    // the high clouds over it all (premultiplied); a star behind them shows 1 - max(alpha, cover)
+    let uv = (vec2f(id.xy) + 0.5) / vec2f(size);
+    let cloud = textureSampleLevel(cloud_layer, layer_sampler, uv, 0.0);
+    let cover = textureSampleLevel(cloud_cover, layer_sampler, uv, 0.0).r;
+    let stars = sky_stars(sky, dir, px, lum) * settings.stars * above;
+    c = c * (1.0 - cloud.a) + cloud.rgb + stars * (1.0 - max(cloud.a, cover));
     textureStore(hdr_out, id.xy, vec4f(c, 0.0));
 }
 
