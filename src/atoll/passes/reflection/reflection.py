@@ -4,7 +4,9 @@ The camera's view-projection composed with the mirror about z = level (scene/wat
 above the water lands at the screen position of its mirror image and the ocean fetches a flat
 pixel's reflection at its own screen UV. Half screen size, rgba16float (Crytek's GDC 2008 talk
 (docs/water.md#reflection): half res; the format is unconfirmed); `scale` sets the size (a
-quarter at the low preset, full size at very_high). Simplified shaders: terrain base colour lit by the unshadowed sun and the
+quarter at the low and medium presets, full size at very_high: under the waves' distortion a
+quarter-size mirror looks the same at sea and costs about half on lavapipe, 106 -> 59 cpu-ms at
+1280x720). Simplified shaders: terrain base colour lit by the unshadowed sun and the
 sky ambient, then the sky along the reflected rays: the sky pass's own model (the atmosphere
 LUT with the phase functions applied per pixel, shaders/atmosphere.wgsl sky_model, with the sky
 pass's mie_g), so a mirrored direction matches the sky pass's pixel; the moon and its corona at
@@ -52,7 +54,7 @@ class ReflectionPass(Pass):
     settings = {
         "lod_distance": Setting(48.0, "metres per terrain LOD step: coarser than the camera's 96", range=(1, 1e4)),
         "vegetation": Setting(1, "1: the plants as impostors in the reflection; 0: none", choices=(0, 1)),
-        "scale": Setting(0.5, "size relative to the screen", range=(0.125, 1), presets={"low": 0.25, "very_high": 1.0}),
+        "scale": Setting(0.5, "size relative to the screen", range=(0.125, 1), presets={"low": 0.25, "medium": 0.25, "very_high": 1.0}),
         # the waves break each star's mirror image into glints that a half-size target draws as
         # bright dashes all over a night sea (at full strength, once the night was exposed to read)
         "stars": Setting(0.15, "the stars in the mirror, of the sky pass's brightness", range=(0, 1)),
