@@ -46,7 +46,7 @@ DENSITY_SIZE = 256
 
 class HighCloudsPass(Pass):
     name = "high_clouds"
-    purpose = "high cloud plane: density texture traced 8 steps toward the sun, over the sky"
+    purpose = "high cloud plane: density texture traced 8 steps toward the sun, into a small layer the sky lays over its radiance"
     outputs = (Tex("cloud_density", "r8unorm", fixed=(DENSITY_SIZE, DENSITY_SIZE), display="unit",
                    about="high cloud density (procedural, tileable)"),
                Tex("cloud_layer", "rgba16float", scale="scale", display="hdr",

@@ -102,6 +102,8 @@ class LowCloudsPass(Pass):
         "fade": Setting(150.0, "metres over which an impostor fades into the geometry in front of it",
                         range=(1e-3, 1e5)),
         "opacity": Setting(1.0, "the clouds' opacity (scene files: weather.clouds)", range=(0, 1)),
+        "texels": Setting(1.0, "impostor texels per screen pixel of the cloud (slots of 16-256 texels)",
+                          range=(0.125, 4)),
         "silver": Setting(0.35, "key light scattered forward through the clouds' thin rims (x 4 pi HG phase, g 0.6)",
                           range=(0, 10)),
     }
@@ -170,15 +172,15 @@ class LowCloudsPass(Pass):
                    if (planes[:, :3] @ c.centre + planes[:, 3] > -c.radius).all()]
         stale = []
         # Each impostor is rendered at about its size on screen (CryEngine sized them to their
-        # projected bounds), here coarser than the screen (0.5 texel per pixel): drawn
-        # back magnified, bilinear needs no mip chain and a sub-pixel turn moves it by a fraction
-        # of a soft texel (a 256 slot minified 8x shimmered).
+        # projected bounds): `texels` per pixel, 1 by default. Not minified, bilinear needs no
+        # mip chain (a 256 slot minified 8x shimmered); 0.5 hid the shimmer of a sub-pixel turn
+        # too, but magnified 2x the heaps read as blurred grey squares at 320x180.
         px_per_rad = ctx.height / (2 * math.tan(math.radians(cam.fov_y_deg) / 2))
         for k in visible:
             c = all_clusters[k]
             fwd, right, up = _basis(eye, c.centre)
             dist = max(float(np.linalg.norm(c.centre - eye)), c.radius * 1.01)
-            size = int(np.clip(math.ceil(0.5 * 2 * c.radius / dist * px_per_rad / 8) * 8, 16, SLOT))
+            size = int(np.clip(math.ceil(p["texels"] * 2 * c.radius / dist * px_per_rad / 8) * 8, 16, SLOT))
             if self._stale(k, fwd, key_dir, size, p):
                 stale.append((k, fwd, right, up, size))
         self.last_rendered = [k for k, *_ in stale]
