@@ -647,6 +647,23 @@ def test_each_shadow_pass_can_be_disabled(render, disabled):
         assert (capture("sun_cascades") == 0).all() and (capture("sun_shadow_maps", 4) == 1.0).all()
 
 
+def test_cascades_draw_only_the_plants_that_shadow_their_pixels(renderer):
+    """sun_shadows.cull_receivers: toward a low sun the beach's near cascades look across the
+    island; the plants whose shadow ends before the pixels a cascade serves are left out of it,
+    and the mask is what drawing all of them gives."""
+    def run(cull):
+        renderer.render(Settings(width=160, height=90, camera="beach", time="17:30",
+                                 params={"sun_shadows": {"cull_receivers": cull, "far_refresh": 5}}))
+        return renderer.capture("shadow_mask"), renderer.ctx.get("vegetation_batches").report()
+
+    all_mask, all_info = run(0)
+    mask, info = run(1)
+    every, culled = all_info["shadow_instances_per_view"], info["shadow_instances_per_view"]
+    assert len(culled) == 5 and culled[4] == every[4], "the last cascade serves every pixel past it"
+    assert culled[1] * 4 < every[1] and culled[2] < every[2], (culled, every)
+    assert (mask == all_mask).all()
+
+
 def test_far_cascades_standing_still_are_redrawn_in_turn(renderer):
     """sun_shadows.far_refresh: with the camera and the sun still, cascades 3 and 4 are redrawn
     one a frame and the mask stays what a full redraw gives; a moved camera, or the pass back

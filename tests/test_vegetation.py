@@ -274,6 +274,7 @@ def test_geometry_pass_before_the_vegetation_is_refused():
 def test_gpu_cull_lists_match_the_numpy_reference(renderer, grove):
     """For random cameras, their casters, reflections and sun cascades, the compute pass's lists
     (vegetation_cull.wgsl) hold exactly the plants the numpy reference keeps, per category."""
+    from atoll.draw.vegetation import receiver_planes
     from atoll.draw.vegetation_cull import CAMERA, CASTERS, LIGHTS, OPEN, REFLECTION, view_record
     from atoll.scene.vegetation import SPECIES
     from atoll.scene.camera import Camera
@@ -296,8 +297,10 @@ def test_gpu_cull_lists_match_the_numpy_reference(renderer, grove):
         views = {CAMERA: (rk["camera"], planes, None), CASTERS: (rk["shadow"], OPEN, planes),
                  REFLECTION: (rk["reflection"], reflection_frustum_planes(cam), None)}
         cascades = fit_cascades(cam, sun, scene_bounds(scene), 1024, 6.0, 3.0, 5)
-        for j, c in enumerate(cascades):
-            views[LIGHTS + j] = (rk["shadow"], frustum_planes(np.asarray(c.view_proj, np.float64)), planes)
+        for j, c in enumerate(cascades):   # each cascade's receivers end at the next slice (sun_shadows)
+            reach = cascades[j + 1].far if j + 1 < len(cascades) else None
+            views[LIGHTS + j] = (rk["shadow"], frustum_planes(np.asarray(c.view_proj, np.float64)),
+                                 receiver_planes(planes, eye, reach))
         enc = dev.create_command_encoder()
         veg.cull.begin(enc)
         recs = [view_record(s, pl, eye, r, casts, sun if casts is not None else None)

@@ -130,6 +130,17 @@ def _in_planes(centre: np.ndarray, radius: np.ndarray, planes: np.ndarray) -> np
     return keep
 
 
+def receiver_planes(planes: np.ndarray, eye, reach_m: float | None) -> np.ndarray:
+    """A camera's frustum planes with the far one pulled in to view depth `reach_m` from `eye`
+    (None: unchanged): where the pixels a sun cascade shadows lie (passes/sun_shadows)."""
+    if reach_m is None:
+        return planes
+    fwd = planes[4, :3] / np.linalg.norm(planes[4, :3])   # the near plane faces along the view
+    out = np.array(planes, np.float64)
+    out[5, :3], out[5, 3] = -fwd, float(fwd @ np.asarray(eye, np.float64)[:3]) + float(reach_m)
+    return out
+
+
 class VegetationDrawable:
     """GPU data of one island's vegetation at one density."""
 
@@ -295,6 +306,19 @@ class VegetationDrawable:
                 r[s, 0] = grass_m
         return r
 
+    def _casts_into(self, idx, casts, sun) -> np.ndarray:
+        """Of the plants `idx`, those whose shadow on the ground reaches into `casts`' planes (a
+        sphere around plant and shadow, the shadow heights / tan(sun elevation) long, capped for
+        a low sun), as vegetation_cull.wgsl tests it."""
+        sun = np.asarray(sun, np.float64)
+        h = self.heights[idx]
+        length = h / max(sun[2], 0.15)
+        flat = -sun[:2] / max(np.linalg.norm(sun[:2]), 1e-6)
+        mid = self.centre[idx].copy()
+        mid[:, :2] += flat * (0.5 * length[:, None])
+        mid[:, 2] -= h * 0.5
+        return _in_planes(mid, self.radii[idx] + 0.5 * length, casts)
+
     def reference(self, ranges: np.ndarray, eye, planes, casts=None, sun=None) -> dict:
         """The numpy reference of the GPU cull (vegetation_cull.wgsl): {(kind, species): plant
         indices} of the plants whose sphere is inside `planes` (and, given `casts`, the camera's
@@ -303,15 +327,7 @@ class VegetationDrawable:
         d = np.linalg.norm(self.pos - np.asarray(eye, np.float64)[:3], axis=1)
         cull = _in_planes(self.centre, self.radii, planes)
         if casts is not None:
-            # the plant and its shadow on the ground must reach into the view (a sphere around
-            # both, the shadow heights / tan(sun elevation) long, capped for a low sun)
-            sun = np.asarray(sun, np.float64)
-            length = self.heights / max(sun[2], 0.15)
-            flat = -sun[:2] / max(np.linalg.norm(sun[:2]), 1e-6)
-            mid = self.centre.copy()
-            mid[:, :2] += flat * (0.5 * length[:, None])
-            mid[:, 2] -= self.heights * 0.5
-            cull &= _in_planes(mid, self.radii + 0.5 * length, casts)
+            cull &= self._casts_into(slice(None), casts, sun)
         r = ranges[self.species]
         out = {("mesh", s): np.flatnonzero(cull & (self.species == s) & (d < r[:, 0])) for s in range(len(SPECIES))}
         out[("impostor", -1)] = np.flatnonzero(cull & (d > r[:, 1]) & (d < r[:, 2]))
@@ -333,7 +349,7 @@ class VegetationDrawable:
         wanted = int(params.get("gpu_cull", 1)) == 1
         self.gpu_path = wanted and self.cull.fits and self.indirect_first_instance
         self.drawn = {}          # pass -> (vegetation draw calls, triangles) this frame
-        self.light_slots = {}
+        self.light_slots, self.light_casts = {}, {}
         self.eye, self.sun, self.camera_planes = np.asarray(cam.eye, np.float64), sun, planes
         if self.gpu_path:
             rk = self.ranges_by_kind
@@ -371,21 +387,27 @@ class VegetationDrawable:
             self.cull.begin(encoder)
             self.cull.cull(ctx, encoder, CAMERA, self.frame_views)
 
-    def cull_lights(self, ctx, encoder, view_projs: list) -> None:
-        """GPU path: cull the sun's light views (before the pass draws them); a view beyond the
-        slots draws the casters' list."""
-        if not self.gpu_path:
-            return
+    def cull_lights(self, ctx, encoder, view_projs: list, reach_m: list | None = None) -> None:
+        """Cull the sun's light views (GPU path: before the pass draws them; a view beyond the
+        slots draws the casters' list). `reach_m`, per view: the farthest view depth of the pixels
+        that view shadows (None: the camera's far plane); a caster whose shadow on the ground ends
+        before it is left out (most of a near cascade's box looks toward the sun across the island)."""
         from ..scene.light_space import frustum_planes
 
-        keys = [np.asarray(vp, np.float64).tobytes() for vp in view_projs[:LIGHT_SLOTS]]
+        reach_m = list(reach_m) if reach_m is not None else [None] * len(view_projs)
+        keys = [np.asarray(vp, np.float64).tobytes() for vp in view_projs]
+        self.light_casts = {k: receiver_planes(self.camera_planes, self.eye, r) for k, r in zip(keys, reach_m)}   # the numpy path's
+        if not self.gpu_path:
+            return
+        keys = keys[:LIGHT_SLOTS]
         shadow = self.ranges_by_kind["shadow"]
         # a still camera and sun: the same records as the last frame's (made once)
-        key = (keys, self.eye.tobytes(), self.sun.tobytes(), self.camera_planes.tobytes(), shadow.tobytes())
+        key = (keys, reach_m[:LIGHT_SLOTS], self.eye.tobytes(), self.sun.tobytes(), self.camera_planes.tobytes(),
+               shadow.tobytes())
         kept = self._light_records
         if kept is None or kept[0] != key:
             records = [view_record(LIGHTS + k, frustum_planes(np.asarray(vp, np.float64)), self.eye, shadow,
-                                   self.camera_planes, self.sun) for k, vp in enumerate(view_projs[:LIGHT_SLOTS])]
+                                   self.light_casts[keys[k]], self.sun) for k, vp in enumerate(view_projs[:LIGHT_SLOTS])]
             kept = self._light_records = (key, records)
         for k, vp_key in enumerate(keys):
             self.light_slots[vp_key] = LIGHTS + k
@@ -406,8 +428,11 @@ class VegetationDrawable:
 
         planes = frustum_planes(np.asarray(view_proj, np.float64))
         out, parts, first = [], [], self.shadow_cursor
+        casts = getattr(self, "light_casts", {}).get(np.asarray(view_proj, np.float64).tobytes())
         for kind, s, idx in self.shadow_sets:
             keep = idx[_in_planes(self.centre[idx], self.radii[idx], planes)]
+            if casts is not None:   # the cascade's own receivers (cull_lights)
+                keep = keep[self._casts_into(keep, casts, self.sun)]
             if len(keep):
                 parts.append(keep.astype(np.uint32))
                 out.append((kind, s, first, len(keep)))

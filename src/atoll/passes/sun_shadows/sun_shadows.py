@@ -41,6 +41,7 @@ from ...scene.light_space import columns, fit_cascades, scene_bounds
 CASCADES = 5
 RESOLUTION = 1024
 TABLE_WIDTH = 8
+RECEIVER_MARGIN_M = 1.0   # past a cascade's receivers: the mask's normal offset moves a lookup a little
 
 
 class SunShadowPass(Pass):
@@ -67,6 +68,9 @@ class SunShadowPass(Pass):
         "far_refresh": Setting(3, "cascades from this one on whose box and sun stand still are redrawn in turn, "
                                   "one a frame (their static casters are unchanged; 5: all every frame)",
                                choices=(1, 2, 3, 4, 5)),
+        "cull_receivers": Setting(1, "1: each cascade draws the plants whose shadow reaches the pixels it serves "
+                                     "(view depth up to the next slice's end); 0: all in its box that shadow the view",
+                                  choices=(0, 1)),
         "map_size": Setting(RESOLUTION, "texels a side of each cascade's map", choices=(256, 512, 1024, 2048, 4096),
                             presets={"low": 512, "high": 2048, "very_high": 2048}),
     }
@@ -127,6 +131,15 @@ class SunShadowPass(Pass):
             kept = self._fitted = (terrain, key, cascades)
         return kept[2]
 
+    def receiver_reach(self, k: int, p) -> float | None:
+        """The farthest view depth of the pixels cascade k can shadow (None: all): the shadow mask
+        starts its search one cascade before a pixel's own slice, so cascade k serves slices up to
+        k + 1 only. The plants whose shadow ends nearer are all it needs; the rest of its column
+        toward the sun (across the island at a low sun) is drawn for nothing."""
+        if not int(p["cull_receivers"]) or k + 1 >= len(self.cascades):
+            return None
+        return self.cascades[k + 1].far + RECEIVER_MARGIN_M
+
     @staticmethod
     def resolution(ctx) -> int:
         return ctx.textures["sun_shadow_maps"].size[0]
@@ -151,7 +164,8 @@ class SunShadowPass(Pass):
         stale = self._stale(ctx, p, sun_up)
         veg = ctx.get("vegetation_batches")
         if veg is not None and sun_up:   # the plants in each box, culled on the GPU before the draws
-            veg.cull_lights(ctx, encoder, [c.view_proj for k, c in enumerate(self.cascades) if stale[k]])
+            veg.cull_lights(ctx, encoder, [c.view_proj for k, c in enumerate(self.cascades) if stale[k]],
+                            [self.receiver_reach(k, p) for k in range(len(self.cascades)) if stale[k]])
         for k in range(len(self.cascades), CASCADES):   # past the preset's count: cleared, unused
             self.drawn.pop(k, None)
             ctx.render_pass(encoder, color_attachments=[], depth_stencil_attachment={
