@@ -29,7 +29,7 @@ fn vs_impostor(@builtin(vertex_index) index: u32, @builtin(instance_index) i: u3
 
 @fragment
 fn fs_mesh(in: FoliageOut) {
-    if (leaf_coverage(in.uv) < veg.detail.w || !mesh_kept(in)) {
+    if (leaf_coverage(in.uv) < veg.detail.w) {   // a plant not kept made no triangle (vs_mesh)
         discard;
     }
 }
@@ -60,14 +60,14 @@ fn leaf_coverage(uv: vec3f) -> f32 {
 
 @fragment
 fn fs_impostor(in: FoliageOut) {
-    if (impostor_coverage(in.uv.xy) < veg.detail.w || !impostor_kept(in)) {
+    if (impostor_coverage(in.uv.xy) < veg.detail.w) {
         discard;
     }
 }
 
 @fragment
 fn fs_impostor_depth(in: FoliageOut) -> @builtin(frag_depth) f32 {
-    if (impostor_coverage(in.uv.xy) < veg.detail.w || !impostor_kept(in)) {
+    if (impostor_coverage(in.uv.xy) < veg.detail.w) {
         discard;
     }
     // the caster's depth where the mesh's leaves are, as the light sees them (foliage.wgsl
