@@ -102,7 +102,7 @@ class SunShadowPass(Pass):
         for c in self.cascades:
             keys.append((ctx.textures["sun_shadow_maps"], ctx.inputs.drawables.terrain, ctx.inputs.drawables.objects,
                          (c.view_proj.tobytes(), sun_up, int(p["terrain"]), int(p["depth_bias"]),
-                          float(p["slope_bias"]))))
+                          float(p["slope_bias"]), int(p["cull_receivers"]))))
         standing = [k for k, key in enumerate(keys) if k >= int(p["far_refresh"]) and k in self.drawn
                     and unchanged(self.drawn[k][:3], key[:3]) and self.drawn[k][3] == key[3]]
         redraw = standing[self.turn % len(standing)] if standing else None
@@ -134,8 +134,8 @@ class SunShadowPass(Pass):
     def receiver_reach(self, k: int, p) -> float | None:
         """The farthest view depth of the pixels cascade k can shadow (None: all): the shadow mask
         starts its search one cascade before a pixel's own slice, so cascade k serves slices up to
-        k + 1 only. The plants whose shadow ends nearer are all it needs; the rest of its column
-        toward the sun (across the island at a low sun) is drawn for nothing."""
+        k + 1 only: plants whose shadow ends farther away shadow none of them, however much of
+        its box (its column toward the sun, across the island at a low sun) they stand in."""
         if not int(p["cull_receivers"]) or k + 1 >= len(self.cascades):
             return None
         return self.cascades[k + 1].far + RECEIVER_MARGIN_M
