@@ -69,6 +69,9 @@ for d in 4 16; do
     throughput "very_high-density$d" --preset very_high --set "vegetation.density_scale=$d"
 done
 throughput "very_high-clutter2000" --preset very_high --clutter 2000
+for preset in medium very_high; do   # a moving eye: nothing kept for a still camera applies
+    throughput "$preset-orbit" --preset "$preset" --orbit 1
+done
 "$VENV/bin/python" - "$OUT" <<'PY'
 import json, pathlib, sys
 rows = sorted(pathlib.Path(sys.argv[1]).glob("throughput-*.json"))

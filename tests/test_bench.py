@@ -6,6 +6,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 
 def test_bench_writes_json(tmp_path):
     out = tmp_path / "bench.json"
@@ -39,3 +41,22 @@ def test_bench_throughput_reports_fps_and_python_ms(tmp_path):
     # the main thread's CPU time cannot exceed the wall time of the frames it encoded
     assert data["python_ms"]["median"] <= data["wall_ms"] * 1.05
     assert "frames per second" in r.stdout
+
+
+def test_throughput_orbit_moves_the_eye_about_the_target():
+    # --orbit's flight: the eye turns about the target at its own height and distance, by the
+    # given angle a frame (what the moving-camera Python ms are measured on)
+    import math
+
+    from atoll.api import Settings
+    from atoll.bench import _orbit
+    from atoll.scene.camera import Camera
+
+    cam = Camera(eye=(10.0, 0.0, 5.0), target=(0.0, 0.0, 1.0))
+    s = _orbit(Settings(), cam, 30.0, 3)
+    assert s.look_at == cam.target
+    assert s.eye == pytest.approx((0.0, 10.0, 5.0), abs=1e-9)
+    assert math.dist(s.eye[:2], cam.target[:2]) == pytest.approx(10.0)
+    r = subprocess.run([sys.executable, "-m", "atoll", "bench", "--orbit", "2", "--width", "32", "--height", "18"],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and r.stderr.strip() == "atoll: error: --orbit needs --throughput"

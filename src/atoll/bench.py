@@ -9,6 +9,7 @@ within one run on one machine: these machines are noisy, so report ratios agains
 from __future__ import annotations
 
 import json
+import math
 import resource
 import statistics
 import sys
@@ -144,33 +145,49 @@ def write_json(result: dict, path) -> None:
         tmp.write_text(json.dumps(result, indent=2))
 
 
+def _orbit(settings: Settings, camera, degrees: float, i: int) -> Settings:
+    """The camera's eye turned about its target by `degrees` x i around the vertical: a flight
+    that moves the eye every frame (so nothing kept for a still camera applies)."""
+    (ex, ey, ez), target = camera.eye, camera.target
+    a = math.radians(degrees * i)
+    dx, dy = ex - target[0], ey - target[1]
+    moved = (target[0] + math.cos(a) * dx - math.sin(a) * dy, target[1] + math.sin(a) * dx + math.cos(a) * dy, ez)
+    return replace(settings, eye=tuple(float(v) for v in moved), look_at=tuple(float(v) for v in target))
+
+
 def throughput(settings: Settings, frames: int = 30, warmup: int = 3, adapter: str | None = None,
-               renderer: Renderer | None = None) -> dict:
+               renderer: Renderer | None = None, orbit: float = 0.0) -> dict:
     """Frames per second and the main thread's Python (CPU) ms per frame in a steady loop with
     no readback: nothing in a frame waits for the GPU (timestamps come from the ring), so on a
     real GPU this is the rate Python can feed it. The loop ends with one wait for the GPU, so
-    the frame rate counts finished frames."""
+    the frame rate counts finished frames. `orbit` > 0 moves the eye every frame (degrees a
+    frame about the camera's target), the viewer's case; 0 keeps the camera still (the wind,
+    waves and clouds move either way)."""
     r = renderer or Renderer(adapter)
     for _ in range(warmup):
         r.render(settings, readback=False)
     r.graph.wait(r.ctx)   # drain the warm-up frames
+    camera = r.ctx.inputs.camera
     cpu = []
     t0 = time.perf_counter()
     for i in range(frames):
+        s = _orbit(settings, camera, orbit, i + 1) if orbit else settings
         c0 = time.thread_time()
-        r.render(replace(settings, seconds=settings.seconds + i / 30.0), readback=False)
+        r.render(replace(s, seconds=settings.seconds + i / 30.0), readback=False)
         cpu.append((time.thread_time() - c0) * 1e3)
     r.graph.wait(r.ctx)   # every frame finished
     elapsed = time.perf_counter() - t0
     return {"frames": frames, "fps": frames / elapsed, "wall_ms": elapsed * 1e3 / frames,
             "python_ms": {"median": statistics.median(cpu), "min": min(cpu), "max": max(cpu)},
-            "settings": {"width": settings.width, "height": settings.height, "camera": settings.camera or "overview"},
+            "settings": {"width": settings.width, "height": settings.height, "camera": settings.camera or "overview",
+                         "orbit_deg": orbit},
             "adapter": r.gpu.info}
 
 
 def throughput_table(result: dict) -> str:
     st, p = result["settings"], result["python_ms"]
     return (f"atoll bench --throughput: {st['width']}x{st['height']} camera {st['camera']}, {result['frames']} frames "
-            f"without readback, {result['adapter']['device']}\n"
+            f"without readback{', eye orbiting %g deg a frame' % st['orbit_deg'] if st.get('orbit_deg') else ''}, "
+            f"{result['adapter']['device']}\n"
             f"{result['fps']:.2f} frames per second ({result['wall_ms']:.1f} ms a frame); Python (main thread CPU) "
             f"{p['median']:.2f} ms a frame (median; {p['min']:.2f}..{p['max']:.2f})")

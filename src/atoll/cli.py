@@ -6,6 +6,7 @@ Every failure the user can fix prints one line, `atoll: error: ...`, and exits n
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import tempfile
@@ -122,6 +123,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="also time each pass alone, submitted and waited for (per-pass wall time)")
     b.add_argument("--throughput", action="store_true",
                    help="frames per second and Python ms a frame in a steady loop without readback")
+    b.add_argument("--orbit", type=float, default=0.0, metavar="DEG",
+                   help="with --throughput: move the eye DEG degrees a frame about the camera's target "
+                        "(a moving camera; default 0, still)")
     _add_frame_options(b)
     g = sub.add_parser("gallery", help="the camera presets at several hours, snow and night, on one contact sheet")
     g.add_argument("--out", required=True, help="directory to write: sheet.png, tiles/, index.html")
@@ -354,9 +358,14 @@ def cmd_bench(args) -> int:
     settings = _settings(args)
     if not 1 <= args.frames <= 100000 or not 0 <= args.warmup <= 1000:
         raise UsageError("--frames must be 1..100000 and --warmup 0..1000")
+    if args.orbit and not args.throughput:
+        raise UsageError("--orbit needs --throughput")
+    if not math.isfinite(args.orbit) or abs(args.orbit) > 180:
+        raise UsageError("--orbit must be -180..180 degrees a frame")
     out = _writable_file(args.json, "--json", ".json") if args.json else None
     if args.throughput:
-        result = bench.throughput(settings, frames=args.frames, warmup=args.warmup, adapter=args.adapter)
+        result = bench.throughput(settings, frames=args.frames, warmup=args.warmup, adapter=args.adapter,
+                                  orbit=args.orbit)
         print(bench.throughput_table(result))
     else:
         result = bench.run(settings, frames=args.frames, warmup=args.warmup, adapter=args.adapter, sync=args.sync)
