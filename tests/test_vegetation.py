@@ -358,10 +358,8 @@ def test_shore_plants_appear_in_the_reflection(renderer):
 
 # measured at rest (wind 0), 320x180 at 32.2 degrees (a 640x360 frame's pixels): coverage ratio,
 # difference of the means in 1/255; the bounds leave room for the adapter's rounding
-# (the palm's means differed by 11.7 and the tree's by 1.3 before the crowns' transmittance and the
-# multiply scattered sky's ambient of #21 item 4: 23.1 and 3.8 now, a regression left for #22)
-SWITCH_MATCH = {"palm": (0.95, 23.1, 26.0), "tree": (1.02, 3.8, 5.0), "bush": (1.05, 2.0, 4.0),
-                "fern": (0.80, 4.5, 7.0)}
+SWITCH_MATCH = {"palm": (0.95, 3.6, 6.0), "tree": (1.02, 2.6, 4.0), "bush": (1.01, 3.1, 4.0),
+                "fern": (0.80, 5.4, 7.0)}
 
 
 @pytest.mark.parametrize("species", sorted(SWITCH_MATCH))
@@ -369,9 +367,9 @@ def test_impostor_matches_its_mesh_at_the_switch(renderer, species):
     """Each species' plant alone at its switch distance (medium quality), drawn as its mesh and
     as its impostor, in the rest pose (tests/land_metrics.py impostor_compare): the impostor
     covers its mesh's pixels within 15 % (the fern, 20 pixels at this size, within 25 %), and the
-    two means over the plant differ by little (the palm most: its impostor's fronds read
-    brighter). The per-pixel difference is left to benchmarks/look_land.py: it is 17-29/255,
-    mostly leaf-against-gap pixels of the silhouette and single texels of the leaves."""
+    two means over the plant differ by little. The per-pixel difference is left to
+    benchmarks/look_land.py: it is 22-49/255, mostly leaf-against-gap pixels of the silhouette
+    and single texels of the leaves."""
     from land_metrics import impostor_compare
 
     bound = SWITCH_MATCH[species][2]

@@ -1,12 +1,12 @@
 // Impostor atlas bake (start-up): each species' real mesh seen from several directions around it
-// and from above, orthographic, into one atlas tile per view: albedo + coverage, the visible
-// side's normal in the plant's own frame + translucency (1 leaf, 0 bark), and the baked AO and
+// and from above, orthographic, into one atlas tile per view: albedo + coverage, the normal
+// in the plant's own frame (a crown's own, a leaf card's side seen) + translucency (1 leaf, 0 bark), and the baked AO and
 // the depth toward the bake camera. AO stays apart from the albedo because the mesh applies it
 // to the ambient light only; the depth puts the impostor's pixels where the mesh's would be, for
 // the depth-based shadow mask, the screen AO and the shadow maps.
 
 struct BakeView {
-    dir: vec4f,      // xy: direction from the plant toward the bake camera; z = 1: from above
+    dir: vec4f,      // xy: direction from the plant toward the bake camera; z = 1: from above; w = 1: normals flipped to the side seen
     extent: vec4f,   // x: half-width m, y: height m
 }
 
@@ -69,9 +69,15 @@ fn fs_main(in: BakeOut) -> BakeTargets {
     if (tex.a < 0.5) {
         discard;
     }
+    // Crowns (palm, tree: normals out of the crown) keep their own normal, continuous over the
+    // crown; the drawing flips it toward the eye as the mesh does. Flipped toward the bake camera
+    // it jumped at the crown's rim, the filtered texels there blended both sides into a normal
+    // neither has, and an eye a few degrees off the bake's saw the other side (a palm 23/255
+    // brighter than its mesh at the switch). Leaf cards (bush, fern) face every way: there the
+    // side seen is the continuous one.
     var n = normalize(in.normal);
-    if (dot(n, bake.dir.xyz) < 0.0) {
-        n = -n;   // the side the bake camera sees
+    if (bake.dir.w > 0.5 && dot(n, bake.dir.xyz) < 0.0) {
+        n = -n;
     }
     var out: BakeTargets;
     out.albedo = vec4f(tex.rgb, 1.0);

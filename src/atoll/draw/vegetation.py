@@ -50,6 +50,7 @@ FAR_M = {"palm": 1800.0, "bush": 450.0, "fern": 260.0, "tree": 1800.0}   # impos
 SWITCH_RATIO = {"palm": 1.0, "bush": 0.55, "fern": 0.45, "tree": 1.0}   # of the switch distance
 BEND = {"palm": 0.12, "bush": 0.25, "fern": 0.35, "grass": 0.6, "tree": 0.06}  # main bending per plant height
 IMPOSTOR_SPECIES = ("palm", "bush", "fern", "tree")
+CROWN_SPECIES = ("palm", "tree")   # leaf normals out of the crown (scene/vegetation.py), kept unflipped in the atlas
 UNIFORM_FLOATS = 4 * (3 + 2 * len(SPECIES))   # foliage.wgsl Vegetation: wind, detail, size[], bend[], atlas
 # quality presets: density scale, switch distance m, grass distance m
 QUALITY = {0: (0.5, 45.0, 25.0), 1: (1.0, 70.0, 35.0), 2: (2.0, 100.0, 50.0), 3: (8.0, 140.0, 70.0)}
@@ -210,10 +211,11 @@ class VegetationDrawable:
         slots = np.zeros((rows * COLUMNS, 64), np.float32)
         for r, name in enumerate(IMPOSTOR_SPECIES):
             rx, hz = self.extents(name)
+            flip = float(name not in CROWN_SPECIES)   # impostor_bake.wgsl: which normal the atlas keeps
             for k in range(VIEWS):
                 a = 2 * np.pi * k / VIEWS
-                slots[r * COLUMNS + k, :8] = (np.cos(a), np.sin(a), 0, 0, rx, hz, 0, 0)
-            slots[r * COLUMNS + VIEWS, :8] = (0, 0, 1, 0, rx, hz, 0, 0)   # from above: dir z = 1
+                slots[r * COLUMNS + k, :8] = (np.cos(a), np.sin(a), 0, flip, rx, hz, 0, 0)
+            slots[r * COLUMNS + VIEWS, :8] = (0, 0, 1, flip, rx, hz, 0, 0)   # from above: dir z = 1
         ubuf = dev.create_buffer_with_data(data=slots.tobytes(), usage=wgpu.BufferUsage.UNIFORM)
         bind = dev.create_bind_group(layout=layout, entries=[
             {"binding": 0, "resource": {"buffer": ubuf, "offset": 0, "size": 32}},

@@ -20,8 +20,10 @@ fn fs_impostor(in: FoliageOut) -> @location(0) vec4f {
         discard;
     }
     let nt = textureSample(impostor_normal, leaf_sampler, in.uv.xy);
-    let n = normalize(rotate_z(nt.xyz * 2.0 - 1.0, cos(in.uv.z), sin(in.uv.z)));
+    // the atlas holds the plant's own normal: the side seen is the one facing the eye
+    let own = normalize(rotate_z(nt.xyz * 2.0 - 1.0, cos(in.uv.z), sin(in.uv.z)));
     let v = normalize(frame.cam_pos.xyz - in.world);
+    let n = select(own, -own, dot(own, v) < 0.0);
     let ao = textureSample(impostor_extra, leaf_sampler, in.uv.xy).r;
     let c = foliage_light(tex.rgb, n, frame.sun_dir.xyz, v, frame.sun_color.rgb, frame.ambient.rgb,
                           1.0, ao, nt.a * 0.7);

@@ -141,11 +141,20 @@ def palm_mesh(seed: int) -> PlantMesh:
     parts = [(pos, nrm, uv.reshape(-1, 3), col.reshape(-1, 4), _grid_indices(rings, sides + 1)[::-1].copy())]
     top = centre[-1]
     fronds = 11 + int(rng.integers(0, 4))
+    # The fronds' normals point out of the crown (from a centre a little under the trunk's top, a
+    # little skyward), as the tree's leaves do: the crown shades as one volume, lit side to
+    # shadow side, which is what the crown's transmittance (shaders/foliage_light.wgsl) assumes.
+    # With each frond's own sky-facing normal the side seen flipped with a few degrees of view
+    # elevation, so a palm seen from below went dark where its level-baked impostor stayed lit.
+    crown_c = top - np.array([0.0, 0.0, 0.8])
     for k in range(fronds):
         az = 2 * np.pi * (k + 0.35 * rng.random()) / fronds
         lift = np.radians(35 + 35 * rng.random())
-        parts.append(_frond(rng, top, az, 4.2 + 1.0 * rng.random(), lift, np.radians(95 + 30 * rng.random()),
-                            1.3, LAYER_PALM, segments=9, ao0=0.45))
+        pos, _, uv, col, idx = _frond(rng, top, az, 4.2 + 1.0 * rng.random(), lift, np.radians(95 + 30 * rng.random()),
+                                      1.3, LAYER_PALM, segments=9, ao0=0.45)
+        rel = pos - crown_c
+        nrm = rel / np.maximum(np.linalg.norm(rel, axis=1, keepdims=True), 1e-6) + np.array([0.0, 0.0, 0.25])
+        parts.append((pos, nrm, uv, col, idx))
     return _merge("palm", parts)
 
 
