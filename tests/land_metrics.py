@@ -380,17 +380,19 @@ def fade_stipple(renderer, size=(320, 180), time="12:00", vegetation: dict | Non
 
 
 def canopy_coverage(renderer, size=(320, 180), time="12:00", vegetation: dict | None = None,
-                    scene=None) -> tuple[float, int]:
+                    scene=None, fov: float | None = None) -> tuple[float, int]:
     """The overview at noon: the fraction of the forest's land pixels (the ground where the
     trees' and palms' placement density, scene/vegetation_density.py, is above half) that a
-    plant covers (nearer than the ground by 0.3 m). Returns (fraction, forest pixels)."""
+    plant covers (nearer than the ground by 0.3 m). Returns (fraction, forest pixels). `fov`:
+    degrees (HALF_FOV: the view's middle at a frame twice the size's pixels)."""
     from atoll.api import Settings
     from atoll.scene.vegetation import SPECIES_KIND
     from atoll.scene.vegetation_density import clumping, placement_density
 
     dist = {}
     for tag, extra in (("plants", {"set": {"vegetation": dict(vegetation or {})}}), ("bare", {"disable": ["vegetation"]})):
-        renderer.render(Settings(width=size[0], height=size[1], camera="overview", time=time, scene=scene, **extra))
+        view = {"fov": fov} if fov is not None else {}
+        renderer.render(Settings(width=size[0], height=size[1], camera="overview", time=time, scene=scene, **view, **extra))
         p, _ = world_positions(renderer)
         dist[tag] = np.linalg.norm(p - np.asarray(renderer.ctx.inputs.camera.eye)[None, None], axis=-1)
         if tag == "bare":

@@ -110,3 +110,17 @@ def test_metal_lids_and_roof_show_the_suns_highlight(renderer):
         ratio, pixels = metal_highlight(renderer, face, size=(240, 135))
         assert pixels > 200, f"the {face} should be in view"
         assert ratio > 2.0, f"the {face} is only {ratio:.2f}x as bright toward the sun's mirror direction"
+
+
+def test_overview_canopy_impostors_cover_like_their_meshes(renderer):
+    """The overview at 17:30 (its camera turns with the sun: the near shore's palms seen 30-50
+    degrees from above), the middle at a 640x360 frame's pixels: all the plants as impostors
+    cover the forest's land within 15 % of all of them as meshes (0.83x with level side views
+    only: a palm's level fronds are a thin arc seen level; 0.90x with its raised views)."""
+    from land_metrics import HALF_FOV, canopy_coverage, only
+
+    mesh, pixels = canopy_coverage(renderer, time="17:30", vegetation={"switch_scale": 16.0}, scene=only(), fov=HALF_FOV)
+    imp, _ = canopy_coverage(renderer, time="17:30", vegetation={"switch_scale": 0.0}, scene=only(), fov=HALF_FOV)
+    assert pixels > 3000, "the view should hold the forest"
+    assert mesh > 0.3, f"the meshes cover only {mesh:.1%} of the forest"
+    assert imp / mesh > 0.85, f"the impostors cover {imp / mesh:.2f}x the meshes' forest pixels"

@@ -250,9 +250,11 @@ def test_impostor_atlas_covers_every_view(renderer, grove):
     renderer.render(Settings(**dict(grove, width=160, height=90)))
     veg = renderer.ctx.get("vegetation_batches")
     albedo, normal = veg.atlas_images
-    from atoll.draw.vegetation import COLUMNS, IMPOSTOR_SPECIES, TILE
-    cover = albedo[..., 3].reshape(len(IMPOSTOR_SPECIES), TILE, COLUMNS, TILE).mean(axis=(1, 3)) / 255
-    assert (cover > 0.05).all() and (cover < 0.9).all()
+    from atoll.draw.vegetation import ATLAS_ROWS, COLUMNS, TILE, VIEWS
+    cover = albedo[..., 3].reshape(len(ATLAS_ROWS), TILE, COLUMNS, TILE).mean(axis=(1, 3)) / 255
+    raised = np.array([r for _, r in ATLAS_ROWS])
+    assert (cover[~raised] > 0.05).all() and (cover < 0.9).all()
+    assert (cover[raised, :VIEWS] > 0.05).all() and (cover[raised, VIEWS:] == 0).all()   # raised rows: no top view
     # the normal atlas: unit normals where covered, leaves translucent, the palm trunk not
     n = normal[albedo[..., 3] > 0][:, :3] / 127.5 - 1
     assert np.abs(np.linalg.norm(n, axis=1) - 1).mean() < 0.05

@@ -1,5 +1,5 @@
-// Impostor atlas bake (start-up): each species' real mesh seen from several directions around it
-// and from above, orthographic, into one atlas tile per view: albedo + coverage, the normal
+// Impostor atlas bake (start-up): each species' real mesh seen from several directions around it,
+// level and raised, and from above, orthographic, into one atlas tile per view: albedo + coverage, the normal
 // in the plant's own frame (a crown's own, a leaf card's side seen) + translucency (1 leaf, 0 bark), and the baked AO and
 // the depth toward the bake camera. AO stays apart from the albedo because the mesh applies it
 // to the ambient light only; the depth puts the impostor's pixels where the mesh's would be, for
@@ -7,7 +7,7 @@
 
 struct BakeView {
     dir: vec4f,      // xy: direction from the plant toward the bake camera; z = 1: from above; w = 1: normals flipped to the side seen
-    extent: vec4f,   // x: half-width m, y: height m
+    extent: vec4f,   // x: half-width m, y: height m, z: sin of the elevation of a side view's camera (0 level)
 }
 
 @group(0) @binding(0) var<uniform> bake: BakeView;
@@ -29,24 +29,32 @@ struct BakeOut {
     @location(3) depth: f32,   // 0..1 toward the bake camera (foliage.wgsl impostor_offset decodes it)
 }
 
+// A side view's camera looks along -d, d = (f cos e, sin e) toward it, e its elevation: the tile's
+// height spans u = z cos e - (p.f) sin e from -R sin e to H cos e + R sin e (the card
+// foliage.wgsl impostor_vertex draws for it), and the depth is the offset along d, s = p.d, as
+// (s + R) / (2 R + H sin e) (level: 0.5 + 0.5 (p.f) / R).
 @vertex
 fn vs_main(v: BakeIn) -> BakeOut {
     let f = bake.dir.xy;
     let right = vec2f(-f.y, f.x);
-    var x = dot(v.position.xy, right) / bake.extent.x;
-    var y = v.position.z / bake.extent.y * 2.0 - 1.0;
-    var toward = dot(v.position.xy, f) / (2.0 * bake.extent.x + bake.extent.y);
+    let r = bake.extent.x;
+    let h = bake.extent.y;
+    let se = bake.extent.z;
+    let ce = sqrt(1.0 - se * se);
+    let ahead = dot(v.position.xy, f);
+    let u = v.position.z * ce - ahead * se;
+    var x = dot(v.position.xy, right) / r;
+    var y = (u + r * se) / (h * ce + 2.0 * r * se) * 2.0 - 1.0;
+    let along = ahead * ce + v.position.z * se;
+    var toward = along / (2.0 * r + h);
+    var depth = (along + r) / (2.0 * r + h * se);
     if (bake.dir.z > 0.5) {
-        // From above: plant x right, plant y up the tile, the highest leaves nearest.
-        x = v.position.x / bake.extent.x;
-        y = v.position.y / bake.extent.x;
-        toward = v.position.z / bake.extent.y * 2.0 - 1.0;
-    }
-    // side views: the offset from the plant's axis toward the camera over the half-width; from
-    // above: the height over the impostor's height
-    var depth = 0.5 + 0.5 * dot(v.position.xy, f) / bake.extent.x;
-    if (bake.dir.z > 0.5) {
-        depth = v.position.z / bake.extent.y;
+        // From above: plant x right, plant y up the tile, the highest leaves nearest; the depth
+        // is the height over the impostor's height
+        x = v.position.x / r;
+        y = v.position.y / r;
+        toward = v.position.z / h * 2.0 - 1.0;
+        depth = v.position.z / h;
     }
     var out: BakeOut;
     out.clip = vec4f(x, y, 0.5 - 0.5 * toward, 1.0);
@@ -76,7 +84,9 @@ fn fs_main(in: BakeOut) -> BakeTargets {
     // brighter than its mesh at the switch). Leaf cards (bush, fern) face every way: there the
     // side seen is the continuous one.
     var n = normalize(in.normal);
-    if (bake.dir.w > 0.5 && dot(n, bake.dir.xyz) < 0.0) {
+    let se = bake.extent.z;
+    let seen = select(vec3f(bake.dir.xy * sqrt(1.0 - se * se), se), bake.dir.xyz, bake.dir.z > 0.5);
+    if (bake.dir.w > 0.5 && dot(n, seen) < 0.0) {
         n = -n;
     }
     var out: BakeTargets;

@@ -11,7 +11,9 @@ whatever the instance count. Near and far overlap over a band around each specie
 distance, where each plant switches whole at its own distance (foliage.wgsl instance_fade).
 
 The impostor atlas is rendered at start-up from the real meshes: VIEWS directions around each
-species (our choice: 8, the technique does not give the count) and one from above, each mip
+species (our choice: 8, the technique does not give the count), level and raised by RAISED_DEG
+(a palm's fronds seen from 20-50 degrees up spread far wider than its level view shows: from the
+overview its impostors covered 0.29x its meshes' pixels), and one from above, each mip
 baked at its own size: albedo with coverage, the visible side's normal with translucency, the
 baked AO and depth, so impostors are shaded by the mesh's function and write its depth.
 
@@ -40,6 +42,13 @@ from .vegetation_cull import (CAMERA, CASTERS, LIGHT_SLOTS, LIGHTS, OPEN, RECORD
 
 HERE = __file__
 VIEWS = 8            # impostor views per species around it (the atlas has one more: from above)
+RAISED_DEG = 35.0    # the raised views' elevation (foliage.wgsl picks them from half of it up to the top view's 53 degrees)
+# Species drawn with their raised views: the palm, whose fronds spread level and read as a thin arc
+# seen level (from the overview at 17:30 its impostors covered 0.29x its meshes' pixels, 0.80x
+# with them). The tree's level view, its card stretched by the crown's depth, covers its mesh
+# better (0.90x) than its raised view (0.82x). Their raised views are an atlas row of their own
+# after the species' rows (no top view there).
+RAISED_SPECIES = ("palm",)
 COLUMNS = VIEWS + 1  # atlas tiles per species row: the side views, then the top view
 TILE = 128           # atlas texels per view
 ATLAS_LEVELS = 6     # mips of the atlas, each baked at its size (128 .. 4 texels a view)
@@ -50,6 +59,7 @@ FAR_M = {"palm": 1800.0, "bush": 450.0, "fern": 260.0, "tree": 1800.0}   # impos
 SWITCH_RATIO = {"palm": 1.0, "bush": 0.55, "fern": 0.45, "tree": 1.0}   # of the switch distance
 BEND = {"palm": 0.12, "bush": 0.25, "fern": 0.35, "grass": 0.6, "tree": 0.06}  # main bending per plant height
 IMPOSTOR_SPECIES = ("palm", "bush", "fern", "tree")
+ATLAS_ROWS = tuple((n, False) for n in IMPOSTOR_SPECIES) + tuple((n, True) for n in RAISED_SPECIES)   # (species, raised)
 CROWN_SPECIES = ("palm", "tree")   # leaf normals out of the crown (scene/vegetation.py), kept unflipped in the atlas
 UNIFORM_FLOATS = 4 * (3 + 2 * len(SPECIES))   # foliage.wgsl Vegetation: wind, detail, size[], bend[], atlas
 # quality presets: density scale, switch distance m, grass distance m
@@ -101,23 +111,26 @@ def _weighted_mips(img: np.ndarray, coverage: np.ndarray, levels: int) -> list[n
 def _dilated(levels: list[np.ndarray], coverage: list[np.ndarray], channels: int, steps: int = 4) -> list[np.ndarray]:
     """Each mip with its empty texels (coverage 0) filled from their covered neighbours, `steps`
     texels out: bilinear filtering at a cut-out's edge then blends toward the plant's own colour
-    and normal, not toward the cleared black (a dark fringe) or a zero normal."""
+    and normal, not toward the cleared black (a dark fringe) or a zero normal. The bake clears
+    the empty texels to 0, so a neighbour's sum needs no mask (uint16 sums: the bake's time was
+    mostly this)."""
     out = []
     for img, cov in zip(levels, coverage):
-        val = img[..., :channels].astype(np.float32)
+        val = img[..., :channels].astype(np.uint16)
         have = cov > 0
+        val[~have] = 0
         for _ in range(steps):
             acc = np.zeros_like(val)
-            cnt = np.zeros(have.shape, np.float32)
+            cnt = np.zeros(have.shape, np.uint8)
             for axis, shift in ((0, 1), (0, -1), (1, 1), (1, -1)):
-                h = np.roll(have, shift, axis)
-                acc += np.roll(val, shift, axis) * h[..., None]
-                cnt += h
+                cnt += np.roll(have, shift, axis)
+                acc += np.roll(val, shift, axis)
             fill = ~have & (cnt > 0)
-            val[fill] = acc[fill] / cnt[fill][:, None]
+            n = cnt[fill][:, None]
+            val[fill] = (acc[fill] + n // 2) // n
             have = have | fill
         res = img.copy()
-        res[..., :channels] = np.round(val).astype(np.uint8)
+        res[..., :channels] = val.astype(np.uint8)
         out.append(res)
     return out
 
@@ -193,7 +206,7 @@ class VegetationDrawable:
 
         t0 = time.perf_counter()
         dev = self.device
-        rows = len(IMPOSTOR_SPECIES)
+        rows = len(ATLAS_ROWS)
         module = compile_wgsl(dev, Path(__file__).with_name("impostor_bake.wgsl"), label="impostor-bake")
         vis = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
         layout = dev.create_bind_group_layout(entries=[
@@ -209,12 +222,13 @@ class VegetationDrawable:
             fragment={"module": module, "entry_point": "fs_main",
                       "targets": [{"format": "rgba8unorm"}] * 3})
         slots = np.zeros((rows * COLUMNS, 64), np.float32)
-        for r, name in enumerate(IMPOSTOR_SPECIES):
+        for r, (name, raised) in enumerate(ATLAS_ROWS):
             rx, hz = self.extents(name)
             flip = float(name not in CROWN_SPECIES)   # impostor_bake.wgsl: which normal the atlas keeps
+            elevation = np.sin(np.radians(RAISED_DEG)) if raised else 0.0
             for k in range(VIEWS):
                 a = 2 * np.pi * k / VIEWS
-                slots[r * COLUMNS + k, :8] = (np.cos(a), np.sin(a), 0, flip, rx, hz, 0, 0)
+                slots[r * COLUMNS + k, :8] = (np.cos(a), np.sin(a), 0, flip, rx, hz, elevation, 0)
             slots[r * COLUMNS + VIEWS, :8] = (0, 0, 1, flip, rx, hz, 0, 0)   # from above: dir z = 1
         ubuf = dev.create_buffer_with_data(data=slots.tobytes(), usage=wgpu.BufferUsage.UNIFORM)
         bind = dev.create_bind_group(layout=layout, entries=[
@@ -241,9 +255,9 @@ class VegetationDrawable:
             rp.set_pipeline(pipe)
             rp.set_vertex_buffer(0, self.vertices)
             rp.set_index_buffer(self.indices, wgpu.IndexFormat.uint32)
-            for r, name in enumerate(IMPOSTOR_SPECIES):
+            for r, (name, raised) in enumerate(ATLAS_ROWS):
                 first, count, base = self.ranges[SPECIES.index(name)]
-                for k in range(COLUMNS):
+                for k in range(VIEWS if raised else COLUMNS):
                     rp.set_viewport(k * tile, r * tile, tile, tile, 0.0, 1.0)
                     rp.set_bind_group(0, bind, [(r * COLUMNS + k) * 256])
                     rp.draw_indexed(count, 1, first, base, 0)
@@ -277,8 +291,10 @@ class VegetationDrawable:
             far = FAR_M.get(name, grass_m)
             u[8 + 4 * s:12 + 4 * s] = (switch_m * SWITCH_RATIO.get(name, 1.0), far, hz, rx)
             row = IMPOSTOR_SPECIES.index(name) if imp else 0
-            u[8 + 4 * (ns + s):12 + 4 * (ns + s)] = (BEND[name] / m.height, float(name != "grass"), float(imp), row)
-        u[-4:] = (VIEWS, len(IMPOSTOR_SPECIES), COLUMNS, 0)
+            # z: has an impostor (1), or 1 + the atlas row of its raised views
+            high = ATLAS_ROWS.index((name, True)) + 1.0 if name in RAISED_SPECIES else float(imp)
+            u[8 + 4 * (ns + s):12 + 4 * (ns + s)] = (BEND[name] / m.height, float(name != "grass"), high, row)
+        u[-4:] = (VIEWS, len(ATLAS_ROWS), COLUMNS, np.sin(np.radians(RAISED_DEG)))
         return u.tobytes()
 
     def _ranges(self, kind: str, switch_m: float, grass_m: float, band: float) -> np.ndarray:
@@ -448,7 +464,8 @@ class VegetationDrawable:
                 "draw_calls": {k: v[0] for k, v in getattr(self, "drawn", {}).items()},
                 "triangles": {k: v[1] for k, v in getattr(self, "drawn", {}).items()},
                 "triangles_per_plant": {m.name: int(len(m.indices) // 3) for m in self.meshes},
-                "impostor_atlas": [COLUMNS * TILE, len(IMPOSTOR_SPECIES) * TILE], "impostor_views": COLUMNS,
+                "impostor_atlas": [COLUMNS * TILE, len(ATLAS_ROWS) * TILE],
+                "impostor_views": COLUMNS + VIEWS * len(RAISED_SPECIES) // len(IMPOSTOR_SPECIES),
                 "impostor_bake_ms": round(self.bake_ms, 1)}
 
     # -- pipelines and drawing ------------------------------------------------------------------

@@ -12,8 +12,8 @@ struct Vegetation {
     wind: vec4f,       // xy: unit wind direction, z: strength, w: detail frequency
     detail: vec4f,     // x: leaf-edge amplitude (m), y: branch amplitude (m), z: cross-fade half band (m), w: alpha cut-off
     size: array<vec4f, 5>,   // per species: x switch distance m, y max distance m, z impostor height m, w impostor half-width m
-    bend: array<vec4f, 5>,   // per species: x main bend scale (per m of plant height), y renormalise, z has impostor, w atlas row
-    atlas: vec4f,      // x: side views per species, y: rows, z: atlas columns (the side views, then from above)
+    bend: array<vec4f, 5>,   // per species: x main bend scale (per m of plant height), y renormalise, z has impostor (1, or 1 + the atlas row of its raised views), w atlas row
+    atlas: vec4f,      // x: side views per species, y: rows, z: atlas columns (the side views, then from above), w: sin of the raised views' elevation
 }
 
 @group(1) @binding(0) var<uniform> veg: Vegetation;
@@ -174,7 +174,15 @@ fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x
     let up = vec3f(-f * e, sqrt(1.0 - e * e));
     let facing = vec3f(f * sqrt(1.0 - e * e), e);
     let tall = sqrt(1.0 - e * e) + CROWN_DEPTH * min(2.0 * veg.size[s].w / veg.size[s].z, 1.0) * e;
-    let side = right * (k.x * veg.size[s].w * scale) + up * (k.y * veg.size[s].z * scale * tall);
+    let rx = veg.size[s].w * scale;
+    let hz = veg.size[s].z * scale;
+    // Seen from above half the raised views' elevation, a species drawn with them (the palm: its
+    // fronds spread level, a thin arc seen level): those, their card spanning what the mesh spans
+    // seen from e, from R sin e under the foot to H cos e + R sin e above it (impostor_bake.wgsl)
+    let raised = e > sin(0.5 * asin(veg.atlas.w)) && veg.bend[s].z > 1.5 && !top;
+    let lo = select(0.0, -rx * e, raised);
+    let span = select(hz * tall, hz * sqrt(1.0 - e * e) + 2.0 * rx * e, raised);
+    let side = right * (k.x * rx) + up * (lo + k.y * span);
     let views = veg.atlas.x;
     let a = atan2(f.y, f.x) - inst.yaw_phase.x;
     // from above: the plant's frame turned by its yaw, tile x along plant x, tile up along plant y
@@ -184,6 +192,7 @@ fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x
     let above = vec3f(c * local.x - sn * local.y, sn * local.x + c * local.y, TOP_VIEW_HEIGHT * veg.size[s].z * scale);
     var rel = select(side, above, top);
     let view = select((floor(a / 6.2831853 * views + 0.5) % views + views) % views, views, top);
+    let row = select(veg.bend[s].w, veg.bend[s].z - 1.0, raised);
     let gust = wind_gust(veg.wind.xy, veg.wind.z, frame.cam.w, inst.yaw_phase.y);
     rel = wind_main(rel, gust, veg.bend[s].x / scale, veg.bend[s].y);
     let world = base + rel;
@@ -192,11 +201,12 @@ fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x
     out.clip = view_proj * p;
     out.world = world;
     out.normal = select(facing, vec3f(0.0, 0.0, 1.0), top);
-    // atlas depth d: side views d = 0.5 + 0.5 * offset toward the camera / half-width, from
-    // above d = height / impostor height (impostor_bake.wgsl)
-    out.depth_axis = select(vec4f(facing * 2.0 * veg.size[s].w * scale, 0.5),
+    // atlas depth d: side views d = (offset toward the bake camera + R) / reach (level: 0.5 +
+    // 0.5 offset / R), from above d = height / impostor height (impostor_bake.wgsl)
+    let reach = 2.0 * rx + hz * select(0.0, veg.atlas.w, raised);   // the depth's span, 2 R level
+    out.depth_axis = select(vec4f(facing * reach, rx / reach),
                             vec4f(0.0, 0.0, veg.size[s].z * scale, TOP_VIEW_HEIGHT), top);
-    out.uv = vec3f((view + (k.x + 1.0) * 0.5) / veg.atlas.z, (veg.bend[s].w + 1.0 - k.y) / veg.atlas.y, inst.yaw_phase.x);
+    out.uv = vec3f((view + (k.x + 1.0) * 0.5) / veg.atlas.z, (row + 1.0 - k.y) / veg.atlas.y, inst.yaw_phase.x);
     out.color = vec4f(1.0);
     out.view_z = -(frame.view * p).z;
     out.fade = instance_fade(base, s, inst.yaw_phase);
