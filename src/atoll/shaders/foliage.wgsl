@@ -179,7 +179,7 @@ fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x
     // Seen from above half the raised views' elevation, a species drawn with them (the palm: its
     // fronds spread level, a thin arc seen level): those, their card spanning what the mesh spans
     // seen from e, from R sin e under the foot to H cos e + R sin e above it (impostor_bake.wgsl)
-    let raised = e > sin(0.5 * asin(veg.atlas.w)) && veg.bend[s].z > 1.5 && !top;
+    let raised = (e > sin(0.5 * asin(veg.atlas.w))) & (veg.bend[s].z > 1.5) & !top;   // &, not &&: no branch (above)
     let lo = select(0.0, -rx * e, raised);
     let span = select(hz * tall, hz * sqrt(1.0 - e * e) + 2.0 * rx * e, raised);
     let side = right * (k.x * rx) + up * (lo + k.y * span);
