@@ -294,7 +294,7 @@ class VegetationDrawable:
             # z: has an impostor (1), or 1 + the atlas row of its raised views
             high = ATLAS_ROWS.index((name, True)) + 1.0 if name in RAISED_SPECIES else float(imp)
             u[8 + 4 * (ns + s):12 + 4 * (ns + s)] = (BEND[name] / m.height, float(name != "grass"), high, row)
-        u[-4:] = (VIEWS, len(ATLAS_ROWS), COLUMNS, np.sin(np.radians(RAISED_DEG)))
+        u[-4:] = (VIEWS, len(ATLAS_ROWS), COLUMNS, np.sin(np.radians(RAISED_DEG / 2)))
         return u.tobytes()
 
     def _ranges(self, kind: str, switch_m: float, grass_m: float, band: float) -> np.ndarray:

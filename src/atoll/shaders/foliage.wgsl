@@ -13,7 +13,7 @@ struct Vegetation {
     detail: vec4f,     // x: leaf-edge amplitude (m), y: branch amplitude (m), z: cross-fade half band (m), w: alpha cut-off
     size: array<vec4f, 5>,   // per species: x switch distance m, y max distance m, z impostor height m, w impostor half-width m
     bend: array<vec4f, 5>,   // per species: x main bend scale (per m of plant height), y renormalise, z has impostor (1, or 1 + the atlas row of its raised views), w atlas row
-    atlas: vec4f,      // x: side views per species, y: rows, z: atlas columns (the side views, then from above), w: sin of the raised views' elevation
+    atlas: vec4f,      // x: side views per species, y: rows, z: atlas columns (the side views, then from above), w: sin of half the raised views' elevation (where they take over)
 }
 
 @group(1) @binding(0) var<uniform> veg: Vegetation;
@@ -179,7 +179,7 @@ fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x
     // Seen from above half the raised views' elevation, a species drawn with them (the palm: its
     // fronds spread level, a thin arc seen level): those, their card spanning what the mesh spans
     // seen from e, from R sin e under the foot to H cos e + R sin e above it (impostor_bake.wgsl)
-    let raised = (e > sin(0.5 * asin(veg.atlas.w))) & (veg.bend[s].z > 1.5) & !top;   // &, not &&: no branch (above)
+    let raised = (e > veg.atlas.w) & (veg.bend[s].z > 1.5) & !top;   // &, not &&: no branch (above)
     let lo = select(0.0, -rx * e, raised);
     let span = select(hz * tall, hz * sqrt(1.0 - e * e) + 2.0 * rx * e, raised);
     let side = right * (k.x * rx) + up * (lo + k.y * span);
@@ -203,7 +203,8 @@ fn impostor_vertex(index: u32, inst: InstanceIn, toward: vec3f, view_proj: mat4x
     out.normal = select(facing, vec3f(0.0, 0.0, 1.0), top);
     // atlas depth d: side views d = (offset toward the bake camera + R) / reach (level: 0.5 +
     // 0.5 offset / R), from above d = height / impostor height (impostor_bake.wgsl)
-    let reach = 2.0 * rx + hz * select(0.0, veg.atlas.w, raised);   // the depth's span, 2 R level
+    let t = veg.atlas.w;
+    let reach = 2.0 * rx + hz * select(0.0, 2.0 * t * sqrt(1.0 - t * t), raised);   // the depth's span (2 R level): R + H sin(elevation) + R
     out.depth_axis = select(vec4f(facing * reach, rx / reach),
                             vec4f(0.0, 0.0, veg.size[s].z * scale, TOP_VIEW_HEIGHT), top);
     out.uv = vec3f((view + (k.x + 1.0) * 0.5) / veg.atlas.z, (row + 1.0 - k.y) / veg.atlas.y, inst.yaw_phase.x);
