@@ -34,8 +34,8 @@ fn tinted(albedo: vec3f, tint: f32) -> vec3f {
 
 // The one shading of a plant pixel, for the mesh and its impostor alike (the impostor passes
 // the atlas's albedo, normal, baked AO and translucency where the mesh has its texture and
-// vertex attributes, each tinted per instance; `normal` the plant's own, unflipped for both):
-// two-sided (the side facing the camera), snow on
+// vertex attributes, each tinted per instance; `normal` may face either way: the side facing the
+// camera is taken here): two-sided, snow on
 // top, the screen's shadow mask and AO. `to_up`: how far the normal of the side seen turns
 // toward up (grass blades).
 fn plant_shade(tinted_albedo: vec3f, normal: vec3f, world: vec3f, clip: vec4f, baked_ao: f32,
