@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import wgpu
 
+from ..gpu.encoding import PassDescriptors
 from ..gpu.wgsl import compile_wgsl, wgsl_files
 
 # The cache holds ~150 objects for one frame; keys that carry a size (font atlas, ocean grid,
@@ -118,6 +119,7 @@ class FrameContext:
     _views: dict = field(default_factory=dict)     # (texture name, layer) -> (texture, its view)
     _buffers: dict = field(default_factory=dict)   # (pass, buffer) -> GPUBuffer
     _neutral_inputs: dict = field(default_factory=dict)
+    pass_descriptors: PassDescriptors = field(default_factory=PassDescriptors)   # kept pass descriptors (gpu/encoding.py)
 
     def __post_init__(self):
         if self.cache is None:
@@ -311,11 +313,12 @@ class FrameContext:
         tw = self.timer.writes(self.current) if self.timer else None
         if tw:
             desc["timestamp_writes"] = tw
-        return encoder.begin_render_pass(label=self.current, **desc)
+        desc["label"] = self.current
+        return self.pass_descriptors.render(encoder, desc)
 
     def compute_pass(self, encoder):
         tw = self.timer.writes(self.current) if self.timer else None
-        return encoder.begin_compute_pass(label=self.current, **({"timestamp_writes": tw} if tw else {}))
+        return self.pass_descriptors.compute(encoder, {"label": self.current, **({"timestamp_writes": tw} if tw else {})})
 
     def count(self, draws: int = 1, triangles: int = 0) -> None:
         self.draws[self.current] = self.draws.get(self.current, 0) + draws

@@ -165,6 +165,7 @@ class FrameGraph:
                 destroyed.add(id(tex))
                 tex.destroy()
         ctx.textures, ctx.formats, self._copies = {}, {}, {}
+        ctx.pass_descriptors.clear()   # descriptors over the old textures' views
         sized = list(self._sized(ctx, width, height))
         self.pool = TexturePool()
         for t, fmt, w, h in sized:
