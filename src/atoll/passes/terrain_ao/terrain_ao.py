@@ -43,6 +43,7 @@ import numpy as np
 import wgpu
 
 from ...graph import Buffer, Pass, Program, Sampler, Setting, Tex, Use
+from ...graph.context import unchanged
 from ...scene.terrain_info import ATLAS, bake as bake_terrain_info
 
 _STENCIL_MARK = 6
@@ -149,6 +150,7 @@ class TerrainAoPass(Pass):
         self.box_vb = ctx.pipeline(("terrain-ao-box",), lambda: dev.create_buffer_with_data(
             label="terrain-ao-box", data=_unit_box().tobytes(), usage=wgpu.BufferUsage.VERTEX))
         self._terrain = None      # the terrain whose patches and TerrainInfo are on the GPU
+        self._bundle_key = None   # (patches, objects) the patch-by-patch bundle was recorded from
 
     def _upload_terrain(self, ctx, terrain) -> None:
         """Patch records and the TerrainInfo atlases, once per terrain (and per allocation)."""
@@ -205,15 +207,37 @@ class TerrainAoPass(Pass):
             drawn = n - len(self.skip)
             ctx.count(draws=2, triangles=14 * drawn)
         else:
-            back, front, rect = self._patchwise()
             drawn = self.patches_drawn(ctx)
+            bundle = self._patch_bundle(ctx, tuple(drawn))
+            # The stencil reference is pass state, which the bundle inherits; wgpu records it for
+            # the GPU only once a pipeline that reads it is set in the pass itself (a bundle's own
+            # set_pipeline does not), so one is set here first.
+            rp.set_pipeline(self._patchwise()[0])
             rp.set_stencil_reference(_STENCIL_MARK)
-            for k in drawn:
-                rp.set_pipeline(back)
-                rp.draw(36, 1, 0, k)
-                rp.set_pipeline(front)
-                rp.draw(36, 1, 0, k)
-                rp.set_pipeline(rect)
-                rp.draw(6, 1, 0, k)
+            rp.execute_bundles([bundle])
             ctx.count(draws=3 * len(drawn), triangles=26 * len(drawn))
         rp.end()
+
+    def _patch_bundle(self, ctx, drawn: tuple):
+        """The patch-by-patch commands (6 a patch, ~580 a frame at medium) as a render bundle,
+        recorded again only when the drawn patches or the objects they bind change: a still
+        camera replays it with one call."""
+        back, front, rect = self._patchwise()
+        bind = ctx.program(self, "terrain_ao").bind_group(ctx)
+        objs = (bind, self.box_vb, back, front, rect)
+        kept = self._bundle_key
+        if kept is None or kept[0] != drawn or not unchanged(kept[1], objs):
+            be = ctx.device.create_render_bundle_encoder(
+                label=f"{self.name}:patches", color_formats=["rgba8unorm", "r8unorm"],
+                depth_stencil_format=ctx.formats["depth"], depth_read_only=True, stencil_read_only=False)
+            be.set_bind_group(0, bind)
+            be.set_vertex_buffer(0, self.box_vb)
+            for k in drawn:
+                be.set_pipeline(back)
+                be.draw(36, 1, 0, k)
+                be.set_pipeline(front)
+                be.draw(36, 1, 0, k)
+                be.set_pipeline(rect)
+                be.draw(6, 1, 0, k)
+            self._bundle, self._bundle_key = be.finish(label=f"{self.name}:patches"), (drawn, objs)
+        return self._bundle
