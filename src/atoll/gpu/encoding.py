@@ -24,6 +24,24 @@ except ImportError:  # another backend or layout: the public path only
 MAX_KEPT = 512   # descriptors per context; past that the lot is dropped and rebuilt as used
 
 
+def _key(desc: dict) -> tuple:
+    """The descriptor's key: one level of items per attachment (the common case: views, ops,
+    tuples of clear values); anything unhashable deeper goes through _freeze."""
+    try:
+        out = []
+        for k, v in desc.items():
+            if k == "color_attachments":
+                v = tuple(tuple(a.items()) for a in v)
+            elif isinstance(v, dict):
+                v = tuple(v.items())
+            out.append((k, v))
+        key = tuple(out)
+        hash(key)
+        return key
+    except TypeError:   # a list among the values (a clear value)
+        return _freeze(desc)
+
+
 def _freeze(value):
     """A hashable key of a descriptor's dicts and lists (GPU objects by identity)."""
     if isinstance(value, dict):
@@ -67,7 +85,7 @@ class PassDescriptors:
         public = encoder.begin_render_pass if kind == "render" else encoder.begin_compute_pass
         if not _FAST:
             return public(**desc)
-        key = (kind, _freeze(desc))
+        key = (kind, _key(desc))
         entry = self._kept.get(key)
         libf = _api.libf
         name = "wgpuCommandEncoderBeginRenderPass" if kind == "render" else "wgpuCommandEncoderBeginComputePass"

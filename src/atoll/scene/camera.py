@@ -27,8 +27,27 @@ class Camera:
     far: float = 8000.0
     aspect: float = 16 / 9
 
+    def _state(self) -> tuple:
+        return (tuple(map(float, self.eye)), tuple(map(float, self.target)), self.fov_y_deg, self.near,
+                self.far, self.aspect)
+
+    def _kept(self, name: str, make):
+        """`make()` once per camera state (several passes ask each frame; numpy's small-array
+        calls cost ~10 us each), read-only."""
+        key = self._state()
+        cached = self.__dict__.get(name)
+        if cached is None or cached[0] != key:
+            value = make()
+            for a in value if isinstance(value, tuple) else (value,):
+                a.setflags(write=False)
+            cached = self.__dict__[name] = (key, value)
+        return cached[1]
+
     def basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(right, up, forward) unit vectors in world space."""
+        return self._kept("_basis", self._basis)
+
+    def _basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         eye = np.asarray(self.eye, dtype=np.float64)
         fwd = _normalize(np.asarray(self.target, dtype=np.float64) - eye)
         world_up = np.array([0.0, 0.0, 1.0])
@@ -39,6 +58,9 @@ class Camera:
         return right, up, fwd
 
     def view(self) -> np.ndarray:
+        return self._kept("_view", self._view)
+
+    def _view(self) -> np.ndarray:
         r, u, f = self.basis()
         eye = np.asarray(self.eye, dtype=np.float64)
         m = np.eye(4)
@@ -58,7 +80,7 @@ class Camera:
         return m
 
     def view_proj(self) -> np.ndarray:
-        return self.proj() @ self.view()
+        return self._kept("_view_proj", lambda: self.proj() @ self.view())
 
     def far_corners(self) -> np.ndarray:
         """Vectors from the eye to the far-plane corners, rows: top-left, top-right, bottom-left,
@@ -76,14 +98,7 @@ class Camera:
         from .light_space import frustum_planes
 
         # Several passes cull against the camera each frame: compute once per camera state.
-        key = (tuple(map(float, self.eye)), tuple(map(float, self.target)), self.fov_y_deg, self.near,
-               self.far, self.aspect)
-        cached = self.__dict__.get("_planes")
-        if cached is None or cached[0] != key:
-            planes = frustum_planes(self.view_proj())
-            planes.setflags(write=False)
-            cached = self.__dict__["_planes"] = (key, planes)
-        return cached[1]
+        return self._kept("_planes", lambda: frustum_planes(self.view_proj()))
 
     def to_dict(self) -> dict:
         return {

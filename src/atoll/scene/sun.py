@@ -51,7 +51,16 @@ class Sun:
     day_of_year: int = 172
 
     def direction(self) -> np.ndarray:
-        """Unit vector toward the sun."""
+        """Unit vector toward the sun (read-only: several passes ask each frame)."""
+        key = (self.hours, self.latitude_deg, self.day_of_year)
+        cached = self.__dict__.get("_direction")
+        if cached is None or cached[0] != key:
+            v = self._direction()
+            v.setflags(write=False)
+            cached = self.__dict__["_direction"] = (key, v)
+        return cached[1]
+
+    def _direction(self) -> np.ndarray:
         decl = math.radians(-23.44) * math.cos(2 * math.pi * (self.day_of_year + 10) / 365)
         ha = math.radians(15.0 * (self.hours - 12.0))
         lat = math.radians(self.latitude_deg)
