@@ -137,6 +137,8 @@ class BoundProgram:
                 vertex={"module": self.module, "entry_point": "vs_fullscreen"},
                 primitive={"topology": "triangle-list"},
                 fragment={"module": self.module, "entry_point": "fs_main", "targets": targets}))
+        # samplers are immutable and their declarations static: looked up once per build
+        self._samplers = {s.use.name: ctx.sampler(p.sampler_decl(s.use.name)) for s in self.slots if s.kind == "sampler"}
         self._bind, self._bind_key = None, None
 
     def stale(self, ctx) -> bool:
@@ -155,7 +157,7 @@ class BoundProgram:
             elif s.kind == "buffer":
                 out.append(ctx.pass_buffer(self.owner, s.use.name))
             elif s.kind == "sampler":
-                out.append(ctx.sampler(self.owner.sampler_decl(s.use.name)))
+                out.append(self._samplers[s.use.name])
             else:
                 out.append(ctx.texture_of(self.owner, s.use.name))
         return tuple(out)

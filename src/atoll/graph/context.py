@@ -115,6 +115,7 @@ class FrameContext:
     last_gpu_ms: dict = field(default_factory=dict)
     graph: object = None             # the FrameGraph running this context
     _uploaded: dict = field(default_factory=dict)  # pass -> settings bytes last written
+    _settings_values: dict = field(default_factory=dict)   # pass -> (its settings buffer, the values in it)
     _written: dict = field(default_factory=dict)   # (pass, buffer, offset) -> (buffer, bytes last written)
     _views: dict = field(default_factory=dict)     # (texture name, layer) -> (texture, its view)
     _buffers: dict = field(default_factory=dict)   # (pass, buffer) -> GPUBuffer
@@ -273,8 +274,12 @@ class FrameContext:
 
         name = p.name
         key = (name, "settings")
-        data = pack(self.inputs.params.get(name, {}))
+        values = self.inputs.params.get(name, {})
         buf = self._buffers.get(key)
+        kept = self._settings_values.get(name)
+        if buf is not None and kept is not None and kept[0] is buf and kept[1] == values:
+            return buf   # the values last written (equal values pack to equal bytes): no packing
+        data = pack(values)
         if buf is None or buf.size != len(data):
             buf = self.device.create_buffer(label=f"{name}-settings", size=len(data),
                                             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
@@ -283,6 +288,7 @@ class FrameContext:
         if self._uploaded.get(name) != data:
             self.device.queue.write_buffer(buf, 0, data)
             self._uploaded[name] = data
+        self._settings_values[name] = (buf, dict(values))
         return buf
 
     # -- caching and shaders ---------------------------------------------------------------------

@@ -69,7 +69,21 @@ class Terrain:
         return np.where(inside, z, np.nan)
 
     def select_draws(self, eye, planes: np.ndarray, lod_distance: float = 96.0) -> list[tuple[int, int]]:
-        """(first_index, count) for every patch in the frustum, at a LOD step by its distance."""
+        """(first_index, count) for every patch in the frustum, at a LOD step by its distance.
+        The last views' answers are kept (a still camera and sun ask the same each frame)."""
+        planes = np.asarray(planes, np.float64)
+        key = (tuple(map(float, eye)), planes.tobytes(), float(lod_distance))
+        kept = self.__dict__.setdefault("_selected", {})
+        hit = kept.get(key)
+        if hit is not None and hit[0] is self.patches:
+            return list(hit[1])
+        out = self._select_draws(eye, planes, lod_distance)
+        if len(kept) >= 32:   # views of a frame: camera, cascades, reflection, lamp faces
+            kept.pop(next(iter(kept)))
+        kept[key] = (self.patches, tuple(out))
+        return out
+
+    def _select_draws(self, eye, planes: np.ndarray, lod_distance: float) -> list[tuple[int, int]]:
         mins, maxs, lods = self._patch_arrays()
         # AABB vs planes: the corner farthest along each plane normal must be inside.
         pos = np.where(planes[None, :, :3] >= 0, maxs[:, None, :], mins[:, None, :])
