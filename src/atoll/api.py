@@ -380,8 +380,7 @@ class Renderer:
         self.graph.keep_transients = self.keep_transients
         preset = presets.get(s.quality or presets.default_preset(self.gpu.is_software))
         # parameters are checked (unknown names, limits) before the scene is built or uploaded
-        params = resolve_params(self.graph.passes, s.params,
-                                preset.name)
+        params = self._params(s, preset.name)
         notify(self, "building the island" if s.scene is None or s.scene.terrain.heightmap is None
                else "building the terrain")
         scene = build_scene(s.seed, s.sun(), s.scene)
@@ -407,6 +406,22 @@ class Renderer:
             self._check_budget(s, preset)
             self.graph.allocate(self.ctx, s.width, s.height)
         return scene, camera
+
+    def _params(self, s: Settings, preset: str) -> dict:
+        """The pass settings in force; the same dict as the last frame's while the graph, the
+        preset and Settings.params are (a steady loop resolves nothing, and the checks of
+        unchanged values by the passes and the graph then compare equal objects)."""
+        try:
+            key = (preset, tuple((k, tuple(v.items()) if isinstance(v, dict) else v) for k, v in s.params.items()))
+            hash(key)
+        except (TypeError, AttributeError):   # an odd params value: resolve() names what is wrong
+            return resolve_params(self.graph.passes, s.params, preset)
+        kept = getattr(self, "_params_kept", None)
+        if kept is not None and kept[0] is self.graph and kept[1] == key:
+            return kept[2]
+        params = resolve_params(self.graph.passes, s.params, preset)
+        self._params_kept = (self.graph, key, params)
+        return params
 
     def _check_budget(self, s: Settings, preset) -> None:
         """Refuse a size whose frame textures cannot fit, before allocating any: a readback of one

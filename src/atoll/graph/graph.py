@@ -195,7 +195,15 @@ class FrameGraph:
                 tuple((t.name, fmt, w, h) for t, fmt, w, h in self._sized(ctx, width, height)))
 
     def needs_allocation(self, ctx: FrameContext, width: int, height: int) -> bool:
-        return self.ctx is not ctx or self._size_key != self.size_key(ctx, width, height)
+        # the sizes follow the settings in force: the same params object (api.py keeps it while
+        # nothing changed) at the same size needs no new look
+        quick = (width, height, self.keep_transients, ctx.inputs.params)
+        kept = getattr(self, "_quick", None)
+        if self.ctx is ctx and kept is not None and kept[:3] == quick[:3] and kept[3] is quick[3]:
+            return False
+        stale = self.ctx is not ctx or self._size_key != self.size_key(ctx, width, height)
+        self._quick = None if stale else quick
+        return stale
 
     @staticmethod
     def _create(ctx: FrameContext, label: str, key: tuple):
