@@ -231,6 +231,8 @@ class ObjectsDrawable:
         self._binds: dict = {}
         self.indirect_first_instance = gpu.has("indirect-first-instance")
         self._near = (None, None)     # (light sphere, object indices within it)
+        self._sums: dict = {}         # id(records) -> (records, triangles, instances)
+        self._lights_written = None   # the lamps' uniform bytes last uploaded
         self._indirect = IndirectSlots(device, "objects-indirect", len(self.table.records))
         self.encode_ms: dict[str, float] = {}   # Python time in draw() per pass, since the last reset
         self.drawn: dict[str, tuple] = {}       # per pass: (draws, objects, triangles), since the last reset
@@ -326,7 +328,10 @@ class ObjectsDrawable:
         if phase in ("prepass", "main"):
             pipeline = self._camera_pipeline(ctx, phase)
             if phase == "main":
-                ctx.device.queue.write_buffer(self.lights, 0, pack_lights(ctx.inputs.scene.lights))
+                lights = pack_lights(ctx.inputs.scene.lights)
+                if lights != self._lights_written:   # the lamps stand still: nothing to upload
+                    ctx.device.queue.write_buffer(self.lights, 0, lights)
+                    self._lights_written = lights
         elif phase in ("shadow", "point_shadow"):
             pipeline = self._light_pipeline(ctx, phase, "depth32float")
         elif phase == "reflection":
@@ -354,10 +359,16 @@ class ObjectsDrawable:
             else:   # an adapter without the feature ignores first_instance in indirect draws
                 for count, n, first, base, row in records.tolist():
                     rp.draw_indexed(count, n, first, base, row)
-        tris = int(records[:, 0].astype(np.int64) @ records[:, 1]) // 3
+        sums = self._sums.get(id(records))
+        if sums is None or sums[0] is not records:   # visible() hands back the same arrays for the same views
+            if len(self._sums) >= 64:
+                self._sums.clear()
+            sums = self._sums[id(records)] = (records, int(records[:, 0].astype(np.int64) @ records[:, 1]) // 3,
+                                              int(records[:, 1].sum()))
+        _, tris, instances = sums
         ctx.count(draws=len(records), triangles=tris)
         d, n, t = self.drawn.get(ctx.current, (0, 0, 0))
-        self.drawn[ctx.current] = (d + len(records), n + int(records[:, 1].sum()), t + tris)
+        self.drawn[ctx.current] = (d + len(records), n + instances, t + tris)
         self.encode_ms[ctx.current] = self.encode_ms.get(ctx.current, 0.0) + (time.perf_counter() - t0) * 1e3
 
     def material_group(self, ctx):

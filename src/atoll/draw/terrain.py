@@ -78,13 +78,10 @@ class TerrainDrawable:
         rp.set_index_buffer(self.terrain.indices, wgpu.IndexFormat.uint32)
         tris = 0
         if self.patches and 0 < len(draws) <= self.patches:
-            fc = np.asarray(draws, np.uint32).reshape(-1, 2)
-            records = np.zeros((len(fc), 5), np.uint32)
-            records[:, 0], records[:, 1], records[:, 2] = fc[:, 1], 1, fc[:, 0]
+            records, tris = self._records(draws)
             if self._indirect is None:
                 self._indirect = IndirectSlots(ctx.device, "terrain-indirect", self.patches)
             self._indirect.draw(ctx, rp, view_key(ctx, phase, view), records)
-            tris = int(fc[:, 1].astype(np.int64).sum()) // 3
         else:
             for first, count in draws:
                 rp.draw_indexed(count, 1, first, 0, 0)
@@ -96,6 +93,21 @@ class TerrainDrawable:
             rp.draw_indexed(self.sea.index_count, 1, 0, 0, 0)
             tris += self.sea.index_count // 3
         ctx.count(draws=len(draws) + int(sea), triangles=tris)
+
+    def _records(self, draws) -> tuple[np.ndarray, int]:
+        """The indirect records of a patch list and its triangles; the last views' are kept (the
+        numpy of one costs ~30 us, a frame has ~10 views, the same ones while nothing moves)."""
+        key = tuple(draws)
+        kept = self.__dict__.setdefault("_kept_records", {})
+        hit = kept.get(key)
+        if hit is None:
+            fc = np.asarray(draws, np.uint32).reshape(-1, 2)
+            records = np.zeros((len(fc), 5), np.uint32)
+            records[:, 0], records[:, 1], records[:, 2] = fc[:, 1], 1, fc[:, 0]
+            if len(kept) >= 32:
+                kept.pop(next(iter(kept)))
+            hit = kept[key] = (records, int(fc[:, 1].astype(np.int64).sum()) // 3)
+        return hit
 
 
 def geometry_pipeline(ctx, prog, label: str, color_format: str, depth_write: bool, depth_compare: str):
