@@ -326,20 +326,30 @@ class VegetationDrawable:
         self.impostor_depth = bool(params.get("impostor_depth", 0))
         cam = ctx.inputs.camera
         sun = np.asarray(ctx.inputs.scene.sun.direction(), np.float64)
-        planes = cam.frustum_planes()
-        refl_planes = reflection_frustum_planes(cam, WATER_LEVEL)
-        self.ranges_by_kind = {k: self._ranges(k, switch_m, grass_m, band) for k in ("camera", "shadow", "reflection")}
-        self.device.queue.write_buffer(self.uniform, 0, self.pack_uniform(params, switch_m, grass_m))
+        # A still camera and sun with the same settings (a steady loop) make the same ranges,
+        # uniform and view records: made once (~0.3 ms of small numpy calls a frame).
+        state = getattr(cam, "_state", None)
+        key = (tuple(params.items()), state() if state else None, sun.tobytes())
+        kept = getattr(self, "_prepared", None)
+        if key[1] is None or kept is None or kept[0] != key:
+            planes = cam.frustum_planes()
+            refl_planes = reflection_frustum_planes(cam, WATER_LEVEL)
+            rk = {k: self._ranges(k, switch_m, grass_m, band) for k in ("camera", "shadow", "reflection")}
+            views = [view_record(CAMERA, planes, cam.eye, rk["camera"]),
+                     view_record(CASTERS, OPEN, cam.eye, rk["shadow"], planes, sun),
+                     view_record(REFLECTION, refl_planes, cam.eye, rk["reflection"])]
+            kept = self._prepared = (key, (planes, refl_planes, rk, self.pack_uniform(params, switch_m, grass_m), views))
+        planes, refl_planes, self.ranges_by_kind, uniform, views = kept[1]
+        if uniform != getattr(self, "_uniform_written", None):
+            self.device.queue.write_buffer(self.uniform, 0, uniform)
+            self._uniform_written = uniform
         wanted = int(params.get("gpu_cull", 1)) == 1
         self.gpu_path = wanted and self.cull.fits and self.indirect_first_instance
         self.drawn = {}          # pass -> (vegetation draw calls, triangles) this frame
         self.light_slots = {}
         self.eye, self.sun, self.camera_planes = np.asarray(cam.eye, np.float64), sun, planes
         if self.gpu_path:
-            rk = self.ranges_by_kind
-            self.frame_views = [view_record(CAMERA, planes, cam.eye, rk["camera"]),
-                                view_record(CASTERS, OPEN, cam.eye, rk["shadow"], planes, sun),
-                                view_record(REFLECTION, refl_planes, cam.eye, rk["reflection"])]
+            self.frame_views = views
             return
         self.frame_views = None
         d = np.linalg.norm(self.pos - self.eye, axis=1)

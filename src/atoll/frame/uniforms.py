@@ -32,8 +32,28 @@ def sky_colors(sun) -> tuple[np.ndarray, np.ndarray]:
     return np.append(st.zenith, st.dome_power), np.append(st.horizon, st.dome_mie)
 
 
+_TIME = 4 * 16 + 4 + 3   # the float index of cam.w, the animation time
+_kept: dict = {}         # the last frame's floats by what they depend on besides the time
+
+
 def pack_frame(camera, sun, width: int, height: int, time_s: float = 0.0, exposure: float = 1.0,
                snow: float = 0.0, frozen_sea: bool = False) -> bytes:
+    """The Frame block; a still camera and sun (a steady loop) pack only the time again."""
+    state = getattr(camera, "_state", None)
+    key = (state() if state else None, sun.hours, sun.latitude_deg, sun.day_of_year, width, height,
+           exposure, snow, bool(frozen_sea))
+    data = _kept.get(key) if state else None
+    if data is None:
+        data = _pack_frame(camera, sun, width, height, time_s, exposure, snow, frozen_sea)
+        _kept.clear()
+        _kept[key] = data
+    data = data.copy()
+    data[_TIME] = time_s
+    return data.tobytes()
+
+
+def _pack_frame(camera, sun, width: int, height: int, time_s: float, exposure: float, snow: float,
+                frozen_sea: bool) -> np.ndarray:
     view, proj = camera.view(), camera.proj()
     vp = proj @ view
     zenith, horizon = sky_colors(sun)
@@ -48,4 +68,4 @@ def pack_frame(camera, sun, width: int, height: int, time_s: float = 0.0, exposu
     }
     data = np.concatenate([parts[name] for name, _ in FIELDS]).astype(np.float32)
     assert data.nbytes == SIZE
-    return data.tobytes()
+    return data
