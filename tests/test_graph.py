@@ -113,3 +113,40 @@ def test_frames_without_readback_never_wait_for_their_own_timestamps(renderer):
     assert renderer.ctx.last_gpu_ms.get("zprepass", 0) > 0   # an earlier frame's, read from the ring
     for _ in range(timer.ring):   # waited-for frames again: the slots whose maps nobody read are freed
         assert renderer.render(s).image is not None
+
+
+def test_a_steady_loop_reuses_its_pass_descriptors_and_draws_the_same_image(renderer, monkeypatch):
+    """gpu/encoding.py: once the timestamp ring has gone round, a still frame begins every pass
+    from a kept descriptor (none is added) and terrain_ao replays its kept patch bundle; the
+    images are those the public begin_*_pass path draws, frame for frame from the same fresh
+    history. (Every cascade drawn every frame: with far_refresh's turn the passes' timestamp
+    slots cycle over more frames.)"""
+    from dataclasses import replace
+
+    from atoll.api import Settings
+    from atoll.gpu import encoding
+
+    s = Settings(width=64, height=36, camera="beach", preset="medium", params={"sun_shadows": {"far_refresh": 5}})
+    ring = renderer.ctx.timer.ring if renderer.ctx is not None and renderer.ctx.timer else 3
+    frames = [replace(s, seconds=i / 30) for i in range(ring + 2)]
+
+    def run():
+        renderer.reset_history()
+        return [renderer.render(f, readback=i > ring).image for i, f in enumerate(frames)]
+
+    fast = run()
+    assert len(renderer.ctx.pass_descriptors) > 0
+    kept = len(renderer.ctx.pass_descriptors)
+    ao = next(p for p in renderer.graph.passes if p.name == "terrain_ao")
+    bundle = ao._bundle
+    for f in frames[:2]:
+        renderer.render(f, readback=False)
+    assert len(renderer.ctx.pass_descriptors) == kept and ao._bundle is bundle
+    renderer.render(replace(s, camera="summit"), readback=False)   # other patches: recorded again
+    assert ao._bundle is not bundle
+
+    monkeypatch.setattr(encoding, "_FAST", False)
+    slow = run()
+    assert len(renderer.ctx.pass_descriptors) == 0
+    assert (fast[-1] == slow[-1]).all()
+    renderer.reset_history()

@@ -21,7 +21,7 @@ try:
 except ImportError:  # another backend or layout: the public path only
     _api, _FAST = None, False
 
-MAX_KEPT = 512   # descriptors per context; past that the lot is dropped and rebuilt as used
+MAX_KEPT = 1024   # descriptors per context (ring slots x the passes' timestamp offsets); past that all go
 
 
 def _key(desc: dict) -> tuple:
