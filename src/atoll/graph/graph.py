@@ -86,6 +86,8 @@ class FrameGraph:
         # can show a resource between its writers (the frame report); empty = no cost
         self.snapshot_after: dict[str, tuple[str, ...]] = {}
         self.snapshots: dict[tuple[str, str], object] = {}
+        self._neutral: dict[str, tuple] = {}          # inactive pass -> ids of the textures it cleared
+        self._neutral_held: dict[str, tuple] = {}
 
     def _validate(self) -> None:
         for p in self.passes:
@@ -265,6 +267,14 @@ class FrameGraph:
         p.neutralised(ctx)
         for o in p.creates_objects:
             ctx.put(o.name, o.neutral())
+        own = tuple(ctx.textures[t.name] for t in p.creates if not self._pooled(t))
+        # Cleared on an earlier frame, the same textures, and no other pass writes them: they
+        # still hold their neutral values (a pass off frame after frame clears once).
+        if own and self._neutral.get(p.name) == tuple(map(id, own)) and all(
+                self.writers[t.name] == [p.name] for t in p.creates if not self._pooled(t)):
+            return
+        self._neutral[p.name] = tuple(map(id, own))
+        self._neutral_held[p.name] = own   # held, so that the ids stay theirs
         for t, layer in ((t, k) for t in p.creates if not self._pooled(t) for k in range(t.layers)):
             view = ctx.view(t.name, layer)
             if is_depth(ctx.formats[t.name]):
@@ -357,6 +367,7 @@ class FrameGraph:
                             src = ctx.textures[r]
                             encoder.copy_texture_to_texture({"texture": src}, {"texture": self._copies[r]}, src.size)
                         p.encode(ctx, encoder)
+                        self._neutral.pop(p.name, None)
                         if self.pool is not None:
                             self.pool.written(p.name)
                 if p.name in self.snapshot_after:
