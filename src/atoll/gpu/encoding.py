@@ -52,13 +52,15 @@ def _freeze(value):
 
 
 class _Take:
-    """Stands in for one library entry point during one call: passes it through, keeps the descriptor."""
+    """Stands in for one library entry point during one call: passes it through, keeps the
+    descriptor of the call on our encoder (another thread's pass meanwhile is only passed on)."""
 
-    def __init__(self, real):
-        self.real, self.struct = real, None
+    def __init__(self, real, encoder):
+        self.real, self.encoder, self.struct = real, encoder, None
 
     def __call__(self, encoder, struct):
-        self.struct = struct
+        if encoder == self.encoder:
+            self.struct = struct
         return self.real(encoder, struct)
 
 
@@ -93,7 +95,7 @@ class PassDescriptors:
         if entry is not None:
             raw = getattr(libf, name)(encoder._internal, entry)
             return cls(desc.get("label", ""), raw, encoder._device)
-        take = _Take(getattr(libf, name))
+        take = _Take(getattr(libf, name), encoder._internal)
         setattr(libf, name, take)
         try:
             out = public(**desc)

@@ -167,6 +167,9 @@ class FrameContext:
 
     def texture_of(self, p, name: str):
         """The texture a pass's use of `name` binds (a copy source, a neutral stand-in)."""
+        t = self.textures.get(name)
+        if t is not None and not name.endswith("_before"):   # the common case, first
+            return t
         if name.endswith("_before") and name[: -len("_before")] in p.copied:
             return self.graph.copy_texture(self, name[: -len("_before")])
         if name in self.textures:
