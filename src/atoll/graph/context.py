@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import wgpu
 
+from ..gpu.encoding import PassDescriptors
 from ..gpu.wgsl import compile_wgsl, wgsl_files
 
 # The cache holds ~150 objects for one frame; keys that carry a size (font atlas, ocean grid,
@@ -114,10 +115,12 @@ class FrameContext:
     last_gpu_ms: dict = field(default_factory=dict)
     graph: object = None             # the FrameGraph running this context
     _uploaded: dict = field(default_factory=dict)  # pass -> settings bytes last written
+    _settings_values: dict = field(default_factory=dict)   # pass -> (its settings buffer, the values in it)
     _written: dict = field(default_factory=dict)   # (pass, buffer, offset) -> (buffer, bytes last written)
     _views: dict = field(default_factory=dict)     # (texture name, layer) -> (texture, its view)
     _buffers: dict = field(default_factory=dict)   # (pass, buffer) -> GPUBuffer
     _neutral_inputs: dict = field(default_factory=dict)
+    pass_descriptors: PassDescriptors = field(default_factory=PassDescriptors)   # kept pass descriptors (gpu/encoding.py)
 
     def __post_init__(self):
         if self.cache is None:
@@ -164,6 +167,9 @@ class FrameContext:
 
     def texture_of(self, p, name: str):
         """The texture a pass's use of `name` binds (a copy source, a neutral stand-in)."""
+        t = self.textures.get(name)
+        if t is not None and not name.endswith("_before"):   # the common case, first
+            return t
         if name.endswith("_before") and name[: -len("_before")] in p.copied:
             return self.graph.copy_texture(self, name[: -len("_before")])
         if name in self.textures:
@@ -271,8 +277,12 @@ class FrameContext:
 
         name = p.name
         key = (name, "settings")
-        data = pack(self.inputs.params.get(name, {}))
+        values = self.inputs.params.get(name, {})
         buf = self._buffers.get(key)
+        kept = self._settings_values.get(name)
+        if buf is not None and kept is not None and kept[0] is buf and kept[1] == values:
+            return buf   # the values last written (equal values pack to equal bytes): no packing
+        data = pack(values)
         if buf is None or buf.size != len(data):
             buf = self.device.create_buffer(label=f"{name}-settings", size=len(data),
                                             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
@@ -281,6 +291,7 @@ class FrameContext:
         if self._uploaded.get(name) != data:
             self.device.queue.write_buffer(buf, 0, data)
             self._uploaded[name] = data
+        self._settings_values[name] = (buf, dict(values))
         return buf
 
     # -- caching and shaders ---------------------------------------------------------------------
@@ -311,11 +322,12 @@ class FrameContext:
         tw = self.timer.writes(self.current) if self.timer else None
         if tw:
             desc["timestamp_writes"] = tw
-        return encoder.begin_render_pass(label=self.current, **desc)
+        desc["label"] = self.current
+        return self.pass_descriptors.render(encoder, desc)
 
     def compute_pass(self, encoder):
         tw = self.timer.writes(self.current) if self.timer else None
-        return encoder.begin_compute_pass(label=self.current, **({"timestamp_writes": tw} if tw else {}))
+        return self.pass_descriptors.compute(encoder, {"label": self.current, **({"timestamp_writes": tw} if tw else {})})
 
     def count(self, draws: int = 1, triangles: int = 0) -> None:
         self.draws[self.current] = self.draws.get(self.current, 0) + draws
