@@ -363,9 +363,7 @@ def test_shore_plants_appear_in_the_reflection(renderer):
 
 # measured at rest (wind 0), 320x180 at 32.2 degrees (a 640x360 frame's pixels): coverage ratio,
 # difference of the means in 1/255; the bounds leave room for the adapter's rounding
-# (the tree's is the sky's blue at 5 more silhouette pixels than the mesh's, with or without the
-# crown transmittance)
-SWITCH_MATCH = {"palm": (0.95, 3.6, 6.0), "tree": (1.02, 3.8, 5.0), "bush": (1.01, 3.1, 4.0),
+SWITCH_MATCH = {"palm": (0.95, 3.6, 6.0), "tree": (1.02, 2.6, 4.0), "bush": (1.01, 3.1, 4.0),
                 "fern": (0.80, 5.4, 7.0)}
 
 

@@ -1,6 +1,6 @@
 // Impostor atlas bake (start-up): each species' real mesh seen from several directions around it,
 // level and raised, and from above, orthographic, into one atlas tile per view: albedo + coverage, the normal
-// in the plant's own frame (the palm's own, the others' side seen) + translucency (1 leaf, 0 bark), and the baked AO and
+// in the plant's own frame (a crown's own, a leaf card's side seen) + translucency (1 leaf, 0 bark), and the baked AO and
 // the depth toward the bake camera. AO stays apart from the albedo because the mesh applies it
 // to the ambient light only; the depth puts the impostor's pixels where the mesh's would be, for
 // the depth-based shadow mask, the screen AO and the shadow maps.
@@ -77,12 +77,12 @@ fn fs_main(in: BakeOut) -> BakeTargets {
     if (tex.a < 0.5) {
         discard;
     }
-    // The palm keeps its own normal (its fronds carry the crown's, continuous over it); the
-    // drawing flips it toward the eye as the mesh does. Flipped toward the bake camera it jumped
-    // at the crown's rim, the filtered texels there blended both sides into a normal neither has,
-    // and an eye a few degrees off the bake's saw the other side (the palm's means at the switch
-    // 12.4/255 apart, 3.6 with its own). The others keep the side seen (dir.w 1: vegetation.py
-    // OWN_NORMAL_SPECIES says why).
+    // Crowns (palm, tree: normals out of the crown) keep their own normal, continuous over the
+    // crown; the drawing flips it toward the eye as the mesh does. Flipped toward the bake camera
+    // it jumped at the crown's rim, the filtered texels there blended both sides into a normal
+    // neither has, and an eye a few degrees off the bake's saw the other side (a palm 23/255
+    // brighter than its mesh at the switch). Leaf cards (bush, fern) face every way: there the
+    // side seen is the continuous one.
     var n = normalize(in.normal);
     let se = bake.extent.z;
     let seen = select(vec3f(bake.dir.xy * sqrt(1.0 - se * se), se), bake.dir.xyz, bake.dir.z > 0.5);

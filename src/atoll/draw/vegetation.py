@@ -60,12 +60,7 @@ SWITCH_RATIO = {"palm": 1.0, "bush": 0.55, "fern": 0.45, "tree": 1.0}   # of the
 BEND = {"palm": 0.12, "bush": 0.25, "fern": 0.35, "grass": 0.6, "tree": 0.06}  # main bending per plant height
 IMPOSTOR_SPECIES = ("palm", "bush", "fern", "tree")
 ATLAS_ROWS = tuple((n, False) for n in IMPOSTOR_SPECIES) + tuple((n, True) for n in RAISED_SPECIES)   # (species, raised)
-# Species whose atlas keeps the plant's own normal (impostor_bake.wgsl), flipped toward the eye
-# when drawn: the palm (at the switch its means differed by 12.4/255 with the side seen, 3.6 with
-# its own). The tree's crown normals read closer as the side seen (per-pixel 34.7 against 36.4
-# with depth, means 4.2 against 8.3 as a flat card), the leaf cards' certainly (their own normals
-# face every way and filter into nothing).
-OWN_NORMAL_SPECIES = ("palm",)
+CROWN_SPECIES = ("palm", "tree")   # leaf normals out of the crown (scene/vegetation.py), kept unflipped in the atlas
 UNIFORM_FLOATS = 4 * (3 + 2 * len(SPECIES))   # foliage.wgsl Vegetation: wind, detail, size[], bend[], atlas
 # quality presets: density scale, switch distance m, grass distance m
 QUALITY = {0: (0.5, 45.0, 25.0), 1: (1.0, 70.0, 35.0), 2: (2.0, 100.0, 50.0), 3: (8.0, 140.0, 70.0)}
@@ -240,7 +235,7 @@ class VegetationDrawable:
         slots = np.zeros((rows * COLUMNS, 64), np.float32)
         for r, (name, raised) in enumerate(ATLAS_ROWS):
             rx, hz = self.extents(name)
-            flip = float(name not in OWN_NORMAL_SPECIES)   # impostor_bake.wgsl: which normal the atlas keeps
+            flip = float(name not in CROWN_SPECIES)   # impostor_bake.wgsl: which normal the atlas keeps
             elevation = np.sin(np.radians(RAISED_DEG)) if raised else 0.0
             for k in range(VIEWS):
                 a = 2 * np.pi * k / VIEWS
