@@ -30,6 +30,11 @@ fn terrain_planes(n: vec3f) -> Planes {
     return Planes(ma, me, w);
 }
 
+// How many planes weigh: 1 where the minor plane's weight is 0.
+fn plane_count(pl: Planes) -> i32 {
+    return select(1, 2, pl.w.y > 0.0);
+}
+
 // A position's coordinates in plane k (offset per plane so planes do not echo each other).
 fn plane_uv(p: vec3f, k: i32) -> vec2f {
     return select(select(p.yz + vec2f(41.0, 17.0), p.xz + vec2f(-23.0, 59.0), k == 1), p.xy, k == 2);
@@ -42,9 +47,14 @@ fn terrain_plane_noise(q: vec2f) -> vec2f {
 
 // The two planes' noise blended by their weights; the spread rescaled by 1 / |w| so a blend of
 // two independent noises keeps the contrast of one.
+// The minor plane only where it weighs, in a loop: lavapipe ends a loop for a group of pixels
+// once no lane goes on, so ground that faces one plane (most of it) skips the second noise; an
+// `if` would run it for all.
 fn terrain_noise(p: vec3f, pl: Planes) -> vec2f {
-    let s = pl.w.x * (terrain_plane_noise(plane_uv(p, pl.major)) - 0.5)
-        + pl.w.y * (terrain_plane_noise(plane_uv(p, pl.minor)) - 0.5);
+    var s = vec2f(0.0);
+    for (var i = 0; i < plane_count(pl); i++) {
+        s += select(pl.w.x, pl.w.y, i == 1) * (terrain_plane_noise(plane_uv(p, select(pl.major, pl.minor, i == 1))) - 0.5);
+    }
     return clamp(0.5 + s * inverseSqrt(dot(pl.w, pl.w)), vec2f(0.0), vec2f(1.0));
 }
 

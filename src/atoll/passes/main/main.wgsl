@@ -81,10 +81,17 @@ fn terrain_detail(n: vec3f, m: vec4f, g: GroundWeights, pl: Planes, p: vec3f, d:
     let i23 = select(2, 3, a.w > a.z);
     let l4 = select(i01, i23, max(a.z, a.w) > max(a.x, a.y));
     let l1 = select(l4, 4, g.rock > max(max(a.x, a.y), max(a.z, a.w)));
-    let q1 = plane_detail(p, pl.major, d, nl, l1);
-    let q2 = plane_detail(p, pl.minor, d, nl, l1);
-    let bend = plane_bend(q1.bend, pl.major) * pl.w.x + plane_bend(q2.bend, pl.minor) * pl.w.y;
-    let tint = q1.tint * pl.w.x + q2.tint * pl.w.y;
+    // The planes that weigh, none once faded out: a loop, so groups of pixels past the detail
+    // distance or facing one plane skip those taps (an `if` would run them for all).
+    var bend = vec3f(0.0);
+    var tint = vec3f(0.0);
+    for (var i = 0; i < select(0, plane_count(pl), fade > 0.0); i++) {
+        let k = select(pl.major, pl.minor, i == 1);
+        let w = select(pl.w.x, pl.w.y, i == 1);
+        let q = plane_detail(p, k, d, nl, l1);
+        bend += plane_bend(q.bend, k) * w;
+        tint += q.tint * w;
+    }
     let k = settings.detail_strength * fade;
     let f = settings.detail_albedo * fade;
     return Detail(normalize(n + bend * k), mix(vec3f(1.0), tint, f));
