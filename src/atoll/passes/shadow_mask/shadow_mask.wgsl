@@ -52,7 +52,10 @@ fn depth_slice(view_m: f32) -> i32 {
 // line. One filtered lookup per pixel whatever the branch: lavapipe runs every branch's texture
 // taps, so taps are counted (0 when nothing is looked up) rather than branched around.
 // *which = the smallest containing cascade, or -1.
-fn sun_cascades(p: vec3f, n: vec3f, view_m: f32, rot: vec2f, pixel: vec2u, which: ptr<function, i32>) -> f32 {
+// `terrain`: the terrain VSM's factor; where it is 0 the mask is 0 whatever the cascades say, so
+// nothing is looked up there.
+fn sun_cascades(p: vec3f, n: vec3f, view_m: f32, rot: vec2f, pixel: vec2u, terrain: f32,
+                which: ptr<function, i32>) -> f32 {
     *which = -1;
     var pick = -1;
     var c = vec3f(0.0);
@@ -86,7 +89,7 @@ fn sun_cascades(p: vec3f, n: vec3f, view_m: f32, rot: vec2f, pixel: vec2u, which
     let bias_m = settings.receiver_bias * info.y + slope_normal_bias(n, frame.sun_dir.xyz, info.y, 0.0,
         settings.slope_bias).w + settings.sun_bias_per_m * distance(p, frame.cam_pos.xyz);
     // Far cascades cover few pixels per texel: half the taps there.
-    let taps = select(0, select(8, 4, f32(k) >= settings.far_cascade), pick >= 0);
+    let taps = select(0, select(8, 4, f32(k) >= settings.far_cascade), pick >= 0 && terrain > 0.0);
     let lit = pcf_array(sun_maps, shadow_cmp, clip_to_uv(c.xy), k, c.z - bias_m / info.z,
                         vec2f(settings.pcf_radius / res), rot, taps);
     return select(1.0, lit, pick >= 0);
@@ -153,18 +156,14 @@ fn depth_normal(px: vec2i, p: vec3f, d: f32, size: vec2u) -> vec3f {
     let dr = textureLoad(linear_depth, xr, 0).x;
     let du = textureLoad(linear_depth, yu, 0).x;
     let dd = textureLoad(linear_depth, yd, 0).x;
-    var dx: vec3f;
-    if (abs(dr - d) < abs(dl - d)) {
-        dx = world_position(pixel_uv(vec2u(xr), size), dr) - p;
-    } else {
-        dx = p - world_position(pixel_uv(vec2u(xl), size), dl);
-    }
-    var dy: vec3f;
-    if (abs(dd - d) < abs(du - d)) {
-        dy = world_position(pixel_uv(vec2u(yd), size), dd) - p;
-    } else {
-        dy = p - world_position(pixel_uv(vec2u(yu), size), du);
-    }
+    // The neighbour picked before its position is built: one position per axis (an `if` with a
+    // position on each side would build both on lavapipe). p - q is exactly -(q - p).
+    let rx = abs(dr - d) < abs(dl - d);
+    let ry = abs(dd - d) < abs(du - d);
+    let qx = world_position(pixel_uv(vec2u(select(xl, xr, rx)), size), select(dl, dr, rx)) - p;
+    let qy = world_position(pixel_uv(vec2u(select(yu, yd, ry)), size), select(du, dd, ry)) - p;
+    let dx = select(-qx, qx, rx);
+    let dy = select(-qy, qy, ry);
     var n = cross(dy, dx);
     let len = length(n);
     if (len < 1e-12) { return vec3f(0.0, 0.0, 1.0); }
@@ -201,7 +200,8 @@ fn main(@builtin(workgroup_id) group: vec3u, @builtin(num_workgroups) groups: ve
     }
     let rot = pcf_rotation(id.xy);
     var which = -1;
-    let sun = min(sun_cascades(p, n, d * frame.cam.y, rot, id.xy, &which), terrain_vsm(p));
+    let terrain = terrain_vsm(p);
+    let sun = min(sun_cascades(p, n, d * frame.cam.y, rot, id.xy, terrain, &which), terrain);
     // Lights in table order until the first unused row: the default island pays for one lamp.
     var out = vec4f(sun, 1.0, 1.0, 1.0);
     // Only the lamps whose sphere holds P are looked up, in a loop over their bits: a loop ends
