@@ -73,6 +73,20 @@ def test_frustum_culling_and_lod(terrain):
     assert max(levels) >= 3
 
 
+def test_select_draws_kept_halves_match_a_fresh_selection(terrain):
+    """The frustum test kept per planes and the LOD levels kept per eye answer what one
+    uncached selection would: views sharing planes or an eye, in any order."""
+    from atoll.scene.terrain import Terrain
+
+    cams = [Camera((x, -300.0, 30.0), (0.0, 0.0, 20.0)) for x in (0.0, 40.0)]
+    views = [(c.eye, c.frustum_planes()) for c in cams] + [(cams[1].eye, cams[0].frustum_planes()),
+                                                           (cams[0].eye, cams[1].frustum_planes())]
+    for eye, planes in views:
+        fresh = Terrain.__new__(Terrain)
+        fresh.__dict__.update({k: v for k, v in terrain.__dict__.items() if not k.startswith("_")})
+        assert terrain.select_draws(eye, planes) == fresh.select_draws(eye, planes)
+
+
 @pytest.mark.parametrize("lat,day", [(12.0, 172), (-33.0, 355), (50.0, 80)])
 def test_noon_sun_elevation(lat, day):
     sun = Sun(12.0, lat, day)

@@ -330,3 +330,16 @@ def test_cumulus_rims_glow_toward_the_sun(renderer):
         lum = (slot[..., :3] / np.maximum(a[..., None], 1e-3)) @ [0.2126, 0.7152, 0.0722]
         ratios.append(lum[(a > 0.03) & (a < 0.3)].mean() / lum[a > 0.8].mean())
     assert ratios[0] > 1.3 * ratios[1], ratios
+
+
+def test_aerial_hazes_match_the_one_cloud_haze():
+    """The clusters' haze in one numpy call (a moving eye's every frame) equals aerial_haze's."""
+    from atoll.passes.low_clouds.clusters import clusters
+    from atoll.passes.low_clouds.low_clouds import aerial_haze, aerial_hazes
+
+    centres = np.array([c.centre for c in clusters(1)])
+    for eye in ((0.0, 0.0, 2.0), (300.0, -450.0, 350.0)):
+        t, haze = aerial_hazes(eye, centres)
+        for k, c in enumerate(centres):
+            t1, haze1 = aerial_haze(eye, c)
+            assert np.allclose(t[k], t1, rtol=1e-12, atol=0) and np.allclose(haze[k], haze1, rtol=1e-12, atol=1e-15)

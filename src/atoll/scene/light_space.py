@@ -18,10 +18,22 @@ CASTER_HEADROOM = 30.0  # metres above the terrain's top for casters (trees, hut
 def scene_bounds(scene, above: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """AABB of everything that can cast a shadow: the terrain patches (those whose top is higher
     than `above`, if given), plus headroom for objects."""
+    key = (id(scene.terrain.patches), len(scene.terrain.patches), above)
+    hit = _BOUNDS.get(key)
+    if hit is not None and hit[0] is scene.terrain.patches:   # asked every frame (~0.3 ms of Python)
+        return hit[1].copy(), hit[2].copy()
     patches = [p for p in scene.terrain.patches if above is None or p.aabb_max[2] > above] or scene.terrain.patches
     mins = np.min([p.aabb_min for p in patches], axis=0).astype(np.float64)
     maxs = np.max([p.aabb_max for p in patches], axis=0).astype(np.float64)
-    return mins, maxs + np.array([0.0, 0.0, CASTER_HEADROOM])
+    maxs = maxs + np.array([0.0, 0.0, CASTER_HEADROOM])
+    if len(_BOUNDS) >= 8:
+        _BOUNDS.clear()
+    _BOUNDS[key] = (scene.terrain.patches, mins, maxs)   # the list held, so its id stays its own
+    return mins.copy(), maxs.copy()
+
+
+_BOUNDS: dict = {}
+_BASES: dict = {}
 
 
 def aabb_corners(mins, maxs) -> np.ndarray:
@@ -37,13 +49,24 @@ def frustum_planes(m: np.ndarray) -> np.ndarray:
 def sun_basis(sun_dir) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(right, up, forward) of the sun's view; forward is the direction light travels (-sun_dir).
 
-    Depends on the sun alone, never on the camera: a camera move then only translates the boxes."""
+    Depends on the sun alone, never on the camera: a camera move then only translates the boxes.
+    Kept per direction (read-only arrays): every cascade's box asks it each frame."""
+    key = tuple(np.asarray(sun_dir, dtype=np.float64).tolist())
+    hit = _BASES.get(key)
+    if hit is not None:
+        return hit
     f = -np.asarray(sun_dir, dtype=np.float64)
     f = f / np.linalg.norm(f)
     ref = np.array([0.0, 0.0, 1.0]) if abs(f[2]) < 0.99 else np.array([0.0, 1.0, 0.0])
     r = np.cross(f, ref)
     r /= np.linalg.norm(r)
-    return r, np.cross(r, f), f
+    out = (r, np.cross(r, f), f)
+    for a in out:
+        a.flags.writeable = False
+    if len(_BASES) >= 16:
+        _BASES.clear()
+    _BASES[key] = out
+    return out
 
 
 def ortho_box(sun_dir, cx: float, cy: float, half: float, dmin: float, dmax: float) -> np.ndarray:

@@ -85,14 +85,40 @@ class Terrain:
 
     def _select_draws(self, eye, planes: np.ndarray, lod_distance: float) -> list[tuple[int, int]]:
         mins, maxs, lods = self._patch_arrays()
+        # The two halves kept apart: a frame's views share one eye (the LOD levels), and a lamp's
+        # faces keep their planes while the eye moves (the frustum test).
+        keep = self._in_planes(planes, mins, maxs)
+        level = self._levels(eye, lod_distance, mins, maxs)
+        return list(map(tuple, lods[keep, level[keep]].tolist()))
+
+    def _in_planes(self, planes: np.ndarray, mins, maxs) -> np.ndarray:
+        """Indices of the patches whose AABB is inside all planes (the last views' kept)."""
+        kept = self.__dict__.setdefault("_inside", {})
+        key = planes.tobytes()
+        hit = kept.get(key)
+        if hit is not None and hit[0] is mins:
+            return hit[1]
         # AABB vs planes: the corner farthest along each plane normal must be inside.
         pos = np.where(planes[None, :, :3] >= 0, maxs[:, None, :], mins[:, None, :])
         visible = np.all(np.einsum("pkc,kc->pk", pos, planes[:, :3]) + planes[None, :, 3] >= 0, axis=1)
+        keep = np.flatnonzero(visible)
+        if len(kept) >= 32:
+            kept.pop(next(iter(kept)))
+        kept[key] = (mins, keep)
+        return keep
+
+    def _levels(self, eye, lod_distance: float, mins, maxs) -> np.ndarray:
+        """Every patch's LOD step seen from the eye (kept for the last eye: all views of a frame)."""
+        key = (tuple(map(float, eye)), float(lod_distance))
+        hit = self.__dict__.get("_level_of")
+        if hit is not None and hit[0] == key and hit[1] is mins:
+            return hit[2]
         eye = np.asarray(eye, dtype=np.float64)
         dist = np.linalg.norm(np.maximum(np.maximum(mins - eye, 0), eye - maxs), axis=1)
         level = np.clip(np.floor(np.log2(np.maximum(dist, 1e-6) / lod_distance) + 1), 0, len(LOD_STEPS) - 1)
-        keep = np.flatnonzero(visible)
-        return list(map(tuple, lods[keep, level[keep].astype(np.int64)].tolist()))
+        level = level.astype(np.int64)
+        self.__dict__["_level_of"] = (key, mins, level)
+        return level
 
     def _patch_arrays(self):
         """The patches' AABBs and LOD ranges as arrays, built once (several views select per

@@ -79,11 +79,27 @@ def aerial_haze(eye, centre, samples: int = 16) -> tuple[np.ndarray, np.ndarray]
     return t_cloud, np.minimum((1.0 - t_cloud) / np.maximum(1.0 - t_space, 1e-3), 1.0)
 
 
-def _basis(eye, centre):
-    fwd = centre - eye
-    fwd = fwd / np.linalg.norm(fwd)
+def aerial_hazes(eye, centres, samples: int = 16) -> tuple[np.ndarray, np.ndarray]:
+    """aerial_haze of several clouds at once, (n, 3) each (a moving eye asks it of every shown
+    cluster each frame): the same formulas, equal to it within float64 rounding."""
+    eye = np.asarray(eye, np.float64)
+    v = np.asarray(centres, np.float64) - eye
+    dist = np.linalg.norm(v, axis=1)
+    z = np.maximum(eye[2] + v[:, 2:3] * ((np.arange(samples) + 0.5) / samples), 0.0)
+    tau = dist[:, None] * (np.exp(-z / atmosphere.H_RAYLEIGH).mean(1)[:, None] * atmosphere.BETA_RAYLEIGH
+                           + np.exp(-z / atmosphere.H_MIE).mean(1)[:, None] * atmosphere.BETA_MIE_EXT)
+    t_cloud = np.exp(-tau)
+    mu = v[:, 2] / np.maximum(dist, 1e-9)
+    t_space = np.exp(-atmosphere.optical_depth_to_top(np.full(len(v), atmosphere.R_GROUND), mu, samples=64))
+    return t_cloud, np.minimum((1.0 - t_cloud) / np.maximum(1.0 - t_space, 1e-3), 1.0)
+
+
+def _bases(eye, centres):
+    """(n, 3) forward (eye to centre), right (horizontal) and up of each cluster's impostor plane."""
+    fwd = np.asarray(centres, np.float64) - eye
+    fwd = fwd / np.linalg.norm(fwd, axis=1)[:, None]
     right = np.cross(fwd, [0.0, 0.0, 1.0])
-    right = right / max(np.linalg.norm(right), 1e-9)
+    right = right / np.maximum(np.linalg.norm(right, axis=1), 1e-9)[:, None]
     return fwd, right, np.cross(right, fwd)
 
 
@@ -127,6 +143,7 @@ class LowCloudsPass(Pass):
         self._ranges: list[tuple[int, int, int]] = []   # this frame's stale slots: (cluster, first sprite, count)
         self._shown = 0                                  # this frame's quads
         self._still = None                               # (atlas, what update() depended on) of the last frame
+        self._light = None                               # (sky state, key_dir, key, sky) of the last sun
 
     def setup(self, ctx) -> None:
         def pipe(program: str, vs: str, fs: str, target: dict):
@@ -165,8 +182,10 @@ class LowCloudsPass(Pass):
         eye = np.asarray(cam.eye, np.float64)
         planes = cam.frustum_planes()
         sky_state = atmosphere.state_for(ctx.inputs.scene.sun)
-        key_dir, key = sky_state.key_light(atmosphere.LOW_CLOUD_HEIGHT)
-        sky = sky_state.sky_light(atmosphere.LOW_CLOUD_HEIGHT)
+        if self._light is None or self._light[0] is not sky_state:   # the same sun: the same light
+            self._light = (sky_state, *sky_state.key_light(atmosphere.LOW_CLOUD_HEIGHT),
+                           sky_state.sky_light(atmosphere.LOW_CLOUD_HEIGHT))
+        _, key_dir, key, sky = self._light
         all_clusters = clusters(seed)
         visible = [k for k, c in enumerate(all_clusters)
                    if (planes[:, :3] @ c.centre + planes[:, 3] > -c.radius).all()]
@@ -176,9 +195,9 @@ class LowCloudsPass(Pass):
         # mip chain (a 256 slot minified 8x shimmered); 0.5 hid the shimmer of a sub-pixel turn
         # too, but magnified 2x the heaps read as blurred grey squares at 320x180.
         px_per_rad = ctx.height / (2 * math.tan(math.radians(cam.fov_y_deg) / 2))
-        for k in visible:
+        fwds, rights, ups = _bases(eye, [all_clusters[k].centre for k in visible]) if visible else ((), (), ())
+        for k, fwd, right, up in zip(visible, fwds, rights, ups):
             c = all_clusters[k]
-            fwd, right, up = _basis(eye, c.centre)
             dist = max(float(np.linalg.norm(c.centre - eye)), c.radius * 1.01)
             size = int(np.clip(math.ceil(p["texels"] * 2 * c.radius / dist * px_per_rad / 8) * 8, 16, SLOT))
             if self._stale(k, fwd, key_dir, size, p):
@@ -228,11 +247,11 @@ class LowCloudsPass(Pass):
             return 0
         shown = sorted(shown, key=lambda k: -np.linalg.norm(all_clusters[k].centre - eye))   # far first
         rows = []
-        for k in shown:
+        t_clouds, hazes = aerial_hazes(eye, [all_clusters[k].centre for k in shown])
+        for k, t_cloud, haze in zip(shown, t_clouds, hazes):
             st = self._state[k]
             x0, y0, n = (k % 4) * SLOT, (k // 4) * SLOT, st["size"]
             rect = [(x0 + 0.5) / ATLAS[0], (y0 + 0.5) / ATLAS[1], (x0 + n - 0.5) / ATLAS[0], (y0 + n - 0.5) / ATLAS[1]]
-            t_cloud, haze = aerial_haze(eye, all_clusters[k].centre)
             rows.append(np.concatenate([np.append(all_clusters[k].centre, 0), np.append(st["right"], 0),
                                         np.append(st["up"], 0), rect, np.append(t_cloud, mie_g), np.append(haze, 0)]))
         ctx.write_buffer(self, "quads", np.asarray(rows, np.float32).tobytes())
