@@ -147,8 +147,7 @@ def test_a_steady_loop_reuses_its_pass_descriptors_and_draws_the_same_image(rend
     per_patch = dict(ao._bundles)
     renderer.render(replace(s, camera="summit"), readback=False)   # other patches: one bundle each
     assert ao._whole[1] is bundle and all(ao._bundles[k] is b for k, b in per_patch.items())
-    for _ in range(3):   # drawn four frames running: one bundle
-        renderer.render(replace(s, camera="summit"), readback=False)
+    renderer.render(replace(s, camera="summit"), readback=False)   # drawn twice running: one bundle
     assert ao._whole[1] is not bundle
 
     monkeypatch.setattr(encoding, "_FAST", False)

@@ -152,8 +152,8 @@ class TerrainAoPass(Pass):
         self._terrain = None      # the terrain whose patches and TerrainInfo are on the GPU
         self._bundle_key = None   # the objects the patch-by-patch bundles were recorded with
         self._bundles: dict = {}  # patch index -> its bundle
-        self._whole = None        # (drawn patches, their one bundle) of a list drawn four frames running
-        self._last_drawn, self._runs = None, 0   # the last list drawn per patch, and for how many frames
+        self._whole = None        # (drawn patches, their one bundle) of a list drawn twice running
+        self._last_drawn = None
 
     def _upload_terrain(self, ctx, terrain) -> None:
         """Patch records and the TerrainInfo atlases, once per terrain (and per allocation)."""
@@ -224,7 +224,7 @@ class TerrainAoPass(Pass):
 
     def _patch_bundles(self, ctx, drawn: list) -> list:
         """The patch-by-patch commands (6 a patch, ~580 a frame at medium) as render bundles,
-        recorded again only when the objects they bind change. A list of patches drawn four
+        recorded again only when the objects they bind change. A list of patches drawn two
         frames running (a still camera) gets one bundle of its own; a list that changes (a
         moving camera's) replays one kept bundle per patch, so nothing is recorded per frame."""
         back, front, rect = self._patchwise()
@@ -235,11 +235,10 @@ class TerrainAoPass(Pass):
         drawn = tuple(drawn)
         if self._whole is not None and self._whole[0] == drawn:
             return [self._whole[1]]
-        self._runs = self._runs + 1 if drawn == self._last_drawn else 1
-        self._last_drawn = drawn
-        if self._runs >= 4:   # an orbiting camera repeats a list for a frame or two now and then
+        if drawn == self._last_drawn:
             self._whole = (drawn, self._record(ctx, drawn, objs))
             return [self._whole[1]]
+        self._last_drawn = drawn
         out = []
         for k in drawn:
             b = self._bundles.get(k)
