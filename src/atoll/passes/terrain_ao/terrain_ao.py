@@ -150,10 +150,7 @@ class TerrainAoPass(Pass):
         self.box_vb = ctx.pipeline(("terrain-ao-box",), lambda: dev.create_buffer_with_data(
             label="terrain-ao-box", data=_unit_box().tobytes(), usage=wgpu.BufferUsage.VERTEX))
         self._terrain = None      # the terrain whose patches and TerrainInfo are on the GPU
-        self._bundle_key = None   # the objects the patch-by-patch bundles were recorded with
-        self._bundles: dict = {}  # patch index -> its bundle
-        self._whole = None        # (drawn patches, their one bundle) of a list drawn twice running
-        self._last_drawn = None
+        self._bundle_key = None   # (patches, objects) the patch-by-patch bundle was recorded from
 
     def _upload_terrain(self, ctx, terrain) -> None:
         """Patch records and the TerrainInfo atlases, once per terrain (and per allocation)."""
@@ -211,54 +208,36 @@ class TerrainAoPass(Pass):
             ctx.count(draws=2, triangles=14 * drawn)
         else:
             drawn = self.patches_drawn(ctx)
-            bundles = self._patch_bundles(ctx, drawn)
+            bundle = self._patch_bundle(ctx, tuple(drawn))
             # The stencil reference is pass state, which the bundle inherits; wgpu records it for
             # the GPU only once a pipeline that reads it is set in the pass itself (a bundle's own
             # set_pipeline does not), so one is set here first.
             rp.set_pipeline(self._patchwise()[0])
             rp.set_stencil_reference(_STENCIL_MARK)
-            if bundles:
-                rp.execute_bundles(bundles)
+            rp.execute_bundles([bundle])
             ctx.count(draws=3 * len(drawn), triangles=26 * len(drawn))
         rp.end()
 
-    def _patch_bundles(self, ctx, drawn: list) -> list:
-        """The patch-by-patch commands (6 a patch, ~580 a frame at medium) as render bundles,
-        recorded again only when the objects they bind change. A list of patches drawn two
-        frames running (a still camera) gets one bundle of its own; a list that changes (a
-        moving camera's) replays one kept bundle per patch, so nothing is recorded per frame."""
+    def _patch_bundle(self, ctx, drawn: tuple):
+        """The patch-by-patch commands (6 a patch, ~580 a frame at medium) as a render bundle,
+        recorded again only when the drawn patches or the objects they bind change: a still
+        camera replays it with one call."""
         back, front, rect = self._patchwise()
         bind = ctx.program(self, "terrain_ao").bind_group(ctx)
         objs = (bind, self.box_vb, back, front, rect)
-        if not unchanged(self._bundle_key, objs):
-            self._bundles, self._whole, self._last_drawn, self._bundle_key = {}, None, None, objs
-        drawn = tuple(drawn)
-        if self._whole is not None and self._whole[0] == drawn:
-            return [self._whole[1]]
-        if drawn == self._last_drawn:
-            self._whole = (drawn, self._record(ctx, drawn, objs))
-            return [self._whole[1]]
-        self._last_drawn = drawn
-        out = []
-        for k in drawn:
-            b = self._bundles.get(k)
-            if b is None:
-                b = self._bundles[k] = self._record(ctx, (k,), objs)
-            out.append(b)
-        return out
-
-    def _record(self, ctx, drawn: tuple, objs: tuple):
-        bind, box_vb, back, front, rect = objs
-        be = ctx.device.create_render_bundle_encoder(
-            label=f"{self.name}:patches", color_formats=["rgba8unorm", "r8unorm"],
-            depth_stencil_format=ctx.formats["depth"], depth_read_only=True, stencil_read_only=False)
-        be.set_bind_group(0, bind)   # a bundle starts with no state of its own
-        be.set_vertex_buffer(0, box_vb)
-        for k in drawn:
-            be.set_pipeline(back)
-            be.draw(36, 1, 0, k)
-            be.set_pipeline(front)
-            be.draw(36, 1, 0, k)
-            be.set_pipeline(rect)
-            be.draw(6, 1, 0, k)
-        return be.finish(label=f"{self.name}:patches")
+        kept = self._bundle_key
+        if kept is None or kept[0] != drawn or not unchanged(kept[1], objs):
+            be = ctx.device.create_render_bundle_encoder(
+                label=f"{self.name}:patches", color_formats=["rgba8unorm", "r8unorm"],
+                depth_stencil_format=ctx.formats["depth"], depth_read_only=True, stencil_read_only=False)
+            be.set_bind_group(0, bind)
+            be.set_vertex_buffer(0, self.box_vb)
+            for k in drawn:
+                be.set_pipeline(back)
+                be.draw(36, 1, 0, k)
+                be.set_pipeline(front)
+                be.draw(36, 1, 0, k)
+                be.set_pipeline(rect)
+                be.draw(6, 1, 0, k)
+            self._bundle, self._bundle_key = be.finish(label=f"{self.name}:patches"), (drawn, objs)
+        return self._bundle
