@@ -138,6 +138,7 @@ def main() -> None:
     finally:
         if xvfb:
             xvfb.terminate()
+        shutil.rmtree(tmp, ignore_errors=True)
     print(f"camera {a.camera}; medians of {a.runs} interleaved runs x {a.frames} frames; ms per frame, "
           f"wall / process CPU (all threads)")
     for r in rows:

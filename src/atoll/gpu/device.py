@@ -7,7 +7,9 @@ install, rather than rendering a different frame quietly.
 
 from __future__ import annotations
 
+import atexit
 import os
+import shutil
 import tempfile
 from dataclasses import dataclass, field
 
@@ -72,8 +74,11 @@ def is_device_lost(error: BaseException) -> bool:
 
 def _quiet_mesa() -> None:
     # Mesa's device-select layer complains on stderr when XDG_RUNTIME_DIR is unset.
+    # The folder stays empty; it is removed at exit so runs leave nothing behind in /tmp.
     if not os.environ.get("XDG_RUNTIME_DIR"):
-        os.environ["XDG_RUNTIME_DIR"] = tempfile.mkdtemp(prefix="atoll-xdg-")
+        path = tempfile.mkdtemp(prefix="atoll-xdg-")
+        os.environ["XDG_RUNTIME_DIR"] = path
+        atexit.register(shutil.rmtree, path, ignore_errors=True)
 
 
 def _rank(adapter, want: str) -> int | None:
