@@ -447,8 +447,11 @@ def pack_sky_state(state: SkyState, moon_scale: float = 1.0, sun_scale: float = 
 
 
 def _pack_sky_state(state: SkyState, moon_scale: float, sun_scale: float) -> bytes:
-    disc = state.sun_light / (SUN_RADIUS * sun_scale) ** 2
-    disc = disc * min(1.0, SUN_DISC_MAX / max(float(disc.max()), 1e-12))
+    if sun_scale > 0:
+        disc = state.sun_light / (SUN_RADIUS * sun_scale) ** 2
+        disc = disc * min(1.0, SUN_DISC_MAX / max(float(disc.max()), 1e-12))
+    else:
+        disc = np.zeros(3)   # sky.sun_size 0: no disc (its radiance would be sunlight / 0)
     key_dir, key_high = state.key_light(HIGH_CLOUD_HEIGHT)
     _, key_low = state.key_light(LOW_CLOUD_HEIGHT)
     rows = [

@@ -16,27 +16,46 @@ struct SkyState {
     stars: array<vec4f, 3>,  // rows of the world -> celestial rotation
 }
 
-// Where `dir` falls in block `block` (0 sun Rayleigh, 1 sun Mie, 2 moon Rayleigh, 3 moon Mie) of
-// the LUT: azimuth across (the sampler repeats it), v = sqrt(elevation / 90 deg) down, clamped
-// half a texel inside the block so bilinear filtering never mixes two blocks.
-fn sky_lut_uv(dir: vec3f, block: f32, size: vec2u) -> vec2f {
+// Where `dir` falls in the LUT: azimuth across (the sampler repeats it), v = sqrt(elevation /
+// 90 deg) down within a block, clamped half a texel inside it so bilinear filtering never mixes
+// two blocks (0 sun Rayleigh, 1 sun Mie, 2 moon Rayleigh, 3 moon Mie). Returns (u, v in block 0,
+// one block's height in v): block k is at v + k * that.
+fn sky_lut_coords(dir: vec3f, size: vec2u) -> vec3f {
     let h = f32(size.y) / 4.0;
     let u = atan2(dir.y, dir.x) / (2.0 * SKY_PI);
     let el = asin(clamp(dir.z, 0.0, 1.0));
     let t = clamp(sqrt(el / (0.5 * SKY_PI)) * h, 0.5, h - 0.5);
-    return vec2f(u, (block * h + t) / f32(size.y));
+    return vec3f(u, t / f32(size.y), 0.25);
 }
 
 // The model's sky radiance in `dir` (below the horizon: the horizon's), phases applied here.
+// The direction is mapped once for the four blocks (this runs on every fog and sky pixel).
 fn sky_model(lut: texture_2d<f32>, samp: sampler, st: SkyState, dir: vec3f, g: f32) -> vec3f {
-    let size = textureDimensions(lut);
+    let q = sky_lut_coords(dir, textureDimensions(lut));
     let cs = dot(dir, st.sun_dir.xyz);
     let cm = dot(dir, st.moon_dir.xyz);
-    let sr = textureSampleLevel(lut, samp, sky_lut_uv(dir, 0.0, size), 0.0).rgb;
-    let sm = textureSampleLevel(lut, samp, sky_lut_uv(dir, 1.0, size), 0.0).rgb;
-    let mr = textureSampleLevel(lut, samp, sky_lut_uv(dir, 2.0, size), 0.0).rgb;
-    let mm = textureSampleLevel(lut, samp, sky_lut_uv(dir, 3.0, size), 0.0).rgb;
+    let sr = textureSampleLevel(lut, samp, q.xy, 0.0).rgb;
+    let sm = textureSampleLevel(lut, samp, q.xy + vec2f(0.0, q.z), 0.0).rgb;
+    let mr = textureSampleLevel(lut, samp, q.xy + vec2f(0.0, 2.0 * q.z), 0.0).rgb;
+    let mm = textureSampleLevel(lut, samp, q.xy + vec2f(0.0, 3.0 * q.z), 0.0).rgb;
     return sr * phase_rayleigh(cs) + sm * phase_mie(cs, g) + mr * phase_rayleigh(cm) + mm * phase_mie(cm, g);
+}
+
+// A table over the upper hemisphere without trigonometry (hemi-octahedral): dir -> the square
+// [0, 1]^2, the zenith at the centre and the horizon on the border, scale-invariant in dir (no
+// normalize needed). `n` texels a side; the border texels' centres lie on the horizon itself, so
+// a horizontal direction reads its own colour, not one half a texel above it.
+fn hemi_table_uv(dir: vec3f, n: f32) -> vec2f {
+    let p = dir.xy / (abs(dir.x) + abs(dir.y) + max(dir.z, 0.0) + 1e-20);
+    let q = vec2f(p.x + p.y, p.x - p.y) * 0.5 + 0.5;
+    return (q * (n - 1.0) + 0.5) / n;
+}
+
+// The direction at texel `t` of an n x n hemi_table_uv table (unit length).
+fn hemi_table_dir(t: vec2u, n: f32) -> vec3f {
+    let q = vec2f(t) / (n - 1.0) * 2.0 - 1.0;
+    let p = vec2f(q.x + q.y, q.x - q.y) * 0.5;
+    return normalize(vec3f(p, max(1.0 - abs(p.x) - abs(p.y), 0.0)));
 }
 
 fn hash33(p: vec3f) -> vec3f {
@@ -48,6 +67,8 @@ fn hash33(p: vec3f) -> vec3f {
 // Stars that turn with sidereal time (st.stars: world -> celestial), a spot of `px` radians, and
 // fade out as the sky brightens (sky_lum: the sky's luminance in that direction).
 fn sky_stars(st: SkyState, dir: vec3f, px: f32, sky_lum: f32) -> vec3f {
+    // the fade's second factor first: no star shows in a sky this bright (the whole day)
+    if (sky_lum >= 1.0 / 60.0) { return vec3f(0.0); }
     let cel = vec3f(dot(st.stars[0].xyz, dir), dot(st.stars[1].xyz, dir), dot(st.stars[2].xyz, dir));
     let density = 180.0;
     let cell = floor(cel * density);

@@ -15,8 +15,8 @@ fn phase_rayleigh(c: f32) -> f32 {
 
 fn phase_mie(c: f32, g: f32) -> f32 {
     let g2 = g * g;
-    return 3.0 / (8.0 * SKY_PI) * (1.0 - g2) * (1.0 + c * c)
-        / ((2.0 + g2) * pow(max(1.0 + g2 - 2.0 * g * c, 1e-6), 1.5));
+    let x = max(1.0 + g2 - 2.0 * g * c, 1e-6);
+    return 3.0 / (8.0 * SKY_PI) * (1.0 - g2) * (1.0 + c * c) / ((2.0 + g2) * x * sqrt(x));   // x^1.5
 }
 
 // The sky without the sun's disc (what a rough reflector such as the sea sees): the model's

@@ -9,6 +9,8 @@
 fn sun_disc(dir: vec3f, px: f32) -> vec3f {
     let mu = dot(dir, sky.sun_dir.xyz);
     let radius = acos(sky.sun_dir.w);
+    // the edge below is 0 from half a pixel outside the disc: skip the acos everywhere else
+    if (mu < cos(radius + px)) { return vec3f(0.0); }
     let a = acos(clamp(mu, -1.0, 1.0));
     let edge = clamp((radius - a) / px + 0.5, 0.0, 1.0);
     if (edge <= 0.0) { return vec3f(0.0); }
@@ -20,6 +22,9 @@ fn sun_disc(dir: vec3f, px: f32) -> vec3f {
 // The moon: its texture on a sphere facing us, lit by the sun (Lommel-Seeliger), and its corona.
 fn moon(dir: vec3f, px: f32, up_hint: vec3f) -> vec3f {
     let m = sky.moon_dir.xyz;
+    // the corona fades out by m.z = -0.02, and the disc's top (within tan(radius) of m.z) under
+    // -0.01 is hidden by `above` in main: nothing of the moon shows
+    if (m.z <= -0.02 && m.z + sky.moon_disc.w <= -0.01) { return vec3f(0.0); }
     let glow_m = 1.0 - dot(dir, m);
     let corona = sky.moon_light.rgb * settings.moon_glow
         * (1.0 / (1.05 + glow_m * settings.glow_inner) + 0.25 / (1.05 + glow_m * settings.glow_outer));
