@@ -202,6 +202,31 @@ def test_fog_thinner_air_above_gives_more_visibility(renderer):
     assert [up, down] == pytest.approx(np.exp(-tau), abs=2e-3)
 
 
+def test_fog_colour_table_matches_the_sky_model_per_pixel(renderer):
+    # The fog colour comes from a per-frame table; the sky pass evaluates the same model (LUT x
+    # phases) per pixel. Fog thick enough to hide everything (visibility 0 on sky pixels) leaves
+    # the fog colour itself: above the horizon it must be the sky's radiance, the
+    # Mie glow toward a low sun included (the table's 0.35-degree texels, not the LUT's 5.6).
+    sun = Sun(17.5)
+    d = sun.direction()
+    look = (1000.0 * d[0], 1000.0 * d[1], 2.0 + 150.0)
+    sky, cam, _ = _sky(renderer, "17:30", look=look, stars=0.0, sun_size=0.0, moon=0.0)
+    s = Settings(time="17:30", eye=(0.0, 0.0, 2.0), look_at=look,
+                 params={"fog": {"density": 1.0, "falloff_height": 0.0}})
+    g = run_passes(renderer, [SkyPass(), FogPass()], {"linear_depth": (SKY_ONLY, "r32float")}, s)
+    fog = g.capture("hdr_color")[..., :3].astype(np.float64)
+    assert np.abs(g.capture("fog_visibility")).max() < 1e-3
+    dirs = view_vectors(cam, W, H)
+    dirs /= np.linalg.norm(dirs, axis=-1, keepdims=True)
+    off_sun = np.degrees(np.arccos(np.clip(dirs @ d, -1, 1))) > 1.0    # the disc's own pixels aside
+    up = (dirs[..., 2] > 0.002) & off_sun
+    assert up.sum() > 0.5 * W * H and (dirs[..., 2] < 0).any()
+    err = np.abs(fog - sky).max(-1)[up] / sky.max(-1)[up]
+    assert np.percentile(err, 99) < 0.01 and err.max() < 0.03
+    glow = (dirs @ d > math.cos(math.radians(10))) & up
+    assert glow.any() and fog[glow].mean() > 1.5 * fog[up].mean()      # the glow toward the sun is kept
+
+
 def test_frame_renders_at_noon_dusk_and_night(render):
     means = {}
     for t in ("12:00", "18:15", "23:00"):

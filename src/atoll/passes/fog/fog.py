@@ -11,9 +11,13 @@ use L = far.
 
 The fog colour comes from the atmosphere model: the sky LUT's radiance in the view direction,
 taken at the horizon for rays that point down (the in-scattered light of a long horizontal ray:
-aerial perspective), phases applied per pixel, so the fog glows toward the sun through the Mie
-phase and reddens at dusk with the sky. The visibility is also written to `fog_visibility` for
-captures.
+aerial perspective), with the phase functions, so the fog glows toward the sun through the Mie
+phase and reddens at dusk with the sky. A small compute program evaluates it once a frame over
+the upper hemisphere into `fog_colour` (TABLE x TABLE texels, a hemi-octahedral map with the
+horizon on its border: 4 x 255 texels around the horizon, 0.35 degrees each, finer than the LUT's
+own 5.6), and the full-screen pass takes one bilinear tap of it; the model per pixel (four LUT
+taps, an atan2, an asin and two phase functions) was half the pass's cost on lavapipe. The
+visibility is also written to `fog_visibility` for captures.
 
 Choices (unconfirmed): a full-screen fragment pass (blending is what CryEngine used and WebGPU
 cannot read-modify-write an rgba16float storage texture); density 1.2e-4 / m at sea level with a
@@ -24,8 +28,10 @@ ramp off by default (influence 0).
 
 from __future__ import annotations
 
-from ...graph import Buffer, Fullscreen, Pass, Sampler, Setting, Tex
+from ...graph import Buffer, Compute, Fullscreen, Pass, Sampler, Setting, Tex, write
 from ...scene import atmosphere
+
+TABLE = 256   # texels a side of the fog colour table
 
 KEEP_ALPHA = {"src_factor": "zero", "dst_factor": "one", "operation": "add"}
 # out = fog (1 - vis) + scene vis: the shader writes (fog (1 - vis), vis), alpha kept
@@ -39,6 +45,8 @@ class FogPass(Pass):
     modifies = ("hdr_color",)
     outputs = (Tex("fog_visibility", "r16float", neutral=(1.0, 0, 0, 0), display="unit",
                    about="fraction of the scene that the fog lets through (1 = clear)"),)
+    transients = (Tex("fog_colour", "rgba16float", fixed=(TABLE, TABLE), storage=True, display="hdr",
+                      about="the fog colour over the upper hemisphere (hemi-octahedral; the horizon on the border)"),)
     settings = {
         "density": Setting(1.2e-4, "extinction per metre at sea level", range=(0, 1)),
         "falloff_height": Setting(200.0, "metres per e-fold of density (0: constant density)", range=(0, 1e5)),
@@ -49,9 +57,14 @@ class FogPass(Pass):
         "mie_g": Setting(atmosphere.MIE_G, "Mie asymmetry of the fog colour's phase", range=(-0.99, 0.99)),
     }
     buffers = (Buffer("sky", "SkyState", size=atmosphere.SKY_STATE_BYTES),)   # this frame's sun and moon
-    samplers = (Sampler("lut_sampler", address=("repeat", "clamp-to-edge")),)   # the sky LUT's addressing
-    programs = {"fog": Fullscreen("fog.wgsl", ("frame", "linear_depth", "sky_lut", "lut_sampler", "sky", "settings"),
-                                  targets=(("hdr_color", FOG_BLEND), "fog_visibility"))}
+    samplers = (Sampler("lut_sampler", address=("repeat", "clamp-to-edge")),   # the sky LUT's addressing
+                Sampler("table_sampler"))
+    programs = {
+        "table": Compute("fog_table.wgsl", ("frame", "sky_lut", "lut_sampler", "sky", "settings",
+                                            write("fog_colour", "table_out")), grid="fog_colour"),
+        "fog": Fullscreen("fog.wgsl", ("frame", "linear_depth", "fog_colour", "table_sampler", "settings"),
+                          targets=(("hdr_color", FOG_BLEND), "fog_visibility")),
+    }
 
     def update(self, ctx) -> None:
         ctx.write_buffer(self, "sky", atmosphere.pack_sky_state(atmosphere.state_for(ctx.inputs.scene.sun)))

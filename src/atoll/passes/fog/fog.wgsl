@@ -1,5 +1,5 @@
 // Height fog: closed-form optical depth along camera -> P, CryEngine's ramp and clamp, the
-// atmosphere's sky radiance as the fog colour; premultiplied: rgb = fog (1 - vis), alpha = vis.
+// atmosphere's sky radiance as the fog colour (fog_table.wgsl, one tap); premultiplied: rgb = fog (1 - vis), alpha = vis.
 #include "fullscreen.wgsl"
 #include "atmosphere.wgsl"
 
@@ -29,9 +29,8 @@ fn fs_main(in: FullscreenOut) -> FogOut {
     let d = textureLoad(linear_depth, vec2u(in.position.xy), 0).r;
     let v = in.view_vec * min(d, 1.0);           // sky pixels: the far plane
     let vis = fog_visibility(v, frame.cam_pos.z);
-    let dir = normalize(in.view_vec);
-    let fog_dir = normalize(vec3f(dir.xy, max(dir.z, 0.0)) + vec3f(0.0, 0.0, 1e-5));
-    let fog = sky_model(sky_lut, lut_sampler, sky, fog_dir, settings.mie_g);
+    // rays that point down take the horizon's colour (the table clamps z at 0)
+    let fog = textureSampleLevel(fog_colour, table_sampler, hemi_table_uv(in.view_vec, f32(textureDimensions(fog_colour).x)), 0.0).rgb;
     var out: FogOut;
     out.color = vec4f(fog * (1.0 - vis), vis);
     out.visibility = vis;
