@@ -202,15 +202,36 @@ def test_fog_thinner_air_above_gives_more_visibility(renderer):
     assert [up, down] == pytest.approx(np.exp(-tau), abs=2e-3)
 
 
-def test_fog_colour_table_matches_the_sky_model_per_pixel(renderer):
-    # The fog colour comes from a per-frame table; the sky pass evaluates the same model (LUT x
-    # phases) per pixel. Fog thick enough to hide everything (visibility 0 on sky pixels) leaves
-    # the fog colour itself: above the horizon it must be the sky's radiance, the
-    # Mie glow toward a low sun included (the table's 0.35-degree texels, not the LUT's 5.6).
+def _lut_model(state, dirs, g=A.MIE_G):
+    """numpy of shaders/atmosphere.wgsl sky_model: the LUT (as float16, bilinear, azimuth
+    repeated, v = sqrt(elevation / 90 deg) clamped half a texel inside each block) x the phases."""
+    lut = state.lut.astype(np.float16).astype(np.float64)
+    h, w = A.LUT_HEIGHT, A.LUT_WIDTH
+    x = np.arctan2(dirs[..., 1], dirs[..., 0]) / (2 * math.pi) * w - 0.5
+    t = np.clip(np.sqrt(np.arcsin(np.clip(dirs[..., 2], 0, 1)) / (0.5 * math.pi)) * h, 0.5, h - 0.5) - 0.5
+    x0, y0 = np.floor(x), np.floor(t)
+    fx, fy = (x - x0)[..., None], (t - y0)[..., None]
+    x0 = x0.astype(int) % w
+    x1, y0 = (x0 + 1) % w, y0.astype(int)
+    y1 = np.minimum(y0 + 1, h - 1)
+    out = 0.0
+    for k, (light, phase) in enumerate([(state.sun_dir, "r"), (state.sun_dir, "m"), (state.moon_dir, "r"), (state.moon_dir, "m")]):
+        b = lut[k * h:(k + 1) * h, :, :3]
+        v = (b[y0, x0] * (1 - fx) + b[y0, x1] * fx) * (1 - fy) + (b[y1, x0] * (1 - fx) + b[y1, x1] * fx) * fy
+        c = dirs @ light
+        out = out + v * (A.phase_rayleigh(c) if phase == "r" else A.phase_mie(c, g))[..., None]
+    return out
+
+
+def test_sky_and_fog_tables_match_the_sky_model_per_pixel(renderer):
+    # The sky and the fog take the model (LUT x phases) from per-frame hemisphere tables; each must
+    # give what the model gives per pixel, the Mie glow toward a low sun included (the tables'
+    # 0.35-degree texels at the horizon, not the LUT's 5.6). Fog thick enough to hide everything
+    # (visibility 0 on sky pixels) leaves the fog colour itself.
     sun = Sun(17.5)
     d = sun.direction()
     look = (1000.0 * d[0], 1000.0 * d[1], 2.0 + 150.0)
-    sky, cam, _ = _sky(renderer, "17:30", look=look, stars=0.0, sun_size=0.0, moon=0.0)
+    sky, cam, _ = _sky(renderer, "17:30", look=look, stars=0.0, sun_size=0.0, moon=0.0, moon_glow=0.0)
     s = Settings(time="17:30", eye=(0.0, 0.0, 2.0), look_at=look,
                  params={"fog": {"density": 1.0, "falloff_height": 0.0}})
     g = run_passes(renderer, [SkyPass(), FogPass()], {"linear_depth": (SKY_ONLY, "r32float")}, s)
@@ -218,13 +239,14 @@ def test_fog_colour_table_matches_the_sky_model_per_pixel(renderer):
     assert np.abs(g.capture("fog_visibility")).max() < 1e-3
     dirs = view_vectors(cam, W, H)
     dirs /= np.linalg.norm(dirs, axis=-1, keepdims=True)
-    off_sun = np.degrees(np.arccos(np.clip(dirs @ d, -1, 1))) > 1.0    # the disc's own pixels aside
-    up = (dirs[..., 2] > 0.002) & off_sun
+    up = dirs[..., 2] > 0.002
     assert up.sum() > 0.5 * W * H and (dirs[..., 2] < 0).any()
-    err = np.abs(fog - sky).max(-1)[up] / sky.max(-1)[up]
-    assert np.percentile(err, 99) < 0.01 and err.max() < 0.03
-    glow = (dirs @ d > math.cos(math.radians(10))) & up
-    assert glow.any() and fog[glow].mean() > 1.5 * fog[up].mean()      # the glow toward the sun is kept
+    ref = _lut_model(A.state_for(sun), dirs[up])
+    for got in (sky[up], fog[up]):
+        err = np.abs(got - ref).max(-1) / ref.max(-1)
+        assert np.percentile(err, 99) < 0.01 and err.max() < 0.03
+    glow = dirs[up] @ d > math.cos(math.radians(10))
+    assert glow.any() and fog[up][glow].mean() > 1.5 * fog[up].mean()      # the glow toward the sun is kept
 
 
 def test_frame_renders_at_noon_dusk_and_night(render):

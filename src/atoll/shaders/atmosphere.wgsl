@@ -58,6 +58,11 @@ fn hemi_table_dir(t: vec2u, n: f32) -> vec3f {
     return normalize(vec3f(p, max(1.0 - abs(p.x) - abs(p.y), 0.0)));
 }
 
+// One texel of a hemi_table_uv table of the model (the sky's and the fog's per-frame tables).
+fn sky_table_texel(lut: texture_2d<f32>, samp: sampler, st: SkyState, t: vec2u, n: f32, g: f32) -> vec4f {
+    return vec4f(sky_model(lut, samp, st, hemi_table_dir(t, n), g), 1.0);
+}
+
 fn hash33(p: vec3f) -> vec3f {
     var q = fract(p * vec3f(0.1031, 0.1030, 0.0973));
     q += dot(q, q.yxz + 33.33);

@@ -60,8 +60,9 @@ class FogPass(Pass):
     samplers = (Sampler("lut_sampler", address=("repeat", "clamp-to-edge")),   # the sky LUT's addressing
                 Sampler("table_sampler"))
     programs = {
-        "table": Compute("fog_table.wgsl", ("frame", "sky_lut", "lut_sampler", "sky", "settings",
-                                            write("fog_colour", "table_out")), grid="fog_colour"),
+        # the sky pass's table program (one source for both), bound to the fog's settings (mie_g)
+        "table": Compute("../sky/sky_table.wgsl", ("frame", "sky_lut", "lut_sampler", "sky", "settings",
+                                                   write("fog_colour", "table_out")), grid="fog_colour"),
         "fog": Fullscreen("fog.wgsl", ("frame", "linear_depth", "fog_colour", "table_sampler", "settings"),
                           targets=(("hdr_color", FOG_BLEND), "fog_visibility")),
     }

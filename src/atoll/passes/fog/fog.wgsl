@@ -1,5 +1,5 @@
 // Height fog: closed-form optical depth along camera -> P, CryEngine's ramp and clamp, the
-// atmosphere's sky radiance as the fog colour (fog_table.wgsl, one tap); premultiplied: rgb = fog (1 - vis), alpha = vis.
+// atmosphere's sky radiance as the fog colour (a per-frame table, passes/sky/sky_table.wgsl: one tap); premultiplied: rgb = fog (1 - vis), alpha = vis.
 #include "fullscreen.wgsl"
 #include "atmosphere.wgsl"
 

@@ -7,9 +7,14 @@ too; the procedural moon texture is a static image, made once per device. CryEng
 sky-dome textures on the CPU too; here the LUT is re-uploaded only when the sun or the moon moved
 (the model is cached per time of day).
 
-sky: a compute pass over every pixel whose linear depth is 1 (the far plane), the HDR target's
-first writer. Per pixel it applies the phase functions to the LUT (so the sun's halo stays sharp
-at any LUT size), then adds the sun's disc (limb-darkened, radiance = sunlight / solid angle,
+sky: first a small compute program evaluates the model (the phase functions applied to the LUT,
+so the sun's halo stays sharp at any LUT size) over the upper hemisphere into `sky_view`, TABLE x
+TABLE texels in a hemi-octahedral map (shaders/atmosphere.wgsl hemi_table_uv: the horizon on
+the border, 0.35 degrees a texel there; no trigonometry to look up). Then a compute pass over
+every pixel whose linear depth is 1 (the far plane), the HDR target's first writer, takes the
+model from it with one bilinear tap (within 1 % of the per-pixel model, tests/test_sky.py; the
+model per pixel, four LUT taps, an atan2, an asin and two phase functions, was 40 % of the pass
+on lavapipe) and adds the sun's disc (limb-darkened, radiance = sunlight / solid angle,
 capped for rgba16float), the moon from its texture at the moon's direction, lit by the sun with
 Lommel-Seeliger shading (so its phase follows the real geometry and the full moon looks flat, as
 it does), with CryEngine's corona C / (1.05 + m k), m = 1 - dir.moon, and stars that turn with
@@ -31,6 +36,7 @@ from ...scene import atmosphere
 from .moon import moon_texture
 
 LUT_SIZE = (atmosphere.LUT_WIDTH, atmosphere.LUT_HEIGHT * atmosphere.LUT_BLOCKS)
+TABLE = 256   # texels a side of sky_view (as the fog's own table, passes/fog)
 MOON_SIZE = 256
 
 
@@ -45,6 +51,8 @@ class SkyPass(Pass):
         Tex("sky_lut", "rgba16float", fixed=LUT_SIZE, display="hdr",
             about="sky in-scattering without phase: sun Rayleigh, sun Mie, moon Rayleigh, moon Mie (stacked)"),
     )
+    transients = (Tex("sky_view", "rgba16float", fixed=(TABLE, TABLE), storage=True, display="hdr",
+                      about="the model's radiance over the upper hemisphere (hemi-octahedral; the horizon on the border)"),)
     settings = {
         "mie_g": Setting(atmosphere.MIE_G, "Mie asymmetry of the per-pixel phase (the LUT has none)",
                          range=(-0.99, 0.99)),
@@ -62,7 +70,9 @@ class SkyPass(Pass):
     buffers = (Buffer("sky", "SkyState", size=atmosphere.SKY_STATE_BYTES),)   # this frame's sun, moon, stars
     samplers = (Sampler("lut_sampler", address=("repeat", "clamp-to-edge")),   # the LUT's own addressing
                 Sampler("layer_sampler"))                                       # the cloud layer's upsampling
-    programs = {"sky": Compute("sky.wgsl", ("frame", "linear_depth", write("hdr_color", "hdr_out"), "sky_lut",
+    programs = {"table": Compute("sky_table.wgsl", ("frame", "sky_lut", "lut_sampler", "sky", "settings",
+                                                    write("sky_view", "table_out")), grid="sky_view"),
+                "sky": Compute("sky.wgsl", ("frame", "linear_depth", write("hdr_color", "hdr_out"), "sky_view",
                                             Use("moon_albedo", "moon_tex"), "lut_sampler", "sky", "settings",
                                             "cloud_layer", "cloud_cover", "layer_sampler"),
                                grid="hdr_color")}

@@ -1,5 +1,5 @@
 // Sky at the far plane: where linear depth is 1 the view vector is the sky direction.
-// Radiance = LUT x phase (sun and moon) + sun disc + moon + corona + stars, under the high clouds' layer.
+// Radiance = the model (LUT x phases, from this frame's sky_view table) + sun disc + moon + corona + stars, under the high clouds' layer.
 #include "depth.wgsl"
 #include "atmosphere.wgsl"
 
@@ -61,7 +61,7 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     let dir = normalize(view_vector(pixel_uv(id.xy, size)));
     // Angular size of a pixel: the far plane's width over its distance, per pixel.
     let px = length(frame.far_corners[1].xyz - frame.far_corners[0].xyz) / (frame.cam.y * f32(size.x));
-    var c = sky_model(sky_lut, lut_sampler, sky, dir, settings.mie_g);
+    var c = textureSampleLevel(sky_view, layer_sampler, hemi_table_uv(dir, f32(textureDimensions(sky_view).x)), 0.0).rgb;
     let lum = luminance_sky(c);
     let above = smoothstep(-0.01, 0.0, dir.z);    // the sea's haze hides what sets below the horizon
     c += sun_disc(dir, px) * above;
