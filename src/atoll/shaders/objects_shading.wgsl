@@ -47,6 +47,16 @@ fn emission_white() -> f32 {
     return max(dot(frame.sun_color.rgb, luma) * 0.866 + dot(frame.ambient.rgb, luma), 0.05);
 }
 
+// One lamp's diffuse (albedo_kd) and specular light at world, times its shadow-mask channel s.
+fn object_lamp(light: PointLight, s: f32, world: vec3f, albedo_kd: vec3f, n: vec3f, v: vec3f, metal: bool,
+               m: f32, f0: vec3f, gloss: f32) -> vec3f {
+    let to_light = light.position_radius.xyz - world;
+    let dist = length(to_light);
+    let ll = to_light / max(dist, 1e-4);
+    let radiance = light.color.rgb * point_light_attenuation(dist, light.position_radius.w) * s;
+    return (albedo_kd * max(dot(n, ll), 0.0) + specular_term(metal, n, v, ll, m, f0, gloss)) * radiance;
+}
+
 // Radiance leaving a surface point toward the camera. shadow: R sun, G/B/A lamps (1 = lit).
 fn shade_object(world: vec3f, geo_n: vec3f, tangent: vec4f, uv: vec2f, material: u32, tint: vec3f,
                 shadow: vec4f, occlusion: f32, lights: PointLights) -> vec3f {
@@ -74,13 +84,15 @@ fn shade_object(world: vec3f, geo_n: vec3f, tangent: vec4f, uv: vec2f, material:
     let l = frame.sun_dir.xyz;
     var color = (albedo * kd * max(dot(n, l), 0.0) + specular_term(metal, n, v, l, m, f0, spec.a))
         * frame.sun_color.rgb * shadow.r;
-    for (var i = 0; i < i32(lights.count.x); i++) {
-        let light = lights.lights[i];
-        let to_light = light.position_radius.xyz - world;
-        let dist = length(to_light);
-        let ll = to_light / max(dist, 1e-4);
-        let radiance = light.color.rgb * point_light_attenuation(dist, light.position_radius.w) * shadow[i + 1];
-        color += (albedo * kd * max(dot(n, ll), 0.0) + specular_term(metal, n, v, ll, m, f0, spec.a)) * radiance;
+    // Each lamp slot in its own loop, run only within its radius (point_lights.wgsl point_light_reaches).
+    for (var k = 0; k < point_light_reaches(lights, 0, world); k++) {
+        color += object_lamp(lights.lights[0], shadow.g, world, albedo * kd, n, v, metal, m, f0, spec.a);
+    }
+    for (var k = 0; k < point_light_reaches(lights, 1, world); k++) {
+        color += object_lamp(lights.lights[1], shadow.b, world, albedo * kd, n, v, metal, m, f0, spec.a);
+    }
+    for (var k = 0; k < point_light_reaches(lights, 2, world); k++) {
+        color += object_lamp(lights.lights[2], shadow.a, world, albedo * kd, n, v, metal, m, f0, spec.a);
     }
     // Ambient: the sky hemisphere on the diffuse, a blurred sky reflection on the specular.
     color += albedo * kd * frame.ambient.rgb * (0.55 + 0.45 * n.z) * occlusion;
