@@ -39,6 +39,54 @@ def upload_mesh(device, vertices: np.ndarray, indices: np.ndarray, label: str) -
     return Mesh(vb, ib, int(len(indices)))
 
 
+def terrain_buffers(terrain) -> tuple[np.ndarray, np.ndarray]:
+    """The terrain's vertices and indices as the GPU draws them: every draw range (a patch at one
+    LOD step) over its own copy of its vertices, numbered row by row, its skirt's after; the same
+    triangles in the same order at the same index positions (the patches' lod_ranges hold), so
+    every pass draws the very same pixels.
+
+    Why: lavapipe shades an indexed draw's vertices in runs of 1024 indices and reuses a shaded
+    vertex only while it keeps its slot in a 256-entry table keyed by index % 256. Numbered over
+    the whole island a grid row is 1025 vertices long, so a vertex and its neighbour in the next
+    row (index + 1025) share a slot and evict each other: a vertex was shaded ~3.8 times in a
+    full-detail patch. Numbered per range, the two rows a run of triangles uses (at most 130
+    vertices in a 64-cell patch) never collide. Costs ~40 % more vertex memory (each LOD step and
+    each patch border has its own copies)."""
+    from ..scene.terrain import BASE_PATCH, LOD_STEPS, _grid_indices, _skirt_indices
+
+    n = terrain.heights.shape[0]
+    # the skirt vertex under each patch-border grid vertex, as build_terrain numbers them
+    jj, ii = np.mgrid[0:n, 0:n]
+    on_edge = (ii % BASE_PATCH == 0) | (jj % BASE_PATCH == 0)
+    skirt_id = np.full((n, n), -1, np.int64)
+    skirt_id[on_edge] = n * n + np.arange(int(on_edge.sum()))
+    templates = {}   # (cells, step) -> local indices, local grid coordinates (a, b), skirt border (a, b)
+    idx = np.empty(len(terrain.indices), np.uint32)
+    src, base, pos = [], 0, 0
+    for p in terrain.patches:
+        for (first, count), step in zip(p.lod_ranges, LOD_STEPS):
+            key = (p.cells, step)
+            if key not in templates:
+                side = p.cells // step + 1
+                b, a = np.mgrid[0:side, 0:side]
+                border = (a == 0) | (b == 0) | (a == side - 1) | (b == side - 1)
+                local_skirt = np.full((side, side), -1, np.int64)
+                local_skirt[border] = side * side + np.arange(int(border.sum()))
+                local = np.concatenate([_grid_indices(side, 0, 0, side - 1, 1),
+                                        _skirt_indices(side, local_skirt, 0, 0, side - 1, 1)]).astype(np.uint32)
+                templates[key] = (local, a.ravel() * step, b.ravel() * step, a[border] * step, b[border] * step)
+            local, ga, gb, sa, sb = templates[key]
+            if first != pos or count != len(local):
+                raise ValueError("terrain index ranges do not match the patches' grids")
+            np.add(local, np.uint32(base), out=idx[first:first + count])
+            src += [(p.j0 + gb) * n + p.i0 + ga, skirt_id[p.j0 + sb, p.i0 + sa]]
+            base += len(ga) + len(sa)
+            pos += count
+    v = np.ascontiguousarray(terrain.vertices)
+    words = v.view(np.uint32).reshape(len(v), -1)   # rows of words: a record gather is ~10x slower
+    return words[np.concatenate(src)].view(v.dtype).ravel(), idx
+
+
 def sea_mesh(extent: float, level: float = 0.0, n: int = 97) -> tuple[np.ndarray, np.ndarray]:
     """A flat grid at sea level (the ocean issue replaces it with its own surface).
 
