@@ -89,20 +89,25 @@ def test_select_draws_kept_halves_match_a_fresh_selection(terrain):
 
 def test_gpu_terrain_buffers_draw_the_same_triangles_in_cache_sized_ranges(terrain):
     """draw/terrain.py terrain_buffers renumbers each draw range's vertices for lavapipe's vertex
-    cache: every index position still names the same vertex data, and a full-detail 64-cell
-    range's indices stay within one range of its own (no index beyond its rows)."""
+    cache: a 64-cell range's index positions name the same vertex data in the same order, a
+    256-cell one (drawn in strips) the same triangles, and a range's indices stay its own."""
     from atoll.draw.terrain import terrain_buffers
 
     v, i = terrain_buffers(terrain)
     assert len(i) == len(terrain.indices)
-    words = lambda a: a.view(np.uint32).reshape(len(a), -1)   # records compare slowly
+    words = lambda a: np.ascontiguousarray(a).view(np.uint32).reshape(len(a), -1)   # records compare slowly
     every = slice(None, None, 11)   # a sample of the positions (all 9M: seconds)
-    assert np.array_equal(words(v)[i[every]], words(terrain.vertices)[terrain.indices[every]])
-    p = next(p for p in terrain.patches if p.cells == 64)
-    first, count = p.lod_ranges[0]
+    small = np.concatenate([np.arange(f, f + c) for p in terrain.patches if p.cells == 64 for f, c in p.lod_ranges])
+    assert np.array_equal(words(v)[i[small[every]]], words(terrain.vertices)[terrain.indices[small[every]]])
+
+    def triangles(w):   # a range's triangles as sorted byte strings
+        return np.sort(w.reshape(-1, 3 * w.shape[1]).view(np.dtype((np.void, 12 * w.shape[1]))).ravel())
+
+    wide = next(p for p in terrain.patches if p.cells == 256)
+    first, count = wide.lod_ranges[0]
     part = i[first:first + count].astype(np.int64)
-    assert np.array_equal(words(v)[part], words(terrain.vertices)[terrain.indices[first:first + count]])
-    assert part.max() - part.min() < 65 * 65 + 4 * 64 and len(np.unique(part)) == part.max() - part.min() + 1
+    assert np.array_equal(triangles(words(v)[part]), triangles(words(terrain.vertices)[terrain.indices[first:first + count]]))
+    assert len(np.unique(part)) == part.max() - part.min() + 1 == 257 * 257 + 4 * 256
 
 
 @pytest.mark.parametrize("lat,day", [(12.0, 172), (-33.0, 355), (50.0, 80)])

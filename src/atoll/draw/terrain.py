@@ -41,17 +41,17 @@ def upload_mesh(device, vertices: np.ndarray, indices: np.ndarray, label: str) -
 
 def terrain_buffers(terrain) -> tuple[np.ndarray, np.ndarray]:
     """The terrain's vertices and indices as the GPU draws them: every draw range (a patch at one
-    LOD step) over its own copy of its vertices, numbered row by row, its skirt's after; the same
-    triangles in the same order at the same index positions (the patches' lod_ranges hold), so
-    every pass draws the very same pixels.
+    LOD step) over its own copy of its vertices, numbered in the order its triangles first use
+    them, at the same index positions (the patches' lod_ranges hold). The triangles are the same
+    and in the same order, except that the rows of a range wider than STRIP cells are drawn in
+    strips STRIP cells wide (a height field's triangles do not overlap: the same pixels).
 
     Why: lavapipe shades an indexed draw's vertices in runs of 1024 indices and reuses a shaded
     vertex only while it keeps its slot in a 256-entry table keyed by index % 256. Numbered over
     the whole island a grid row is 1025 vertices long, so a vertex and its neighbour in the next
     row (index + 1025) share a slot and evict each other: a vertex was shaded ~3.8 times in a
-    full-detail patch. Numbered per range, the two rows a run of triangles uses (at most 130
-    vertices in a 64-cell patch) never collide. Costs ~40 % more vertex memory (each LOD step and
-    each patch border has its own copies)."""
+    full-detail patch, 1.5 times now. Two rows of a strip (at most 130 vertices) never collide.
+    Costs ~40 % more vertex memory (each LOD step and each patch border has its own copies)."""
     from ..scene.terrain import BASE_PATCH, LOD_STEPS, _grid_indices, _skirt_indices
 
     n = terrain.heights.shape[0]
@@ -60,31 +60,52 @@ def terrain_buffers(terrain) -> tuple[np.ndarray, np.ndarray]:
     on_edge = (ii % BASE_PATCH == 0) | (jj % BASE_PATCH == 0)
     skirt_id = np.full((n, n), -1, np.int64)
     skirt_id[on_edge] = n * n + np.arange(int(on_edge.sum()))
-    templates = {}   # (cells, step) -> local indices, local grid coordinates (a, b), skirt border (a, b)
+    templates = {}   # (cells, step) -> local indices, each local vertex's grid offsets and skirt flag
     idx = np.empty(len(terrain.indices), np.uint32)
     src, base, pos = [], 0, 0
     for p in terrain.patches:
         for (first, count), step in zip(p.lod_ranges, LOD_STEPS):
             key = (p.cells, step)
             if key not in templates:
-                side = p.cells // step + 1
-                b, a = np.mgrid[0:side, 0:side]
-                border = (a == 0) | (b == 0) | (a == side - 1) | (b == side - 1)
-                local_skirt = np.full((side, side), -1, np.int64)
-                local_skirt[border] = side * side + np.arange(int(border.sum()))
-                local = np.concatenate([_grid_indices(side, 0, 0, side - 1, 1),
-                                        _skirt_indices(side, local_skirt, 0, 0, side - 1, 1)]).astype(np.uint32)
-                templates[key] = (local, a.ravel() * step, b.ravel() * step, a[border] * step, b[border] * step)
-            local, ga, gb, sa, sb = templates[key]
+                templates[key] = _range_template(p.cells // step, step, _grid_indices, _skirt_indices)
+            local, ga, gb, is_skirt = templates[key]
             if first != pos or count != len(local):
                 raise ValueError("terrain index ranges do not match the patches' grids")
             np.add(local, np.uint32(base), out=idx[first:first + count])
-            src += [(p.j0 + gb) * n + p.i0 + ga, skirt_id[p.j0 + sb, p.i0 + sa]]
-            base += len(ga) + len(sa)
+            jj, ii = p.j0 + gb, p.i0 + ga
+            src.append(np.where(is_skirt, skirt_id[jj, ii], jj * n + ii))
+            base += len(ga)
             pos += count
     v = np.ascontiguousarray(terrain.vertices)
     words = v.view(np.uint32).reshape(len(v), -1)   # rows of words: a record gather is ~10x slower
     return words[np.concatenate(src)].view(v.dtype).ravel(), idx
+
+
+STRIP = 64   # cells: rows of wider ranges are drawn in strips this wide (terrain_buffers)
+
+
+def _range_template(cells: int, step: int, grid_indices, skirt_indices):
+    """One patch size's draw range at one LOD step with local numbering (scene/terrain.py's own
+    triangle order, strips for wide ones): its indices, each local vertex's grid offsets from
+    the patch corner (in grid cells) and whether it is a skirt vertex."""
+    side = cells + 1
+    b, a = np.mgrid[0:side, 0:side]
+    border = (a == 0) | (b == 0) | (a == cells) | (b == cells)
+    skirt_of = np.full((side, side), -1, np.int64)
+    skirt_of[border] = side * side + np.arange(int(border.sum()))
+    grid = grid_indices(side, 0, 0, cells, 1).reshape(-1, 6)   # one row of 6 per quad, row by row
+    if cells > STRIP:
+        q = np.arange(len(grid))
+        grid = grid[np.lexsort((q % cells, q // cells, (q % cells) // STRIP))]   # by strip, row, column
+    raw = np.concatenate([grid.ravel(), skirt_indices(side, skirt_of, 0, 0, cells, 1)])
+    used, first_use, local = np.unique(raw, return_index=True, return_inverse=True)
+    order = np.argsort(first_use, kind="stable")
+    rank = np.empty(len(used), np.int64)
+    rank[order] = np.arange(len(used))
+    ids = used[order]   # the local vertices in first-use order, as raw ids
+    is_skirt = ids >= side * side
+    cell = np.where(is_skirt, np.flatnonzero(border.ravel())[np.maximum(ids - side * side, 0) % int(border.sum())], ids)
+    return rank[local.ravel()].astype(np.uint32), (cell % side) * step, (cell // side) * step, is_skirt
 
 
 def sea_mesh(extent: float, level: float = 0.0, n: int = 97) -> tuple[np.ndarray, np.ndarray]:
