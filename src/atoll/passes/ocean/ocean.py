@@ -32,6 +32,30 @@ from ...scene import atmosphere
 from ...scene.water import WATER_LEVEL
 
 
+def clamped_rows(camera, gx: int, gy: int, fade_distance: float) -> int:
+    """The projected grid's top rows that lie wholly above the water's horizon (every vertex
+    clamped onto the plane at 0.9 of the far distance, beyond the waves' fade: flat).
+    Their vertices on one column sit on one straight line on the plane (the far corners
+    interpolate linearly down the screen), so one strip from the top row to the last of them
+    covers what the strips between them did. Returns the row drawn as the top row (the strips
+    above it are skipped); 0 when nothing can be skipped (camera under water)."""
+    fc = np.asarray(camera.far_corners(), np.float64)
+    dz = WATER_LEVEL - float(camera.eye[2])
+    if dz >= 0.0:
+        return 0
+    v = 0.5 - np.linspace(1.15, -1.3, gy) * 0.5         # the rows' screen v, as vs_main places them
+    clamped = np.ones(gy, bool)
+    for x in (-1.15, 1.15):                             # ray.z is linear along a row: its ends decide
+        u = x * 0.5 + 0.5
+        top, bottom = fc[0] + (fc[1] - fc[0]) * u, fc[2] + (fc[3] - fc[2]) * u
+        ray = top + (bottom - top) * v[:, None]
+        # clamped in the shader when t = dz / ray.z is not in (0, 0.9); a margin for float32,
+        # and far enough out that the clamped points lie beyond the waves' fade
+        clamped &= (ray[:, 2] >= dz / 0.9 * (1 - 1e-3)) & (0.9 * np.linalg.norm(ray[:, :2], axis=1) > fade_distance)
+    k = int(np.argmin(clamped)) if not clamped.all() else gy   # the first row not wholly clamped
+    return max(k - 2, 0)   # row k - 1 stays: the strip to row k is not on that line
+
+
 def grid_indices(gx: int, gy: int) -> np.ndarray:
     jj, ii = np.mgrid[0:gy - 1, 0:gx - 1]
     a = (jj * gx + ii).ravel()
@@ -66,7 +90,8 @@ class OceanPass(Pass):
                           presets={"low": 64, "high": 160, "very_high": 256}),
         "refraction_mask": Setting(1, "0: no mask (for comparison: nearer objects bleed in)", choices=(0, 1)),
     }
-    buffers = (Buffer("ocean", "Ocean", size=16),   # x: 1 when the camera is under water
+    # x: 1 when the camera is under water; y: the first grid row drawn (drawn as the top row)
+    buffers = (Buffer("ocean", "Ocean", size=16),
                Buffer("sky", "SkyState", size=atmosphere.SKY_STATE_BYTES))   # the moon: its glint path
     samplers = (Sampler("clamp_s"), Sampler("wrap_s", address=("repeat", "repeat")))
     programs = {"ocean": Program("ocean.wgsl", (
@@ -98,8 +123,16 @@ class OceanPass(Pass):
         return idx, 6 * (gx - 1) * (gy - 1)
 
     def update(self, ctx) -> None:
-        self._under = bool(ctx.inputs.camera.eye[2] < WATER_LEVEL)
-        ctx.write_buffer(self, "ocean", np.array([self._under, 0, 0, 0], np.float32).tobytes())
+        camera = ctx.inputs.camera
+        self._under = bool(camera.eye[2] < WATER_LEVEL)
+        # lavapipe sets up triangles on one thread: the rows above the horizon (over half the
+        # grid from the beach) collapse onto the far plane; one strip stands in for them all
+        gx, gy = self.value(ctx, "grid_x"), self.value(ctx, "grid_y")
+        key = (tuple(camera.eye), tuple(camera.target), camera.fov_y_deg, camera.far, camera.aspect, gx, gy,
+               self.value(ctx, "fade_distance"))
+        if getattr(self, "_rows_key", None) != key:
+            self._rows_key, self._skip = key, clamped_rows(camera, gx, gy, key[-1])
+        ctx.write_buffer(self, "ocean", np.array([self._under, self._skip, 0, 0], np.float32).tobytes())
         ctx.write_buffer(self, "sky", atmosphere.pack_sky_state(atmosphere.state_for(ctx.inputs.scene.sun)))
 
     def encode(self, ctx, encoder) -> None:
@@ -121,6 +154,7 @@ class OceanPass(Pass):
             draws += 1
         rp.set_pipeline(self.surface)
         rp.set_index_buffer(idx, wgpu.IndexFormat.uint32)
-        rp.draw_indexed(count, 1, 0, 0, 0)
+        first = 6 * (self.value(ctx, "grid_x") - 1) * self._skip   # cells of the rows skipped
+        rp.draw_indexed(count - first, 1, first, 0, 0)
         rp.end()
-        ctx.count(draws=draws, triangles=count // 3)
+        ctx.count(draws=draws, triangles=(count - first) // 3)

@@ -9,6 +9,7 @@
 
 struct Ocean {
     under: f32,           // 1: the camera is below the water plane
+    first_row: f32,       // the first grid row drawn: placed as row 0 (ocean.py clamped_rows)
 }
 #bindings
 
@@ -39,7 +40,11 @@ fn plane_point(ndc: vec2f) -> vec3f {
 @vertex
 fn vs_main(@builtin(vertex_index) vi: u32) -> OceanOut {
     let gx = u32(settings.grid_x);
-    let cell = vec2f(f32(vi % gx), f32(vi / gx)) / vec2f(settings.grid_x - 1.0, settings.grid_y - 1.0);
+    var row = vi / gx;
+    if (row == u32(ocean.first_row)) {
+        row = 0u;   // the rows above it lie on one line per column with it: one strip spans them
+    }
+    let cell = vec2f(f32(vi % gx), f32(row)) / vec2f(settings.grid_x - 1.0, settings.grid_y - 1.0);
     // A margin beyond the screen edges: horizontal wave motion must not uncover them.
     let ndc = vec2f(mix(-1.15, 1.15, cell.x), mix(1.15, -1.3, cell.y));
     var p = plane_point(ndc);
@@ -143,8 +148,15 @@ fn fs_main(in: OceanOut) -> WaterOut {
     let f = mix(water_fresnel(dot(n, v), settings.gloss), flat_fresnel(v.z), far);
     let l = frame.sun_dir.xyz;
     let m = sky.moon_dir.xyz;
-    let sun = (frame.sun_color.rgb * sun_highlight(n, v, l, settings.gloss) * step(0.0, l.z)
-        + sky.moon_light.rgb * sun_highlight(n, v, m, settings.gloss) * step(0.0, m.z)) * settings.specular;
+    // Each lobe pair only while its light is up (uniform branches: skipped for the whole draw).
+    var sun = vec3f(0.0);
+    if (l.z >= 0.0) {
+        sun = frame.sun_color.rgb * sun_highlight(n, v, l, settings.gloss);
+    }
+    if (m.z >= 0.0 && any(sky.moon_light.rgb > vec3f(0.0))) {
+        sun += sky.moon_light.rgb * sun_highlight(n, v, m, settings.gloss);
+    }
+    sun *= settings.specular;
     var water = mix(refr, refl + sun, f * soft);
     // --frozen-sea (shaders/snow.wgsl): an ice sheet lit by sun and sky instead of open water.
     let ice_light = frame.sun_color.rgb * max(l.z, 0.0) + frame.ambient.rgb;
