@@ -104,7 +104,9 @@ class CausticsPass(Pass):
                                 "load_op": "clear", "store_op": "store"}],
             depth_stencil_attachment={"view": ctx.view("depth"), "depth_read_only": True,
                                       "stencil_read_only": True})
-        rp.set_pipeline(self.pipeline)
-        rp.set_bind_group(0, ctx.program(self, "caustics").bind_group(ctx))
-        ctx.inputs.drawables.terrain.draw(ctx, rp, View(camera.planes, camera.eye, draws), "caustics")
+        # The sun below the horizon lights no caustics (caustic_light): only the clear is left.
+        if ctx.inputs.scene.sun.direction()[2] > 0.0:
+            rp.set_pipeline(self.pipeline)
+            rp.set_bind_group(0, ctx.program(self, "caustics").bind_group(ctx))
+            ctx.inputs.drawables.terrain.draw(ctx, rp, View(camera.planes, camera.eye, draws), "caustics")
         rp.end()

@@ -67,8 +67,17 @@ fn caustic_light(world: vec3f, n: vec3f) -> vec3f {
 @fragment
 fn fs_main(in: GeometryOut) -> CausticsOut {
     let n = normalize(in.normal);
+    var out: CausticsOut;
+    let c = caustic_light(in.world, n);
+    if (all(c == vec3f(0.0))) {
+        // Dry, turned from the sun or faded out: what the full path gives for no light
+        // (dst x (1 + 0), no light captured), without the shadow tap and the bound.
+        out.color = vec4f(0.0);
+        out.light = vec4f(0.0, 0.0, 0.0, 1.0);
+        return out;
+    }
     let shadow = textureLoad(shadow_mask, vec2i(in.clip.xy), 0).r;
-    let light = max(caustic_light(in.world, n) * shadow, vec3f(0.0));
+    let light = max(c * shadow, vec3f(0.0));
     // Blended as dst * (1 + src): the main pass left albedo x lighting, so dividing the caustic
     // light by the same lighting (sun x N.L x shadow + sky ambient; AO and lamps left out) adds
     // albedo x caustic light without evaluating the terrain's noise-built albedo a second time.
@@ -78,7 +87,6 @@ fn fs_main(in: GeometryOut) -> CausticsOut {
     // floor gets at most max_ratio times its light, per channel, never clipping to white.
     let room = max(settings.max_ratio - 1.0, 1e-4);
     let r = room * (1.0 - exp(-(light / max(lighting, vec3f(1e-4))) / room));
-    var out: CausticsOut;
     out.color = vec4f(r, 0.0);
     out.light = vec4f(r * lighting, 1.0);
     return out;
