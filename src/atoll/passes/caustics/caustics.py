@@ -10,7 +10,8 @@ fading with water depth (`depth_fade`) and distance (k / (0.075 d^2), CE5).
 
 The pattern: CE5 refracts a normal-mapped sun vector per channel and looks the result up in a
 caustic texture; here the same ingredients come from the FFT waves themselves (ocean_waves:
-`wave_slope` / `wave_displacement` carry the height's second derivatives): the sun ray refracted
+`wave_slope` / `wave_displacement` carry the height's second derivatives, which a 64 x 64 compute
+packs into `caustic_hessian` each frame, so a fragment takes two bilinear taps, not four): the sun ray refracted
 into the water is followed to the surface point it entered through, and the focusing there is
 1 / |det(I - D k H)| with k = 1 - 1/eta spread per channel (dispersion), clamped to 10 and raised
 to `sharpness`. Choices (unconfirmed): the FFT tile shrunk to `scale` metres, two rotated copies,
@@ -26,7 +27,8 @@ import numpy as np
 
 from ...draw import View
 from ...draw.terrain import VERTEX_LAYOUT
-from ...graph import Pass, Program, Sampler, Setting, Tex, Use
+from ...graph import Compute, Pass, Program, Sampler, Setting, Tex, Use, write
+from ...scene.ocean_spectrum import N
 from ...scene.water import WATER_LEVEL
 
 MAX_HEIGHT = 2.0  # metres above the water where steep faces still catch caustics
@@ -39,6 +41,9 @@ class CausticsPass(Pass):
     outputs = (Tex("caustics", "rgba16float", display="hdr",
                    about="caustic light on the terrain (before its albedo)"),)
     modifies = ("hdr_color",)
+    # the Hessian packed into one texture: two bilinear taps a fragment instead of four
+    transients = (Tex("caustic_hessian", "rgba16float", fixed=(N, N), storage=True, display="unit",
+                      about="the waves' d2h/dx2, d2h/dxdy, d2h/dy2 in one texture"),)
     settings = {
         "strength": Setting(0.6, "caustic light x the sun's, at its brightest", range=(0, 100)),
         "sharpness": Setting(2.0, "power the focusing is raised to", range=(0, 16)),
@@ -50,8 +55,11 @@ class CausticsPass(Pass):
                              range=(1, 100)),
     }
     samplers = (Sampler("wrap_s", address=("repeat", "repeat")),)
-    programs = {"caustics": Program("caustics.wgsl", ("frame", "settings", "shadow_mask",
-                                                      Use("wave_displacement", "wave_disp"), "wave_slope", "wrap_s"))}
+    programs = {
+        "pack": Compute("caustics_pack.wgsl", (Use("wave_displacement", "wave_disp"), "wave_slope",
+                                               write("caustic_hessian", "hessian_out")), grid="caustic_hessian"),
+        "caustics": Program("caustics.wgsl", ("frame", "settings", "shadow_mask", "caustic_hessian", "wrap_s")),
+    }
 
     def setup(self, ctx) -> None:
         prog = ctx.program(self, "caustics")
@@ -97,6 +105,12 @@ class CausticsPass(Pass):
                         np.linalg.norm(np.maximum(np.maximum(box[0] - eye, 0), eye - box[1])) < farthest:
                     draws.append(d)
             self._drawn = (self._terrain, key, draws)
+        # The sun below the horizon lights no caustics (caustic_light): only the clear is left.
+        lit = ctx.inputs.scene.sun.direction()[2] > 0.0
+        if lit:
+            cp = ctx.compute_pass(encoder)
+            ctx.program(self, "pack").dispatch(ctx, cp)
+            cp.end()
         rp = ctx.render_pass(
             encoder,
             color_attachments=[{"view": ctx.view("hdr_color"), "load_op": "load", "store_op": "store"},
@@ -104,8 +118,7 @@ class CausticsPass(Pass):
                                 "load_op": "clear", "store_op": "store"}],
             depth_stencil_attachment={"view": ctx.view("depth"), "depth_read_only": True,
                                       "stencil_read_only": True})
-        # The sun below the horizon lights no caustics (caustic_light): only the clear is left.
-        if ctx.inputs.scene.sun.direction()[2] > 0.0:
+        if lit:
             rp.set_pipeline(self.pipeline)
             rp.set_bind_group(0, ctx.program(self, "caustics").bind_group(ctx))
             ctx.inputs.drawables.terrain.draw(ctx, rp, View(camera.planes, camera.eye, draws), "caustics")

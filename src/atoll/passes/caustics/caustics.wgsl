@@ -7,7 +7,7 @@
 #include "geometry.wgsl"
 #include "water.wgsl"
 
-// shadow_mask R: the sun; wave_disp w: d2h/dxdy; wave_slope z, w: d2h/dx2, d2h/dy2
+// shadow_mask R: the sun; caustic_hessian: d2h/dx2, d2h/dxdy, d2h/dy2 (caustics_pack.wgsl)
 #bindings
 
 struct CausticsOut {
@@ -24,14 +24,12 @@ fn vs_main(v: VertexIn) -> GeometryOut {
 // copies, rotated and scaled apart, so the 64-texel tile does not repeat visibly).
 fn hessian(q: vec2f) -> mat2x2f {
     let u0 = q / settings.scale;
-    let a0 = textureSampleLevel(wave_disp, wrap_s, u0, 0.0).w;
-    let b0 = textureSampleLevel(wave_slope, wrap_s, u0, 0.0);
+    let b0 = textureSampleLevel(caustic_hessian, wrap_s, u0, 0.0);
     let rot = mat2x2f(0.6, -0.8, 0.8, 0.6);
     let u1 = rot * q / (settings.scale * 0.71) + 0.5;
-    let a1 = textureSampleLevel(wave_disp, wrap_s, u1, 0.0).w;
-    let b1 = textureSampleLevel(wave_slope, wrap_s, u1, 0.0);
-    let h0 = mat2x2f(b0.z, a0, a0, b0.w);
-    let h1 = transpose(rot) * mat2x2f(b1.z, a1, a1, b1.w) * rot;
+    let b1 = textureSampleLevel(caustic_hessian, wrap_s, u1, 0.0);
+    let h0 = mat2x2f(b0.x, b0.y, b0.y, b0.z);
+    let h1 = transpose(rot) * mat2x2f(b1.x, b1.y, b1.y, b1.z) * rot;
     return h0 + h1;
 }
 
