@@ -86,6 +86,26 @@ def test_waves_move_the_surface_off_the_plane(render):
     assert np.abs(p[near, 2]).max() > 0.1 and np.abs(p[near, 2]).max() < 3.0
 
 
+def test_grid_rows_above_the_horizon_are_one_strip_and_change_nothing(render, renderer, monkeypatch):
+    """The projected grid's rows wholly above the horizon are drawn as one strip (ocean.py
+    clamped_rows): far fewer triangles from the beach, the same picture and depth as all rows."""
+    import atoll.passes.ocean.ocean as ocean_module
+
+    frames = []
+    for skip in (True, False):
+        if not skip:
+            monkeypatch.setattr(ocean_module, "clamped_rows", lambda *a: 0)
+            ocean._rows_key = None      # the rows are kept per camera: ask again
+        frame, capture = render(width=160, height=90, camera="beach")
+        ocean = next(p for p in renderer.graph.passes if p.name == "ocean")
+        tris = next(s.triangles for s in frame.stats if s.name == "ocean")
+        frames.append((tris, capture("hdr_color"), capture("linear_depth")))
+    ocean._rows_key = None
+    (t_skip, hdr_skip, d_skip), (t_all, hdr_all, d_all) = frames
+    assert t_skip < 0.6 * t_all
+    assert np.array_equal(hdr_skip, hdr_all) and np.array_equal(d_skip, d_all)
+
+
 def test_camera_under_water_renders(render):
     frame, capture = render(eye=(381.9, -146.4, -0.8), look_at=(330.0, -126.0, 0.5))
     hdr = capture("hdr_color").astype(np.float64)
