@@ -33,6 +33,13 @@ fn hessian(q: vec2f) -> mat2x2f {
     return h0 + h1;
 }
 
+// The light a channel with refraction k gets: 10 (I / 10)^sharpness, I = 1 / |det(I - k H)|.
+fn focusing(h: mat2x2f, k: f32) -> f32 {
+    let j = mat2x2f(1.0, 0.0, 0.0, 1.0) - h * k;
+    let intensity = 1.0 / max(abs(determinant(j)), 0.1);   // 0.1 .. 10
+    return pow(intensity * 0.1, settings.sharpness) * 10.0;
+}
+
 fn caustic_light(world: vec3f, n: vec3f) -> vec3f {
     let l = frame.sun_dir.xyz;
     let depth = WATER_LEVEL - world.z;
@@ -50,13 +57,9 @@ fn caustic_light(world: vec3f, n: vec3f) -> vec3f {
     let dwater = max(depth, 0.0) + 0.5;
     let entry = world.xy + lr.xy * (max(depth, 0.0) / min(lr.z, -0.05));
     let h = hessian(entry) * (settings.focus * min(dwater, 3.0));
-    let k = vec3f(0.249, 0.262, 0.274);   // 1 - 1/eta, spread per channel (exaggerated dispersion)
-    var c: vec3f;
-    for (var i = 0; i < 3; i++) {
-        let j = mat2x2f(1.0, 0.0, 0.0, 1.0) - h * k[i];
-        let intensity = 1.0 / max(abs(determinant(j)), 0.1);   // 0.1 .. 10
-        c[i] = pow(intensity * 0.1, settings.sharpness) * 10.0;
-    }
+    // 1 - 1/eta, spread per channel (exaggerated dispersion); per channel written out, not a loop
+    // over an index (lavapipe keeps indexed vectors in memory)
+    let c = vec3f(focusing(h, 0.249), focusing(h, 0.262), focusing(h, 0.274));
     let dist = length(world - frame.cam_pos.xyz);
     let fade = exp(-max(depth, 0.0) / settings.depth_fade) * clamp(settings.distance_k / (0.075 * dist * dist), 0.0, 1.0);
     return c * frame.sun_color.rgb * (ndl * atten * fade * settings.strength);

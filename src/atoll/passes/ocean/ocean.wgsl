@@ -121,19 +121,20 @@ fn fs_main(in: OceanOut) -> WaterOut {
     let uvs = refraction_uvs(uv, offset);
     // Refraction mask: a tap whose scene point lies in front of the water (an object nearer
     // than the surface) falls back to the undisplaced position, so it cannot bleed in.
-    var refr: vec3f;
-    var behind: f32 = d_behind;
-    for (var c = 0; c < 3; c++) {
-        var tuv = uvs[c];
-        let dz = scene_depth_at(tuv);
-        if (settings.refraction_mask > 0.5) {
-            tuv = masked_tap(uv, tuv, dz, d_water);
-        }
-        if (c == 1 && dz >= d_water) {
-            behind = dz;
-        }
-        refr[c] = textureSampleLevel(refraction, clamp_s, tuv, 0.0)[c];
-    }
+    // Written out per channel, not as a loop over c: lavapipe ran the loop's indexed uvs[c] and
+    // refr[c] through memory, a sixth of the pass at 1280x720.
+    let mask = settings.refraction_mask > 0.5;
+    let dz_r = scene_depth_at(uvs[0]);
+    let dz_g = scene_depth_at(uvs[1]);
+    let dz_b = scene_depth_at(uvs[2]);
+    let uv_r = select(uvs[0], masked_tap(uv, uvs[0], dz_r, d_water), mask);
+    let uv_g = select(uvs[1], masked_tap(uv, uvs[1], dz_g, d_water), mask);
+    let uv_b = select(uvs[2], masked_tap(uv, uvs[2], dz_b, d_water), mask);
+    // The water's thickness: behind the green tap's scene point unless that lies in front of it.
+    let behind = select(d_behind, dz_g, dz_g >= d_water);
+    var refr = vec3f(textureSampleLevel(refraction, clamp_s, uv_r, 0.0).r,
+                     textureSampleLevel(refraction, clamp_s, uv_g, 0.0).g,
+                     textureSampleLevel(refraction, clamp_s, uv_b, 0.0).b);
     // Absorption and scattering along the view path through the water.
     let thickness = max(behind - d_water, 0.0) * ray_len;
     let t = water_transmittance(thickness, settings.density);
