@@ -57,8 +57,8 @@ fn caustic_light(world: vec3f, n: vec3f) -> vec3f {
     let dwater = max(depth, 0.0) + 0.5;
     let entry = world.xy + lr.xy * (max(depth, 0.0) / min(lr.z, -0.05));
     let h = hessian(entry) * (settings.focus * min(dwater, 3.0));
-    // 1 - 1/eta, spread per channel (exaggerated dispersion); per channel written out, not a loop
-    // over an index (lavapipe keeps indexed vectors in memory)
+    // 1 - 1/eta, spread per channel (exaggerated dispersion); written out per channel like the
+    // ocean's refraction taps (constant indices only)
     let c = vec3f(focusing(h, 0.249), focusing(h, 0.262), focusing(h, 0.274));
     let dist = length(world - frame.cam_pos.xyz);
     let fade = exp(-max(depth, 0.0) / settings.depth_fade) * clamp(settings.distance_k / (0.075 * dist * dist), 0.0, 1.0);

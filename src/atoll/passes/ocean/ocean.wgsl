@@ -121,8 +121,8 @@ fn fs_main(in: OceanOut) -> WaterOut {
     let uvs = refraction_uvs(uv, offset);
     // Refraction mask: a tap whose scene point lies in front of the water (an object nearer
     // than the surface) falls back to the undisplaced position, so it cannot bleed in.
-    // Written out per channel, not as a loop over c: lavapipe ran the loop's indexed uvs[c] and
-    // refr[c] through memory, a sixth of the pass at 1280x720.
+    // Written out per channel, not as a loop over c: only constant indices, nothing left for
+    // lavapipe to unroll (an indexed vector it cannot unroll lives in memory).
     let mask = settings.refraction_mask > 0.5;
     let dz_r = scene_depth_at(uvs[0]);
     let dz_g = scene_depth_at(uvs[1]);
