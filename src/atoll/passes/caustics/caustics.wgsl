@@ -7,7 +7,7 @@
 #include "geometry.wgsl"
 #include "water.wgsl"
 
-// shadow_mask R: the sun; wave_disp w: d2h/dxdy; wave_slope z, w: d2h/dx2, d2h/dy2
+// shadow_mask R: the sun; caustic_hessian: d2h/dx2, d2h/dxdy, d2h/dy2 (caustics_pack.wgsl)
 #bindings
 
 struct CausticsOut {
@@ -24,15 +24,20 @@ fn vs_main(v: VertexIn) -> GeometryOut {
 // copies, rotated and scaled apart, so the 64-texel tile does not repeat visibly).
 fn hessian(q: vec2f) -> mat2x2f {
     let u0 = q / settings.scale;
-    let a0 = textureSampleLevel(wave_disp, wrap_s, u0, 0.0).w;
-    let b0 = textureSampleLevel(wave_slope, wrap_s, u0, 0.0);
+    let b0 = textureSampleLevel(caustic_hessian, wrap_s, u0, 0.0);
     let rot = mat2x2f(0.6, -0.8, 0.8, 0.6);
     let u1 = rot * q / (settings.scale * 0.71) + 0.5;
-    let a1 = textureSampleLevel(wave_disp, wrap_s, u1, 0.0).w;
-    let b1 = textureSampleLevel(wave_slope, wrap_s, u1, 0.0);
-    let h0 = mat2x2f(b0.z, a0, a0, b0.w);
-    let h1 = transpose(rot) * mat2x2f(b1.z, a1, a1, b1.w) * rot;
+    let b1 = textureSampleLevel(caustic_hessian, wrap_s, u1, 0.0);
+    let h0 = mat2x2f(b0.x, b0.y, b0.y, b0.z);
+    let h1 = transpose(rot) * mat2x2f(b1.x, b1.y, b1.y, b1.z) * rot;
     return h0 + h1;
+}
+
+// The light a channel with refraction k gets: 10 (I / 10)^sharpness, I = 1 / |det(I - k H)|.
+fn focusing(h: mat2x2f, k: f32) -> f32 {
+    let j = mat2x2f(1.0, 0.0, 0.0, 1.0) - h * k;
+    let intensity = 1.0 / max(abs(determinant(j)), 0.1);   // 0.1 .. 10
+    return pow(intensity * 0.1, settings.sharpness) * 10.0;
 }
 
 fn caustic_light(world: vec3f, n: vec3f) -> vec3f {
@@ -52,13 +57,9 @@ fn caustic_light(world: vec3f, n: vec3f) -> vec3f {
     let dwater = max(depth, 0.0) + 0.5;
     let entry = world.xy + lr.xy * (max(depth, 0.0) / min(lr.z, -0.05));
     let h = hessian(entry) * (settings.focus * min(dwater, 3.0));
-    let k = vec3f(0.249, 0.262, 0.274);   // 1 - 1/eta, spread per channel (exaggerated dispersion)
-    var c: vec3f;
-    for (var i = 0; i < 3; i++) {
-        let j = mat2x2f(1.0, 0.0, 0.0, 1.0) - h * k[i];
-        let intensity = 1.0 / max(abs(determinant(j)), 0.1);   // 0.1 .. 10
-        c[i] = pow(intensity * 0.1, settings.sharpness) * 10.0;
-    }
+    // 1 - 1/eta, spread per channel (exaggerated dispersion); written out per channel like the
+    // ocean's refraction taps (constant indices only)
+    let c = vec3f(focusing(h, 0.249), focusing(h, 0.262), focusing(h, 0.274));
     let dist = length(world - frame.cam_pos.xyz);
     let fade = exp(-max(depth, 0.0) / settings.depth_fade) * clamp(settings.distance_k / (0.075 * dist * dist), 0.0, 1.0);
     return c * frame.sun_color.rgb * (ndl * atten * fade * settings.strength);
@@ -67,8 +68,17 @@ fn caustic_light(world: vec3f, n: vec3f) -> vec3f {
 @fragment
 fn fs_main(in: GeometryOut) -> CausticsOut {
     let n = normalize(in.normal);
+    var out: CausticsOut;
+    let c = caustic_light(in.world, n);
+    if (all(c == vec3f(0.0))) {
+        // Dry, turned from the sun or faded out: what the full path gives for no light
+        // (dst x (1 + 0), no light captured), without the shadow tap and the bound.
+        out.color = vec4f(0.0);
+        out.light = vec4f(0.0, 0.0, 0.0, 1.0);
+        return out;
+    }
     let shadow = textureLoad(shadow_mask, vec2i(in.clip.xy), 0).r;
-    let light = max(caustic_light(in.world, n) * shadow, vec3f(0.0));
+    let light = max(c * shadow, vec3f(0.0));
     // Blended as dst * (1 + src): the main pass left albedo x lighting, so dividing the caustic
     // light by the same lighting (sun x N.L x shadow + sky ambient; AO and lamps left out) adds
     // albedo x caustic light without evaluating the terrain's noise-built albedo a second time.
@@ -78,7 +88,6 @@ fn fs_main(in: GeometryOut) -> CausticsOut {
     // floor gets at most max_ratio times its light, per channel, never clipping to white.
     let room = max(settings.max_ratio - 1.0, 1e-4);
     let r = room * (1.0 - exp(-(light / max(lighting, vec3f(1e-4))) / room));
-    var out: CausticsOut;
     out.color = vec4f(r, 0.0);
     out.light = vec4f(r * lighting, 1.0);
     return out;

@@ -9,6 +9,7 @@
 
 struct Ocean {
     under: f32,           // 1: the camera is below the water plane
+    first_row: f32,       // the first grid row drawn: placed as row 0 (ocean.py clamped_rows)
 }
 #bindings
 
@@ -39,7 +40,11 @@ fn plane_point(ndc: vec2f) -> vec3f {
 @vertex
 fn vs_main(@builtin(vertex_index) vi: u32) -> OceanOut {
     let gx = u32(settings.grid_x);
-    let cell = vec2f(f32(vi % gx), f32(vi / gx)) / vec2f(settings.grid_x - 1.0, settings.grid_y - 1.0);
+    var row = vi / gx;
+    if (row == u32(ocean.first_row)) {
+        row = 0u;   // the rows above it lie on one line per column with it: one strip spans them
+    }
+    let cell = vec2f(f32(vi % gx), f32(row)) / vec2f(settings.grid_x - 1.0, settings.grid_y - 1.0);
     // A margin beyond the screen edges: horizontal wave motion must not uncover them.
     let ndc = vec2f(mix(-1.15, 1.15, cell.x), mix(1.15, -1.3, cell.y));
     var p = plane_point(ndc);
@@ -116,19 +121,20 @@ fn fs_main(in: OceanOut) -> WaterOut {
     let uvs = refraction_uvs(uv, offset);
     // Refraction mask: a tap whose scene point lies in front of the water (an object nearer
     // than the surface) falls back to the undisplaced position, so it cannot bleed in.
-    var refr: vec3f;
-    var behind: f32 = d_behind;
-    for (var c = 0; c < 3; c++) {
-        var tuv = uvs[c];
-        let dz = scene_depth_at(tuv);
-        if (settings.refraction_mask > 0.5) {
-            tuv = masked_tap(uv, tuv, dz, d_water);
-        }
-        if (c == 1 && dz >= d_water) {
-            behind = dz;
-        }
-        refr[c] = textureSampleLevel(refraction, clamp_s, tuv, 0.0)[c];
-    }
+    // Written out per channel, not as a loop over c: only constant indices, nothing left for
+    // lavapipe to unroll (an indexed vector it cannot unroll lives in memory).
+    let mask = settings.refraction_mask > 0.5;
+    let dz_r = scene_depth_at(uvs[0]);
+    let dz_g = scene_depth_at(uvs[1]);
+    let dz_b = scene_depth_at(uvs[2]);
+    let uv_r = select(uvs[0], masked_tap(uv, uvs[0], dz_r, d_water), mask);
+    let uv_g = select(uvs[1], masked_tap(uv, uvs[1], dz_g, d_water), mask);
+    let uv_b = select(uvs[2], masked_tap(uv, uvs[2], dz_b, d_water), mask);
+    // The water's thickness: behind the green tap's scene point unless that lies in front of it.
+    let behind = select(d_behind, dz_g, dz_g >= d_water);
+    var refr = vec3f(textureSampleLevel(refraction, clamp_s, uv_r, 0.0).r,
+                     textureSampleLevel(refraction, clamp_s, uv_g, 0.0).g,
+                     textureSampleLevel(refraction, clamp_s, uv_b, 0.0).b);
     // Absorption and scattering along the view path through the water.
     let thickness = max(behind - d_water, 0.0) * ray_len;
     let t = water_transmittance(thickness, settings.density);
@@ -143,8 +149,15 @@ fn fs_main(in: OceanOut) -> WaterOut {
     let f = mix(water_fresnel(dot(n, v), settings.gloss), flat_fresnel(v.z), far);
     let l = frame.sun_dir.xyz;
     let m = sky.moon_dir.xyz;
-    let sun = (frame.sun_color.rgb * sun_highlight(n, v, l, settings.gloss) * step(0.0, l.z)
-        + sky.moon_light.rgb * sun_highlight(n, v, m, settings.gloss) * step(0.0, m.z)) * settings.specular;
+    // Each lobe pair only while its light is up (uniform branches: skipped for the whole draw).
+    var sun = vec3f(0.0);
+    if (l.z >= 0.0) {
+        sun = frame.sun_color.rgb * sun_highlight(n, v, l, settings.gloss);
+    }
+    if (m.z >= 0.0 && any(sky.moon_light.rgb > vec3f(0.0))) {
+        sun += sky.moon_light.rgb * sun_highlight(n, v, m, settings.gloss);
+    }
+    sun *= settings.specular;
     var water = mix(refr, refl + sun, f * soft);
     // --frozen-sea (shaders/snow.wgsl): an ice sheet lit by sun and sky instead of open water.
     let ice_light = frame.sun_color.rgb * max(l.z, 0.0) + frame.ambient.rgb;
