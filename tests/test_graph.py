@@ -119,9 +119,9 @@ def test_frames_without_readback_never_wait_for_their_own_timestamps(renderer):
 
 def test_a_steady_loop_reuses_its_pass_descriptors_and_draws_the_same_image(renderer, monkeypatch):
     """gpu/encoding.py: once the timestamp ring has gone round, a still frame begins every pass
-    from a kept descriptor (none is added) and terrain_ao replays its kept patch bundle; the
-    images are those the public begin_*_pass path draws, frame for frame from the same fresh
-    history. (Every cascade drawn every frame: with far_refresh's turn the passes' timestamp
+    from a kept descriptor (none is added) and terrain_ao replays its patch bundles, recorded
+    once for every camera; the images are those the public begin_*_pass path draws, frame for
+    frame from the same fresh history. (Every cascade drawn every frame: with far_refresh's turn the passes' timestamp
     slots cycle over more frames.)"""
     from dataclasses import replace
 
@@ -140,12 +140,12 @@ def test_a_steady_loop_reuses_its_pass_descriptors_and_draws_the_same_image(rend
     assert len(renderer.ctx.pass_descriptors) > 0
     kept = len(renderer.ctx.pass_descriptors)
     ao = next(p for p in renderer.graph.passes if p.name == "terrain_ao")
-    bundle = ao._bundle
+    bundles = ao._bundles
     for f in frames[:2]:
         renderer.render(f, readback=False)
-    assert len(renderer.ctx.pass_descriptors) == kept and ao._bundle is bundle
-    renderer.render(replace(s, camera="summit"), readback=False)   # other patches: recorded again
-    assert ao._bundle is not bundle
+    assert len(renderer.ctx.pass_descriptors) == kept and ao._bundles is bundles
+    renderer.render(replace(s, camera="summit"), readback=False)   # other patches: the same pool
+    assert ao._bundles is bundles
 
     monkeypatch.setattr(encoding, "_FAST", False)
     slow = run()

@@ -150,7 +150,8 @@ class TerrainAoPass(Pass):
         self.box_vb = ctx.pipeline(("terrain-ao-box",), lambda: dev.create_buffer_with_data(
             label="terrain-ao-box", data=_unit_box().tobytes(), usage=wgpu.BufferUsage.VERTEX))
         self._terrain = None      # the terrain whose patches and TerrainInfo are on the GPU
-        self._bundle_key = None   # (patches, objects) the patch-by-patch bundle was recorded from
+        self._bundle_key = None   # the objects the patch-by-patch bundles were recorded with
+        self._bundles: dict = {}  # patch index -> its bundle, all recorded at once (a fixed pool)
 
     def _upload_terrain(self, ctx, terrain) -> None:
         """Patch records and the TerrainInfo atlases, once per terrain (and per allocation)."""
@@ -208,36 +209,43 @@ class TerrainAoPass(Pass):
             ctx.count(draws=2, triangles=14 * drawn)
         else:
             drawn = self.patches_drawn(ctx)
-            bundle = self._patch_bundle(ctx, tuple(drawn))
-            # The stencil reference is pass state, which the bundle inherits; wgpu records it for
+            bundles = self._patch_bundles(ctx, terrain)
+            # The stencil reference is pass state, which the bundles inherit; wgpu records it for
             # the GPU only once a pipeline that reads it is set in the pass itself (a bundle's own
             # set_pipeline does not), so one is set here first.
             rp.set_pipeline(self._patchwise()[0])
             rp.set_stencil_reference(_STENCIL_MARK)
-            rp.execute_bundles([bundle])
+            if drawn:
+                rp.execute_bundles([bundles[k] for k in drawn])
             ctx.count(draws=3 * len(drawn), triangles=26 * len(drawn))
         rp.end()
 
-    def _patch_bundle(self, ctx, drawn: tuple):
-        """The patch-by-patch commands (6 a patch, ~580 a frame at medium) as a render bundle,
-        recorded again only when the drawn patches or the objects they bind change: a still
-        camera replays it with one call."""
+    def _patch_bundles(self, ctx, terrain) -> dict:
+        """The patch-by-patch commands (6 a patch, ~580 a frame at medium) as one render bundle
+        per patch, every patch's recorded at once when the objects they bind change (a new
+        allocation, a reloaded shader): the camera's patches, still or moving, are then replayed
+        by one call, and no frame after that records or creates anything (a pool recorded as
+        patches first show up grew for as long as a moving camera found new ones)."""
         back, front, rect = self._patchwise()
         bind = ctx.program(self, "terrain_ao").bind_group(ctx)
-        objs = (bind, self.box_vb, back, front, rect)
-        kept = self._bundle_key
-        if kept is None or kept[0] != drawn or not unchanged(kept[1], objs):
+        objs = (bind, self.box_vb, back, front, rect, terrain)
+        if unchanged(self._bundle_key, objs):
+            return self._bundles
+        bundles = {}
+        for k in range(len(terrain.patches)):
+            if k in self.skip:
+                continue
             be = ctx.device.create_render_bundle_encoder(
-                label=f"{self.name}:patches", color_formats=["rgba8unorm", "r8unorm"],
+                label=f"{self.name}:patch", color_formats=["rgba8unorm", "r8unorm"],
                 depth_stencil_format=ctx.formats["depth"], depth_read_only=True, stencil_read_only=False)
-            be.set_bind_group(0, bind)
+            be.set_bind_group(0, bind)   # a bundle starts with no state of its own
             be.set_vertex_buffer(0, self.box_vb)
-            for k in drawn:
-                be.set_pipeline(back)
-                be.draw(36, 1, 0, k)
-                be.set_pipeline(front)
-                be.draw(36, 1, 0, k)
-                be.set_pipeline(rect)
-                be.draw(6, 1, 0, k)
-            self._bundle, self._bundle_key = be.finish(label=f"{self.name}:patches"), (drawn, objs)
-        return self._bundle
+            be.set_pipeline(back)
+            be.draw(36, 1, 0, k)
+            be.set_pipeline(front)
+            be.draw(36, 1, 0, k)
+            be.set_pipeline(rect)
+            be.draw(6, 1, 0, k)
+            bundles[k] = be.finish(label=f"{self.name}:patch")
+        self._bundles, self._bundle_key = bundles, objs
+        return bundles
