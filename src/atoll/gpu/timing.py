@@ -11,6 +11,24 @@ import numpy as np
 import wgpu
 
 
+def _map_read(buf, size: int):
+    """buf.map_async for reading, without the empty command buffer wgpu-py (0.32) encodes and
+    submits before every read map (its workaround for a map requested before the copy into the
+    buffer was submitted; ~0.5 ms of Python and wgpu-native a frame here). Our map is requested
+    right after the frame that copies into the buffer was submitted, which is what it waits for.
+    wgpu-py's own mode name for that; a version without it takes the plain mode from then on."""
+    global _NOSYNC
+    if _NOSYNC:
+        try:
+            return buf.map_async("READ_NOSYNC", 0, size)
+        except (KeyError, ValueError, TypeError, AttributeError):
+            _NOSYNC = False
+    return buf.map_async(wgpu.MapMode.READ, 0, size)
+
+
+_NOSYNC = True
+
+
 class GpuTimer:
     """Timestamp pairs per frame in a ring of `ring` slots (query set + readback buffer each).
 
@@ -76,7 +94,7 @@ class GpuTimer:
         self.frames += 1
         owners = self.pending.get(self.slot)
         if owners:
-            promise = self.readback[self.slot].map_async(wgpu.MapMode.READ, 0, len(owners) * 16)
+            promise = _map_read(self.readback[self.slot], len(owners) * 16)
             self.maps[self.slot] = (promise, self.frames)
 
     def read_ms(self, wait: bool = True) -> dict[str, float]:
