@@ -56,16 +56,38 @@ def _pack_frame(camera, sun, width: int, height: int, time_s: float, exposure: f
                 frozen_sea: bool) -> np.ndarray:
     view, proj = camera.view(), camera.proj()
     vp = proj @ view
-    zenith, horizon = sky_colors(sun)
     parts = {
         "view": _mat(view), "proj": _mat(proj), "view_proj": _mat(vp), "inv_view_proj": _mat(np.linalg.inv(vp)),
         "cam_pos": _vec4(camera.eye, 1.0),
         "cam": _vec4([camera.near, camera.far, 1.0 / camera.far, time_s]),
         "far_corners": np.concatenate([_vec4(c) for c in camera.far_corners()]),
+    }
+    head = np.concatenate([parts[name] for name, _ in FIELDS[:_SCREEN]]).astype(np.float32)
+    data = np.concatenate([head, _tail(sun, width, height, exposure, snow, frozen_sea)])
+    assert data.nbytes == SIZE
+    return data
+
+
+_SCREEN = [name for name, _ in FIELDS].index("screen")   # the fields from here on: no camera in them
+_tails: dict = {}
+
+
+def _tail(sun, width: int, height: int, exposure: float, snow: float, frozen_sea: bool) -> np.ndarray:
+    """The screen, sun, sky and post fields (float32), kept per sun and settings: a moving
+    camera packs only its own fields again (~20 small numpy calls fewer a frame)."""
+    key = (sun.hours, sun.latitude_deg, sun.day_of_year, width, height,
+           exposure, snow, bool(frozen_sea))
+    hit = _tails.get(key)
+    if hit is not None:
+        return hit
+    zenith, horizon = sky_colors(sun)
+    parts = {
         "screen": _vec4([width, height, 1.0 / width, 1.0 / height]),
         "sun_dir": _vec4(sun.direction()), "sun_color": _vec4(sun.color()), "ambient": _vec4(sun.ambient()),
         "sky_zenith": _vec4(zenith), "sky_horizon": _vec4(horizon), "post": _vec4([exposure, snow, float(frozen_sea)]),
     }
-    data = np.concatenate([parts[name] for name, _ in FIELDS]).astype(np.float32)
-    assert data.nbytes == SIZE
-    return data
+    tail = np.concatenate([parts[name] for name, _ in FIELDS[_SCREEN:]]).astype(np.float32)
+    tail.setflags(write=False)
+    _tails.clear()
+    _tails[key] = tail
+    return tail

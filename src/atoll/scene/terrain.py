@@ -108,16 +108,20 @@ class Terrain:
         return keep
 
     def _levels(self, eye, lod_distance: float, mins, maxs) -> np.ndarray:
-        """Every patch's LOD step seen from the eye (kept for the last eye: all views of a frame)."""
+        """Every patch's LOD step seen from the eye (kept for the last eyes: a frame's views ask
+        from the camera's eye and the mirrored one, in turns)."""
         key = (tuple(map(float, eye)), float(lod_distance))
-        hit = self.__dict__.get("_level_of")
-        if hit is not None and hit[0] == key and hit[1] is mins:
-            return hit[2]
+        kept = self.__dict__.setdefault("_level_of", {})
+        hit = kept.get(key)
+        if hit is not None and hit[0] is mins:
+            return hit[1]
         eye = np.asarray(eye, dtype=np.float64)
         dist = np.linalg.norm(np.maximum(np.maximum(mins - eye, 0), eye - maxs), axis=1)
         level = np.clip(np.floor(np.log2(np.maximum(dist, 1e-6) / lod_distance) + 1), 0, len(LOD_STEPS) - 1)
         level = level.astype(np.int64)
-        self.__dict__["_level_of"] = (key, mins, level)
+        if len(kept) >= 4:
+            kept.pop(next(iter(kept)))
+        kept[key] = (mins, level)
         return level
 
     def _patch_arrays(self):

@@ -68,11 +68,14 @@ class CausticsPass(Pass):
                       "targets": [{"format": "rgba16float", "blend": add}, {"format": "rgba16float"}]}))
         self._terrain = None   # the patches near the water: picked per terrain in encode
 
-    def _wet(self, terrain) -> dict:
-        """{LOD range: AABB} of the patches reaching below the highest waves, once per terrain."""
+    def _wet(self, terrain) -> tuple[dict, np.ndarray, np.ndarray]:
+        """The patches reaching below the highest waves, once per terrain: {LOD range: row} and
+        the rows' AABB corners (mins, maxs: (n, 3))."""
         if self._terrain is not terrain:
             low = [p for p in terrain.patches if p.aabb_min[2] < WATER_LEVEL + MAX_HEIGHT]
-            self.wet = {tuple(r): (np.asarray(p.aabb_min), np.asarray(p.aabb_max)) for p in low for r in p.lod_ranges}
+            self.wet = ({tuple(r): k for k, p in enumerate(low) for r in p.lod_ranges},
+                        np.array([p.aabb_min for p in low], np.float64).reshape(-1, 3),
+                        np.array([p.aabb_max for p in low], np.float64).reshape(-1, 3))
             self._terrain = terrain
         return self.wet
 
@@ -90,12 +93,10 @@ class CausticsPass(Pass):
         if kept is not None and kept[0] is self._terrain and kept[1] == key:
             draws = kept[2]
         else:
-            draws = []
-            for d in camera.patches:
-                box = wet.get(tuple(d))
-                if box is not None and box[1][2] > deepest and \
-                        np.linalg.norm(np.maximum(np.maximum(box[0] - eye, 0), eye - box[1])) < farthest:
-                    draws.append(d)
+            row, mins, maxs = wet   # every wet patch's test in one numpy call (a moving eye's each frame)
+            ok = (maxs[:, 2] > deepest) & (
+                np.linalg.norm(np.maximum(np.maximum(mins - eye, 0), eye - maxs), axis=1) < farthest)
+            draws = [d for d in camera.patches if (k := row.get(tuple(d))) is not None and ok[k]]
             self._drawn = (self._terrain, key, draws)
         rp = ctx.render_pass(
             encoder,

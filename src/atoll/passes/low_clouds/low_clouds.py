@@ -161,7 +161,7 @@ class LowCloudsPass(Pass):
         st = self._state.get(k)
         if st is None:
             return True
-        turned = math.degrees(math.acos(float(np.clip(np.dot(st["fwd"], fwd), -1, 1))))
+        turned = math.degrees(math.acos(min(max(float(np.dot(st["fwd"], fwd)), -1.0), 1.0)))
         resized = abs(math.log2(size / st["size"])) > 0.3
         return turned > p["reuse_deg"] or float(np.dot(st["key"], key_dir)) < p["sun_cos"] or resized
 
@@ -199,7 +199,7 @@ class LowCloudsPass(Pass):
         for k, fwd, right, up in zip(visible, fwds, rights, ups):
             c = all_clusters[k]
             dist = max(float(np.linalg.norm(c.centre - eye)), c.radius * 1.01)
-            size = int(np.clip(math.ceil(p["texels"] * 2 * c.radius / dist * px_per_rad / 8) * 8, 16, SLOT))
+            size = min(max(math.ceil(p["texels"] * 2 * c.radius / dist * px_per_rad / 8) * 8, 16), SLOT)
             if self._stale(k, fwd, key_dir, size, p):
                 stale.append((k, fwd, right, up, size))
         self.last_rendered = [k for k, *_ in stale]
@@ -246,15 +246,20 @@ class LowCloudsPass(Pass):
         if not shown:
             return 0
         shown = sorted(shown, key=lambda k: -np.linalg.norm(all_clusters[k].centre - eye))   # far first
-        rows = []
         t_clouds, hazes = aerial_hazes(eye, [all_clusters[k].centre for k in shown])
-        for k, t_cloud, haze in zip(shown, t_clouds, hazes):
-            st = self._state[k]
-            x0, y0, n = (k % 4) * SLOT, (k // 4) * SLOT, st["size"]
-            rect = [(x0 + 0.5) / ATLAS[0], (y0 + 0.5) / ATLAS[1], (x0 + n - 0.5) / ATLAS[0], (y0 + n - 0.5) / ATLAS[1]]
-            rows.append(np.concatenate([np.append(all_clusters[k].centre, 0), np.append(st["right"], 0),
-                                        np.append(st["up"], 0), rect, np.append(t_cloud, mie_g), np.append(haze, 0)]))
-        ctx.write_buffer(self, "quads", np.asarray(rows, np.float32).tobytes())
+        # One (n, 24) array filled by columns: per row centre, right, up (each padded with 0),
+        # the slot's atlas rectangle, (transmittance, mie_g) and (haze, 0).
+        rows = np.zeros((len(shown), 24), np.float64)
+        rows[:, 0:3] = [all_clusters[k].centre for k in shown]
+        rows[:, 4:7] = [self._state[k]["right"] for k in shown]
+        rows[:, 8:11] = [self._state[k]["up"] for k in shown]
+        for i, k in enumerate(shown):
+            x0, y0, n = (k % 4) * SLOT, (k // 4) * SLOT, self._state[k]["size"]
+            rows[i, 12:16] = ((x0 + 0.5) / ATLAS[0], (y0 + 0.5) / ATLAS[1], (x0 + n - 0.5) / ATLAS[0],
+                              (y0 + n - 0.5) / ATLAS[1])
+        rows[:, 16:19], rows[:, 19] = t_clouds, mie_g
+        rows[:, 20:23] = hazes
+        ctx.write_buffer(self, "quads", rows.astype(np.float32).tobytes())
         return len(shown)
 
     def encode(self, ctx, encoder) -> None:
