@@ -119,8 +119,8 @@ def test_frames_without_readback_never_wait_for_their_own_timestamps(renderer):
 
 def test_a_steady_loop_reuses_its_pass_descriptors_and_draws_the_same_image(renderer, monkeypatch):
     """gpu/encoding.py: once the timestamp ring has gone round, a still frame begins every pass
-    from a kept descriptor (none is added) and terrain_ao replays its patch bundles, recorded
-    once for every camera; the images are those the public begin_*_pass path draws, frame for
+    from a kept descriptor (none is added), and terrain_ao and the vegetation replay bundles
+    recorded once for every camera; the images are those the public begin_*_pass path draws, frame for
     frame from the same fresh history. (Every cascade drawn every frame: with far_refresh's turn the passes' timestamp
     slots cycle over more frames.)"""
     from dataclasses import replace
@@ -141,11 +141,14 @@ def test_a_steady_loop_reuses_its_pass_descriptors_and_draws_the_same_image(rend
     kept = len(renderer.ctx.pass_descriptors)
     ao = next(p for p in renderer.graph.passes if p.name == "terrain_ao")
     bundles = ao._bundles
+    veg = renderer.ctx.objects["vegetation_batches"]
+    plants = {k: v[1] for k, v in veg._bundles.items()}   # the plants' views' bundles
     for f in frames[:2]:
         renderer.render(f, readback=False)
     assert len(renderer.ctx.pass_descriptors) == kept and ao._bundles is bundles
     renderer.render(replace(s, camera="summit"), readback=False)   # other patches: the same pool
     assert ao._bundles is bundles
+    assert plants and {k: v[1] for k, v in veg._bundles.items()} == plants
 
     monkeypatch.setattr(encoding, "_FAST", False)
     slow = run()

@@ -32,7 +32,6 @@ from ..scene import vegetation as veg_cpu
 from ..scene.vegetation import SPECIES, VERTEX_DTYPE
 from pathlib import Path
 
-from wgpu.backends.wgpu_native.extras import multi_draw_indexed_indirect
 
 from ..gpu.textures import read_texture
 from ..gpu.wgsl import compile_wgsl
@@ -201,6 +200,7 @@ class VegetationDrawable:
         # indirect draws with first_instance (else the numpy path: its direct draws set it)
         self.indirect_first_instance = "indirect-first-instance" in device.features
         self.gpu_path, self.light_slots, self.list_buf, self._group0s = False, {}, None, {}
+        self._bundles: dict = {}   # (phase, dynamic offsets) -> (objects bound, {slot: render bundle})
         self._light_records = None   # (key, the sun cascades' cull records) of the last frame
         self.bake_ms = 0.0
         self._bake_impostors()
@@ -622,25 +622,51 @@ class VegetationDrawable:
 
     def _draw_indirect(self, ctx, rp, view, kind, mesh_pipe, imp_pipe, group0_args) -> int:
         """The GPU path: a fixed number of indirect draws whatever the plant count (empty lists
-        draw nothing)."""
+        draw nothing). Those commands depend on the view's slot and bound objects only, never on
+        where the view looks (the culling writes the arguments on the GPU), so they are recorded
+        once into a render bundle per (phase, dynamic offsets, slot) and replayed by one call:
+        ~10 commands a view, a frame's 8 or so views, still camera or moving. A light view's
+        slot follows the cascades' cull order, so every slot a light view may get is recorded at
+        once: a later frame's new slot finds its bundle (nothing is created after the first)."""
         slot = {"prepass": CAMERA, "main": CAMERA, "reflection": REFLECTION}.get(kind)
         if kind == "shadow":
             vp = view.view_proj
             slot = self.light_slots.get(np.asarray(vp, np.float64).tobytes(), CASTERS) if vp is not None else CASTERS
         group1 = self._group1(ctx, self.cull.lists)
-        offset, draws = slot * SLOT_BYTES, 0
+        runs = self._record_runs(kind) if mesh_pipe is not None else []
+        key = (kind, tuple(group0_args[1]))
+        objs = (mesh_pipe, imp_pipe, group0_args[0], group1, self.cull.args, self.vertices, self.indices,
+                ctx.formats["depth"], ctx.formats.get("reflection_depth"))
+        kept = self._bundles.get(key)
+        if kept is None or len(kept[0]) != len(objs) or any(a is not b for a, b in zip(kept[0], objs)):
+            slots = (CASTERS, *range(LIGHTS, LIGHTS + LIGHT_SLOTS)) if kind == "shadow" else (slot,)
+            kept = self._bundles[key] = (objs, {s: self._record(ctx, kind, s, runs, mesh_pipe, imp_pipe,
+                                                                group0_args, group1) for s in slots})
+        rp.execute_bundles([kept[1][slot]])
+        return sum(count for _, count in runs) + 1
+
+    def _record(self, ctx, kind, slot, runs, mesh_pipe, imp_pipe, group0_args, group1):
+        """One view's commands as a render bundle, for the attachments of its phase's passes."""
+        color = {"prepass": ["r32float"], "main": ["rgba16float"], "shadow": [], "reflection": ["rgba16float"]}[kind]
+        depth = {"shadow": "depth32float", "reflection": ctx.formats.get("reflection_depth")}.get(kind, ctx.formats["depth"])
+        read_only = kind == "main"   # the main pass's depth and stencil are read-only (EQUAL test)
+        be = ctx.device.create_render_bundle_encoder(label=f"vegetation-{kind}-{slot}", color_formats=color,
+                                                     depth_stencil_format=depth, depth_read_only=read_only,
+                                                     stencil_read_only=read_only)
+        offset = slot * SLOT_BYTES
         if mesh_pipe is not None:
-            self._bind(rp, mesh_pipe, group0_args, group1)
-            rp.set_vertex_buffer(0, self.vertices)
-            rp.set_index_buffer(self.indices, wgpu.IndexFormat.uint32)
+            self._bind(be, mesh_pipe, group0_args, group1)
+            be.set_vertex_buffer(0, self.vertices)
+            be.set_index_buffer(self.indices, wgpu.IndexFormat.uint32)
             # each species' record; in a light view not grass's (it casts no shadow: its record is
-            # empty, and lavapipe leaks host memory on every empty indirect draw)
-            for first, count in self._record_runs(kind):
-                multi_draw_indexed_indirect(rp, self.cull.args, offset=offset + first * RECORD_BYTES, count=count)
-                draws += count
-        self._bind(rp, imp_pipe, group0_args, group1)
-        rp.draw_indirect(self.cull.args, offset + (RECORDS - 1) * RECORD_BYTES)
-        return draws + 1
+            # empty, and lavapipe leaks host memory on every empty indirect draw). A bundle has no
+            # multi-draw: one indirect draw a record, the same draws.
+            for first, count in runs:
+                for r in range(first, first + count):
+                    be.draw_indexed_indirect(self.cull.args, offset + r * RECORD_BYTES)
+        self._bind(be, imp_pipe, group0_args, group1)
+        be.draw_indirect(self.cull.args, offset + (RECORDS - 1) * RECORD_BYTES)
+        return be.finish(label=f"vegetation-{kind}-{slot}")
 
     @staticmethod
     def _record_runs(kind: str) -> list[tuple[int, int]]:
