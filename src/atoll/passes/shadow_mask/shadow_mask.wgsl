@@ -7,7 +7,6 @@
 // storage measured no slower here (sync 9.8 vs 10.8 ms at 320x180).
 #include "depth.wgsl"
 #include "shadow_sampling.wgsl"
-#include "workgroups.wgsl"
 
 #bindings
 
@@ -171,6 +170,15 @@ fn depth_normal(px: vec2i, p: vec3f, d: f32, size: vec2u) -> vec3f {
     n = n / len;
     // Face the camera.
     return select(n, -n, dot(n, frame.cam_pos.xyz - p) < 0.0);
+}
+
+// lavapipe hands each of its threads a contiguous run of workgroups: in dispatch order the top
+// half of the screen (mostly sky) would go to one and the ground to the other. Workgroup rows
+// are interleaved instead (even rows first, then odd), so both get the same mix.
+fn balanced_pixel(group: vec3u, groups: vec3u, local: vec3u) -> vec2u {
+    let half = (groups.y + 1u) / 2u;
+    let row = select(2u * (group.y - half) + 1u, 2u * group.y, group.y < half);
+    return vec2u(group.x, row) * 8u + local.xy;
 }
 
 @compute @workgroup_size(8, 8)

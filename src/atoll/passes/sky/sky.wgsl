@@ -1,6 +1,5 @@
 // Sky at the far plane: where linear depth is 1 the view vector is the sky direction.
 // Radiance = the model (LUT x phases, from this frame's sky_view table) + sun disc + moon + corona + stars, under the high clouds' layer.
-#include "workgroups.wgsl"
 #include "depth.wgsl"
 #include "atmosphere.wgsl"
 
@@ -51,9 +50,7 @@ fn moon(dir: vec3f, px: f32, up_hint: vec3f) -> vec3f {
 }
 
 @compute @workgroup_size(8, 8)
-fn main(@builtin(workgroup_id) group: vec3u, @builtin(num_workgroups) groups: vec3u,
-        @builtin(local_invocation_id) local: vec3u) {
-    let id = balanced_pixel(group, groups, local);   // sky and ground shared between lavapipe's threads
+fn main(@builtin(global_invocation_id) id: vec3u) {
     let size = textureDimensions(hdr_out);
     if (any(id.xy >= size)) { return; }
     let d = textureLoad(linear_depth, id.xy, 0).r;

@@ -1,7 +1,6 @@
 // Crysis SSAO (crysis-techniques.md section 2): sky access from depth alone, over a full sphere.
 // Output rgba8unorm: R = the AO term, G B A = the centre's linear depth as 24-bit fixed point,
 // high byte first: the blur then needs one 4-byte load per tap (an rg32float load costs 2.5x).
-#include "workgroups.wgsl"
 #include "depth.wgsl"
 #bindings
 
@@ -59,9 +58,7 @@ fn screen_pixel(id: vec2u, size: vec2u, full: vec2u) -> vec2u {
 }
 
 @compute @workgroup_size(8, 8)
-fn main(@builtin(workgroup_id) group: vec3u, @builtin(num_workgroups) groups: vec3u,
-        @builtin(local_invocation_id) local: vec3u) {
-    let id = balanced_pixel(group, groups, local);   // sky and ground shared between lavapipe's threads
+fn main(@builtin(global_invocation_id) id: vec3u) {
     let size = textureDimensions(ssao_out);
     if (any(id.xy >= size)) { return; }
     let full = textureDimensions(linear_depth);

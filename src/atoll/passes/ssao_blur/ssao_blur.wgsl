@@ -5,7 +5,6 @@
 // position by their depths against its own linear depth, which brings the AO back to full size
 // along edges (a joint bilateral upsample). Writes the AO target: R = SSAO, G = B = A = 1
 // (terrain AO writes G later).
-#include "workgroups.wgsl"
 #include "depth.wgsl"
 
 #bindings
@@ -33,9 +32,7 @@ fn one_sided(before: f32, here: f32, after: f32) -> f32 {
 }
 
 @compute @workgroup_size(8, 8)
-fn main(@builtin(workgroup_id) group: vec3u, @builtin(num_workgroups) groups: vec3u,
-        @builtin(local_invocation_id) local: vec3u) {
-    let id = balanced_pixel(group, groups, local);   // sky and ground shared between lavapipe's threads
+fn main(@builtin(global_invocation_id) id: vec3u) {
     let size = textureDimensions(ao_out);
     if (any(id.xy >= size)) { return; }
     let last = vec2i(size) - 1;
