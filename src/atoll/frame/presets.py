@@ -6,8 +6,9 @@ per-preset values (graph/declare.py Setting(..., presets={"low": ...})), so a pr
 another pass's resources. `atoll passes` lists them. `medium` keeps the software adapter usable;
 `very_high` (the report's "Ultra High") is what a real GPU gets by default.
 
-terrain_lod_m: the distance within which terrain patches are drawn at full detail (each doubling
-of distance halves the vertex density); the terrain is a drawable, not a pass.
+terrain_lod_m: the terrain's LOD distance L (scene/terrain.py _levels): patches nearer than L / 2
+are drawn at full detail, and the vertex spacing doubles at L / 2, L, 2 L, 4 L; the terrain is a
+drawable, not a pass.
 """
 
 from __future__ import annotations
