@@ -22,9 +22,8 @@ fn sun_disc(dir: vec3f, px: f32) -> vec3f {
 // The moon: its texture on a sphere facing us, lit by the sun (Lommel-Seeliger), and its corona.
 fn moon(dir: vec3f, px: f32, up_hint: vec3f) -> vec3f {
     let m = sky.moon_dir.xyz;
-    // the corona fades out by m.z = -0.02, and the disc's top (within tan(radius) of m.z) under
-    // -0.01 is hidden by `above` in main: nothing of the moon shows
-    if (m.z <= -0.02 && m.z + sky.moon_disc.w <= -0.01) { return vec3f(0.0); }
+    // No early return while the moon is down: a branch on these uniforms alone made lavapipe
+    // compile a new variant of the shader as the moon moved (test_robust's soak: ~1 a frame).
     let glow_m = 1.0 - dot(dir, m);
     let corona = sky.moon_light.rgb * settings.moon_glow
         * (1.0 / (1.05 + glow_m * settings.glow_inner) + 0.25 / (1.05 + glow_m * settings.glow_outer));
