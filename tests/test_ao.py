@@ -375,7 +375,12 @@ def test_terrain_ao_under_the_canopy_darker_the_deeper_and_open_above(renderer, 
     for above in (13.0, 8.0, 5.0, 2.5):   # canopy top is about 11 m above the ground here
         g = _terrain_ao(renderer, island_scene, terrain_mesh, _plates([(x, y, zt + above)]), cam)
         centre = (slice(H // 2 - 2, H // 2 + 2), slice(W // 2 - 2, W // 2 + 2))
-        assert (g.capture("terrain_ao_mask")[centre] == 255).all(), "the plate is inside the patch box"
+        top = island_scene.terrain.patches[k].aabb_max[2] + g.passes[-1].reach[k]   # where its AO turns open
+        marked = g.capture("terrain_ao_mask")[centre] == 255
+        if zt + above < top:
+            assert marked.all(), "the plate is inside the patch box"
+        else:   # over the canopy the box has ended: nothing there to darken
+            assert above == 13.0 and not marked.any()
         values[above] = g.capture("ao")[centre][..., 1].mean() / 255
         dist = g.capture("linear_depth")[centre][..., 0].mean() * FAR
         ref = _expected_g(island_scene, k, np.array([x, y, zt + above]), dist, params)
@@ -432,12 +437,24 @@ def test_stencil_mask_and_terrain_ao_match_numpy_on_the_island(renderer, island_
     drawn = set(g.passes[-1].patches_drawn(g.ctx))
     p = island_scene.terrain.patches
     lo = np.array([p[i].aabb_min[2] for i in range(len(p))])[k]
-    hi = np.array([p[i].aabb_max[2] for i in range(len(p))])[k] + BOX_HEIGHT
+    tall = np.array([p[i].aabb_max[2] for i in range(len(p))])[k] + BOX_HEIGHT
+    # each box reaches only where its AO turns open (over its canopy, 2 m over its ground)
+    hi = np.minimum(tall, (np.array([p[i].aabb_max[2] for i in range(len(p))]) + g.passes[-1].reach)[k])
     inside = (d < 1.0) & np.isin(k, list(drawn)) & (world[..., 2] >= lo) & (world[..., 2] <= hi)
     assert mask.sum() > 0.2 * (d < 1.0).sum()
     assert (mask == inside).mean() > 0.995, "the stencil marks exactly where the surface is inside a drawn box"
     assert (ao_g[~mask] == 1.0).all(), "outside the mask G stays open"
     params = dict(TAO.TerrainAoPass().defaults())
+    # where the boxes stop short of box_height, the AO is open at every texel of the patch's tile
+    info, reach = island_scene.terrain.info, g.passes[-1].reach
+    for i, q in enumerate(p):
+        tx, ty = info.tiles[i]
+        t = info.info1[ty:ty + ti.TILE, tx:tx + ti.TILE].astype(np.float64)
+        zt = t[..., 3] * (q.aabb_max[2] - q.aabb_min[2]) + q.aabb_min[2]
+        top = np.full(zt.shape, q.aabb_max[2] + reach[i])
+        a = ti.shade_terrain_ao(top, zt, zt + ti.VEG_UNIT_M * t[..., 1], info.info0[ty:ty + ti.TILE, tx:tx + ti.TILE, 3] / 255,
+                             0.0, params["canopy_darkening"], params["fade_distance"])
+        assert (a == 1.0).all(), f"patch {i}: AO below 1 at its box's top"
     ref = _expected_g(island_scene, k[mask], world[mask], d[mask] * FAR, params)
     err = np.abs(ao_g[mask] - ref)
     assert (ao_g >= 0).all() and (ao_g <= 1).all() and (ref >= 0).all() and (ref <= 1).all()

@@ -1,7 +1,8 @@
 """Terrain AO as the report describes it (docs/ambient-occlusion.md#terrain_ao), into the AO target's G.
 
 Per terrain patch the frame draws, in one render pass over the prepass depth-stencil (depth read
-only): its AABB, bottom at the patch's lowest point and stretched `box_height` m upward, twice with
+only): its AABB, bottom at the patch's lowest point and stretched upward to where its AO is open
+everywhere (over its canopy and 2 m over its ground: open_above), at most `box_height` m, twice with
 depth test on (less-equal), depth and colour writes off, stencil ALWAYS, KEEP except
 depth-fail = REPLACE: first culling front faces with reference 6 (marks every pixel whose surface
 is in front of the box's back faces), then culling back faces, ZERO on depth-fail (clears the
@@ -44,10 +45,27 @@ import wgpu
 
 from ...graph import Buffer, Pass, Program, Sampler, Setting, Tex, Use
 from ...graph.context import unchanged
-from ...scene.terrain_info import ATLAS, bake as bake_terrain_info
+from ...scene.terrain_info import ATLAS, TILE, VEG_UNIT_M, bake as bake_terrain_info
 
 _STENCIL_MARK = 6
 _SKIP_BELOW_M = -2.0
+_OPEN_MARGIN_M = 0.1
+
+
+def open_above(info, patches) -> np.ndarray:
+    """Per patch, the height above which its terrain AO is exactly 1 (open), so its box needs to
+    reach no higher: over both its canopy top and 2 m over its ground (shade_terrain_ao: above
+    the vegetation the canopy term is 1, so is the static-AO blend 2 m up). The shader's bilinear
+    taps stay within the tile's texels; the margin covers their float16 rounding. Most patches
+    then stand a few metres tall instead of box_height: their boxes and rectangles cover far
+    fewer pixels (beach sand: ~2 m above the ground instead of 40)."""
+    out = np.empty(len(patches), np.float32)
+    for k, p in enumerate(patches):
+        tx, ty = info.tiles[k]
+        t = info.info1[ty:ty + TILE, tx:tx + TILE].astype(np.float64)
+        zt = t[..., 3] * (p.aabb_max[2] - p.aabb_min[2]) + p.aabb_min[2]
+        out[k] = max((zt + VEG_UNIT_M * t[..., 1]).max(), zt.max() + 2.0) + _OPEN_MARGIN_M
+    return out
 
 
 def _unit_box() -> np.ndarray:
@@ -165,6 +183,7 @@ class TerrainAoPass(Pass):
             rec[k, 0] = (p.aabb_min[0], p.aabb_min[1], p.aabb_min[2], 1.0 / size)
             rec[k, 1] = (p.aabb_max[0], p.aabb_max[1], p.aabb_max[2], float(p.aabb_max[2] >= _SKIP_BELOW_M))
             rec[k, 2, :2] = info.tiles[k]
+        self.reach = rec[:, 2, 2] = open_above(info, terrain.patches) - rec[:, 1, 2]
         ctx.write_buffer(self, "patches", rec.tobytes())
         # Which patch a terrain draw belongs to: its LOD ranges' first indices.
         self.patch_of = {first: k for k, p in enumerate(terrain.patches) for first, _ in p.lod_ranges}

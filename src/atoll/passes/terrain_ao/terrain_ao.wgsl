@@ -7,7 +7,8 @@
 struct Patch {
     lo: vec4f,     // x0, y0, z_min, 1 / patch size
     hi: vec4f,     // x1, y1, z_max, 1 = drawn (0: the patch lies under the sea, skipped)
-    tile: vec4f,   // tile origin in the TerrainInfo atlases (texels)
+    tile: vec4f,   // xy: tile origin in the TerrainInfo atlases (texels); z: metres above hi.z
+                   // where the patch's AO is 1 everywhere (terrain_ao.py open_above)
 }
 
 #bindings
@@ -22,7 +23,8 @@ const BOX_MARGIN_M = 0.05;
 
 fn box_corner(p: Patch, unit: vec3f) -> vec3f {
     let lo = vec3f(p.lo.xy, p.lo.z) - BOX_MARGIN_M;                        // bottom at the lowest point
-    let hi = vec3f(p.hi.xy + BOX_MARGIN_M, p.hi.z + settings.box_height);    // stretched upward
+    // stretched upward, no higher than the AO has anything to darken
+    let hi = vec3f(p.hi.xy + BOX_MARGIN_M, p.hi.z + min(settings.box_height, p.tile.z));
     return mix(lo, hi, unit);
 }
 
