@@ -10,7 +10,10 @@ pixels whose surface is in front of its front faces: the weapon, objects before 
 6 is left exactly where the visible surface lies inside the box. Then the box's screen rectangle
 with stencil EQUAL 6 writes G only, and its stencil pass op zeroes the marks, so the next patch's
 rectangle never sees them. The same rectangle draw writes 1 into `terrain_ao_mask`: the stencil
-mask made visible.
+mask made visible. Where the whole box lies in front of the near plane (all but the patches at
+the eye), the second and third draws are one: the front faces with stencil EQUAL 6 shade where
+the depth test passes and zero where it fails (each pixel the box covers has one front-face
+fragment), over the box's own pixels instead of its bounding rectangle.
 
 `batched` 1 (high and very_high, the GPU presets) draws the same boxes and rectangles without the
 patch order: every box in one instanced draw, both faces, counting where the depth test fails (a
@@ -50,6 +53,7 @@ from ...scene.terrain_info import ATLAS, TILE, VEG_UNIT_M, bake as bake_terrain_
 _STENCIL_MARK = 6
 _SKIP_BELOW_M = -2.0
 _OPEN_MARGIN_M = 0.1
+_BOX_MARGIN_M = 0.05   # terrain_ao.wgsl BOX_MARGIN_M
 
 
 def open_above(info, patches) -> np.ndarray:
@@ -143,6 +147,21 @@ class TerrainAoPass(Pass):
                                "stencil_read_mask": 0xFF, "stencil_write_mask": 0xFF},
                 fragment={"module": module, "entry_point": "fs_box", "targets": silent}))
 
+        def face():   # front faces: shade where the surface is inside (stencil 6, depth passes)
+            st = _stencil("equal", depth_fail="zero", pass_op="zero")
+            return ctx.pipeline((self.name, "face", depth_fmt), lambda: dev.create_render_pipeline(
+                label=f"{self.name}:face", layout=self.layout,
+                vertex={"module": module, "entry_point": "vs_face", "buffers": [
+                    {"array_stride": 12, "step_mode": "vertex",
+                     "attributes": [{"format": "float32x3", "offset": 0, "shader_location": 0}]}]},
+                primitive={"topology": "triangle-list", "cull_mode": "back", "front_face": "ccw"},
+                depth_stencil={"format": depth_fmt, "depth_write_enabled": False, "depth_compare": "less-equal",
+                               "stencil_front": st, "stencil_back": st,
+                               "stencil_read_mask": 0xFF, "stencil_write_mask": 0xFF},
+                fragment={"module": module, "entry_point": "fs_face", "targets": [
+                    {"format": "rgba8unorm", "write_mask": wgpu.ColorWrite.GREEN},
+                    {"format": "r8unorm", "write_mask": wgpu.ColorWrite.RED}]}))
+
         def rect(compare: str, entry: str):
             st = _stencil(compare, pass_op="zero")
             return ctx.pipeline((self.name, "rect", compare, depth_fmt), lambda: dev.create_render_pipeline(
@@ -160,7 +179,7 @@ class TerrainAoPass(Pass):
         # rectangle takes EQUAL 6 and zeroes.
         self._patchwise = lambda: (boxes("front", *[_stencil("always", depth_fail="replace")] * 2, "box-back"),
                                    boxes("back", *[_stencil("always", depth_fail="zero")] * 2, "box-front"),
-                                   rect("equal", "fs_rect"))
+                                   rect("equal", "fs_rect"), face())
         # Batched: both faces in one draw counting (front -1, back +1), the rectangles NOT-EQUAL 0.
         self._batched = lambda: (boxes("none", _stencil("always", depth_fail="decrement-wrap"),
                                        _stencil("always", depth_fail="increment-wrap"), "boxes"),
@@ -229,15 +248,36 @@ class TerrainAoPass(Pass):
         else:
             drawn = self.patches_drawn(ctx)
             bundles = self._patch_bundles(ctx, terrain)
+            ahead = self._ahead_of_eye(ctx, terrain, drawn)
             # The stencil reference is pass state, which the bundles inherit; wgpu records it for
             # the GPU only once a pipeline that reads it is set in the pass itself (a bundle's own
             # set_pipeline does not), so one is set here first.
             rp.set_pipeline(self._patchwise()[0])
             rp.set_stencil_reference(_STENCIL_MARK)
             if drawn:
-                rp.execute_bundles([bundles[k] for k in drawn])
-            ctx.count(draws=3 * len(drawn), triangles=26 * len(drawn))
+                rp.execute_bundles([bundles[k][int(f)] for k, f in zip(drawn, ahead)])
+            n_ahead = int(ahead.sum())
+            ctx.count(draws=3 * len(drawn) - n_ahead, triangles=26 * len(drawn) - 2 * n_ahead)
         rp.end()
+
+    def _ahead_of_eye(self, ctx, terrain, drawn: list[int]) -> np.ndarray:
+        """Per drawn patch: its whole box lies in front of the near plane (with a centimetre to
+        spare), so its front faces cover every pixel its back faces mark and the two-draw bundle
+        serves; otherwise (the eye in or by the box) the three-draw one with the rectangle,
+        which falls back to the whole screen there."""
+        height = float(self.value(ctx, "box_height"))
+        kept = getattr(self, "_corners", None)
+        if kept is None or kept[0] is not terrain or kept[1] != height:
+            lo = np.array([p.aabb_min for p in terrain.patches], np.float64) - _BOX_MARGIN_M
+            hi = np.array([p.aabb_max for p in terrain.patches], np.float64)
+            hi[:, :2] += _BOX_MARGIN_M
+            hi[:, 2] += np.minimum(height, self.reach)
+            unit = np.array([[(c >> a) & 1 for a in range(3)] for c in range(8)], np.float64)
+            corners = lo[:, None, :] + (hi - lo)[:, None, :] * unit[None]           # (patches, 8, 3)
+            kept = self._corners = (terrain, height, np.concatenate([corners, np.ones(corners.shape[:2] + (1,))], -1))
+        cam = ctx.inputs.camera
+        w = kept[2][drawn] @ np.asarray(cam.view_proj(), np.float64)[3]           # clip w of each corner
+        return (w > cam.near + 0.01).all(axis=1)
 
     def _patch_bundles(self, ctx, terrain) -> dict:
         """The patch-by-patch commands (6 a patch, ~580 a frame at medium) as one render bundle
@@ -245,26 +285,26 @@ class TerrainAoPass(Pass):
         allocation, a reloaded shader): the camera's patches, still or moving, are then replayed
         by one call, and no frame after that records or creates anything (a pool recorded as
         patches first show up grew for as long as a moving camera found new ones)."""
-        back, front, rect = self._patchwise()
+        back, front, rect, face = self._patchwise()
         bind = ctx.program(self, "terrain_ao").bind_group(ctx)
-        objs = (bind, self.box_vb, back, front, rect, terrain)
+        objs = (bind, self.box_vb, back, front, rect, face, terrain)
         if unchanged(self._bundle_key, objs):
             return self._bundles
         bundles = {}
         for k in range(len(terrain.patches)):
             if k in self.skip:
                 continue
-            be = ctx.device.create_render_bundle_encoder(
-                label=f"{self.name}:patch", color_formats=["rgba8unorm", "r8unorm"],
-                depth_stencil_format=ctx.formats["depth"], depth_read_only=True, stencil_read_only=False)
-            be.set_bind_group(0, bind)   # a bundle starts with no state of its own
-            be.set_vertex_buffer(0, self.box_vb)
-            be.set_pipeline(back)
-            be.draw(36, 1, 0, k)
-            be.set_pipeline(front)
-            be.draw(36, 1, 0, k)
-            be.set_pipeline(rect)
-            be.draw(6, 1, 0, k)
-            bundles[k] = be.finish(label=f"{self.name}:patch")
+            pair = []
+            for steps in (((back, 36), (front, 36), (rect, 6)), ((back, 36), (face, 36))):
+                be = ctx.device.create_render_bundle_encoder(
+                    label=f"{self.name}:patch", color_formats=["rgba8unorm", "r8unorm"],
+                    depth_stencil_format=ctx.formats["depth"], depth_read_only=True, stencil_read_only=False)
+                be.set_bind_group(0, bind)   # a bundle starts with no state of its own
+                be.set_vertex_buffer(0, self.box_vb)
+                for pipeline, vertices in steps:
+                    be.set_pipeline(pipeline)
+                    be.draw(vertices, 1, 0, k)
+                pair.append(be.finish(label=f"{self.name}:patch"))
+            bundles[k] = tuple(pair)   # (with the rectangle, front faces only)
         self._bundles, self._bundle_key = bundles, objs
         return bundles

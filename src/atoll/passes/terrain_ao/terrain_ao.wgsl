@@ -30,10 +30,14 @@ fn box_corner(p: Patch, unit: vec3f) -> vec3f {
 
 const OFF_SCREEN = vec4f(2.0, 2.0, 2.0, 1.0);   // every corner here: nothing is rasterised
 
-@vertex
-fn vs_box(@location(0) unit: vec3f, @builtin(instance_index) k: u32) -> @builtin(position) vec4f {
+fn box_clip(unit: vec3f, k: u32) -> vec4f {
     let p = patches[k];
     return select(OFF_SCREEN, frame.view_proj * vec4f(box_corner(p, unit), 1.0), p.hi.w > 0.5);
+}
+
+@vertex
+fn vs_box(@location(0) unit: vec3f, @builtin(instance_index) k: u32) -> @builtin(position) vec4f {
+    return box_clip(unit, k);
 }
 
 struct Targets {
@@ -94,6 +98,30 @@ fn rect_world(in: RectOut) -> vec4f {
 @fragment
 fn fs_rect(in: RectOut) -> Targets {
     return terrain_ao_at(rect_world(in), patches[in.patch_index]);
+}
+
+// Patch by patch with the eye outside the box: its front faces take the marks, shading where the
+// depth test passes (the surface lies behind them: inside the box) and zeroing where it fails
+// (the surface is in front of the box). Each pixel the box covers has one front-face fragment,
+// so this does the front-face clear and the rectangle in one draw over the box's own pixels.
+struct FaceOut {
+    @builtin(position) position: vec4f,
+    @interpolate(flat) @location(0) patch_index: u32,
+}
+
+@vertex
+fn vs_face(@location(0) unit: vec3f, @builtin(instance_index) k: u32) -> FaceOut {
+    var out: FaceOut;
+    out.position = box_clip(unit, k);
+    out.patch_index = k;
+    return out;
+}
+
+@fragment
+fn fs_face(in: FaceOut) -> Targets {
+    let d = textureLoad(linear_depth, vec2i(in.position.xy), 0).r;
+    let world = world_position(in.position.xy * frame.screen.zw, d);
+    return terrain_ao_at(vec4f(world, d), patches[in.patch_index]);
 }
 
 // Batched: the stencil says the surface lies in some patch's box; this rectangle takes it where
