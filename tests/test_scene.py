@@ -110,6 +110,35 @@ def test_gpu_terrain_buffers_draw_the_same_triangles_in_cache_sized_ranges(terra
     assert len(np.unique(part)) == part.max() - part.min() + 1 == 257 * 257 + 4 * 256
 
 
+def test_views_draw_only_the_skirts_that_hide_cracks(renderer):
+    """draw/terrain.py SkirtTable: a skirt is left out where every neighbour along its side is
+    drawn at the same LOD step (no crack there). The prepass sees the same depth at every pixel
+    (the skirts it drops were hidden), the ranges' grids are all drawn, and fewer triangles."""
+    from atoll.api import Settings
+
+    s = Settings(width=160, height=90, camera="beach")
+    frame = renderer.render(s)
+    drawable = renderer.ctx.inputs.drawables.terrain
+    table = drawable.skirts
+    assert table is not None
+    views = renderer.ctx.inputs.drawables.camera.patches
+    fc = np.asarray(views, np.int64)
+    rows = table.records(fc)
+    grid = table.ranges[np.searchsorted(table.firsts, fc[:, 0])][:, 2]
+    covered = [any(f <= first and first + g <= f + c for f, c in rows) for (first, _), g in zip(fc, grid)]
+    assert all(covered), "every range's grid is drawn whole"
+    assert (rows[:, 1].sum() < fc[:, 1].sum()) and len(rows) <= 3 * len(fc)
+    depth = renderer.capture("linear_depth")
+    tris = next(p.triangles for p in frame.stats if p.name == "zprepass")
+    try:
+        drawable.skirts, drawable._kept_records = None, {}
+        full = renderer.render(s)
+        assert np.array_equal(renderer.capture("linear_depth"), depth), "the dropped skirts were hidden"
+        assert next(p.triangles for p in full.stats if p.name == "zprepass") > tris
+    finally:
+        drawable.skirts, drawable._kept_records = table, {}
+
+
 @pytest.mark.parametrize("lat,day", [(12.0, 172), (-33.0, 355), (50.0, 80)])
 def test_noon_sun_elevation(lat, day):
     sun = Sun(12.0, lat, day)

@@ -26,7 +26,7 @@ from .frame.frame import build_passes
 from .frame.uniforms import SIZE as FRAME_UNIFORM_SIZE, pack_frame
 from .draw import Drawables
 from .draw.objects import ObjectsDrawable
-from .draw.terrain import TerrainDrawable, terrain_buffers, upload_mesh
+from .draw.terrain import SkirtTable, TerrainDrawable, terrain_buffers, upload_mesh
 from .gpu.device import Gpu, create_gpu, is_device_lost
 from .graph import FrameContext, FrameGraph, PassStats
 from .graph.context import FrameInputs
@@ -392,7 +392,7 @@ class Renderer:
         if self._world != world:   # a new seed or scene: new terrain on the GPU
             # No opaque sea: passes/ocean draws the water after the opaque pass.
             self.ctx.inputs.drawables.terrain = TerrainDrawable(upload_mesh(self.gpu.device, *terrain_buffers(t), "terrain"),
-                                                                  patches=len(t.patches))
+                                                                  patches=len(t.patches), skirts=SkirtTable(t))
         if self._world != world or self._clutter != s.clutter:
             # hut, barrels, rocks, glTF, and the clutter (draw/objects.py)
             notify(self, "encoding and uploading the objects' textures")

@@ -127,12 +127,76 @@ def sea_mesh(extent: float, level: float = 0.0, n: int = 97) -> tuple[np.ndarray
     return v, idx
 
 
+class SkirtTable:
+    """Which of a drawn range's four skirts a view needs. A range is its grid's triangles, then
+    its skirts' (south, north, west, east: scene/terrain.py _skirt_indices), vertical strips
+    that hide the cracks where a neighbour is drawn at another LOD step. Where every neighbour
+    along a side is drawn at the range's own step, the shared border vertices coincide and there
+    is no crack: that skirt is left out (the same pixels). A side without neighbours (the
+    island's rim) or with one the view does not draw keeps its skirt. Per range: 1-5 draws."""
+
+    def __init__(self, terrain):
+        from ..scene.terrain import LOD_STEPS
+
+        patches = terrain.patches
+        firsts, ranges = [], []
+        for k, p in enumerate(patches):
+            for li, (first, count) in enumerate(p.lod_ranges):
+                n = p.cells // LOD_STEPS[li]
+                firsts.append(first)
+                ranges.append((k, li, n * n * 6, n * 12))   # grid and per-side index counts
+        order = np.argsort(firsts)
+        self.firsts = np.asarray(firsts, np.int64)[order]
+        self.ranges = np.asarray(ranges, np.int64)[order]
+        # per patch and side, up to 4 neighbours (-1: none): patches share whole cells' edges
+        i0 = np.array([p.i0 for p in patches])
+        j0 = np.array([p.j0 for p in patches])
+        c = np.array([p.cells for p in patches])
+        width = max(1, int(c.max() // c.min()))
+        self.neighbours = np.full((len(patches), 4, width), -1, np.int64)
+        for k in range(len(patches)):
+            along_x = (i0 < i0[k] + c[k]) & (i0 + c > i0[k])
+            along_y = (j0 < j0[k] + c[k]) & (j0 + c > j0[k])
+            sides = ((j0 + c == j0[k]) & along_x, (j0 == j0[k] + c[k]) & along_x,
+                     (i0 + c == i0[k]) & along_y, (i0 == i0[k] + c[k]) & along_y)
+            for side, hit in enumerate(sides):
+                q = np.flatnonzero(hit)
+                self.neighbours[k, side, :len(q)] = q
+        self.count = len(patches)
+
+    def records(self, fc: np.ndarray) -> np.ndarray:
+        """(first, count) rows of a view's ranges -> the same as fewer-triangle (first, count)
+        rows: each range's grid with the skirts the view needs, adjacent ones merged (at most 3
+        rows a range: the grid with its run of sides, then up to two more runs)."""
+        row = np.searchsorted(self.firsts, fc[:, 0])
+        if not (row < len(self.firsts)).all() or not (self.firsts[np.minimum(row, len(self.firsts) - 1)] == fc[:, 0]).all():
+            return fc   # not whole ranges of this terrain: drawn as given
+        k, li, grid, side = self.ranges[row].T
+        level = np.full(self.count + 1, -1, np.int64)   # the last slot: "no neighbour"
+        level[k] = li
+        nb = self.neighbours[k]                          # (draws, 4, width)
+        other = level[np.where(nb >= 0, nb, self.count)]
+        need = ((other != li[:, None, None]) & (nb >= 0)).any(-1) | (nb < 0).all(-1)   # (draws, 4)
+        out = []
+        for first, g, sd, sides in zip(fc[:, 0].tolist(), grid.tolist(), side.tolist(), need.tolist()):
+            start, count = first, g
+            for s, needed in enumerate(sides):
+                if needed and start + count == first + g + s * sd:
+                    count += sd                          # contiguous: one draw
+                elif needed:
+                    out.append((start, count))
+                    start, count = first + g + s * sd, sd
+            out.append((start, count))
+        return np.asarray(out, np.int64).reshape(-1, 2)
+
+
 @dataclass
 class TerrainDrawable:
     terrain: Mesh
     sea: Mesh | None = None  # an extra opaque mesh (tests); the ocean is not opaque geometry
     patches: int = 0         # the terrain's patch count (a view draws at most one range of each):
                              # its draws go through an indirect buffer; 0 draws them one by one
+    skirts: SkirtTable | None = None   # with it, the skirts a view needs only (indirect path)
     _indirect: IndirectSlots | None = None
 
     def draw(self, ctx, rp, view, phase: str) -> None:
@@ -149,7 +213,8 @@ class TerrainDrawable:
         if self.patches and 0 < len(draws) <= self.patches:
             records, tris = self._records(draws)
             if self._indirect is None:
-                self._indirect = IndirectSlots(ctx.device, "terrain-indirect", self.patches)
+                # a range is 1-3 draws with its needed skirts (SkirtTable.records)
+                self._indirect = IndirectSlots(ctx.device, "terrain-indirect", self.patches * (3 if self.skirts else 1))
             self._indirect.draw(ctx, rp, view_key(ctx, phase, view), records)
         else:
             for first, count in draws:
@@ -170,7 +235,9 @@ class TerrainDrawable:
         kept = self.__dict__.setdefault("_kept_records", {})
         hit = kept.get(key)
         if hit is None:
-            fc = np.asarray(draws, np.uint32).reshape(-1, 2)
+            fc = np.asarray(draws, np.int64).reshape(-1, 2)
+            if self.skirts is not None:
+                fc = self.skirts.records(fc)
             records = np.zeros((len(fc), 5), np.uint32)
             records[:, 0], records[:, 1], records[:, 2] = fc[:, 1], 1, fc[:, 0]
             if len(kept) >= 32:
