@@ -148,12 +148,13 @@ class SkirtTable:
         order = np.argsort(firsts)
         self.firsts = np.asarray(firsts, np.int64)[order]
         self.ranges = np.asarray(ranges, np.int64)[order]
-        # per patch and side, up to 4 neighbours (-1: none): patches share whole cells' edges
+        # per patch and side, its neighbours (patches share whole cells' edges), padded with the
+        # first of them; a side without any holds len(patches), whose level never matches
         i0 = np.array([p.i0 for p in patches])
         j0 = np.array([p.j0 for p in patches])
         c = np.array([p.cells for p in patches])
         width = max(1, int(c.max() // c.min()))
-        self.neighbours = np.full((len(patches), 4, width), -1, np.int64)
+        self.neighbours = np.full((len(patches), 4, width), len(patches), np.int64)
         for k in range(len(patches)):
             along_x = (i0 < i0[k] + c[k]) & (i0 + c > i0[k])
             along_y = (j0 < j0[k] + c[k]) & (j0 + c > j0[k])
@@ -161,33 +162,33 @@ class SkirtTable:
                      (i0 + c == i0[k]) & along_y, (i0 == i0[k] + c[k]) & along_y)
             for side, hit in enumerate(sides):
                 q = np.flatnonzero(hit)
-                self.neighbours[k, side, :len(q)] = q
-        self.count = len(patches)
+                if len(q):
+                    self.neighbours[k, side] = q[0]
+                    self.neighbours[k, side, :len(q)] = q
+        # per range its five slots in index order (grid, S, N, W, E): offsets and index counts
+        grid, side = self.ranges[:, 2:3], self.ranges[:, 3:4]
+        self.slot_offset = np.concatenate([np.zeros_like(grid), grid + side * np.arange(4)], axis=1)
+        self.slot_count = np.concatenate([grid, np.repeat(side, 4, axis=1)], axis=1)
+        self.level = np.full(len(patches) + 1, -1, np.int64)   # scratch: the view's steps
 
     def records(self, fc: np.ndarray) -> np.ndarray:
         """(first, count) rows of a view's ranges -> the same as fewer-triangle (first, count)
         rows: each range's grid with the skirts the view needs, adjacent ones merged (at most 3
         rows a range: the grid with its run of sides, then up to two more runs)."""
         row = np.searchsorted(self.firsts, fc[:, 0])
-        if not (row < len(self.firsts)).all() or not (self.firsts[np.minimum(row, len(self.firsts) - 1)] == fc[:, 0]).all():
+        if row.max(initial=0) >= len(self.firsts) or not np.array_equal(self.firsts[row], fc[:, 0]):
             return fc   # not whole ranges of this terrain: drawn as given
-        k, li, grid, side = self.ranges[row].T
-        level = np.full(self.count + 1, -1, np.int64)   # the last slot: "no neighbour"
+        k, li = self.ranges[row, 0], self.ranges[row, 1]
+        level = self.level
+        level.fill(-1)
         level[k] = li
-        nb = self.neighbours[k]                          # (draws, 4, width)
-        other = level[np.where(nb >= 0, nb, self.count)]
-        need = ((other != li[:, None, None]) & (nb >= 0)).any(-1) | (nb < 0).all(-1)   # (draws, 4)
-        out = []
-        for first, g, sd, sides in zip(fc[:, 0].tolist(), grid.tolist(), side.tolist(), need.tolist()):
-            start, count = first, g
-            for s, needed in enumerate(sides):
-                if needed and start + count == first + g + s * sd:
-                    count += sd                          # contiguous: one draw
-                elif needed:
-                    out.append((start, count))
-                    start, count = first + g + s * sd, sd
-            out.append((start, count))
-        return np.asarray(out, np.int64).reshape(-1, 2)
+        kept = np.ones((len(fc), 5), bool)
+        kept[:, 1:] = (level[self.neighbours[k]] != li[:, None, None]).any(-1)   # a neighbour at another step
+        opens = kept.copy()   # a run of kept slots is one draw
+        opens[:, 1:] &= ~kept[:, :-1]
+        run = np.cumsum(opens.ravel()) - 1
+        total = np.bincount(run[kept.ravel()], weights=self.slot_count[row][kept]).astype(np.int64)
+        return np.stack([(fc[:, :1] + self.slot_offset[row])[opens], total], axis=1)
 
 
 @dataclass
