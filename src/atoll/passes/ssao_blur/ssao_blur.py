@@ -14,13 +14,20 @@ pixels -2..+1 around the centre. Where the raw is half size (`ssao.scale` 0.5, o
 2x2 block computed), the window is the 4x4 raw texels around the pixel, each weighed by the depth
 of the pixel it stands for against this pixel's own linear depth and slope: a joint bilateral
 upsample, so edges stay sharp at full size (a pixel whose window lies wholly across an edge, on
-a thin object, takes its nearest raw texel). Creates the AO target: R = SSAO, G = B = A = 1;
+a thin object, takes its nearest raw texel). One invocation per 2x2 block of pixels: their windows
+share a 5x5 tile of raw texels and most of their depths (37 loads instead of 88, same result). Creates the AO target: R = SSAO, G = B = A = 1;
 Terrain AO writes G after it.
 """
 
 from __future__ import annotations
 
 from ...graph import Compute, Pass, Setting, Tex, write
+
+
+def _blocks(p, ctx) -> tuple[int, int, int]:
+    """One invocation per 2x2 block of pixels."""
+    w, h = ctx.size_of("ao")
+    return ctx.groups((w + 1) // 2, (h + 1) // 2)
 
 
 class SsaoBlurPass(Pass):
@@ -33,4 +40,4 @@ class SsaoBlurPass(Pass):
         "depth_falloff": Setting(35.0, "weight = saturate(1 - falloff |d_i - d_expected| / d_centre)", range=(0, 1e4)),
     }
     programs = {"blur": Compute("ssao_blur.wgsl", ("frame", "settings", "ssao_raw", "linear_depth", write("ao", "ao_out")),
-                                grid="ao")}
+                                grid=_blocks)}

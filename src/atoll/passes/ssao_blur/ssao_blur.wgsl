@@ -24,52 +24,89 @@ fn depth_at(p: vec2i, last: vec2i) -> f32 {
     return textureLoad(linear_depth, clamp(p, vec2i(0), last), 0).r;
 }
 
-// The smaller of the backward and forward differences: the slope of the side without an edge.
-fn one_sided(before: f32, here: f32, after: f32) -> f32 {
+// The smaller of the backward and forward differences, per lane: the slope of the side without
+// an edge.
+fn one_sided4(before: vec4f, here: vec4f, after: vec4f) -> vec4f {
     let back = here - before;
     let fwd = after - here;
     return select(fwd, back, abs(back) < abs(fwd));
 }
 
+// The first raw texel of a pixel's window: pixels -2..+1 at full size (as CE5), else the 4 raw
+// texels around its position q in raw texel coordinates each way.
+fn window_first(c: vec2i, k: vec2f, same: bool) -> vec2i {
+    let q = (vec2f(c) + 0.5) * k - 0.5;
+    return select(vec2i(floor(q)) - 1, c - 2, same);
+}
+
+// One invocation per 2x2 block of pixels (lanes of a vec4: (0,0), (1,0), (0,1), (1,1)): their
+// 4x4 windows overlap in a 5x5 tile of raw texels and their depth neighbourhoods in a 4x4 block
+// less its corners, so the block loads 25 + 12 texels instead of 4 x (16 + 1 + 5). Each pixel
+// still weighs exactly its own window (texels outside it weigh 0), in the same order.
 @compute @workgroup_size(8, 8)
 fn main(@builtin(global_invocation_id) id: vec3u) {
     let size = textureDimensions(ao_out);
-    if (any(id.xy >= size)) { return; }
+    let c0 = vec2i(id.xy) * 2;
+    if (any(c0 >= vec2i(size))) { return; }
     let last = vec2i(size) - 1;
-    let c = vec2i(id.xy);
-    let centre = depth_at(c, last);
-    var ao = 1.0;
-    if (!is_sky(centre)) {
+    let cx = vec4f(f32(c0.x), f32(c0.x + 1), f32(c0.x), f32(c0.x + 1));
+    let cy = vec4f(f32(c0.y), f32(c0.y), f32(c0.y + 1), f32(c0.y + 1));
+    // depths of the block (d11 d21 / d12 d22) and of its 8 edge neighbours
+    let d11 = depth_at(c0, last);
+    let d21 = depth_at(c0 + vec2i(1, 0), last);
+    let d12 = depth_at(c0 + vec2i(0, 1), last);
+    let d22 = depth_at(c0 + vec2i(1, 1), last);
+    let centre = vec4f(d11, d21, d12, d22);
+    let left = vec4f(depth_at(c0 + vec2i(-1, 0), last), d11, depth_at(c0 + vec2i(-1, 1), last), d12);
+    let right = vec4f(d21, depth_at(c0 + vec2i(2, 0), last), d22, depth_at(c0 + vec2i(2, 1), last));
+    let up = vec4f(depth_at(c0 + vec2i(0, -1), last), depth_at(c0 + vec2i(1, -1), last), d11, d21);
+    let down = vec4f(d12, d22, depth_at(c0 + vec2i(0, 2), last), depth_at(c0 + vec2i(1, 2), last));
+    var ao = vec4f(1.0);
+    let ground = centre < vec4f(1.0);   // is_sky per lane
+    if (any(ground)) {
         // The surface's depth slope per pixel from the smoother side of each axis (never across an
         // edge): a plane seen at a grazing angle changes depth fast from row to row, and comparing
         // with the plane's own depth there keeps its taps instead of leaving the pattern as bands.
-        let slope = vec2f(
-            one_sided(depth_at(c - vec2i(1, 0), last), centre, depth_at(c + vec2i(1, 0), last)),
-            one_sided(depth_at(c - vec2i(0, 1), last), centre, depth_at(c + vec2i(0, 1), last)));
+        let sx = one_sided4(left, centre, right);
+        let sy = one_sided4(up, centre, down);
         let rsize = textureDimensions(ssao_raw);
         let rlast = vec2i(rsize) - 1;
         let k = vec2f(rsize) / vec2f(size);            // raw texels per pixel (1, or 0.5)
-        let q = (vec2f(c) + 0.5) * k - 0.5;            // this pixel in raw texel coordinates
         let same = all(rsize == size);
-        // The window: pixels -2..+1 at full size (as CE5), else the 4 raw texels around q each way.
-        let first = select(vec2i(floor(q)) - 1, c - 2, same);
-        var sum = 0.0;
-        var weight = 0.0;
-        for (var y = 0; y < 4; y++) {
-            for (var x = 0; x < 4; x++) {
+        let first = window_first(c0, k, same);
+        // each pixel's window starts 0 or 1 texel after the block's first (k <= 1)
+        let ox = vec4f(vec4i(0, window_first(c0 + vec2i(1, 0), k, same).x - first.x, 0,
+                             window_first(c0 + vec2i(1, 1), k, same).x - first.x));
+        let oy = vec4f(vec4i(0, 0, window_first(c0 + vec2i(0, 1), k, same).y - first.y,
+                             window_first(c0 + vec2i(1, 1), k, same).y - first.y));
+        // the raw texel each pixel falls back on (ssao.wgsl: its nearest), relative to `first`
+        let nx = round((cx + 0.5) * k.x - 0.5) - f32(first.x);
+        let ny = round((cy + 0.5) * k.y - 0.5) - f32(first.y);
+        var sum = vec4f(0.0);
+        var weight = vec4f(0.0);
+        var nearest = vec4f(1.0);
+        for (var y = 0; y < 5; y++) {
+            let fy = vec4f(f32(y));
+            let iny = fy >= oy & fy <= oy + 3.0;
+            for (var x = 0; x < 5; x++) {
+                let fx = vec4f(f32(x));
                 let t = first + vec2i(x, y);
                 let s = raw(t, rlast);
                 // the screen pixel this raw texel stands for (ssao.wgsl screen_pixel)
                 let at = floor((vec2f(t) + 0.5) / k);
-                let expected = centre + dot(at - vec2f(c), slope);
+                let expected = centre + (at.x - cx) * sx + (at.y - cy) * sy;
                 let w = saturate(1.0 - settings.depth_falloff * abs(s.g - expected) / centre);
-                sum += w * s.r;
-                weight += w;
+                let w_in = select(vec4f(0.0), w, iny & fx >= ox & fx <= ox + 3.0);
+                sum += w_in * s.r;
+                weight += w_in;
+                nearest = select(nearest, vec4f(s.r), fx == nx & fy == ny);
             }
         }
         // Every texel of the window across an edge (a thin object at half size): the nearest one.
-        let nearest = raw(vec2i(round(q)), rlast).r;
-        ao = select(nearest, sum / weight, weight > 1e-3);
+        ao = select(vec4f(1.0), select(nearest, sum / weight, weight > vec4f(1e-3)), ground);
     }
-    textureStore(ao_out, id.xy, vec4f(ao, 1.0, 1.0, 1.0));
+    textureStore(ao_out, c0, vec4f(ao.x, 1.0, 1.0, 1.0));
+    if (c0.x + 1 < i32(size.x)) { textureStore(ao_out, c0 + vec2i(1, 0), vec4f(ao.y, 1.0, 1.0, 1.0)); }
+    if (c0.y + 1 < i32(size.y)) { textureStore(ao_out, c0 + vec2i(0, 1), vec4f(ao.z, 1.0, 1.0, 1.0)); }
+    if (all(c0 + 1 < vec2i(size))) { textureStore(ao_out, c0 + 1, vec4f(ao.w, 1.0, 1.0, 1.0)); }
 }
