@@ -269,6 +269,23 @@ def test_blur_matches_numpy_and_never_leaks_across_a_depth_edge(renderer, scale)
     assert out[10:, W // 2 - 2:W // 2, 0].max() <= 0.3 + 1 / 255
 
 
+
+@pytest.mark.parametrize("scale", [1.0, 0.5])
+def test_blur_matches_numpy_at_an_odd_size(renderer, scale):
+    """The blur runs one invocation per 2x2 block of pixels: at an odd size the last column and
+    row (half blocks) must still be written, each pixel from its own window."""
+    h, w = 17, 33   # 16 + 1, 32 + 1: the last row and column are a block of their own
+    rng = np.random.default_rng(5)
+    ao = rng.uniform(0.0, 1.0, (h, w))
+    depth = np.where(np.arange(w)[None, :] < 17, 5.0 / FAR, 50.0 / FAR) * (1.0 + 0.01 * np.arange(h)[:, None])
+    depth[:3] = 1.0
+    pick = np.ix_(screen_pixels(round(h * scale), h), screen_pixels(round(w * scale), w))
+    raw = pack_raw(ao[pick], depth[pick])
+    g = run_passes(renderer, [SsaoBlurPass()], {"linear_depth": (depth.astype(np.float32), "r32float"),
+                                                "ssao_raw": (raw, "rgba8unorm")}, scales={"ssao_raw": scale})
+    out = g.capture("ao").astype(np.float64) / 255
+    assert np.abs(out[..., 0] - blur_numpy(raw, depth)).max() <= 1 / 255 + 1e-3
+
 # -- Terrain AO ---------------------------------------------------------------------------------
 
 def _plates(centres_heights, half: float = 1.5, normal=(0, 0, 1)) -> tuple[np.ndarray, np.ndarray]:
