@@ -39,26 +39,16 @@ fn clip_to_uv(c: vec2f) -> vec2f {
 
 // Fraction of the kernel lit: each tap is a hardware 2x2 comparison (lit where ref <= stored).
 // `taps` is 8, 4 (every other disc point: the same footprint, half the cost) or 0 (nothing to
-// look up: returns 1). With 8, the even points go first and the odd ones only where those
-// disagree (some tap neither wholly lit nor wholly shadowed): away from shadow edges the 4 even
-// taps, which span the disc, already give the answer (bit-identical mask on the beach, 10 %
-// cheaper). Loops of 0 or 1 trips rather than branches, because lavapipe executes the texture
+// look up: returns 1). A tap count rather than a branch, because lavapipe executes the texture
 // taps of both sides of a branch, while a loop stops once every lane of the group is done.
 fn pcf_array(maps: texture_depth_2d_array, cmp: sampler_comparison, uv: vec2f, layer: i32, ref_depth: f32,
              radius_uv: vec2f, rot: vec2f, taps: i32) -> f32 {
+    let step = PCF_TAPS / max(taps, 1);
     var lit = 0.0;
-    for (var g = 0; g < min(taps, 1); g++) {
-        for (var j = 0; j < PCF_TAPS; j += 2) {
-            lit += textureSampleCompareLevel(maps, cmp, uv + rotate_tap(j, rot) * radius_uv, layer, ref_depth);
-        }
+    for (var j = 0; j < taps; j++) {
+        lit += textureSampleCompareLevel(maps, cmp, uv + rotate_tap(j * step, rot) * radius_uv, layer, ref_depth);
     }
-    let more = taps > 4 && lit > 0.004 && lit < 3.996;
-    for (var g = 0; g < select(0, 1, more); g++) {
-        for (var j = 1; j < PCF_TAPS; j += 2) {
-            lit += textureSampleCompareLevel(maps, cmp, uv + rotate_tap(j, rot) * radius_uv, layer, ref_depth);
-        }
-    }
-    return select(1.0, lit / select(4.0, 8.0, more), taps > 0);
+    return select(1.0, lit / f32(max(taps, 1)), taps > 0);
 }
 
 // The same over a 2D atlas, taps clamped into one tile [lo, hi] so they never read a neighbour.
