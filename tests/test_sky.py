@@ -174,10 +174,10 @@ def test_sky_lays_the_cloud_layer_over_its_radiance(renderer):
 def _fog(renderer, depth, eye, look, **params):
     s = Settings(time="12:00", eye=eye, look_at=look, params={"fog": params})
     hdr = np.ones(depth.shape[:2] + (4,), np.float16)
-    lut = np.zeros(depth.shape[:2] + (4,), np.float16)   # black fog colour: out = visibility
+    lut = np.zeros(depth.shape[:2] + (4,), np.float16)   # black fog colour (LUT and table): out = visibility
     g = run_passes(renderer, [FogPass()],
                    {"linear_depth": (depth, "r32float"), "hdr_color": (hdr, "rgba16float"),
-                    "sky_lut": (lut, "rgba16float")}, s)
+                    "sky_lut": (lut, "rgba16float"), "sky_view": (lut, "rgba16float")}, s)
     return g.capture("hdr_color")[..., 0].astype(np.float64), g.capture("fog_visibility")[..., 0], g.ctx.inputs.camera
 
 
@@ -241,12 +241,25 @@ def test_sky_and_fog_tables_match_the_sky_model_per_pixel(renderer):
     dirs /= np.linalg.norm(dirs, axis=-1, keepdims=True)
     up = dirs[..., 2] > 0.002
     assert up.sum() > 0.5 * W * H and (dirs[..., 2] < 0).any()
-    ref = _lut_model(A.state_for(sun), dirs[up])
-    for got in (sky[up], fog[up]):
+    # a fog mie_g of its own: the fog's own table (fog_colour) instead of the sky's
+    s.params["fog"]["mie_g"] = 0.6
+    own = run_passes(renderer, [SkyPass(), FogPass()], {"linear_depth": (SKY_ONLY, "r32float")}, s)
+    fog_own = own.capture("hdr_color")[..., :3].astype(np.float64)
+    for got, g_mie in ((sky[up], A.MIE_G), (fog[up], A.MIE_G), (fog_own[up], 0.6)):
+        ref = _lut_model(A.state_for(sun), dirs[up], g_mie)
         err = np.abs(got - ref).max(-1) / ref.max(-1)
         assert np.percentile(err, 99) < 0.01 and err.max() < 0.03
     glow = dirs[up] @ d > math.cos(math.radians(10))
     assert glow.any() and fog[up][glow].mean() > 1.5 * fog[up].mean()      # the glow toward the sun is kept
+    # the tables persist: a still sky evaluates neither again (the same image); a moving sun does
+    sky_pass, fog_pass = own.passes[1], own.passes[2]
+    assert (sky_pass.tables, fog_pass.tables) == (1, 1)
+    own.run(own.ctx)
+    assert (sky_pass.tables, fog_pass.tables) == (1, 1)
+    assert np.array_equal(own.capture("hdr_color")[..., :3], fog_own)
+    own.ctx.inputs.scene.sun = Sun(17.6)
+    own.run(own.ctx)
+    assert (sky_pass.tables, fog_pass.tables) == (2, 2)
 
 
 def test_frame_renders_at_noon_dusk_and_night(render):

@@ -30,6 +30,8 @@ too; at 60 degrees field of view the true moon is 5 pixels wide at 720p); 0.26 d
 
 from __future__ import annotations
 
+import math
+
 from ...graph import Buffer, Compute, Image, Input, Pass, Sampler, Setting, Tex, Use, write
 from ...graph.context import unchanged
 from ...scene import atmosphere
@@ -50,9 +52,10 @@ class SkyPass(Pass):
         Tex("hdr_color", "rgba16float", storage=True, about="the HDR scene (linear light)"),
         Tex("sky_lut", "rgba16float", fixed=LUT_SIZE, display="hdr",
             about="sky in-scattering without phase: sun Rayleigh, sun Mie, moon Rayleigh, moon Mie (stacked)"),
+        # an output, not pooled scratch: it persists while the sky stands still, and the fog reads it
+        Tex("sky_view", "rgba16float", fixed=(TABLE, TABLE), storage=True, display="hdr",
+            about="the model's radiance over the upper hemisphere (hemi-octahedral; the horizon on the border)"),
     )
-    transients = (Tex("sky_view", "rgba16float", fixed=(TABLE, TABLE), storage=True, display="hdr",
-                      about="the model's radiance over the upper hemisphere (hemi-octahedral; the horizon on the border)"),)
     settings = {
         "mie_g": Setting(atmosphere.MIE_G, "Mie asymmetry of the per-pixel phase (the LUT has none)",
                          range=(-0.99, 0.99)),
@@ -75,11 +78,39 @@ class SkyPass(Pass):
                 "sky": Compute("sky.wgsl", ("frame", "linear_depth", write("hdr_color", "hdr_out"), "sky_view",
                                             Use("moon_albedo", "moon_tex"), "lut_sampler", "sky", "settings",
                                             "cloud_layer", "cloud_cover", "layer_sampler"),
-                               grid="hdr_color")}
+                               grid="hdr_color", defines=lambda p, ctx: p._shows(ctx))}
 
     def __init__(self):
         self.uploads = 0          # LUT uploads so far (the LUT is reused while the sky is still)
+        self.tables = 0           # sky_view evaluations so far (likewise)
         self._key = None
+        self._table_key = None
+
+    def setup(self, ctx) -> None:
+        self._key = self._table_key = None   # new textures, or a reloaded shader
+
+    def neutralised(self, ctx) -> None:
+        self._key = self._table_key = None   # the graph cleared sky_lut and sky_view
+
+    def _shows(self, ctx) -> dict:
+        """Whether the moon and the stars can reach any sky pixel this frame (else the shader is
+        built without their maths; the image is the same). The moon: its corona is 0 at
+        moon_dir.z <= -0.02, its disc ends half a pixel past its radius, and the sun, the moon and
+        the stars are 0 at dir.z <= -0.01. The stars fade to 0 where the sky's luminance reaches
+        1/60: nowhere while the sun's Rayleigh light alone (the LUT's least texel x the least
+        Rayleigh phase, 3 / (16 pi)) is twice that."""
+        if ctx.inputs.scene is None:
+            return {"MOON": "true", "STARS": "true"}
+        state = atmosphere.state_for(ctx.inputs.scene.sun)
+        p = self.values(ctx)
+        cam = ctx.inputs.camera
+        # the angular size of a pixel (as sky.wgsl's px); before the first frame's camera, 3 degrees
+        px = 2.0 * math.tan(math.radians(cam.fov_y_deg) / 2) * cam.aspect / max(ctx.width, 1) if cam else 0.05
+        reach = math.asin(max(-1.0, min(1.0, float(state.moon_dir[2])))) + math.atan(
+            math.tan(atmosphere.MOON_RADIUS * p["moon_size"]) + px) + 1e-3
+        moon = (p["moon"] > 0 or p["moon_glow"] > 0) and (state.moon_dir[2] > -0.02 or reach > math.asin(-0.01))
+        stars = p["stars"] > 0 and _least_rayleigh_luminance(state) < 2.0 / 60.0
+        return {"MOON": "true" if moon else "false", "STARS": "true" if stars else "false"}
 
     def _upload_lut(self, ctx, state) -> None:
         tex = ctx.textures["sky_lut"]
@@ -101,3 +132,33 @@ class SkyPass(Pass):
         self._upload_lut(ctx, state)
         p = self.values(ctx)
         ctx.write_buffer(self, "sky", atmosphere.pack_sky_state(state, p["moon_size"], p["sun_size"]))
+        # sky_view follows the LUT (the state), its directions (the state) and mie_g alone
+        key = (ctx.textures["sky_lut"], ctx.textures["sky_view"], state, float(p["mie_g"]))
+        self._table_due = not (self._table_key is not None and all(a is b for a, b in zip(key[:3], self._table_key))
+                               and key[3] == self._table_key[3])
+        self._table_key = key
+
+    def encode(self, ctx, encoder) -> None:
+        """The table only when what it is made from changed (a still sky: the sky program alone)."""
+        cp = ctx.compute_pass(encoder)
+        if self._table_due:
+            ctx.program(self, "table").dispatch(ctx, cp)
+            self.tables += 1
+        ctx.program(self, "sky").dispatch(ctx, cp)
+        cp.end()
+
+
+def _least_rayleigh_luminance(state) -> float:
+    """A floor under the model's luminance in any direction: the sun's Rayleigh block's least
+    texel x the least Rayleigh phase (the other three terms add to it). Kept per state."""
+    kept = _LEAST.get(id(state))
+    if kept is None or kept[0] is not state:
+        if len(_LEAST) > 64:
+            _LEAST.clear()
+        block = state.lut[:atmosphere.LUT_HEIGHT, :, :3]
+        kept = (state, float((block @ (0.2126, 0.7152, 0.0722)).min()) * 3.0 / (16.0 * math.pi))
+        _LEAST[id(state)] = kept
+    return kept[1]
+
+
+_LEAST: dict = {}

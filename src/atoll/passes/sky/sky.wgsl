@@ -5,6 +5,12 @@
 
 #bindings
 
+// What can show this frame (SkyPass._shows: the moon above the horizon, a sky dark enough for
+// stars anywhere): a pipeline per combination, chosen on the CPU. lavapipe runs an `if`'s body
+// for every pixel, so the stars' and the moon's maths cost every pixel by day unless compiled out.
+const SKY_MOON: bool = {{MOON}};
+const SKY_STARS: bool = {{STARS}};
+
 // Limb-darkened sun disc; `px` is the angular size of a pixel (anti-aliased edge).
 fn sun_disc(dir: vec3f, px: f32) -> vec3f {
     let mu = dot(dir, sky.sun_dir.xyz);
@@ -64,13 +70,16 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     let lum = luminance_sky(c);
     let above = smoothstep(-0.01, 0.0, dir.z);    // the sea's haze hides what sets below the horizon
     c += sun_disc(dir, px) * above;
-    let up_hint = select(vec3f(0.0, 0.0, 1.0), vec3f(0.0, 1.0, 0.0), abs(sky.moon_dir.z) > 0.999);
-    c += moon(dir, px, up_hint) * above;
+    if (SKY_MOON) {
+        let up_hint = select(vec3f(0.0, 0.0, 1.0), vec3f(0.0, 1.0, 0.0), abs(sky.moon_dir.z) > 0.999);
+        c += moon(dir, px, up_hint) * above;
+    }
     // the high clouds over it all (premultiplied); a star behind them shows 1 - max(alpha, cover)
     let uv = (vec2f(id.xy) + 0.5) / vec2f(size);
     let cloud = textureSampleLevel(cloud_layer, layer_sampler, uv, 0.0);
     let cover = textureSampleLevel(cloud_cover, layer_sampler, uv, 0.0).r;
-    let stars = sky_stars(sky, dir, px, lum) * settings.stars * above;
+    var stars = vec3f(0.0);
+    if (SKY_STARS) { stars = sky_stars(sky, dir, px, lum) * settings.stars * above; }
     c = c * (1.0 - cloud.a) + cloud.rgb + stars * (1.0 - max(cloud.a, cover));
     textureStore(hdr_out, id.xy, vec4f(c, 0.0));
 }
