@@ -10,9 +10,10 @@ sky-dome textures on the CPU too; here the LUT is re-uploaded only when the sun 
 sky: first a small compute program evaluates the model (the phase functions applied to the LUT,
 so the sun's halo stays sharp at any LUT size) over the upper hemisphere into `sky_view`, TABLE x
 TABLE texels in a hemi-octahedral map (shaders/atmosphere.wgsl hemi_table_uv: the horizon on
-the border, 0.35 degrees a texel there; no trigonometry to look up). Then a compute pass over
-every pixel whose linear depth is 1 (the far plane), the HDR target's first writer, takes the
-model from it with one bilinear tap (within 1 % of the per-pixel model, tests/test_sky.py; the
+the border, 0.35 degrees a texel there; no trigonometry to look up), only when the sky state or
+mie_g changed. Then, on every pixel whose linear depth is 1 (the far plane), a full-screen
+fragment pass, the HDR target's first writer (lavapipe writes a render target faster than a
+compute shader's textureStore), takes the model from it with one bilinear tap (within 1 % of the per-pixel model, tests/test_sky.py; the
 model per pixel, four LUT taps, an atan2, an asin and two phase functions, was 40 % of the pass
 on lavapipe) and adds the sun's disc (limb-darkened, radiance = sunlight / solid angle,
 capped for rgba16float), the moon from its texture at the moon's direction, lit by the sun with
@@ -32,7 +33,7 @@ from __future__ import annotations
 
 import math
 
-from ...graph import Buffer, Compute, Image, Input, Pass, Sampler, Setting, Tex, Use, write
+from ...graph import Buffer, Compute, Fullscreen, Image, Input, Pass, Sampler, Setting, Tex, Use, write
 from ...graph.context import unchanged
 from ...scene import atmosphere
 from .moon import moon_texture
@@ -75,10 +76,10 @@ class SkyPass(Pass):
                 Sampler("layer_sampler"))                                       # the cloud layer's upsampling
     programs = {"table": Compute("sky_table.wgsl", ("frame", "sky_lut", "lut_sampler", "sky", "settings",
                                                     write("sky_view", "table_out")), grid="sky_view"),
-                "sky": Compute("sky.wgsl", ("frame", "linear_depth", write("hdr_color", "hdr_out"), "sky_view",
-                                            Use("moon_albedo", "moon_tex"), "lut_sampler", "sky", "settings",
-                                            "cloud_layer", "cloud_cover", "layer_sampler"),
-                               grid="hdr_color", defines=lambda p, ctx: p._shows(ctx))}
+                "sky": Fullscreen("sky.wgsl", ("frame", "linear_depth", "sky_view", Use("moon_albedo", "moon_tex"),
+                                               "lut_sampler", "sky", "settings", "cloud_layer", "cloud_cover",
+                                               "layer_sampler"),
+                                  targets=("hdr_color",), defines=lambda p, ctx: p._shows(ctx))}
 
     def __init__(self):
         self.uploads = 0          # LUT uploads so far (the LUT is reused while the sky is still)
@@ -140,12 +141,15 @@ class SkyPass(Pass):
 
     def encode(self, ctx, encoder) -> None:
         """The table only when what it is made from changed (a still sky: the sky program alone)."""
-        cp = ctx.compute_pass(encoder)
         if self._table_due:
+            cp = ctx.compute_pass(encoder)
             ctx.program(self, "table").dispatch(ctx, cp)
+            cp.end()
             self.tables += 1
-        ctx.program(self, "sky").dispatch(ctx, cp)
-        cp.end()
+        rp = ctx.render_pass(encoder, color_attachments=[
+            {"view": ctx.view("hdr_color"), "load_op": "load", "store_op": "store"}])   # every pixel is written
+        ctx.program(self, "sky").draw(ctx, rp)
+        rp.end()
 
 
 def _least_rayleigh_luminance(state) -> float:

@@ -1,6 +1,6 @@
 // Sky at the far plane: where linear depth is 1 the view vector is the sky direction.
 // Radiance = the model (LUT x phases, from this frame's sky_view table) + sun disc + moon + corona + stars, under the high clouds' layer.
-#include "depth.wgsl"
+#include "fullscreen.wgsl"
 #include "atmosphere.wgsl"
 
 #bindings
@@ -54,16 +54,17 @@ fn moon(dir: vec3f, px: f32, up_hint: vec3f) -> vec3f {
     return c;
 }
 
-@compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3u) {
-    let size = textureDimensions(hdr_out);
-    if (any(id.xy >= size)) { return; }
-    let d = textureLoad(linear_depth, id.xy, 0).r;
+// A full-screen fragment pass, not compute: lavapipe stores a render target's rgba16float far
+// faster than a compute shader's textureStore (the pass took 0.7-0.85 of the time).
+@fragment
+fn fs_main(in: FullscreenOut) -> @location(0) vec4f {
+    let pix = vec2u(in.position.xy);
+    let size = textureDimensions(linear_depth);
+    let d = textureLoad(linear_depth, pix, 0).r;
     if (!is_sky(d)) {
-        textureStore(hdr_out, id.xy, vec4f(0.0));   // geometry pixels: the main pass shades them
-        return;
+        return vec4f(0.0);   // geometry pixels: the main pass shades them
     }
-    let dir = normalize(view_vector(pixel_uv(id.xy, size)));
+    let dir = normalize(view_vector(pixel_uv(pix, size)));
     // Angular size of a pixel: the far plane's width over its distance, per pixel.
     let px = length(frame.far_corners[1].xyz - frame.far_corners[0].xyz) / (frame.cam.y * f32(size.x));
     var c = textureSampleLevel(sky_view, layer_sampler, hemi_table_uv(dir, f32(textureDimensions(sky_view).x)), 0.0).rgb;
@@ -75,13 +76,13 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
         c += moon(dir, px, up_hint) * above;
     }
     // the high clouds over it all (premultiplied); a star behind them shows 1 - max(alpha, cover)
-    let uv = (vec2f(id.xy) + 0.5) / vec2f(size);
+    let uv = (vec2f(pix) + 0.5) / vec2f(size);
     let cloud = textureSampleLevel(cloud_layer, layer_sampler, uv, 0.0);
     let cover = textureSampleLevel(cloud_cover, layer_sampler, uv, 0.0).r;
     var stars = vec3f(0.0);
     if (SKY_STARS) { stars = sky_stars(sky, dir, px, lum) * settings.stars * above; }
     c = c * (1.0 - cloud.a) + cloud.rgb + stars * (1.0 - max(cloud.a, cover));
-    textureStore(hdr_out, id.xy, vec4f(c, 0.0));
+    return vec4f(c, 0.0);
 }
 
 fn luminance_sky(c: vec3f) -> f32 {
