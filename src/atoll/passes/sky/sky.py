@@ -94,14 +94,14 @@ class SkyPass(Pass):
         self._key = self._table_key = None   # the graph cleared sky_lut and sky_view
 
     def _shows(self, ctx) -> dict:
-        """Whether the moon and the stars can reach any sky pixel this frame (else the shader is
-        built without their maths; the image is the same). The moon: its corona is 0 at
-        moon_dir.z <= -0.02, its disc ends half a pixel past its radius, and the sun, the moon and
-        the stars are 0 at dir.z <= -0.01. The stars fade to 0 where the sky's luminance reaches
-        1/60: nowhere while the sun's Rayleigh light alone (the LUT's least texel x the least
-        Rayleigh phase, 3 / (16 pi)) is twice that."""
+        """Whether the sun, the moon and the stars can reach any sky pixel this frame (else the
+        shader is built without their maths; the image is the same). The sun, the moon and the
+        stars are 0 at dir.z <= -0.01; the sun's disc ends a pixel past its radius; the moon's
+        corona is 0 at moon_dir.z <= -0.02, its disc ends half a pixel past its radius. The
+        stars fade to 0 where the sky's luminance reaches 1/60: nowhere while the sun's Rayleigh
+        light alone (the LUT's least texel x the least Rayleigh phase, 3 / (16 pi)) is twice that."""
         if ctx.inputs.scene is None:
-            return {"MOON": "true", "STARS": "true"}
+            return {"SUN": "true", "MOON": "true", "STARS": "true"}
         state = atmosphere.state_for(ctx.inputs.scene.sun)
         p = self.values(ctx)
         cam = ctx.inputs.camera
@@ -110,8 +110,12 @@ class SkyPass(Pass):
         reach = math.asin(max(-1.0, min(1.0, float(state.moon_dir[2])))) + math.atan(
             math.tan(atmosphere.MOON_RADIUS * p["moon_size"]) + px) + 1e-3
         moon = (p["moon"] > 0 or p["moon_glow"] > 0) and (state.moon_dir[2] > -0.02 or reach > math.asin(-0.01))
+        sun_reach = (math.asin(max(-1.0, min(1.0, float(state.sun_dir[2]))))
+                     + atmosphere.SUN_RADIUS * p["sun_size"] + px + 1e-3)
+        sun = p["sun_size"] > 0 and sun_reach > math.asin(-0.01)
         stars = p["stars"] > 0 and _least_rayleigh_luminance(state) < 2.0 / 60.0
-        return {"MOON": "true" if moon else "false", "STARS": "true" if stars else "false"}
+        return {"SUN": "true" if sun else "false", "MOON": "true" if moon else "false",
+                "STARS": "true" if stars else "false"}
 
     def _upload_lut(self, ctx, state) -> None:
         tex = ctx.textures["sky_lut"]

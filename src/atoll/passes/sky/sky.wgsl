@@ -5,9 +5,10 @@
 
 #bindings
 
-// What can show this frame (SkyPass._shows: the moon above the horizon, a sky dark enough for
-// stars anywhere): a pipeline per combination, chosen on the CPU. lavapipe runs an `if`'s body
-// for every pixel, so the stars' and the moon's maths cost every pixel by day unless compiled out.
+// What can show this frame (SkyPass._shows: the sun's and the moon's discs above the horizon, a
+// sky dark enough for stars anywhere): a pipeline per combination, chosen on the CPU. lavapipe runs an `if`'s body
+// for every pixel, so the stars' and the moon's maths cost every pixel by day (the sun's by night) unless compiled out.
+const SKY_SUN: bool = {{SUN}};
 const SKY_MOON: bool = {{MOON}};
 const SKY_STARS: bool = {{STARS}};
 
@@ -70,7 +71,7 @@ fn fs_main(in: FullscreenOut) -> @location(0) vec4f {
     var c = textureSampleLevel(sky_view, layer_sampler, hemi_table_uv(dir, f32(textureDimensions(sky_view).x)), 0.0).rgb;
     let lum = luminance_sky(c);
     let above = smoothstep(-0.01, 0.0, dir.z);    // the sea's haze hides what sets below the horizon
-    c += sun_disc(dir, px) * above;
+    if (SKY_SUN) { c += sun_disc(dir, px) * above; }
     if (SKY_MOON) {
         let up_hint = select(vec3f(0.0, 0.0, 1.0), vec3f(0.0, 1.0, 0.0), abs(sky.moon_dir.z) > 0.999);
         c += moon(dir, px, up_hint) * above;
