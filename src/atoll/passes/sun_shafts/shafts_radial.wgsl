@@ -5,13 +5,15 @@
 // sun's screen position), and lavapipe specialises shaders on the values of small uniform buffers
 // that decide branches, keeping a compiled variant per frame (see motion_blur.wgsl).
 struct Radial { sun_uv: vec2f, step: f32, attenuation: f32, aspect: f32, atten_on: f32, _a: f32, _b: f32 }
+// A full-screen fragment pass into a texture of src's size, not compute: lavapipe writes an
+// rgba16float render target faster than a compute shader's textureStore (0.87-0.9 of the time).
+#include "hdr_filter.wgsl"
 #bindings
 
-@compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3u) {
-    let size = textureDimensions(dst);
-    if (any(id.xy >= size)) { return; }
-    let uv = (vec2f(id.xy) + 0.5) / vec2f(size);
+@fragment
+fn fs_main(in: VOut) -> @location(0) vec4f {
+    let size = textureDimensions(src);
+    let uv = (vec2f(vec2u(in.position.xy)) + 0.5) / vec2f(size);
     let to_sun = r.sun_uv - uv;
     let dir = to_sun * r.step;
     var acc = vec4f(0.0);
@@ -22,5 +24,5 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     // values of uniforms that control flow depends on, a new one every frame here (~0.7 MB a frame)
     let t = saturate(1.0 - r.attenuation * length(to_sun * vec2f(r.aspect, 1.0)));
     let atten = select(1.0, t * t, r.atten_on > 0.5);   // squared: no crease (a visible ring) where it reaches 0
-    textureStore(dst, id.xy, acc * (2.0 / 8.0) * atten);
+    return acc * (2.0 / 8.0) * atten;
 }

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...graph import Buffer, Compute, Modify, Pass, Sampler, Setting, Tex, Use, write
+from ...graph import Buffer, Compute, Fullscreen, Modify, Pass, Sampler, Setting, Tex, Use, write
 
 STEPS = (0.1, 0.025, 0.01)
 CHAIN = ("shafts_mask", "shafts_1", "shafts_2", "shafts")
@@ -53,9 +53,9 @@ def _tex(name: str, about: str) -> Tex:
     return Tex(name, "rgba16float", scale="scale", storage=True, about=about, display="unit")
 
 
-def _radial(k: int) -> Compute:
-    return Compute("shafts_radial.wgsl", (Use(f"radial_{k}", "r"), Use(CHAIN[k], "src"), "lin",
-                                          write(CHAIN[k + 1], "dst")), grid=CHAIN[k + 1])
+def _radial(k: int) -> Fullscreen:
+    return Fullscreen("shafts_radial.wgsl", (Use(f"radial_{k}", "r"), Use(CHAIN[k], "src"), "lin"),
+                      targets=(CHAIN[k + 1],))
 
 
 class SunShaftsPass(Pass):
