@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from ...graph import Buffer, Compute, Pass, Sampler, Setting, Tex, Use, write
+from ...graph import Buffer, Compute, Fullscreen, Pass, Sampler, Setting, Tex, Use, write
 
 MAX_RADIUS = 32
 
@@ -48,9 +48,10 @@ BLURS = (("far_h", "far", "bloom_far", "bloom_far_tmp", (1, 0)), ("far_v", "far"
          ("near_h", "near", "bloom_bright", "bloom_tmp", (1, 0)), ("near_v", "near", "bloom_tmp", "bloom", (0, 1)))
 
 
-def _blur(step: str, which: str, src: str, dst: str) -> Compute:
-    return Compute("bloom_blur.wgsl", (Use(f"blur_{step}", "blur"), Use(f"weights_{which}", "weights"),
-                                       Use(src, "src"), write(dst, "dst")), grid=dst)
+def _blur(step: str, which: str, src: str, dst: str) -> Fullscreen:
+    # a fragment pass (see bloom_blur.wgsl); dst has src's size
+    return Fullscreen("bloom_blur.wgsl", (Use(f"blur_{step}", "blur"), Use(f"weights_{which}", "weights"),
+                                          Use(src, "src")), targets=(dst,))
 
 
 class BloomPass(Pass):
@@ -88,9 +89,9 @@ class BloomPass(Pass):
         "down": Compute("bloom_down.wgsl", (Use("bloom_bright", "src"), "lin", write("bloom_far", "dst")),
                         grid="bloom_far"),
         **{step: _blur(step, which, src, dst) for step, which, src, dst, _ in BLURS[:3]},
-        "combine": Compute("bloom_combine.wgsl", ("settings", Use("blur_near_v", "blur"),
-                                                  Use("weights_near", "weights"), Use("bloom_tmp", "src"), Use("bloom_far", "far"), "lin",
-                                                  write("bloom", "dst")), grid="bloom"),
+        "combine": Fullscreen("bloom_combine.wgsl", ("settings", Use("blur_near_v", "blur"), Use("weights_near", "weights"),
+                                                     Use("bloom_tmp", "src"), Use("bloom_far", "far"), "lin"),
+                              targets=("bloom",)),
     }
 
     def update(self, ctx) -> None:
