@@ -131,11 +131,14 @@ class BoundProgram:
             for t in self.program.targets:
                 name, blend = (t, None) if isinstance(t, str) else t
                 targets.append({"format": ctx.formats[name], **({"blend": blend} if blend else {})})
-            fkey = ("fullscreen",) + key + (repr(targets),)
+            far = self.program.far_only
+            depth = {"depth_stencil": {"format": ctx.formats["depth"], "depth_write_enabled": False,
+                                       "depth_compare": "equal"}} if far else {}
+            fkey = ("fullscreen",) + key + (repr(targets), far)
             self.pipeline = ctx.pipeline(fkey, lambda: ctx.device.create_render_pipeline(
                 label=f"{p.name}:{self.name}", layout=self.pipeline_layout,
-                vertex={"module": self.module, "entry_point": "vs_fullscreen"},
-                primitive={"topology": "triangle-list"},
+                vertex={"module": self.module, "entry_point": "vs_fullscreen_far" if far else "vs_fullscreen"},
+                primitive={"topology": "triangle-list"}, **depth,
                 fragment={"module": self.module, "entry_point": "fs_main", "targets": targets}))
         # samplers are immutable and their declarations static: looked up once per build
         self._samplers = {s.use.name: ctx.sampler(p.sampler_decl(s.use.name)) for s in self.slots if s.kind == "sampler"}

@@ -234,9 +234,13 @@ class Compute(Program):
 @dataclass(frozen=True)
 class Fullscreen(Program):
     """A full-screen triangle (vs_fullscreen of shaders/fullscreen.wgsl or hdr_filter.wgsl) and
-    fs_main, drawing into `targets`: texture names, or (name, blend) pairs."""
+    fs_main, drawing into `targets`: texture names, or (name, blend) pairs. far_only: the
+    triangle lies at the far plane (vs_fullscreen_far) with the depth test EQUAL against the
+    render pass's depth attachment (the prepass's `depth`, read only), so pixels that hold
+    geometry are rejected before the fragment shader runs (the pass attaches the depth)."""
 
     targets: tuple = ()
+    far_only: bool = False
 
 
 # -- WGSL generation --------------------------------------------------------------------------

@@ -3,17 +3,28 @@
 #include "depth.wgsl"
 
 struct FullscreenOut {
-    @builtin(position) position: vec4f,
+    @invariant @builtin(position) position: vec4f,   // invariant: far_only's depth test EQUAL
     @location(0) uv: vec2f,
     @location(1) view_vec: vec3f,
 }
 
-@vertex
-fn vs_fullscreen(@builtin(vertex_index) i: u32) -> FullscreenOut {
+fn fullscreen_at(i: u32, z: f32) -> FullscreenOut {
     let uv = vec2f(f32((i << 1u) & 2u), f32(i & 2u));   // (0,0), (2,0), (0,2)
     var out: FullscreenOut;
-    out.position = vec4f(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0, 1.0);
+    out.position = vec4f(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, z, 1.0);
     out.uv = uv;
     out.view_vec = view_vector(uv);  // linear in uv, so extrapolation past the screen is exact
     return out;
+}
+
+@vertex
+fn vs_fullscreen(@builtin(vertex_index) i: u32) -> FullscreenOut {
+    return fullscreen_at(i, 0.0);
+}
+
+// At the far plane (depth 1, what the prepass clears to): with the depth test EQUAL only the
+// pixels no geometry covers are shaded (graph/declare.py Fullscreen far_only).
+@vertex
+fn vs_fullscreen_far(@builtin(vertex_index) i: u32) -> FullscreenOut {
+    return fullscreen_at(i, 1.0);
 }
