@@ -14,6 +14,9 @@ from .declare import (STAGES, Compute, DeclarationError, Fullscreen, Program, Sl
                       sample_type, texture_wgsl)
 
 
+_PLAN_CODES = {"frame": 0, "settings": 1, "buffer": 2, "sampler": 3}   # else a texture: 4 a copy, 5 by name
+
+
 def _same(kept: tuple | None, now: tuple) -> bool:
     """By identity: an id() can come back for a new object once the old one is freed."""
     return kept is not None and len(kept) == len(now) and all(a is b for a, b in zip(kept, now))
@@ -30,6 +33,7 @@ class BoundProgram:
         self.module = self.layout = self.pipeline_layout = self.pipeline = None
         self._bind = None
         self._bind_key: tuple | None = None
+        self._plan: tuple | None = None   # _objects' per-slot lookups, made once per build
         self._defines_key = None
         self.key: tuple = ()   # what the module and layouts were built from: part of the cache key of
                                # pipelines a pass builds from them (geometry, several entry points)
@@ -140,6 +144,7 @@ class BoundProgram:
         # samplers are immutable and their declarations static: looked up once per build
         self._samplers = {s.use.name: ctx.sampler(p.sampler_decl(s.use.name)) for s in self.slots if s.kind == "sampler"}
         self._bind, self._bind_key = None, None
+        self._plan = None
 
     def stale(self, ctx) -> bool:
         """The defines follow settings: a changed value needs a rebuild."""
@@ -148,18 +153,27 @@ class BoundProgram:
     # -- binding ---------------------------------------------------------------------------------
 
     def _objects(self, ctx) -> tuple:
-        out = []
-        for s in self.slots:
-            if s.kind == "frame":
+        # ~36 programs a frame ask: the slots' kinds resolved once per build into a plan of
+        # (kind code, name) with a frame texture looked up straight from ctx.textures
+        plan = self._plan
+        if plan is None:
+            plan = self._plan = tuple(
+                (_PLAN_CODES.get(s.kind, 4 if s.use.name.endswith("_before") else 5), s.use.name) for s in self.slots)
+        textures, owner, out = ctx.textures, self.owner, []
+        for code, name in plan:
+            if code == 5:
+                t = textures.get(name)
+                out.append(t if t is not None else ctx.texture_of(owner, name))
+            elif code == 0:
                 out.append(ctx.frame_buffer)
-            elif s.kind == "settings":
-                out.append(ctx.settings_buffer(self.owner))
-            elif s.kind == "buffer":
-                out.append(ctx.pass_buffer(self.owner, s.use.name))
-            elif s.kind == "sampler":
-                out.append(self._samplers[s.use.name])
+            elif code == 1:
+                out.append(ctx.settings_buffer(owner))
+            elif code == 2:
+                out.append(ctx.pass_buffer(owner, name))
+            elif code == 3:
+                out.append(self._samplers[name])
             else:
-                out.append(ctx.texture_of(self.owner, s.use.name))
+                out.append(ctx.texture_of(owner, name))
         return tuple(out)
 
     def bind_group(self, ctx):

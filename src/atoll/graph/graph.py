@@ -88,6 +88,7 @@ class FrameGraph:
         self.snapshots: dict[tuple[str, str], object] = {}
         self._neutral: dict[str, tuple] = {}          # inactive pass -> ids of the textures it cleared
         self._neutral_held: dict[str, tuple] = {}
+        self._variant_lists: dict[str, tuple] = {}    # pass -> its bound programs with variants
 
     def _validate(self) -> None:
         for p in self.passes:
@@ -227,6 +228,7 @@ class FrameGraph:
 
     def _setup(self, ctx: FrameContext, p: Pass) -> None:
         ctx.current = p.name
+        self._variant_lists.pop(p.name, None)
         try:
             for prog_name, program in p.programs.items():
                 bound = BoundProgram(p, prog_name, program)
@@ -326,6 +328,15 @@ class FrameGraph:
                           ctx.draws.get(p.name, 0), ctx.triangles.get(p.name, 0), *wall.get(p.name, (None, None)))
                 for p in self.passes]
 
+    def _variants(self, p: Pass) -> tuple:
+        """The pass's programs whose defines follow settings (the only ones that can go stale),
+        listed at its setup (the one place programs are bound)."""
+        kept = self._variant_lists.get(p.name)
+        if kept is None:
+            kept = self._variant_lists[p.name] = tuple(
+                b for b in (self.programs[(p.name, n)] for n in p.programs) if callable(b.program.defines))
+        return kept
+
     def _snapshot(self, ctx: FrameContext, encoder, pass_name: str) -> None:
         for name in self.snapshot_after[pass_name]:
             src = ctx.textures[name]
@@ -356,7 +367,7 @@ class FrameGraph:
                 if p.name in self.disabled:
                     self._clear_neutral(ctx, encoder, p)
                 else:
-                    for bound in (self.programs[(p.name, n)] for n in p.programs):
+                    for bound in self._variants(p):
                         if bound.stale(ctx):      # a setting that selects a shader variant changed
                             bound.build(ctx)
                     p.update(ctx)

@@ -129,20 +129,35 @@ class ReflectionPass(Pass):
             self._terrain = terrain
         return self.above
 
+    def _mirror(self, ctx, cam, terrain):
+        """The mirrored camera's matrix bytes, drawn patches and View: made again only when the
+        camera, the terrain, the LOD step or the light-view bind group changed (a still camera
+        asks the same each frame)."""
+        lod = self.value(ctx, "lod_distance")
+        key = (cam._state(), lod)
+        kept = getattr(self, "_mirrored", None)
+        if kept is not None and kept[0] == key and kept[1] is terrain and kept[2] is self.object_bind:
+            return kept[3]
+        mirror = reflection_view_proj(cam, WATER_LEVEL)
+        mirror_vp = mirror.T.ravel()
+        draws = [d for d in terrain.select_draws(mirrored_eye(cam, WATER_LEVEL), reflection_frustum_planes(cam),
+                                                 lod_distance=lod)
+                 if tuple(d) in self._above(terrain)]
+        # float32 per element either way: the matrix part packed once, the rest per frame
+        made = (mirror_vp.astype(np.float32).tobytes(),
+                np.concatenate([mirror_vp, [0.0, 0.0, 0.0, WATER_LEVEL]]).astype(np.float32).tobytes(),
+                View.light(cam.eye, mirror, (self.object_bind, [0]), draws))
+        self._mirrored = (key, terrain, self.object_bind, made)
+        return made
+
     def encode(self, ctx, encoder) -> None:
         cam = ctx.inputs.camera
         w, h = self.size
-        mirror = reflection_view_proj(cam, WATER_LEVEL)
-        mirror_vp = mirror.T.ravel()
-        data = np.concatenate([mirror_vp, [WATER_LEVEL, self._stars, 1.0 / w, 1.0 / h], self._moon,
-                               self._clouds]).astype(np.float32)
-        ctx.write_buffer(self, "refl", data.tobytes())
-        view = np.concatenate([mirror_vp, [0.0, 0.0, 0.0, WATER_LEVEL]]).astype(np.float32)
-        ctx.write_buffer(self, "object_view", view.tobytes())
         terrain = ctx.inputs.scene.terrain
-        draws = [d for d in terrain.select_draws(mirrored_eye(cam, WATER_LEVEL), reflection_frustum_planes(cam),
-                                                 lod_distance=self.value(ctx, "lod_distance"))
-                 if tuple(d) in self._above(terrain)]
+        mirror_bytes, view_bytes, view = self._mirror(ctx, cam, terrain)
+        tail = np.array([WATER_LEVEL, self._stars, 1.0 / w, 1.0 / h, *self._moon, *self._clouds], np.float32)
+        ctx.write_buffer(self, "refl", mirror_bytes + tail.tobytes())
+        ctx.write_buffer(self, "object_view", view_bytes)
         rp = ctx.render_pass(
             encoder,
             color_attachments=[{"view": ctx.view("reflection"), "clear_value": (0, 0, 0, 1),
@@ -151,7 +166,6 @@ class ReflectionPass(Pass):
         bind = ctx.program(self, "mirror").bind_group(ctx)
         rp.set_pipeline(self.terrain)
         rp.set_bind_group(0, bind)
-        view = View.light(cam.eye, mirror, (self.object_bind, [0]), draws)
         ctx.inputs.drawables.terrain.draw(ctx, rp, view, "reflection")
         if ctx.inputs.drawables.objects is not None:   # the large objects
             ctx.inputs.drawables.objects.draw(ctx, rp, view, "reflection")

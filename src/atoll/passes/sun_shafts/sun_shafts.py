@@ -93,11 +93,24 @@ class SunShaftsPass(Pass):
         self.info: dict = {}
 
     def update(self, ctx) -> None:
+        # the values below follow the camera, the sun and the settings only: a still view and
+        # sun keep the last frame's (and write_buffer uploads nothing that did not change)
         sun = ctx.inputs.scene.sun
+        p = self.values(ctx)
+        key = (ctx.inputs.camera._state(), sun.hours, sun.latitude_deg, sun.day_of_year, ctx.width, ctx.height)
+        buf = ctx.pass_buffer(self, "composite")   # a new context's buffers hold nothing yet
+        kept = getattr(self, "_kept", None)
+        if kept is not None and kept[0] == key and kept[1] == p and kept[3] is buf:
+            self.info = kept[2]
+            return
+        self._kept = None
+        self._update(ctx, sun, p)
+        self._kept = (key, dict(p), self.info, buf)
+
+    def _update(self, ctx, sun, p) -> None:
         color = np.asarray(sun.color(), np.float64)
         uv, facing = sun_screen(ctx.inputs.camera, sun.direction())
         fade = float(np.clip(facing / 0.3, 0.0, 1.0))
-        p = self.values(ctx)
         aspect = ctx.width / ctx.height
         # how far the sun lies outside the screen, in screen heights: past 1 / attenuation the
         # attenuated shafts are 0 on every pixel, so there is nothing to composite
