@@ -201,7 +201,7 @@ class VegetationDrawable:
         self.indirect_first_instance = "indirect-first-instance" in device.features
         self.gpu_path, self.light_slots, self.list_buf, self._group0s = False, {}, None, {}
         self._bundles: dict = {}   # (phase, dynamic offsets) -> (objects bound, {slot: render bundle})
-        self._light_records = None   # (key, the sun cascades' cull records) of the last frame
+        self._light_records: dict = {}   # {key: (casts, the sun cascades' cull records)} of the last frames
         self.bake_ms = 0.0
         self._bake_impostors()
         self.batches = {"camera": [], "shadow": [], "reflection": []}
@@ -424,19 +424,26 @@ class VegetationDrawable:
 
         reach_m = list(reach_m) if reach_m is not None else [None] * len(view_projs)
         keys = [np.asarray(vp, np.float64).tobytes() for vp in view_projs]
-        self.light_casts = {k: receiver_planes(self.camera_planes, self.eye, r) for k, r in zip(keys, reach_m)}   # the numpy path's
+        shadow = self.ranges_by_kind["shadow"]
+        # a still camera and sun: the same casts and records as an earlier frame's (made once;
+        # the last few sets kept: sun_shadows redraws its standing far cascades in turn, so the
+        # set of views alternates from frame to frame)
+        key = (tuple(keys), tuple(reach_m), self.eye.tobytes(), self.sun.tobytes(), self.camera_planes.tobytes(),
+               shadow.tobytes(), self.gpu_path)
+        kept_all = self._light_records
+        kept = kept_all.get(key)
+        if kept is None:
+            casts = {k: receiver_planes(self.camera_planes, self.eye, r) for k, r in zip(keys, reach_m)}
+            records = [view_record(LIGHTS + k, frustum_planes(np.asarray(vp, np.float64)), self.eye, shadow,
+                                   casts[keys[k]], self.sun) for k, vp in enumerate(view_projs[:LIGHT_SLOTS])] \
+                if self.gpu_path else []
+            if len(kept_all) >= 4:
+                kept_all.pop(next(iter(kept_all)))
+            kept = kept_all[key] = (casts, records)
+        self.light_casts = kept[0]   # the numpy path's
         if not self.gpu_path:
             return
         keys = keys[:LIGHT_SLOTS]
-        shadow = self.ranges_by_kind["shadow"]
-        # a still camera and sun: the same records as the last frame's (made once)
-        key = (keys, reach_m[:LIGHT_SLOTS], self.eye.tobytes(), self.sun.tobytes(), self.camera_planes.tobytes(),
-               shadow.tobytes())
-        kept = self._light_records
-        if kept is None or kept[0] != key:
-            records = [view_record(LIGHTS + k, frustum_planes(np.asarray(vp, np.float64)), self.eye, shadow,
-                                   self.light_casts[keys[k]], self.sun) for k, vp in enumerate(view_projs[:LIGHT_SLOTS])]
-            kept = self._light_records = (key, records)
         for k, vp_key in enumerate(keys):
             self.light_slots[vp_key] = LIGHTS + k
         self.cull.cull(ctx, encoder, LIGHTS, kept[1])
