@@ -66,6 +66,7 @@ class PointShadowPass(Pass):
         self._lights = None    # (light key, table texture) the face matrices were uploaded for
         self._drawn = None     # what the atlas was last drawn for
         self._selected = None  # (lights and eye, terrain, the faces' patch selections)
+        self._planes = None    # (light key, per light its box's and its faces' planes)
         self.kept = False      # this frame kept the atlas of an earlier frame
 
     def neutralised(self, ctx) -> None:
@@ -102,11 +103,17 @@ class PointShadowPass(Pass):
         kept = self._selected
         if kept is not None and kept[0] == key and kept[1] is terrain:
             return kept[2]
+        # the lights' planes follow the lights only: made once per light key (a moving eye
+        # selects again with the same planes)
+        planes = self._planes
+        if planes is None or planes[0] != self._lights[0]:
+            planes = self._planes = (self._lights[0], [
+                (light_box_planes(light.position, light.radius), [frustum_planes(m) for m in self.faces[i]])
+                for i, light in enumerate(lights)])
         out = []
-        for i, light in enumerate(lights):
-            keep = set(terrain.select_draws(eye, light_box_planes(light.position, light.radius)))
-            out.append([tuple(d for d in terrain.select_draws(eye, frustum_planes(m)) if d in keep)
-                        for m in self.faces[i]])
+        for box, faces in planes[1]:
+            keep = set(terrain.select_draws(eye, box))
+            out.append([tuple(filter(keep.__contains__, terrain.select_draws(eye, f))) for f in faces])
         self._selected = (key, terrain, out)
         return out
 

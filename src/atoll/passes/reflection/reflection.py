@@ -140,9 +140,8 @@ class ReflectionPass(Pass):
             return kept[3]
         mirror = reflection_view_proj(cam, WATER_LEVEL)
         mirror_vp = mirror.T.ravel()
-        draws = [d for d in terrain.select_draws(mirrored_eye(cam, WATER_LEVEL), reflection_frustum_planes(cam),
-                                                 lod_distance=lod)
-                 if tuple(d) in self._above(terrain)]
+        draws = list(filter(self._above(terrain).__contains__, terrain.select_draws(
+            mirrored_eye(cam, WATER_LEVEL), reflection_frustum_planes(cam), lod_distance=lod)))   # tuples
         # float32 per element either way: the matrix part packed once, the rest per frame
         made = (mirror_vp.astype(np.float32).tobytes(),
                 np.concatenate([mirror_vp, [0.0, 0.0, 0.0, WATER_LEVEL]]).astype(np.float32).tobytes(),
