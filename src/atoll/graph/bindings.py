@@ -18,8 +18,9 @@ _PLAN_CODES = {"frame": 0, "settings": 1, "buffer": 2, "sampler": 3}   # else a 
 
 
 def _same(kept: tuple | None, now: tuple) -> bool:
-    """By identity: an id() can come back for a new object once the old one is freed."""
-    return kept is not None and len(kept) == len(now) and all(a is b for a, b in zip(kept, now))
+    """By identity: an id() can come back for a new object once the old one is freed. The GPU
+    objects define no __eq__, so the tuples' own comparison (in C) is by identity."""
+    return kept is not None and kept == now
 
 
 class BoundProgram:
