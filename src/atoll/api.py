@@ -383,10 +383,11 @@ class Renderer:
         params = self._params(s, preset.name)
         notify(self, "building the island" if s.scene is None or s.scene.terrain.heightmap is None
                else "building the terrain")
-        scene = build_scene(s.seed, s.sun(), s.scene)
+        scene = build_scene(s.seed, self._same_as_last("_sun", s.sun()), s.scene)
         camera = scene.camera(s.camera, s.eye, s.look_at, aspect=s.width / s.height)
         if s.fov is not None:
             camera = replace(camera, fov_y_deg=s.fov)
+        camera = self._same_as_last("_camera", camera)
         world = (s.seed, scene.spec.world_key())
         t = scene.terrain
         if self._world != world:   # a new seed or scene: new terrain on the GPU
@@ -406,6 +407,18 @@ class Renderer:
             self._check_budget(s, preset)
             self.graph.allocate(self.ctx, s.width, s.height)
         return scene, camera
+
+    def _same_as_last(self, name: str, made):
+        """The last frame's Camera (or Sun) where the new one equals it: its matrices, planes
+        and sun direction, kept on the object (scene/camera.py _kept), then carry over, and a
+        steady loop computes none of them again."""
+        kept = self.__dict__.get(name)
+        state = (type(made), made._state() if hasattr(made, "_state") else
+                 (made.hours, made.latitude_deg, made.day_of_year))
+        if kept is not None and kept[0] == state:
+            return kept[1]
+        self.__dict__[name] = (state, made)
+        return made
 
     def _params(self, s: Settings, preset: str) -> dict:
         """The pass settings in force; the same dict as the last frame's while the graph, the
