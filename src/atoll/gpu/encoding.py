@@ -137,6 +137,23 @@ class PassDescriptors:
     def __len__(self) -> int:
         return len(self._kept)
 
+    def copy_texture(self, encoder, src, dst, size) -> None:
+        """encoder.copy_texture_to_texture of whole textures (mip 0, origin 0) with the C structs
+        wgpu-py builds (~20 us a call) kept per (source, destination, size)."""
+        if not _FAST:
+            return encoder.copy_texture_to_texture({"texture": src}, {"texture": dst}, size)
+        key = ("copy", src, dst, tuple(size))   # the textures held: their handles stay valid
+        entry = self._kept.get(key)
+        if entry is None:
+            s, d = _ffi.new("WGPUTexelCopyTextureInfo *"), _ffi.new("WGPUTexelCopyTextureInfo *")
+            s.texture, d.texture = src._internal, dst._internal
+            e = _ffi.new("WGPUExtent3D *")
+            e.width, e.height, e.depthOrArrayLayers = (int(x) for x in key[3])
+            if len(self._kept) >= MAX_KEPT:
+                self._kept.clear()
+            entry = self._kept[key] = (s, d, e)
+        _api.libf.wgpuCommandEncoderCopyTextureToTexture(encoder._internal, *entry)
+
     def render(self, encoder, desc: dict):
         return self._begin(encoder, desc, "render")
 

@@ -376,7 +376,7 @@ class FrameGraph:
                     else:
                         for r in p.copied:
                             src = ctx.textures[r]
-                            encoder.copy_texture_to_texture({"texture": src}, {"texture": self._copies[r]}, src.size)
+                            ctx.pass_descriptors.copy_texture(encoder, src, self._copies[r], src.size)
                         p.encode(ctx, encoder)
                         self._neutral.pop(p.name, None)
                         if self.pool is not None:

@@ -137,8 +137,7 @@ class OceanPass(Pass):
 
     def encode(self, ctx, encoder) -> None:
         for src, dst in (("hdr_color", "refraction"), ("linear_depth", "scene_depth")):
-            encoder.copy_texture_to_texture({"texture": ctx.textures[src]}, {"texture": ctx.textures[dst]},
-                                            ctx.textures[src].size)
+            ctx.pass_descriptors.copy_texture(encoder, ctx.textures[src], ctx.textures[dst], ctx.textures[src].size)
         idx, count = self._grid(ctx)
         rp = ctx.render_pass(
             encoder,
