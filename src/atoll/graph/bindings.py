@@ -137,6 +137,7 @@ class BoundProgram:
                 name, blend = (t, None) if isinstance(t, str) else t
                 targets.append({"format": ctx.formats[name], **({"blend": blend} if blend else {})})
             far = self.program.far_only
+            far = bool(far(p, ctx) if callable(far) else far)
             depth = {"depth_stencil": {"format": ctx.formats["depth"], "depth_write_enabled": False,
                                        "depth_compare": "equal"}} if far else {}
             fkey = ("fullscreen",) + key + (repr(targets), far)

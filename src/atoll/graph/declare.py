@@ -237,10 +237,11 @@ class Fullscreen(Program):
     fs_main, drawing into `targets`: texture names, or (name, blend) pairs. far_only: the
     triangle lies at the far plane (vs_fullscreen_far) with the depth test EQUAL against the
     render pass's depth attachment (the prepass's `depth`, read only), so pixels that hold
-    geometry are rejected before the fragment shader runs (the pass attaches the depth)."""
+    geometry are rejected before the fragment shader runs (the pass attaches the depth); a
+    callable (pass, ctx) -> bool decides per build (e.g. whether the frame has a `depth`)."""
 
     targets: tuple = ()
-    far_only: bool = False
+    far_only: bool | Callable = False
 
 
 # -- WGSL generation --------------------------------------------------------------------------

@@ -23,7 +23,7 @@ sidereal time and fade as the sky brightens. The high clouds' layer (passes/high
 small before this pass) goes over all of it with one bilinear tap: the sky's radiance times
 1 - alpha plus the clouds' premultiplied colour, the stars times 1 - max(alpha, cover). Geometry
 pixels are left alone: the triangle lies at the far plane with the depth test EQUAL against the
-prepass's depth (graph/declare.py Fullscreen far_only), so the rasteriser rejects them before the
+prepass's depth (graph/declare.py Fullscreen far_only; a graph without a prepass, as pass tests build, shades them 0), so the rasteriser rejects them before the
 shader runs (about half the pass at the beach), and the main pass writes every one of them.
 
 Choices (unconfirmed in the reference): LUT 64 x 32 per block (CE5's sky-dome size), elevation
@@ -49,7 +49,9 @@ class SkyPass(Pass):
     name = "sky"
     purpose = "sky radiance at the far plane: LUT x phase per pixel, sun disc, moon, stars"
     # the high clouds (none: a clear sky)
-    inputs = ("linear_depth", "depth", Input("cloud_layer", optional=True, format="rgba16float"),
+    # depth: the prepass's, as the sky's depth attachment (a graph without it, as pass tests
+    # build, shades every pixel and gives geometry 0)
+    inputs = ("linear_depth", Input("depth", optional=True), Input("cloud_layer", optional=True, format="rgba16float"),
               Input("cloud_cover", optional=True, format="r8unorm"))
     outputs = (
         Tex("hdr_color", "rgba16float", storage=True, about="the HDR scene (linear light)"),
@@ -81,7 +83,8 @@ class SkyPass(Pass):
                 "sky": Fullscreen("sky.wgsl", ("frame", "linear_depth", "sky_view", Use("moon_albedo", "moon_tex"),
                                                "lut_sampler", "sky", "settings", "cloud_layer", "cloud_cover",
                                                "layer_sampler"),
-                                  targets=("hdr_color",), defines=lambda p, ctx: p._shows(ctx), far_only=True)}
+                                  targets=("hdr_color",), defines=lambda p, ctx: p._shows(ctx),
+                                  far_only=lambda p, ctx: "depth" in ctx.textures)}
 
     def __init__(self):
         self.uploads = 0          # LUT uploads so far (the LUT is reused while the sky is still)
@@ -155,9 +158,10 @@ class SkyPass(Pass):
         # Only the far plane's pixels are shaded (the depth test, before the shader): the rest keep
         # what they held, and the main pass writes each of them (its depth EQUAL covers every
         # pixel the prepass drew).
+        depth = {"depth_stencil_attachment": {"view": ctx.view("depth"), "depth_read_only": True,
+                                              "stencil_read_only": True}} if "depth" in ctx.textures else {}
         rp = ctx.render_pass(encoder, color_attachments=[
-            {"view": ctx.view("hdr_color"), "load_op": "load", "store_op": "store"}],
-            depth_stencil_attachment={"view": ctx.view("depth"), "depth_read_only": True, "stencil_read_only": True})
+            {"view": ctx.view("hdr_color"), "load_op": "load", "store_op": "store"}], **depth)
         ctx.program(self, "sky").draw(ctx, rp)
         rp.end()
 
