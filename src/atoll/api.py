@@ -413,8 +413,7 @@ class Renderer:
         and sun direction, kept on the object (scene/camera.py _kept), then carry over, and a
         steady loop computes none of them again."""
         kept = self.__dict__.get(name)
-        state = (type(made), made._state() if hasattr(made, "_state") else
-                 (made.hours, made.latitude_deg, made.day_of_year))
+        state = (type(made), made._state())
         if kept is not None and kept[0] == state:
             return kept[1]
         self.__dict__[name] = (state, made)

@@ -40,7 +40,7 @@ def pack_frame(camera, sun, width: int, height: int, time_s: float = 0.0, exposu
                snow: float = 0.0, frozen_sea: bool = False) -> bytes:
     """The Frame block; a still camera and sun (a steady loop) pack only the time again."""
     state = getattr(camera, "_state", None)
-    key = (state() if state else None, sun.hours, sun.latitude_deg, sun.day_of_year, width, height,
+    key = (state() if state else None, sun._state(), width, height,
            exposure, snow, bool(frozen_sea))
     data = _kept.get(key) if state else None
     if data is None:
@@ -75,7 +75,7 @@ _tails: dict = {}
 def _tail(sun, width: int, height: int, exposure: float, snow: float, frozen_sea: bool) -> np.ndarray:
     """The screen, sun, sky and post fields (float32), kept per sun and settings: a moving
     camera packs only its own fields again (~20 small numpy calls fewer a frame)."""
-    key = (sun.hours, sun.latitude_deg, sun.day_of_year, width, height,
+    key = (sun._state(), width, height,
            exposure, snow, bool(frozen_sea))
     hit = _tails.get(key)
     if hit is not None:

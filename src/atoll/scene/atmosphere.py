@@ -411,7 +411,7 @@ def sky_state(hours: float, latitude_deg: float, day: int, sun_dir) -> SkyState:
 def state_for(sun) -> SkyState:
     """The sky state of a scene.sun.Sun (kept on it: ~7 passes ask each frame, and a still sun
     is the same object from frame to frame)."""
-    key = (sun.hours, sun.latitude_deg, sun.day_of_year)
+    key = sun._state()
     kept = sun.__dict__.get("_sky_state")
     if kept is None or kept[0] != key:
         kept = sun.__dict__["_sky_state"] = (key, sky_state(sun.hours, sun.latitude_deg, sun.day_of_year,

@@ -50,9 +50,14 @@ class Sun:
     latitude_deg: float = 12.0
     day_of_year: int = 172
 
+    def _state(self) -> tuple:
+        """What the sun's position follows (the key of what is kept per sun: its direction, its
+        sky state, the passes' per-frame values)."""
+        return (self.hours, self.latitude_deg, self.day_of_year)
+
     def direction(self) -> np.ndarray:
         """Unit vector toward the sun (read-only: several passes ask each frame)."""
-        key = (self.hours, self.latitude_deg, self.day_of_year)
+        key = self._state()
         cached = self.__dict__.get("_direction")
         if cached is None or cached[0] != key:
             v = self._direction()

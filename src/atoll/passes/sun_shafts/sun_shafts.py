@@ -97,7 +97,7 @@ class SunShaftsPass(Pass):
         # sun keep the last frame's (and write_buffer uploads nothing that did not change)
         sun = ctx.inputs.scene.sun
         p = self.values(ctx)
-        key = (ctx.inputs.camera._state(), sun.hours, sun.latitude_deg, sun.day_of_year, ctx.width, ctx.height)
+        key = (ctx.inputs.camera._state(), sun._state(), ctx.width, ctx.height)
         buf = ctx.pass_buffer(self, "composite")   # a new context's buffers hold nothing yet
         kept = getattr(self, "_kept", None)
         if kept is not None and kept[0] == key and kept[1] == p and kept[3] is buf:
