@@ -32,6 +32,7 @@ ramp off by default (influence 0).
 from __future__ import annotations
 
 from ...graph import Buffer, Compute, Fullscreen, Pass, Sampler, Setting, Tex, Use, write
+from ...graph.context import unchanged
 from ...scene import atmosphere
 
 TABLE = 256   # texels a side of the fog colour table
@@ -94,7 +95,7 @@ class FogPass(Pass):
             return
         state = atmosphere.state_for(ctx.inputs.scene.sun)
         key = (ctx.textures["sky_lut"], ctx.textures["fog_colour"], state, g)
-        self._due = not (self._key is not None and all(a is b for a, b in zip(key[:3], self._key)) and key[3] == self._key[3])
+        self._due = not (self._key is not None and unchanged(self._key[:3], key[:3]) and self._key[3] == key[3])
         self._key = key
         if self._due:
             ctx.write_buffer(self, "sky", atmosphere.pack_sky_state(state))

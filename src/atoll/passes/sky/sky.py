@@ -144,8 +144,8 @@ class SkyPass(Pass):
         ctx.write_buffer(self, "sky", atmosphere.pack_sky_state(state, p["moon_size"], p["sun_size"]))
         # sky_view follows the LUT (the state), its directions (the state) and mie_g alone
         key = (ctx.textures["sky_lut"], ctx.textures["sky_view"], state, float(p["mie_g"]))
-        self._table_due = not (self._table_key is not None and all(a is b for a, b in zip(key[:3], self._table_key))
-                               and key[3] == self._table_key[3])
+        self._table_due = not (self._table_key is not None and unchanged(self._table_key[:3], key[:3])
+                               and self._table_key[3] == key[3])
         self._table_key = key
 
     def encode(self, ctx, encoder) -> None:
