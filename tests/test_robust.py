@@ -122,19 +122,6 @@ class _BadEncode(_Broken):
         cp.end()
 
 
-class _BadLater(_Broken):
-    name = "bad_later"
-    purpose = "a pass whose compute pass is empty until `bad`, then dispatches with no pipeline set"
-    bad = False
-
-    def encode(self, ctx, encoder):
-        cp = ctx.compute_pass(encoder)
-        self.cls = type(cp)
-        if self.bad:
-            cp.dispatch_workgroups(1)
-        cp.end()
-
-
 class _Huge(_Broken):
     name = "huge"
     purpose = "a pass creating a texture past max-texture-dimension-2d"
@@ -172,24 +159,6 @@ def test_validation_error_during_a_frame_names_the_pass(renderer):
         graph.run(ctx)
     msg = str(e.value)
     assert msg.startswith("pass bad_encode (encode): ") and "\n" not in msg
-
-
-def test_validation_error_in_a_kept_descriptor_pass_names_the_pass(renderer):
-    """gpu/encoding.py's lean pass encoders (a kept descriptor, once the timestamp ring went
-    round) call wgpu-native without wgpu-py's error capture: the error still raises, naming the pass."""
-    from atoll.gpu import encoding
-
-    bad = _BadLater()
-    graph, ctx = _allocate(renderer, [bad])
-    for _ in range(4 if ctx.timer is None else ctx.timer.ring + 1):
-        graph.run(ctx, wait=False)
-    bad.bad = True
-    with pytest.raises(AtollError) as e:
-        graph.run(ctx, wait=False)
-    if encoding._FAST:
-        assert issubclass(bad.cls, encoding._LEAN["compute"])
-    msg = str(e.value)
-    assert msg.startswith("pass bad_later (encode): ") and "\n" not in msg
 
 
 def test_allocation_past_the_adapter_limit_is_one_line(renderer):

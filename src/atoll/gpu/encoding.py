@@ -22,64 +22,8 @@ except ImportError:  # another backend or layout: the public path only
     _api, _FAST = None, False
 
 if _FAST:
-    _lib, _ffi = getattr(_api, "lib", None), getattr(_api, "ffi", None)
-    _FAST = _lib is not None and _ffi is not None
-
-
-def _lean(base, prefix: str):
-    """A subclass of wgpu-py's pass encoder whose commands call wgpu-native without wgpu-py's
-    per-call error capture (~1 us each, ~250 calls a frame): wgpu-native reports errors in a
-    pass's commands only at the encoder's finish() (measured: a bind group index out of range,
-    a dispatch without a pipeline, stray dynamic offsets), which still goes through the capture
-    and raises as before. end() also keeps it. set_bind_group without offsets skips building
-    an empty C array."""
-    set_bg = getattr(_lib, f"wgpu{prefix}SetBindGroup")
-    null = _ffi.NULL
-    attrs = {"_set_bind_group_function": set_bg}
-    if prefix == "RenderPassEncoder":
-        for name in ("SetPipeline", "SetIndexBuffer", "SetVertexBuffer", "Draw", "DrawIndexed"):
-            attr = "_" + "".join("_" + c.lower() if c.isupper() else c for c in name).lstrip("_") + "_function"
-            attrs[attr] = getattr(_lib, f"wgpu{prefix}{name}")
-        mdi, bundles = _lib.wgpuRenderPassEncoderMultiDrawIndexedIndirect, _lib.wgpuRenderPassEncoderExecuteBundles
-
-        def _multi_draw_indexed_indirect(self, buffer, offset, count):
-            mdi(self._internal, buffer._internal, int(offset), int(count))
-
-        def execute_bundles(self, bundles_):
-            ids = [b._internal for b in bundles_]
-            bundles(self._internal, len(ids), _ffi.new("WGPURenderBundle[]", ids) if ids else null)
-
-        attrs.update(_multi_draw_indexed_indirect=_multi_draw_indexed_indirect, execute_bundles=execute_bundles)
-    else:
-        set_pipe, dispatch = _lib.wgpuComputePassEncoderSetPipeline, _lib.wgpuComputePassEncoderDispatchWorkgroups
-
-        def set_pipeline(self, pipeline):
-            set_pipe(self._internal, pipeline._internal)
-
-        def dispatch_workgroups(self, x, y=1, z=1):
-            dispatch(self._internal, x, y, z)
-
-        attrs.update(set_pipeline=set_pipeline, dispatch_workgroups=dispatch_workgroups)
-
-    def set_bind_group(self, index, bind_group, dynamic_offsets_data=(), *rest, **kw):
-        if rest or kw:   # the ranged form: wgpu-py's own
-            return base.set_bind_group(self, index, bind_group, dynamic_offsets_data, *rest, **kw)
-        if dynamic_offsets_data:
-            offsets = list(dynamic_offsets_data)
-            set_bg(self._internal, index, bind_group._internal, len(offsets), _ffi.new("uint32_t []", offsets))
-        else:
-            set_bg(self._internal, index, bind_group._internal, 0, null)
-
-    attrs["set_bind_group"] = set_bind_group
-    return type(f"Lean{base.__name__}", (base,), attrs)
-
-
-if _FAST:
-    try:
-        _LEAN = {"render": _lean(_api.GPURenderPassEncoder, "RenderPassEncoder"),
-                 "compute": _lean(_api.GPUComputePassEncoder, "ComputePassEncoder")}
-    except AttributeError:   # another wgpu-native layout: wgpu-py's own classes
-        _LEAN = {"render": _api.GPURenderPassEncoder, "compute": _api.GPUComputePassEncoder}
+    _ffi = getattr(_api, "ffi", None)
+    _FAST = _ffi is not None
 
 MAX_KEPT = 1024   # descriptors per context (ring slots x the passes' timestamp offsets); past that all go
 
@@ -168,7 +112,7 @@ class PassDescriptors:
         entry = self._kept.get(key)
         libf = _api.libf
         name = "wgpuCommandEncoderBeginRenderPass" if kind == "render" else "wgpuCommandEncoderBeginComputePass"
-        cls = _LEAN[kind]
+        cls = _api.GPURenderPassEncoder if kind == "render" else _api.GPUComputePassEncoder
         if entry is not None:
             raw = getattr(libf, name)(encoder._internal, entry)
             return cls(desc.get("label", ""), raw, encoder._device)
