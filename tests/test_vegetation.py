@@ -320,6 +320,35 @@ def test_gpu_cull_lists_match_the_numpy_reference(renderer, grove):
         assert len(busy) == len(SPECIES) + 1   # every category (each species' meshes, the impostors) was exercised
 
 
+def test_a_still_view_keeps_its_culled_lists_and_a_moved_one_culls_again(renderer, grove):
+    """The GPU cull skips a slot whose view record is unchanged: after the grove, another view,
+    then the grove again, every slot's lists hold what a fresh cull of the grove gives, and a
+    second still frame changes none of them."""
+    from atoll.draw.vegetation_cull import LIGHTS
+
+    small = dict(grove, width=160, height=90)
+    fresh = {"sun_shadows": {"far_refresh": 5}}
+
+    def lists():
+        cull = renderer.ctx.get("vegetation_batches").cull
+        return {slot: {k: np.sort(v) for k, v in cull.lists_of(slot).items()} for slot in range(LIGHTS + 3)}
+
+    renderer.render(Settings(**small, params=fresh))
+    first = lists()
+    other = {k: v for k, v in small.items() if k not in ("eye", "look_at")}
+    renderer.render(Settings(**other, camera="overview", params=fresh))
+    moved = lists()
+    renderer.render(Settings(**small, params=fresh))
+    again = lists()
+    renderer.render(Settings(**small, params=fresh))
+    still = lists()
+    assert any(not np.array_equal(first[s][k], moved[s][k]) for s in first for k in first[s])
+    for s in first:
+        for k in first[s]:
+            assert np.array_equal(first[s][k], again[s][k]), (s, k)
+            assert np.array_equal(again[s][k], still[s][k]), (s, k)
+
+
 def test_gpu_and_numpy_paths_draw_the_same_image(renderer, grove):
     small = dict(grove, width=160, height=90, seconds=2.0)
     # every cascade redrawn: the far ones are otherwise redrawn in turn and may still hold an

@@ -410,9 +410,8 @@ class VegetationDrawable:
         self.batches = batches
 
     def encode(self, ctx, encoder) -> None:
-        """GPU path: reset the indirect records and cull the camera, casters and reflection views."""
+        """GPU path: cull the camera, casters and reflection views (those that moved)."""
         if self.gpu_path:
-            self.cull.begin(encoder)
             self.cull.cull(ctx, encoder, CAMERA, self.frame_views)
 
     def cull_lights(self, ctx, encoder, view_projs: list, reach_m: list | None = None) -> None:

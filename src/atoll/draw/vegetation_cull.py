@@ -8,9 +8,9 @@ views: the camera (the z-prepass and the main pass draw the same lists), the sha
 one per sun cascade (culled by sun_shadows before it draws them). Per slot the output is an
 index list per category (each species' near meshes, the impostors), each with room for every
 plant it could hold, and one indirect record of 5 u32 per category whose first_instance is the
-list's start: the
-vertex shaders read list[instance_index] (foliage.wgsl instance_at). The records are reset by a
-GPU copy of a template, not re-uploaded.
+list's start: the vertex shaders read list[instance_index] (foliage.wgsl instance_at). A slot is
+culled again only when its view changed (a still camera culls nothing); its records are then reset
+by a GPU copy of a template, not re-uploaded.
 
 The numpy culling in draw/vegetation.py (VegetationDrawable.reference) is the reference; the
 same per-species distance ranges feed both (tests/test_vegetation.py compares the lists).
@@ -93,7 +93,8 @@ class VegetationCull:
                                          | wgpu.BufferUsage.COPY_SRC)
         self.reset = device.create_buffer_with_data(label="vegetation-indirect-template",
                                                     data=self.template.tobytes(), usage=wgpu.BufferUsage.COPY_SRC)
-        self.views = device.create_buffer(label="vegetation-cull-views", size=SLOTS * VIEW_BYTES,
+        # room past the last slot: the binding covers LIGHT_SLOTS records from any slot's offset
+        self.views = device.create_buffer(label="vegetation-cull-views", size=(SLOTS + LIGHT_SLOTS) * VIEW_BYTES,
                                           usage=storage | wgpu.BufferUsage.COPY_DST)
         pad = (VIEW_BYTES - 4 * _VIEW_HEAD - 16 * NS - 16) // 16
         module = compile_wgsl(device, Path(__file__).with_name("vegetation_cull.wgsl"), label="vegetation-cull",
@@ -119,25 +120,41 @@ class VegetationCull:
             {"binding": 4, "resource": {"buffer": self.args}},
             {"binding": 5, "resource": {"buffer": self.lists}}])
         self.groups = max(1, -(-n // 256))
-        self._written: dict = {}   # first slot -> the view records last uploaded there
+        self._culled: dict = {}   # slot -> the view record its lists were last culled with
 
     def begin(self, encoder) -> None:
-        """This frame's records start from zero instances (a GPU copy of the template)."""
+        """Forget what was culled: every view is culled again from zero instances."""
         encoder.copy_buffer_to_buffer(self.reset, 0, self.args, 0, self.template.nbytes)
+        self._culled = {}
 
     def cull(self, ctx, encoder, first_slot: int, records: list[np.ndarray]) -> None:
-        """Cull into the consecutive slots from first_slot (one view record each)."""
+        """Cull into the consecutive slots from first_slot (one view record each). A slot whose
+        record is the one it was last culled with keeps its lists and counts (the plants never
+        change), so a still camera culls nothing; each changed run of slots is reset from the
+        template (a GPU copy) and culled in one dispatch."""
         if not records or not self.n:
             return
-        data = np.concatenate(records).tobytes()
-        if self._written.get(first_slot) != data:   # a still view uploads nothing
-            self.device.queue.write_buffer(self.views, first_slot * VIEW_BYTES, data)
-            self._written[first_slot] = data
-        cp = ctx.compute_pass(encoder) if ctx is not None else encoder.begin_compute_pass(label="vegetation-cull")
-        cp.set_pipeline(self.pipeline)
-        cp.set_bind_group(0, self.bind, [first_slot * VIEW_BYTES])
-        cp.dispatch_workgroups(self.groups, len(records), 1)
-        cp.end()
+        data = [r.tobytes() for r in records]
+        changed = [self._culled.get(first_slot + i) != d for i, d in enumerate(data)]
+        i = 0
+        while i < len(data):
+            if not changed[i]:
+                i += 1
+                continue
+            j = i
+            while j < len(data) and changed[j]:
+                self._culled[first_slot + j] = data[j]
+                j += 1
+            slot = first_slot + i
+            self.device.queue.write_buffer(self.views, slot * VIEW_BYTES, b"".join(data[i:j]))
+            encoder.copy_buffer_to_buffer(self.reset, slot * SLOT_BYTES, self.args, slot * SLOT_BYTES,
+                                          (j - i) * SLOT_BYTES)
+            cp = ctx.compute_pass(encoder) if ctx is not None else encoder.begin_compute_pass(label="vegetation-cull")
+            cp.set_pipeline(self.pipeline)
+            cp.set_bind_group(0, self.bind, [slot * VIEW_BYTES])
+            cp.dispatch_workgroups(self.groups, j - i, 1)
+            cp.end()
+            i = j
 
     # -- read back (tests and reports; never in the frame) -------------------------------------
     def counts(self) -> np.ndarray:
