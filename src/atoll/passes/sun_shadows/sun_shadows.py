@@ -164,8 +164,9 @@ class SunShadowPass(Pass):
         stale = self._stale(ctx, p, sun_up)
         veg = ctx.get("vegetation_batches")
         if veg is not None and sun_up:   # the plants in each box, culled on the GPU before the draws
-            veg.cull_lights(ctx, encoder, [c.view_proj for k, c in enumerate(self.cascades) if stale[k]],
-                            [self.receiver_reach(k, p) for k in range(len(self.cascades)) if stale[k]])
+            # every cascade, kept ones too: each keeps its slot, so a still camera culls nothing
+            veg.cull_lights(ctx, encoder, [c.view_proj for c in self.cascades],
+                            [self.receiver_reach(k, p) for k in range(len(self.cascades))])
         for k in range(len(self.cascades), CASCADES):   # past the preset's count: cleared, unused
             self.drawn.pop(k, None)
             ctx.render_pass(encoder, color_attachments=[], depth_stencil_attachment={
