@@ -11,7 +11,10 @@ cracks; BC5, decoded to rg8 on lavapipe like the objects' maps) and albedo facto
 wet sand, grass, forest floor, rock; BC1 / rgba8), made at start-up in numpy
 (scene/textures.py), read at two scales (`detail_scale` and 4.7x it, so neither tile repeats
 visibly) on the biplanar planes the base colour uses (shaders/terrain_albedo.wgsl: no streaks
-down cliffs), faded to the base normal and colour between half and all of `detail_distance`.
+down cliffs), faded to the base normal and colour between half and all of `detail_distance`. Only the fine
+normal tap filters between mip levels; the coarse normal and both albedo factors read the nearest
+level (`detail_mip_sampler`): low-contrast layers where a level step does not show, and lavapipe's
+trilinear taps were about a tenth of the pass at 1280x720 (images differ by < 0.3/255 on average).
 They sit in this first pass, where the terrain is lit, rather than the second (caustics) pass:
 a second pass can only add light, not bend the normal the sun light was computed with, and
 redrawing all the terrain on lavapipe costs its vertex shading again.
@@ -55,9 +58,10 @@ class MainPass(Pass):
     }
     images = (Image("detail_normals", wgsl="texture_2d_array<f32>", texture=_detail_texture),
               Image("detail_albedo", wgsl="texture_2d_array<f32>", texture=_detail_albedo_texture))
-    samplers = (Sampler("detail_sampler", address=("repeat", "repeat"), mipmap="linear"),)
+    samplers = (Sampler("detail_sampler", address=("repeat", "repeat"), mipmap="linear"),
+                Sampler("detail_mip_sampler", address=("repeat", "repeat"), mipmap="nearest"))
     programs = {"terrain": Program("main.wgsl", ("frame", "ao", "shadow_mask", "point_lights", "detail_normals",
-                                                 "detail_albedo", "detail_sampler", "settings"))}
+                                                 "detail_albedo", "detail_sampler", "detail_mip_sampler", "settings"))}
 
     def setup(self, ctx) -> None:
         self.pipeline = geometry_pipeline(ctx, ctx.program(self, "terrain"), self.name, "rgba16float",

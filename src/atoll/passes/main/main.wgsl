@@ -33,15 +33,15 @@ fn detail_lod(gx: vec2f, gy: vec2f) -> f32 {
 fn detail_xy(uv: vec2f, lod: f32, layer: i32) -> vec2f {
     let k = 1.0 / settings.detail_scale;
     let a = textureSampleLevel(detail_normals, detail_sampler, uv * k, layer, lod).rg * 2.0 - 1.0;
-    let b = textureSampleLevel(detail_normals, detail_sampler, uv * (k / 4.7) + 0.37, layer,
+    let b = textureSampleLevel(detail_normals, detail_mip_sampler, uv * (k / 4.7) + 0.37, layer,
                                max(lod - COARSE_LOD, 0.0)).rg * 2.0 - 1.0;
     return a * 0.6 + b * 0.4;
 }
 
 fn albedo_factor(uv: vec2f, lod: f32, layer: i32) -> vec3f {
     let k = 1.0 / settings.detail_scale;
-    let a = textureSampleLevel(detail_albedo, detail_sampler, uv * k, layer, lod).rgb;
-    let b = textureSampleLevel(detail_albedo, detail_sampler, COARSE_ROT * uv * (k / 4.7) + 0.61, layer,
+    let a = textureSampleLevel(detail_albedo, detail_mip_sampler, uv * k, layer, lod).rgb;
+    let b = textureSampleLevel(detail_albedo, detail_mip_sampler, COARSE_ROT * uv * (k / 4.7) + 0.61, layer,
                                max(lod - COARSE_LOD, 0.0)).rgb;
     return 4.0 * a * b;   // each x2 (0.5 = 1): their product keeps a mean near 1
 }
