@@ -605,6 +605,8 @@ def test_main_pass_darkens_sunlight_by_the_mask(render):
     frame2, capture2 = render(camera="beach", time="16:30", disable=("shadow_mask", "ocean", "vegetation"))
     plain = capture2("hdr_color")[..., :3].astype(np.float64).sum(-1)
     ground = d < 1
+    # the mask's depth test rejects sky pixels: they keep the target's clear, lit
+    assert (~ground).sum() > 500 and (mask[~ground] == 1).all()
     # "lit": every channel 1 (the sun and the lamps, which the hut now shadows near the beach)
     dark, lit = ground & (shadow < 0.05), ground & (mask.min(-1) > 0.999)
     assert dark.sum() > 500 and lit.sum() > 500

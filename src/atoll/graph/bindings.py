@@ -136,11 +136,14 @@ class BoundProgram:
             for t in self.program.targets:
                 name, blend = (t, None) if isinstance(t, str) else t
                 targets.append({"format": ctx.formats[name], **({"blend": blend} if blend else {})})
-            far = self.program.far_only
-            far = bool(far(p, ctx) if callable(far) else far)
+            far, near = (bool(f(p, ctx) if callable(f) else f)
+                         for f in (self.program.far_only, self.program.near_only))
+            if far and near:
+                raise DeclarationError(f"pass {p.name}: program {self.name} is both far_only and near_only")
             depth = {"depth_stencil": {"format": ctx.formats["depth"], "depth_write_enabled": False,
-                                       "depth_compare": "equal"}} if far else {}
-            fkey = ("fullscreen",) + key + (repr(targets), far)
+                                       "depth_compare": "equal" if far else "greater"}} if far or near else {}
+            far = far or near     # both draw the triangle at the far plane
+            fkey = ("fullscreen",) + key + (repr(targets), repr(depth))
             self.pipeline = ctx.pipeline(fkey, lambda: ctx.device.create_render_pipeline(
                 label=f"{p.name}:{self.name}", layout=self.pipeline_layout,
                 vertex={"module": self.module, "entry_point": "vs_fullscreen_far" if far else "vs_fullscreen"},

@@ -238,10 +238,13 @@ class Fullscreen(Program):
     triangle lies at the far plane (vs_fullscreen_far) with the depth test EQUAL against the
     render pass's depth attachment (the prepass's `depth`, read only), so pixels that hold
     geometry are rejected before the fragment shader runs (the pass attaches the depth); a
-    callable (pass, ctx) -> bool decides per build (e.g. whether the frame has a `depth`)."""
+    callable (pass, ctx) -> bool decides per build (e.g. whether the frame has a `depth`).
+    near_only: the other way round, the depth test GREATER at the far plane: only pixels that
+    hold geometry are shaded (the rest keep what the pass's attachment was cleared to)."""
 
     targets: tuple = ()
     far_only: bool | Callable = False
+    near_only: bool | Callable = False
 
 
 # -- WGSL generation --------------------------------------------------------------------------

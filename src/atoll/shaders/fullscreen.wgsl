@@ -1,4 +1,5 @@
-// A full-screen triangle for the few full-screen passes that must rasterise (stencil tests):
+// A full-screen triangle for the full-screen passes that rasterise (stencil and depth tests; on
+// lavapipe a fragment pass also costs less than the same work in compute with a storage write):
 // it carries uv and the far-corner view vector per vertex, as CryEngine's extra vertex stream.
 #include "depth.wgsl"
 
@@ -23,7 +24,8 @@ fn vs_fullscreen(@builtin(vertex_index) i: u32) -> FullscreenOut {
 }
 
 // At the far plane (depth 1, what the prepass clears to): with the depth test EQUAL only the
-// pixels no geometry covers are shaded (graph/declare.py Fullscreen far_only).
+// pixels no geometry covers are shaded (graph/declare.py Fullscreen far_only), with GREATER only
+// those it covers (near_only).
 @vertex
 fn vs_fullscreen_far(@builtin(vertex_index) i: u32) -> FullscreenOut {
     return fullscreen_at(i, 1.0);

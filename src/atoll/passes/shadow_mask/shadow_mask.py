@@ -1,4 +1,4 @@
-"""The deferred shadow mask: a full-screen compute pass writing one shadow factor per light.
+"""The deferred shadow mask: a full-screen fragment pass writing one shadow factor per light.
 
 The report: shadows go into a separate screen buffer so the main shaders need not sample shadow
 maps; CryEngine 2 kept one light per channel. Per pixel: the world position from linear depth
@@ -27,7 +27,7 @@ up) instead of branching around them, and stops the lamp loop at the first unuse
 
 from __future__ import annotations
 
-from ...graph import Buffer, Compute, Pass, Sampler, Setting, Tex, Use, write
+from ...graph import Buffer, Fullscreen, Input, Pass, Sampler, Setting, Tex, Use
 
 # (table texture, the buffer it is copied into, bytes per row in the buffer, rows)
 TABLES = (("sun_cascades", "sun_table", 256, 5), ("point_shadow_lights", "point_table", 512, 3),
@@ -42,9 +42,11 @@ def _vsm_tap(p, ctx) -> dict:
 class ShadowMaskPass(Pass):
     name = "shadow_mask"
     purpose = "deferred shadow mask: per pixel one shadow factor per light (R sun, G/B/A lamps), 1 = lit"
-    inputs = ("linear_depth", "sun_shadow_maps", "sun_cascades", "point_shadow_atlas", "point_shadow_lights",
-              "terrain_vsm", "terrain_vsm_light")
-    outputs = (Tex("shadow_mask", "rgba8unorm", storage=True, neutral=(1.0, 1.0, 1.0, 1.0), display="unit",
+    # depth: the prepass's, as the depth attachment that rejects sky pixels (a graph without it,
+    # as pass tests build, shades every pixel)
+    inputs = ("linear_depth", Input("depth", optional=True), "sun_shadow_maps", "sun_cascades",
+              "point_shadow_atlas", "point_shadow_lights", "terrain_vsm", "terrain_vsm_light")
+    outputs = (Tex("shadow_mask", "rgba8unorm", neutral=(1.0, 1.0, 1.0, 1.0), display="unit",
                    about="shadow factor per light: R sun, G, B, A point lights; 1 = lit"),)
     settings = {
         "pcf_radius": Setting(1.5, "PCF disc radius in texels", range=(0, 64)),
@@ -69,11 +71,11 @@ class ShadowMaskPass(Pass):
     buffers = tuple(Buffer(buf, f"array<vec4f, {row // 16 * rows}>", kind="storage", size=row * rows)
                     for _, buf, row, rows in TABLES)
     samplers = (Sampler("shadow_cmp", "linear", compare="less-equal"), Sampler("vsm_sampler"))
-    programs = {"mask": Compute("shadow_mask.wgsl", (
+    programs = {"mask": Fullscreen("shadow_mask.wgsl", (
         "frame", "linear_depth", Use("sun_shadow_maps", "sun_maps", wgsl="texture_depth_2d_array"), "sun_table",
         Use("point_shadow_atlas", "point_atlas"), "point_table", Use("terrain_vsm", "vsm"), "vsm_table",
-        "shadow_cmp", "vsm_sampler", "settings", write("shadow_mask", "mask")), grid="shadow_mask",
-        defines=_vsm_tap)}
+        "shadow_cmp", "vsm_sampler", "settings"), targets=("shadow_mask",), defines=_vsm_tap,
+        near_only=lambda p, ctx: "depth" in ctx.textures)}
 
     def encode(self, ctx, encoder) -> None:
         for tex, buf, row, _ in TABLES:
@@ -81,4 +83,12 @@ class ShadowMaskPass(Pass):
             encoder.copy_texture_to_buffer({"texture": ctx.textures[tex], "mip_level": 0, "origin": (0, 0, 0)},
                                            {"buffer": ctx.pass_buffer(self, buf), "offset": 0, "bytes_per_row": row,
                                             "rows_per_image": h}, (w, h, 1))
-        super().encode(ctx, encoder)
+        # Only pixels with geometry are shaded (the depth test, before the shader); the sky's
+        # keep the clear: lit.
+        depth = {"depth_stencil_attachment": {"view": ctx.view("depth"), "depth_read_only": True,
+                                              "stencil_read_only": True}} if "depth" in ctx.textures else {}
+        rp = ctx.render_pass(encoder, color_attachments=[
+            {"view": ctx.view("shadow_mask"), "load_op": "clear", "clear_value": (1.0, 1.0, 1.0, 1.0),
+             "store_op": "store"}], **depth)
+        ctx.program(self, "mask").draw(ctx, rp)
+        rp.end()

@@ -5,7 +5,7 @@
 // specialises shaders on small uniform buffers that decide branches, and for these tables (filled
 // by GPU copies) it kept a new variant every frame, ~0.55 MB a frame (benchmarks/soak.py);
 // storage measured no slower here (sync 9.8 vs 10.8 ms at 320x180).
-#include "depth.wgsl"
+#include "fullscreen.wgsl"
 #include "shadow_sampling.wgsl"
 
 #bindings
@@ -172,26 +172,17 @@ fn depth_normal(px: vec2i, p: vec3f, d: f32, size: vec2u) -> vec3f {
     return select(n, -n, dot(n, frame.cam_pos.xyz - p) < 0.0);
 }
 
-// lavapipe hands each of its threads a contiguous run of workgroups: in dispatch order the top
-// half of the screen (mostly sky) would go to one and the ground to the other. Workgroup rows
-// are interleaved instead (even rows first, then odd), so both get the same mix.
-fn balanced_pixel(group: vec3u, groups: vec3u, local: vec3u) -> vec2u {
-    let half = (groups.y + 1u) / 2u;
-    let row = select(2u * (group.y - half) + 1u, 2u * group.y, group.y < half);
-    return vec2u(group.x, row) * 8u + local.xy;
-}
-
-@compute @workgroup_size(8, 8)
-fn main(@builtin(workgroup_id) group: vec3u, @builtin(num_workgroups) groups: vec3u,
-        @builtin(local_invocation_id) local: vec3u) {
-    let id = balanced_pixel(group, groups, local);
-    let size = textureDimensions(mask);
-    if (any(id.xy >= size)) { return; }
+// A full-screen triangle at the far plane with the depth test GREATER (Fullscreen near_only):
+// sky pixels are rejected before this runs and keep the target's clear to 1. lavapipe bins
+// fragments into tiles shared over its threads, so both get the same mix of sky and ground
+// (the compute version needed its workgroup rows interleaved for that).
+@fragment
+fn fs_main(in: FullscreenOut) -> @location(0) vec4f {
+    let id = vec2u(in.position.xy);
+    let size = textureDimensions(linear_depth);
     let d = textureLoad(linear_depth, id.xy, 0).x;
-    if (is_sky(d)) {
-        textureStore(mask, id.xy, vec4f(1.0));
-        return;
-    }
+    // without a prepass depth (pass tests on crafted inputs) every pixel runs
+    if (is_sky(d)) { return vec4f(1.0); }
     let p = world_position(pixel_uv(id.xy, size), d);
     // The normal costs four more depth loads: only when a normal offset is asked for.
     var n = vec3f(0.0, 0.0, 1.0);
@@ -224,5 +215,5 @@ fn main(@builtin(workgroup_id) group: vec3u, @builtin(num_workgroups) groups: ve
     if (settings.show_cascade > 0.5) {
         out.w = f32(which + 1) / 8.0;
     }
-    textureStore(mask, id.xy, out);
+    return out;
 }
