@@ -129,8 +129,10 @@ def test_a_use_the_pass_does_not_declare_is_an_error(renderer):
 
 def test_generated_block_lists_the_uses_in_order_and_the_settings_struct(renderer):
     from atoll.passes.ssao.ssao import SsaoPass
+    from atoll.passes.ssao_blur.ssao_blur import SsaoBlurPass
 
-    g = run_passes(renderer, [SsaoPass()], {"linear_depth": (np.full((16, 16), 0.5, np.float32), "r32float")})
+    g = run_passes(renderer, [SsaoPass(), SsaoBlurPass()],
+                   {"linear_depth": (np.full((16, 16), 0.5, np.float32), "r32float")})
     bound: BoundProgram = g.programs[("ssao", "ssao")]
     block = generate_block("ssao", "ssao", bound.slots, SsaoPass.settings)
     fields = [line.split(":")[0].strip() for line in block.split("struct Settings {")[1].split("}")[0].splitlines()
@@ -139,7 +141,12 @@ def test_generated_block_lists_the_uses_in_order_and_the_settings_struct(rendere
     lines = [line for line in block.splitlines() if line.startswith("@group")]
     assert lines[0] == "@group(0) @binding(1) var<uniform> settings: Settings;"
     assert [line.split(":")[0].split()[-1] for line in lines][1:] == [
-        "linear_depth", "ao_depth", "ssao_out", "kernel", "depth_sampler"]
+        "linear_depth", "ao_depth", "kernel", "depth_sampler"]
+    # a compute program's write is a storage texture
+    bound = g.programs[("ssao_blur", "blur")]
+    lines = [line for line in generate_block("ssao_blur", "blur", bound.slots, SsaoBlurPass.settings).splitlines()
+             if line.startswith("@group")]
+    assert [line.split(":")[0].split()[-1] for line in lines] == ["settings", "ssao_raw", "linear_depth", "ao_out"]
     assert "texture_storage_2d<rgba8unorm, write>" in lines[3]
 
 

@@ -30,3 +30,9 @@ fn vs_fullscreen(@builtin(vertex_index) i: u32) -> FullscreenOut {
 fn vs_fullscreen_far(@builtin(vertex_index) i: u32) -> FullscreenOut {
     return fullscreen_at(i, 1.0);
 }
+
+// The size of a render target declared at `scale` of `full` (graph/declare.py Tex.size: round
+// half to even, as Python's round, at least 1): a fragment shader cannot ask its target.
+fn scaled_size(full: vec2u, scale: f32) -> vec2u {
+    return max(vec2u(round(vec2f(full) * scale)), vec2u(1u));
+}

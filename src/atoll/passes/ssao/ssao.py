@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...graph import Buffer, Compute, Pass, Sampler, Setting, Tex, write
+from ...graph import Buffer, Fullscreen, Pass, Sampler, Setting, Tex
 
 
 # The 8 cube corners in the shader's order, normalised, the k-th (1..8) scaled by 0.025 * 0.875 * k.
@@ -64,11 +64,11 @@ class SsaoPass(Pass):
     purpose = "screen-space AO from depth alone (8/16 mirrored cube-corner taps on half-size depth)"
     inputs = ("linear_depth",)
     outputs = (
-        Tex("ssao_raw", "rgba8unorm", scale="scale", neutral=(1.0, 1.0, 1.0, 1.0), storage=True, display="unit",
+        Tex("ssao_raw", "rgba8unorm", scale="scale", neutral=(1.0, 1.0, 1.0, 1.0), display="unit",
             about="raw SSAO before the blur (R); G B A: linear depth, 24-bit fixed point, high byte first"),
     )
     transients = (
-        Tex("ao_depth", "r32float", scale="depth_scale", neutral=(1.0, 0, 0, 0), storage=True, display="depth",
+        Tex("ao_depth", "r32float", scale="depth_scale", neutral=(1.0, 0, 0, 0), display="depth",
             about="SSAO's downscaled linear depth (2x2 mean) the taps read"),
     )
     settings = {
@@ -87,8 +87,9 @@ class SsaoPass(Pass):
     }
     buffers = (Buffer("kernel", "Kernel", data=lambda p, ctx: _kernel_bytes()),)
     samplers = (Sampler("depth_sampler"),)   # bilinear, clamp to edge: never outside the screen
+    # fragment passes: on lavapipe cheaper than compute with a storage write (docs/ambient-occlusion.md)
     programs = {
-        "down": Compute("ssao_depth.wgsl", ("linear_depth", write("ao_depth")), grid="ao_depth"),
-        "ssao": Compute("ssao.wgsl", ("frame", "settings", "linear_depth", "ao_depth", write("ssao_raw", "ssao_out"),
-                                      "kernel", "depth_sampler"), grid="ssao_raw", defines=_tap),
+        "down": Fullscreen("ssao_depth.wgsl", ("frame", "linear_depth"), targets=("ao_depth",)),
+        "ssao": Fullscreen("ssao.wgsl", ("frame", "settings", "linear_depth", "ao_depth", "kernel", "depth_sampler"),
+                           targets=("ssao_raw",), defines=_tap),
     }

@@ -1,7 +1,7 @@
 // Crysis SSAO (crysis-techniques.md section 2): sky access from depth alone, over a full sphere.
 // Output rgba8unorm: R = the AO term, G B A = the centre's linear depth as 24-bit fixed point,
 // high byte first: the blur then needs one 4-byte load per tap (an rg32float load costs 2.5x).
-#include "depth.wgsl"
+#include "fullscreen.wgsl"
 #bindings
 
 
@@ -57,16 +57,16 @@ fn screen_pixel(id: vec2u, size: vec2u, full: vec2u) -> vec2u {
     return min(vec2u(floor((vec2f(id) + 0.5) * vec2f(full) / vec2f(size))), full - 1u);
 }
 
-@compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3u) {
-    let size = textureDimensions(ssao_out);
-    if (any(id.xy >= size)) { return; }
+// A full-screen fragment pass over ssao_raw (cheaper than compute with a storage write on lavapipe).
+@fragment
+fn fs_main(in: FullscreenOut) -> @location(0) vec4f {
+    let id = vec2u(in.position.xy);
     let full = textureDimensions(linear_depth);
+    let size = scaled_size(full, settings.scale);   // ssao_raw's
     let px = screen_pixel(id.xy, size, full);
     let d = textureLoad(linear_depth, px, 0).r;
     if (is_sky(d)) {
-        textureStore(ssao_out, id.xy, pack_raw(1.0, d));
-        return;
+        return pack_raw(1.0, d);
     }
     let far = frame.cam.y;
     let dm = d * far;
@@ -90,5 +90,5 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     let n = select(8.0, 16.0, hq);
     // x2: a flat open surface has half of the sphere blocked and should read about 1.
     let ao = saturate(mix(0.9, 2.0 * sum / n - settings.bias, settings.amount));
-    textureStore(ssao_out, id.xy, pack_raw(ao, d));
+    return pack_raw(ao, d);
 }
