@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from ...graph import Buffer, Compute, Fullscreen, Pass, Sampler, Setting, Tex, Use, write
+from ...graph import Buffer, Fullscreen, Pass, Sampler, Setting, Tex, Use
 
 MAX_RADIUS = 32
 
@@ -39,7 +39,7 @@ def gaussian_weights(sigma: float) -> np.ndarray:
 
 
 def _tex(name: str, scale, about: str) -> Tex:
-    return Tex(name, "rgba16float", scale=scale, storage=True, about=about, display="hdr")
+    return Tex(name, "rgba16float", scale=scale, about=about, display="hdr")
 
 
 NEAR, FAR = "scale", ("scale", 0.5)   # the near chain at `scale` of the screen, the far one at half that
@@ -83,11 +83,11 @@ class BloomPass(Pass):
     )
     samplers = (Sampler("lin"),)
     programs = {
-        "bright": Compute("bloom_bright.wgsl", ("frame", "settings", Use("hdr_color", "hdr"),
-                                                Use("adapted_luminance", "adapted"), "lin",
-                                                write("bloom_bright", "dst")), grid="bloom_bright"),
-        "down": Compute("bloom_down.wgsl", (Use("bloom_bright", "src"), "lin", write("bloom_far", "dst")),
-                        grid="bloom_far"),
+        # fragment passes: on lavapipe cheaper than compute with a storage write (docs/post.md#bloom)
+        "bright": Fullscreen("bloom_bright.wgsl", ("frame", "settings", Use("hdr_color", "hdr"),
+                                                   Use("adapted_luminance", "adapted"), "lin"), targets=("bloom_bright",)),
+        "down": Fullscreen("bloom_down.wgsl", ("frame", "settings", Use("bloom_bright", "src"), "lin"),
+                           targets=("bloom_far",)),
         **{step: _blur(step, which, src, dst) for step, which, src, dst, _ in BLURS[:3]},
         "combine": Fullscreen("bloom_combine.wgsl", ("settings", Use("blur_near_v", "blur"), Use("weights_near", "weights"),
                                                      Use("bloom_tmp", "src"), Use("bloom_far", "far"), "lin"),

@@ -1,7 +1,7 @@
 // Bright pass at 1/4 size: a 4x4 box of the HDR scene (four bilinear taps, one per 2x2 quad, so
 // no pixel is skipped and small highlights do not flicker as they move), exposed, then what
 // lies above the threshold, hue kept: c * max(Y - T, 0) / Y. Y is capped first (fireflies).
-#include "frame.wgsl"
+#include "fullscreen.wgsl"
 #include "color.wgsl"
 #bindings
 
@@ -13,10 +13,11 @@ fn bright(c_in: vec3f) -> vec3f {
     return c * (max(y - settings.threshold, 0.0) / y);
 }
 
-@compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3u) {
-    let size = textureDimensions(dst);
-    if (any(id.xy >= size)) { return; }
+// A fragment pass (on lavapipe cheaper than compute with a storage write).
+@fragment
+fn fs_main(in: FullscreenOut) -> @location(0) vec4f {
+    let id = vec2u(in.position.xy);
+    let size = scaled_size(textureDimensions(hdr), settings.scale);   // bloom_bright's
     let texel = 1.0 / vec2f(textureDimensions(hdr));
     let uv = (vec2f(id.xy) + 0.5) / vec2f(size);
     let exposure = textureLoad(adapted, vec2u(0u), 0).g * frame.post.x;
@@ -25,5 +26,5 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
         let o = vec2f(f32(k & 1u), f32(k >> 1u)) * 2.0 - 1.0;   // +-1 pixel: the centres of the 2x2 quads
         acc += bright(textureSampleLevel(hdr, lin, uv + o * texel, 0.0).rgb * exposure);
     }
-    textureStore(dst, id.xy, vec4f(acc * 0.25, 1.0));
+    return vec4f(acc * 0.25, 1.0);
 }

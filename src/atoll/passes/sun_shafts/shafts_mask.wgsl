@@ -2,12 +2,14 @@
 // r: sky brightness (luminance of the tone-mapped sky, what the rays carry), g: sky fraction
 // (light passes), b: geometry fraction (light blocked).
 #include "color.wgsl"
+#include "fullscreen.wgsl"
 #bindings
 
-@compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3u) {
-    let size = textureDimensions(dst);
-    if (any(id.xy >= size)) { return; }
+// A fragment pass (on lavapipe cheaper than compute with a storage write).
+@fragment
+fn fs_main(in: FullscreenOut) -> @location(0) vec4f {
+    let id = vec2u(in.position.xy);
+    let size = scaled_size(textureDimensions(depth), settings.scale);   // shafts_mask's
     let full = vec2f(textureDimensions(depth));
     let last = vec2i(full) - 1;
     let centre = (vec2f(id.xy) + 0.5) / vec2f(size) * full;
@@ -21,5 +23,5 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
             bright += 0.25 * luminance(textureLoad(scene, p, 0).rgb);
         }
     }
-    textureStore(dst, id.xy, vec4f(bright, sky, 1.0 - sky, 0.0));
+    return vec4f(bright, sky, 1.0 - sky, 0.0);
 }

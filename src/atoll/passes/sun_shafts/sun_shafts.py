@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...graph import Buffer, Compute, Fullscreen, Modify, Pass, Sampler, Setting, Tex, Use, write
+from ...graph import Buffer, Fullscreen, Modify, Pass, Sampler, Setting, Tex, Use
 
 STEPS = (0.1, 0.025, 0.01)
 CHAIN = ("shafts_mask", "shafts_1", "shafts_2", "shafts")
@@ -50,7 +50,7 @@ def sun_screen(camera, sun_dir) -> tuple[np.ndarray, float]:
 
 
 def _tex(name: str, about: str) -> Tex:
-    return Tex(name, "rgba16float", scale="scale", storage=True, about=about, display="unit")
+    return Tex(name, "rgba16float", scale="scale", about=about, display="unit")
 
 
 def _radial(k: int) -> Fullscreen:
@@ -82,11 +82,12 @@ class SunShaftsPass(Pass):
         Buffer("composite", "Composite", kind="storage", size=32),)
     samplers = (Sampler("lin"),)
     programs = {
-        "mask": Compute("shafts_mask.wgsl", (Use("linear_depth", "depth"), Use("ldr_color_before", "scene"),
-                                             write("shafts_mask", "dst")), grid="shafts_mask"),
+        # fragment passes: on lavapipe cheaper than compute with a storage write (docs/post.md#sun_shafts)
+        "mask": Fullscreen("shafts_mask.wgsl", ("frame", "settings", Use("linear_depth", "depth"),
+                                                Use("ldr_color_before", "scene")), targets=("shafts_mask",)),
         **{f"radial_{k}": _radial(k) for k in range(3)},
-        "composite": Compute("shafts_composite.wgsl", (Use("composite", "c"), Use("ldr_color_before", "scene"),
-                                                       "shafts", "lin", write("ldr_color", "ldr")), grid="ldr_color"),
+        "composite": Fullscreen("shafts_composite.wgsl", ("frame", Use("composite", "c"), Use("ldr_color_before", "scene"),
+                                                          "shafts", "lin"), targets=("ldr_color",)),
     }
 
     def __init__(self):

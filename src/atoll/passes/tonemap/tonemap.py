@@ -28,7 +28,7 @@ colour correction is.
 
 from __future__ import annotations
 
-from ...graph import Compute, Pass, Sampler, Setting, Tex, Use, write
+from ...graph import Fullscreen, Pass, Sampler, Setting, Tex, Use
 
 
 class TonemapPass(Pass):
@@ -51,6 +51,6 @@ class TonemapPass(Pass):
         "night_saturation": Setting(0.5, "the saturation there (faded in from 8x night_luminance)", range=(0, 4)),
     }
     samplers = (Sampler("lin"),)
-    programs = {"resolve": Compute("tonemap.wgsl", (
-        "frame", "settings", Use("hdr_color", "hdr"), "bloom", Use("adapted_luminance", "adapted"), "lin",
-        write("ldr_color", "ldr")), grid="ldr_color")}
+    programs = {"resolve": Fullscreen("tonemap.wgsl", (
+        "frame", "settings", Use("hdr_color", "hdr"), "bloom", Use("adapted_luminance", "adapted"), "lin"),
+        targets=("ldr_color",))}

@@ -1,5 +1,5 @@
 // The tone-map resolve: exposure (automatic x manual), bloom added, the filmic curve, sRGB once.
-#include "frame.wgsl"
+#include "fullscreen.wgsl"
 #include "color.wgsl"
 #include "tonemap_curves.wgsl"
 #bindings
@@ -7,10 +7,12 @@
 // the night's blue tint, of unit Rec. 709 luminance
 const SCOTOPIC_TINT = vec3f(0.80, 1.0, 1.55);
 
-@compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3u) {
-    let size = textureDimensions(ldr);
-    if (any(id.xy >= size)) { return; }
+// A full-screen fragment pass: on lavapipe it costs less than the same work in compute with a
+// storage write (docs/post.md#tonemap).
+@fragment
+fn fs_main(in: FullscreenOut) -> @location(0) vec4f {
+    let id = vec2u(in.position.xy);
+    let size = textureDimensions(hdr);
     let uv = (vec2f(id.xy) + 0.5) / vec2f(size);
     let a = textureLoad(adapted, vec2u(0u), 0);
     let exposure = a.g * frame.post.x;
@@ -27,5 +29,5 @@ fn main(@builtin(global_invocation_id) id: vec3u) {
     x = saturate_about_luminance(x, sat);
     x *= mix(vec3f(1.0), SCOTOPIC_TINT, night);
     let y = filmic(x * settings.bias, settings.white);
-    textureStore(ldr, id.xy, vec4f(linear_to_srgb(grade_contrast(y, settings.contrast)), 1.0));
+    return vec4f(linear_to_srgb(grade_contrast(y, settings.contrast)), 1.0);
 }
