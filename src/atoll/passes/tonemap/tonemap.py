@@ -35,7 +35,7 @@ class TonemapPass(Pass):
     name = "tonemap"
     purpose = "HDR -> LDR: automatic exposure, bloom, filmic curve, sRGB encode"
     inputs = ("hdr_color", "bloom", "adapted_luminance")
-    outputs = (Tex("ldr_color", "rgba8unorm", storage=True, about="the final image, sRGB-encoded"),)
+    outputs = (Tex("ldr_color", "rgba8unorm", about="the final image, sRGB-encoded"),)
     required = True
     settings = {
         "bloom": Setting(0.4, "how much of the bloom texture is added (exposed units)", range=(0, 16)),
