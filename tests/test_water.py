@@ -310,6 +310,26 @@ def test_caustics_none_on_faces_turned_from_the_sun(render):
     assert away.sum() > 1000 and not (c.sum(-1)[away] > 0).any()
 
 
+def test_caustics_draw_only_triangles_that_can_catch_them(render, renderer, monkeypatch):
+    """caustics.py lit_triangles: the wet patches' triangles wholly dry and flat (or too high,
+    or too deep) are left out of the draw: fewer triangles, the same picture and capture."""
+    import atoll.passes.caustics.caustics as caustics_module
+
+    frames = []
+    for cut in (True, False):
+        if not cut:
+            monkeypatch.setattr(caustics_module, "lit_triangles", lambda v, tri, deepest: np.ones(len(tri), bool))
+            pass_._lit_key = None      # the triangles are kept per terrain: pick them again
+        frame, capture = render(width=160, height=90, time="12:00", **SHORE)
+        pass_ = next(p for p in renderer.graph.passes if p.name == "caustics")
+        tris = next(s.triangles for s in frame.stats if s.name == "caustics")
+        frames.append((tris, capture("hdr_color"), capture("caustics")[..., :3]))
+    pass_._lit_key = None
+    (t_cut, hdr_cut, c_cut), (t_all, hdr_all, c_all) = frames
+    assert t_cut < 0.8 * t_all and c_cut.any()
+    assert np.array_equal(hdr_cut, hdr_all) and np.array_equal(c_cut, c_all)
+
+
 def _blur3(a):
     p = np.pad(a, 1, mode="edge")
     return sum(p[i:i + a.shape[0], j:j + a.shape[1]] for i in range(3) for j in range(3)) / 9.0
