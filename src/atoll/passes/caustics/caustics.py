@@ -148,16 +148,19 @@ class CausticsPass(Pass):
             row, mins, maxs = wet   # every wet patch's test in one numpy call (a moving eye's each frame)
             ok = (maxs[:, 2] > deepest) & (
                 np.linalg.norm(np.maximum(np.maximum(mins - eye, 0), eye - maxs), axis=1) < farthest)
-            draws = [d for d in camera.patches if (k := row.get(tuple(d))) is not None and ok[k]]
-            # the camera's ranges with the skirts it draws (the same pixels for depth EQUAL), then
-            # each mapped onto the lit triangles' buffer
-            fc = np.asarray(draws, np.int64).reshape(-1, 2)
-            if drawable.skirts is not None and len(fc):
-                fc = drawable.skirts.records(fc)
-            a, b = kept_before[fc[:, 0] // 3], kept_before[(fc[:, 0] + fc[:, 1]) // 3]
-            records = np.zeros((int((b > a).sum()), 5), np.uint32)
-            records[:, 0], records[:, 1], records[:, 2] = 3 * (b - a)[b > a], 1, 3 * a[b > a]
-            self._drawn = (self._terrain, key, buf, records)
+            draws = tuple(d for d in camera.patches if (k := row.get(tuple(d))) is not None and ok[k])
+            if kept is not None and kept[2] is buf and kept[4] == draws:
+                records = kept[3]   # a moving eye that keeps its patches
+            else:
+                # the camera's ranges with the skirts it draws (the same pixels for depth EQUAL),
+                # then each mapped onto the lit triangles' buffer
+                fc = np.asarray(draws, np.int64).reshape(-1, 2)
+                if drawable.skirts is not None and len(fc):
+                    fc = drawable.skirts.records(fc)
+                a, b = kept_before[fc[:, 0] // 3], kept_before[(fc[:, 0] + fc[:, 1]) // 3]
+                records = np.zeros((int((b > a).sum()), 5), np.uint32)
+                records[:, 0], records[:, 1], records[:, 2] = 3 * (b - a)[b > a], 1, 3 * a[b > a]
+            self._drawn = (self._terrain, key, buf, records, draws)
         # The sun below the horizon lights no caustics (caustic_light): only the clear is left.
         lit = ctx.inputs.scene.sun.direction()[2] > 0.0
         if lit:
