@@ -318,7 +318,7 @@ def test_caustics_draw_only_triangles_that_can_catch_them(render, renderer, monk
     frames = []
     for cut in (True, False):
         if not cut:
-            monkeypatch.setattr(caustics_module, "lit_triangles", lambda v, tri, deepest: np.ones(len(tri), bool))
+            monkeypatch.setattr(caustics_module, "lit_triangles", lambda z, nz, deepest: np.ones(len(z), bool))
             pass_._lit_key = None      # the triangles are kept per terrain: pick them again
         frame, capture = render(width=160, height=90, time="12:00", **SHORE)
         pass_ = next(p for p in renderer.graph.passes if p.name == "caustics")

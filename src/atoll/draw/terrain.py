@@ -52,6 +52,19 @@ def terrain_buffers(terrain) -> tuple[np.ndarray, np.ndarray]:
     row (index + 1025) share a slot and evict each other: a vertex was shaded ~3.8 times in a
     full-detail patch, 1.5 times now. Two rows of a strip (at most 130 vertices) never collide.
     Costs ~40 % more vertex memory (each LOD step and each patch border has its own copies)."""
+    idx = np.empty(len(terrain.indices), np.uint32)
+    src = []
+    for first, local, base, scene_ids in _draw_ranges(terrain):
+        np.add(local, np.uint32(base), out=idx[first:first + len(local)])
+        src.append(scene_ids())
+    v = np.ascontiguousarray(terrain.vertices)
+    words = v.view(np.uint32).reshape(len(v), -1)   # rows of words: a record gather is ~10x slower
+    return words[np.concatenate(src)].view(v.dtype).ravel(), idx
+
+
+def _draw_ranges(terrain):
+    """terrain_buffers' ranges in index order: (first index, local indices, the range's first
+    vertex in the uploaded buffer, a function giving its local vertices' ids in terrain.vertices)."""
     from ..scene.terrain import BASE_PATCH, LOD_STEPS, _grid_indices, _skirt_indices
 
     n = terrain.heights.shape[0]
@@ -61,8 +74,7 @@ def terrain_buffers(terrain) -> tuple[np.ndarray, np.ndarray]:
     skirt_id = np.full((n, n), -1, np.int64)
     skirt_id[on_edge] = n * n + np.arange(int(on_edge.sum()))
     templates = {}   # (cells, step) -> local indices, each local vertex's grid offsets and skirt flag
-    idx = np.empty(len(terrain.indices), np.uint32)
-    src, base, pos = [], 0, 0
+    base, pos = 0, 0
     for p in terrain.patches:
         for (first, count), step in zip(p.lod_ranges, LOD_STEPS):
             key = (p.cells, step)
@@ -71,14 +83,23 @@ def terrain_buffers(terrain) -> tuple[np.ndarray, np.ndarray]:
             local, ga, gb, is_skirt = templates[key]
             if first != pos or count != len(local):
                 raise ValueError("terrain index ranges do not match the patches' grids")
-            np.add(local, np.uint32(base), out=idx[first:first + count])
-            jj, ii = p.j0 + gb, p.i0 + ga
-            src.append(np.where(is_skirt, skirt_id[jj, ii], jj * n + ii))
+
+            def scene_ids(jj=p.j0 + gb, ii=p.i0 + ga, is_skirt=is_skirt):
+                return np.where(is_skirt, skirt_id[jj, ii], jj * n + ii)
+
+            yield first, local, base, scene_ids
             base += len(ga)
             pos += count
-    v = np.ascontiguousarray(terrain.vertices)
-    words = v.view(np.uint32).reshape(len(v), -1)   # rows of words: a record gather is ~10x slower
-    return words[np.concatenate(src)].view(v.dtype).ravel(), idx
+
+
+def range_triangles(terrain, wanted):
+    """For the draw ranges whose (first, count) are in `wanted`, in index order: (first, the
+    range's triangles as uploaded (m, 3), the same as ids in terrain.vertices), without building
+    the whole terrain's buffers."""
+    for first, local, base, scene_ids in _draw_ranges(terrain):
+        if (first, len(local)) in wanted:
+            tri = local.reshape(-1, 3)
+            yield first, (tri + np.uint32(base)), scene_ids()[tri]
 
 
 STRIP = 64   # cells: rows of wider ranges are drawn in strips this wide (terrain_buffers)

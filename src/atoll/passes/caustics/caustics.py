@@ -24,10 +24,9 @@ white in the shallows). The caustic light alone goes to `caustics` (captured, te
 from __future__ import annotations
 
 import numpy as np
-import wgpu
 
-from ...draw.indirect import IndirectSlots
-from ...draw.terrain import VERTEX_LAYOUT, terrain_buffers
+from ...draw.terrain import VERTEX_LAYOUT
+from ...draw.terrain_subset import TerrainSubset
 from ...graph import Compute, Pass, Program, Sampler, Setting, Tex, Use, write
 from ...scene.ocean_spectrum import N
 from ...scene.water import WATER_LEVEL
@@ -36,15 +35,14 @@ MAX_HEIGHT = 2.0  # metres above the water where steep faces still catch caustic
 STEEP = 0.25      # above the water only faces with normal z below this catch them (caustics.wgsl)
 
 
-def lit_triangles(vertices: np.ndarray, tri: np.ndarray, deepest: float) -> np.ndarray:
-    """Per triangle ((n, 3) vertex ids): whether caustic_light can be non-zero anywhere on it.
+def lit_triangles(z: np.ndarray, nz: np.ndarray, deepest: float) -> np.ndarray:
+    """Per triangle (its vertices' heights and normal z, (n, 3)): whether caustic_light can be
+    non-zero anywhere on it.
     A fragment's position and normal interpolate its vertices' (weights >= 0 summing to 1, so
     the normalised normal's z is at least the vertices' least), so a triangle wholly above the
     water and either wholly above MAX_HEIGHT or wholly flatter than STEEP gets none; nor one
     wholly deeper than `deepest`, the depth below which the caustics have faded under 2 %
     (the patch rule in encode, triangle by triangle). A centimetre's margin for float32."""
-    z = vertices["position"][:, 2][tri]
-    nz = vertices["normal"][:, 2][tri]
     low, high = z.min(1) - WATER_LEVEL, z.max(1) - WATER_LEVEL
     dry = (low > 0.01) & ((low > MAX_HEIGHT + 0.01) | (nz.min(1) > STEEP + 0.01))
     return ~dry & (high > deepest - WATER_LEVEL - 0.01)
@@ -92,7 +90,6 @@ class CausticsPass(Pass):
                       "targets": [{"format": "rgba16float", "blend": add}, {"format": "rgba16float"}]}))
         self._terrain = None   # the patches near the water: picked per terrain in encode
         self._lit_key = None
-        self._slots = None
 
     def _wet(self, terrain) -> tuple[dict, np.ndarray, np.ndarray]:
         """The patches reaching below the highest waves, once per terrain: {LOD range: row} and
@@ -105,28 +102,14 @@ class CausticsPass(Pass):
             self._terrain = terrain
         return self.wet
 
-    def _lit(self, ctx, terrain, deepest: float):
-        """The index buffer of the wet patches' triangles that can catch caustics (lit_triangles),
-        in the terrain drawable's order, and per triangle of the drawable's index buffer the
-        count kept before it: a drawable range [a, b) is [kept[a], kept[b]) here. Once per
-        terrain and depth cut. Why: lavapipe sets up and shades the vertices of every triangle
-        drawn on one thread, and most of a wet patch's triangles get no caustics (from the sea:
-        160k triangles drawn for 27k that can)."""
-        key = (terrain, deepest)
+    def _lit(self, ctx, terrain, deepest: float) -> TerrainSubset:
+        """The wet patches' triangles that can catch caustics (lit_triangles), once per terrain
+        and depth cut: from the sea camera 27k triangles are drawn instead of 160k."""
         if self._lit_key is None or self._lit_key[0] is not terrain or self._lit_key[1] != deepest:
-            vertices, idx = terrain_buffers(terrain)   # the drawable's own buffers, as uploaded
-            tri = idx.reshape(-1, 3)
-            keep = np.zeros(len(tri), bool)
-            for first, count in self._wet(terrain)[0]:
-                s = slice(first // 3, (first + count) // 3)
-                keep[s] = lit_triangles(vertices, tri[s], deepest)
-            kept = np.zeros(len(tri) + 1, np.int64)
-            np.cumsum(keep, out=kept[1:])
-            data = tri[keep].astype(np.uint32)
-            buf = ctx.device.create_buffer_with_data(label="caustics-indices", data=data.tobytes() if len(data) else
-                                                     np.zeros(3, np.uint32).tobytes(), usage=wgpu.BufferUsage.INDEX)
-            self._lit_key, self._lit_buf = key, (buf, kept)
-        return self._lit_buf
+            subset = TerrainSubset(ctx.device, terrain, self._wet(terrain)[0],
+                                   lambda z, nz: lit_triangles(z, nz, deepest), "caustics")
+            self._lit_key, self._subset = (terrain, deepest), subset
+        return self._subset
 
     def encode(self, ctx, encoder) -> None:
         # lavapipe shades vertices on one thread: skip patches where the caustics have faded below
@@ -136,31 +119,19 @@ class CausticsPass(Pass):
         eye = np.asarray(ctx.inputs.camera.eye, dtype=np.float64)
         terrain = ctx.inputs.scene.terrain
         wet = self._wet(terrain)
-        buf, kept_before = self._lit(ctx, terrain, deepest)
+        subset = self._lit(ctx, terrain, deepest)
         camera = ctx.inputs.drawables.camera
-        drawable = ctx.inputs.drawables.terrain
-        # the same camera patches, eye and settings as the last frame: the same records
+        # the same camera patches, eye and settings as the last frame: the same patches
         key = (camera.patches, tuple(eye), deepest, farthest)
         kept = getattr(self, "_drawn", None)
-        if kept is not None and kept[0] is self._terrain and kept[1] == key and kept[2] is buf:
-            records = kept[3]
+        if kept is not None and kept[0] is self._terrain and kept[1] == key:
+            draws = kept[2]
         else:
             row, mins, maxs = wet   # every wet patch's test in one numpy call (a moving eye's each frame)
             ok = (maxs[:, 2] > deepest) & (
                 np.linalg.norm(np.maximum(np.maximum(mins - eye, 0), eye - maxs), axis=1) < farthest)
-            draws = tuple(d for d in camera.patches if (k := row.get(tuple(d))) is not None and ok[k])
-            if kept is not None and kept[2] is buf and kept[4] == draws:
-                records = kept[3]   # a moving eye that keeps its patches
-            else:
-                # the camera's ranges with the skirts it draws (the same pixels for depth EQUAL),
-                # then each mapped onto the lit triangles' buffer
-                fc = np.asarray(draws, np.int64).reshape(-1, 2)
-                if drawable.skirts is not None and len(fc):
-                    fc = drawable.skirts.records(fc)
-                a, b = kept_before[fc[:, 0] // 3], kept_before[(fc[:, 0] + fc[:, 1]) // 3]
-                records = np.zeros((int((b > a).sum()), 5), np.uint32)
-                records[:, 0], records[:, 1], records[:, 2] = 3 * (b - a)[b > a], 1, 3 * a[b > a]
-            self._drawn = (self._terrain, key, buf, records, draws)
+            draws = [d for d in camera.patches if (k := row.get(tuple(d))) is not None and ok[k]]
+            self._drawn = (self._terrain, key, draws)
         # The sun below the horizon lights no caustics (caustic_light): only the clear is left.
         lit = ctx.inputs.scene.sun.direction()[2] > 0.0
         if lit:
@@ -174,14 +145,8 @@ class CausticsPass(Pass):
                                 "load_op": "clear", "store_op": "store"}],
             depth_stencil_attachment={"view": ctx.view("depth"), "depth_read_only": True,
                                       "stencil_read_only": True})
-        if lit and len(records):
+        if lit:
             rp.set_pipeline(self.pipeline)
             rp.set_bind_group(0, ctx.program(self, "caustics").bind_group(ctx))
-            rp.set_vertex_buffer(0, drawable.terrain.vertices)
-            rp.set_index_buffer(buf, wgpu.IndexFormat.uint32)
-            if self._slots is None or self._slots_max < len(records):
-                self._slots_max = max(len(records), 3 * drawable.patches)
-                self._slots = IndirectSlots(ctx.device, "caustics-indirect", self._slots_max)
-            self._slots.draw(ctx, rp, "caustics", records)
-            ctx.count(draws=len(records), triangles=int(records[:, 0].astype(np.int64).sum()) // 3)
+            subset.draw(ctx, rp, ctx.inputs.drawables.terrain, draws, "caustics")
         rp.end()

@@ -32,6 +32,7 @@ import wgpu
 
 from ...draw import View
 from ...draw.terrain import VERTEX_LAYOUT, light_view_bind_group
+from ...draw.terrain_subset import TerrainSubset
 from ...graph import DEPTH_STENCIL, Buffer, Image, Input, Pass, Program, Sampler, Setting, Tex
 from ...graph.context import unchanged
 from ...scene import atmosphere
@@ -126,8 +127,18 @@ class ReflectionPass(Pass):
         once per terrain (a Renderer switches terrains with the seed or the scene)."""
         if self._terrain is not terrain:
             self.above = {tuple(r) for p in terrain.patches if p.aabb_max[2] > WATER_LEVEL for r in p.lod_ranges}
-            self._terrain = terrain
+            self._terrain, self._subset = terrain, None
         return self.above
+
+    def _above_triangles(self, ctx, terrain) -> TerrainSubset:
+        """Those patches' triangles not wholly under the water, once per terrain: the fragment
+        shader discards every fragment of the rest (beach camera: ~36 % of the terrain's
+        triangles drawn here), and lavapipe sets them up on one thread all the same."""
+        self._above(terrain)
+        if self._subset is None:
+            self._subset = TerrainSubset(ctx.device, terrain, self.above,
+                                         lambda z, nz: z.max(1) > WATER_LEVEL - 0.01, "reflection")
+        return self._subset
 
     def _mirror(self, ctx, cam, terrain):
         """The mirrored camera's matrix bytes, drawn patches and View: made again only when the
@@ -165,7 +176,11 @@ class ReflectionPass(Pass):
         bind = ctx.program(self, "mirror").bind_group(ctx)
         rp.set_pipeline(self.terrain)
         rp.set_bind_group(0, bind)
-        ctx.inputs.drawables.terrain.draw(ctx, rp, view, "reflection")
+        drawable = ctx.inputs.drawables.terrain
+        if drawable.patches and drawable.skirts is not None:   # the renderer's terrain (a test's own
+            self._above_triangles(ctx, terrain).draw(ctx, rp, drawable, view.patches, "reflection")
+        else:                                                   # meshes are drawn as they are)
+            drawable.draw(ctx, rp, view, "reflection")
         if ctx.inputs.drawables.objects is not None:   # the large objects
             ctx.inputs.drawables.objects.draw(ctx, rp, view, "reflection")
         veg = ctx.get("vegetation_batches")
