@@ -33,7 +33,7 @@ class TerrainSubset:
         # per range its first triangle in the concatenated masks; per triangle there the count
         # kept before it: a range's rows [a, b) are [before[a], before[b]) of the subset
         self.start = np.concatenate([[0], np.cumsum([len(m) for m in masks])]).astype(np.int64)
-        self.before = np.zeros(int(self.start[-1]) + 1, np.int64)
+        self.before = np.zeros(int(self.start[-1]) + 1, np.int32)   # 4 bytes a triangle of the ranges
         if masks:
             np.cumsum(np.concatenate(masks), out=self.before[1:])
         data = np.concatenate(parts).astype(np.uint32) if parts else np.zeros((0, 3), np.uint32)
