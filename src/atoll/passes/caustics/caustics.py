@@ -25,13 +25,27 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...draw import View
 from ...draw.terrain import VERTEX_LAYOUT
+from ...draw.terrain_subset import TerrainSubset
 from ...graph import Compute, Pass, Program, Sampler, Setting, Tex, Use, write
 from ...scene.ocean_spectrum import N
 from ...scene.water import WATER_LEVEL
 
 MAX_HEIGHT = 2.0  # metres above the water where steep faces still catch caustics
+STEEP = 0.25      # above the water only faces with normal z below this catch them (caustics.wgsl)
+
+
+def lit_triangles(z: np.ndarray, nz: np.ndarray, deepest: float) -> np.ndarray:
+    """Per triangle (its vertices' heights and normal z, (n, 3)): whether caustic_light can be
+    non-zero anywhere on it.
+    A fragment's position and normal interpolate its vertices' (weights >= 0 summing to 1, so
+    the normalised normal's z is at least the vertices' least), so a triangle wholly above the
+    water and either wholly above MAX_HEIGHT or wholly flatter than STEEP gets none; nor one
+    wholly deeper than `deepest`, the depth below which the caustics have faded under 2 %
+    (the patch rule in encode, triangle by triangle). A centimetre's margin for float32."""
+    low, high = z.min(1) - WATER_LEVEL, z.max(1) - WATER_LEVEL
+    dry = (low > 0.01) & ((low > MAX_HEIGHT + 0.01) | (nz.min(1) > STEEP + 0.01))
+    return ~dry & (high > deepest - WATER_LEVEL - 0.01)
 
 
 class CausticsPass(Pass):
@@ -75,6 +89,7 @@ class CausticsPass(Pass):
             fragment={"module": module, "entry_point": "fs_main",
                       "targets": [{"format": "rgba16float", "blend": add}, {"format": "rgba16float"}]}))
         self._terrain = None   # the patches near the water: picked per terrain in encode
+        self._lit_key = None
 
     def _wet(self, terrain) -> tuple[dict, np.ndarray, np.ndarray]:
         """The patches reaching below the highest waves, once per terrain: {LOD range: row} and
@@ -87,13 +102,24 @@ class CausticsPass(Pass):
             self._terrain = terrain
         return self.wet
 
+    def _lit(self, ctx, terrain, deepest: float) -> TerrainSubset:
+        """The wet patches' triangles that can catch caustics (lit_triangles), once per terrain
+        and depth cut: from the sea camera 27k triangles are drawn instead of 160k."""
+        if self._lit_key is None or self._lit_key[0] is not terrain or self._lit_key[1] != deepest:
+            subset = TerrainSubset(ctx.device, terrain, self._wet(terrain)[0],
+                                   lambda z, nz: lit_triangles(z, nz, deepest), "caustics")
+            self._lit_key, self._subset = (terrain, deepest), subset
+        return self._subset
+
     def encode(self, ctx, encoder) -> None:
         # lavapipe shades vertices on one thread: skip patches where the caustics have faded below
         # 2% anyway (deeper than 3.9 depth_fade, or farther than k / (0.075 d^2) = 0.02).
         deepest = WATER_LEVEL - 3.9 * self.value(ctx, "depth_fade")
         farthest = float(np.sqrt(self.value(ctx, "distance_k") / (0.075 * 0.02)))
         eye = np.asarray(ctx.inputs.camera.eye, dtype=np.float64)
-        wet = self._wet(ctx.inputs.scene.terrain)
+        terrain = ctx.inputs.scene.terrain
+        wet = self._wet(terrain)
+        subset = self._lit(ctx, terrain, deepest)
         camera = ctx.inputs.drawables.camera
         # the same camera patches, eye and settings as the last frame: the same patches
         key = (camera.patches, tuple(eye), deepest, farthest)
@@ -122,5 +148,5 @@ class CausticsPass(Pass):
         if lit:
             rp.set_pipeline(self.pipeline)
             rp.set_bind_group(0, ctx.program(self, "caustics").bind_group(ctx))
-            ctx.inputs.drawables.terrain.draw(ctx, rp, View(camera.planes, camera.eye, draws), "caustics")
+            subset.draw(ctx, rp, ctx.inputs.drawables.terrain, draws, "caustics")
         rp.end()
