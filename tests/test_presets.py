@@ -77,13 +77,23 @@ def test_presets_set_cascade_count_and_map_size(renderer):
 
 
 def test_presets_set_ocean_tessellation(renderer):
-    tris = {}
-    for name in ("low", "very_high"):
-        frame = renderer.render(Settings(width=160, height=96, camera="sea", quality=name))
-        tris[name] = next(s.triangles for s in frame.stats if s.name == "ocean")
-    p = {n: preset_values(renderer.graph.passes, n)["ocean"] for n in tris}   # the ocean pass's own presets
-    expected = {n: 2 * p[n]["grid_x"] * p[n]["grid_y"] for n in tris}
-    assert tris["very_high"] / tris["low"] == pytest.approx(expected["very_high"] / expected["low"], rel=0.05)
+    """The presets' grids are for 1280x720 and scale with the output: the triangles drawn follow
+    the scaled grid, and a cell covers the same pixels at every size."""
+    tris, grids = {}, {}
+    for name, w, h in (("low", 640, 360), ("very_high", 640, 360), ("very_high", 320, 180)):
+        frame = renderer.render(Settings(width=w, height=h, camera="sea", quality=name))
+        tris[name, w] = next(s.triangles for s in frame.stats if s.name == "ocean")
+        ocean = next(p for p in renderer.graph.passes if p.name == "ocean")
+        grids[name, w] = ocean.grid_size(renderer.ctx)
+    p = {n: preset_values(renderer.graph.passes, n)["ocean"] for n in ("low", "very_high")}   # the pass's own presets
+    for (name, w), (gx, gy) in grids.items():
+        h = w * 9 // 16
+        assert (gx, gy) == (max(16, round(p[name]["grid_x"] * w / 1280)), max(16, round(p[name]["grid_y"] * h / 720)))
+    # the same share of the grid lies above the horizon at either preset: triangles scale with the cells
+    cells = {k: (gx - 1) * (gy - 1) for k, (gx, gy) in grids.items()}
+    assert tris["very_high", 640] / tris["low", 640] == pytest.approx(cells["very_high", 640] / cells["low", 640], rel=0.08)
+    assert tris["very_high", 640] / tris["very_high", 320] == pytest.approx(
+        cells["very_high", 640] / cells["very_high", 320], rel=0.08)
 
 
 @pytest.mark.parametrize("name, bloom, shafts", [("low", 0.125, 0.125), ("medium", 0.25, 0.25),

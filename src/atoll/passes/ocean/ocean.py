@@ -32,6 +32,9 @@ from ...scene import atmosphere
 from ...scene.water import WATER_LEVEL
 
 
+GRID_MIN = 16   # the projected grid's fewest vertices a side, however small the output
+
+
 def clamped_rows(camera, gx: int, gy: int, fade_distance: float) -> int:
     """The projected grid's top rows that lie wholly above the water's horizon (every vertex
     clamped onto the plane at 0.9 of the far distance, beyond the waves' fade: flat).
@@ -83,11 +86,12 @@ class OceanPass(Pass):
         "specular": Setting(1.0, "sun highlight, x", range=(0, 100)),
         "density": Setting(1.0, "absorption, x the extinction (0.45, 0.075, 0.045)/m", range=(0, 100)),
         "fade_distance": Setting(1500.0, "metres over which the waves fade out toward the horizon", range=(1, 1e6)),
-        # the projected grid's vertices across and down the screen (its index buffer): per preset
-        "grid_x": Setting(192, "projected-grid vertices across the screen", range=(2, 2048),
-                          presets={"low": 96, "high": 256, "very_high": 384}),
-        "grid_y": Setting(128, "projected-grid vertices down the screen", range=(2, 2048),
-                          presets={"low": 64, "high": 160, "very_high": 256}),
+        # the projected grid's vertices across and down a 1280x720 output, per preset; scaled with
+        # the output's size (grid_size), so a cell spans the same pixels at every size
+        "grid_x": Setting(192, "projected-grid vertices across a 1280-pixel-wide output (scaled with the width)",
+                          range=(2, 2048), presets={"low": 96, "high": 256, "very_high": 384}),
+        "grid_y": Setting(128, "projected-grid vertices down a 720-pixel-high output (scaled with the height)",
+                          range=(2, 2048), presets={"low": 64, "high": 160, "very_high": 256}),
         "refraction_mask": Setting(1, "0: no mask (for comparison: nearer objects bleed in)", choices=(0, 1)),
     }
     # x: 1 when the camera is under water; y: the first grid row drawn (drawn as the top row)
@@ -116,8 +120,17 @@ class OceanPass(Pass):
         self.under = pipe("ocean-under", "vs_under", "fs_under", "always", False,
                           [targets[0], {"format": "r32float", "write_mask": 0}])
 
+    def grid_size(self, ctx) -> tuple[int, int]:
+        """The grid's vertices across and down this output: the settings' counts are for 1280x720
+        and scale with the output, so a cell covers the same pixels (~6.7 at medium) at every size
+        (a projected grid is a screen-space tessellation; lavapipe sets up its triangles on one
+        thread). At least GRID_MIN a side."""
+        w, h = ctx.width, ctx.height
+        return (max(GRID_MIN, min(int(self.value(ctx, "grid_x")), round(self.value(ctx, "grid_x") * w / 1280))),
+                max(GRID_MIN, min(int(self.value(ctx, "grid_y")), round(self.value(ctx, "grid_y") * h / 720))))
+
     def _grid(self, ctx) -> tuple[object, int]:
-        gx, gy = self.value(ctx, "grid_x"), self.value(ctx, "grid_y")
+        gx, gy = self.grid_size(ctx)
         idx = ctx.pipeline(("ocean-grid", gx, gy), lambda: ctx.device.create_buffer_with_data(
             label="ocean-grid", data=grid_indices(gx, gy).tobytes(), usage=wgpu.BufferUsage.INDEX))
         return idx, 6 * (gx - 1) * (gy - 1)
@@ -127,12 +140,12 @@ class OceanPass(Pass):
         self._under = bool(camera.eye[2] < WATER_LEVEL)
         # lavapipe sets up triangles on one thread: the rows above the horizon (over half the
         # grid from the beach) collapse onto the far plane; one strip stands in for them all
-        gx, gy = self.value(ctx, "grid_x"), self.value(ctx, "grid_y")
+        gx, gy = self.grid_size(ctx)
         key = (tuple(camera.eye), tuple(camera.target), camera.fov_y_deg, camera.far, camera.aspect, gx, gy,
                self.value(ctx, "fade_distance"))
         if getattr(self, "_rows_key", None) != key:
             self._rows_key, self._skip = key, clamped_rows(camera, gx, gy, key[-1])
-        ctx.write_buffer(self, "ocean", np.array([self._under, self._skip, 0, 0], np.float32).tobytes())
+        ctx.write_buffer(self, "ocean", np.array([self._under, self._skip, gx, gy], np.float32).tobytes())
         ctx.write_buffer(self, "sky", atmosphere.pack_sky_state(atmosphere.state_for(ctx.inputs.scene.sun)))
 
     def encode(self, ctx, encoder) -> None:
@@ -153,7 +166,7 @@ class OceanPass(Pass):
             draws += 1
         rp.set_pipeline(self.surface)
         rp.set_index_buffer(idx, wgpu.IndexFormat.uint32)
-        first = 6 * (self.value(ctx, "grid_x") - 1) * self._skip   # cells of the rows skipped
+        first = 6 * (self.grid_size(ctx)[0] - 1) * self._skip   # cells of the rows skipped
         rp.draw_indexed(count - first, 1, first, 0, 0)
         rp.end()
         ctx.count(draws=draws, triangles=(count - first) // 3)

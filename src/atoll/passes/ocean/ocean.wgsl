@@ -10,6 +10,8 @@
 struct Ocean {
     under: f32,           // 1: the camera is below the water plane
     first_row: f32,       // the first grid row drawn: placed as row 0 (ocean.py clamped_rows)
+    grid_x: f32,          // the grid's vertices across and down this output (ocean.py grid_size)
+    grid_y: f32,
 }
 #bindings
 
@@ -39,12 +41,12 @@ fn plane_point(ndc: vec2f) -> vec3f {
 
 @vertex
 fn vs_main(@builtin(vertex_index) vi: u32) -> OceanOut {
-    let gx = u32(settings.grid_x);
+    let gx = u32(ocean.grid_x);
     var row = vi / gx;
     if (row == u32(ocean.first_row)) {
         row = 0u;   // the rows above it lie on one line per column with it: one strip spans them
     }
-    let cell = vec2f(f32(vi % gx), f32(row)) / vec2f(settings.grid_x - 1.0, settings.grid_y - 1.0);
+    let cell = vec2f(f32(vi % gx), f32(row)) / vec2f(ocean.grid_x - 1.0, ocean.grid_y - 1.0);
     // A margin beyond the screen edges: horizontal wave motion must not uncover them.
     let ndc = vec2f(mix(-1.15, 1.15, cell.x), mix(1.15, -1.3, cell.y));
     var p = plane_point(ndc);
