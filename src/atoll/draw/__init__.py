@@ -48,12 +48,19 @@ class Drawables:
     terrain: object = None               # terrain.TerrainDrawable
     objects: object = None               # objects.ObjectsDrawable, or None (crafted scenes)
     camera: View | None = None           # this frame's camera view (begin_frame)
+    _camera_key: tuple | None = None     # (camera, terrain, lod_m, camera state) the view was made for
 
     def begin_frame(self, terrain, camera, lod_m: float) -> None:
         """The camera's view for this frame: its planes and the terrain patches it draws (full
-        detail within lod_m); the objects' per-frame statistics restart."""
-        planes = camera.frustum_planes()
-        self.camera = View(planes, tuple(camera.eye), terrain.select_draws(camera.eye, planes, lod_m))
+        detail within lod_m); the objects' per-frame statistics restart. The same Camera object
+        (the renderer keeps a still camera's, api.py _same_as_last) over the same terrain keeps
+        the last View object, so the passes can key what they derive from it on its identity."""
+        kept = self._camera_key
+        if kept is None or kept[0] is not camera or kept[1] is not terrain or kept[2] != lod_m \
+                or kept[3] != camera._state():
+            planes = camera.frustum_planes()
+            self.camera = View(planes, tuple(camera.eye), tuple(terrain.select_draws(camera.eye, planes, lod_m)))
+            self._camera_key = (camera, terrain, lod_m, camera._state())
         if self.objects is not None:
             self.objects.encode_ms, self.objects.drawn = {}, {}
 

@@ -246,19 +246,31 @@ class TerrainAoPass(Pass):
             drawn = n - len(self.skip)
             ctx.count(draws=2, triangles=14 * drawn)
         else:
-            drawn = self.patches_drawn(ctx)
             bundles = self._patch_bundles(ctx, terrain)
-            ahead = self._ahead_of_eye(ctx, terrain, drawn)
+            drawn, listed, n_ahead = self._listed(ctx, terrain, bundles)
             # The stencil reference is pass state, which the bundles inherit; wgpu records it for
             # the GPU only once a pipeline that reads it is set in the pass itself (a bundle's own
             # set_pipeline does not), so one is set here first.
             rp.set_pipeline(self._patchwise()[0])
             rp.set_stencil_reference(_STENCIL_MARK)
             if drawn:
-                rp.execute_bundles([bundles[k][int(f)] for k, f in zip(drawn, ahead)])
-            n_ahead = int(ahead.sum())
+                rp.execute_bundles(listed)
             ctx.count(draws=3 * len(drawn) - n_ahead, triangles=26 * len(drawn) - 2 * n_ahead)
         rp.end()
+
+    def _listed(self, ctx, terrain, bundles) -> tuple:
+        """(drawn patches, their bundles, how many are ahead of the eye): made again only for a
+        new camera View (draw/__init__.py keeps a still camera's), bundles, terrain or box height."""
+        view = ctx.inputs.drawables.camera
+        key = (view, bundles, terrain, float(self.value(ctx, "box_height")))
+        kept = getattr(self, "_listing", None)
+        if kept is not None and all(a is b for a, b in zip(kept[0][:3], key[:3])) and kept[0][3] == key[3]:
+            return kept[1]
+        drawn = self.patches_drawn(ctx)
+        ahead = self._ahead_of_eye(ctx, terrain, drawn)
+        out = (drawn, [bundles[k][int(f)] for k, f in zip(drawn, ahead)], int(ahead.sum()))
+        self._listing = (key, out)
+        return out
 
     def _ahead_of_eye(self, ctx, terrain, drawn: list[int]) -> np.ndarray:
         """Per drawn patch: its whole box lies in front of the near plane (with a centimetre to
