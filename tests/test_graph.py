@@ -119,10 +119,8 @@ def test_frames_without_readback_never_wait_for_their_own_timestamps(renderer):
 
 def test_a_steady_loop_reuses_its_pass_descriptors_and_draws_the_same_image(renderer, monkeypatch):
     """gpu/encoding.py: once the timestamp ring has gone round, a still frame begins every pass
-    from a kept descriptor (none is added) and stages its buffer writes in one queue write
-    (Uploads), and terrain_ao and the vegetation replay bundles
-    recorded once for every camera; the images are those the public begin_*_pass path and
-    the queue's own writes draw, frame for
+    from a kept descriptor (none is added), and terrain_ao and the vegetation replay bundles
+    recorded once for every camera; the images are those the public begin_*_pass path draws, frame for
     frame from the same fresh history. (Every cascade drawn every frame: with far_refresh's turn the passes' timestamp
     slots cycle over more frames.)"""
     from dataclasses import replace
@@ -145,56 +143,15 @@ def test_a_steady_loop_reuses_its_pass_descriptors_and_draws_the_same_image(rend
     bundles = ao._bundles
     veg = renderer.ctx.objects["vegetation_batches"]
     plants = {k: v[1] for k, v in veg._bundles.items()}   # the plants' views' bundles
-    queue = renderer.gpu.device.queue
-    writes = []
-    monkeypatch.setattr(queue, "write_buffer", lambda *a, _real=queue.write_buffer: (writes.append(a[0].label),
-                                                                                     _real(*a))[1], raising=False)
     for f in frames[:2]:
         renderer.render(f, readback=False)
-    monkeypatch.delattr(queue, "write_buffer")
-    assert writes == ["atoll-uploads"] * 2   # a frame's writes (the Frame block at least) staged as one
     assert len(renderer.ctx.pass_descriptors) == kept and ao._bundles is bundles
     renderer.render(replace(s, camera="summit"), readback=False)   # other patches: the same pool
     assert ao._bundles is bundles
     assert plants and {k: v[1] for k, v in veg._bundles.items()} == plants
 
     monkeypatch.setattr(encoding, "_FAST", False)
-    monkeypatch.setattr(encoding.Uploads, "GATHER", False)   # every buffer write to the queue, as it is made
     slow = run()
     assert len(renderer.ctx.pass_descriptors) == 0
     assert (fast[-1] == slow[-1]).all()
     renderer.reset_history()
-
-
-def test_staged_writes_land_as_the_queue_writes_would(renderer):
-    """gpu/encoding.py Uploads: gathered writes reach their buffers in call order (the later of two
-    overlapping writes wins), an unaligned or a large one goes to the queue at once, and a frame
-    given up (end) writes what it had gathered straight to the queue."""
-    import numpy as np
-    import wgpu
-
-    from atoll.gpu.encoding import Uploads
-
-    dev = renderer.gpu.device
-    bufs = [dev.create_buffer(size=1 << 17, usage=wgpu.BufferUsage.COPY_DST | wgpu.BufferUsage.COPY_SRC)
-            for _ in range(2)]
-    u = Uploads()
-    u.write(dev, bufs[0], 0, bytes([9] * 8))   # not begun: straight to the queue
-    assert len(u) == 0
-    u.begin()
-    u.write(dev, bufs[0], 4, np.arange(4, dtype=np.uint32))
-    u.write(dev, bufs[0], 8, bytes([7] * 8))          # overlaps the last 8 bytes above
-    u.write(dev, bufs[1], 0, bytes([5] * (Uploads.LARGEST + 4)))   # large: to the queue
-    assert len(u) == 2
-    dev.queue.submit([u.finish(dev)])
-    u.write(dev, bufs[1], 16, bytes([3] * 4))
-    u.end(dev)                                         # given up: written as asked
-    assert not u.active and len(u) == 0
-    a = np.frombuffer(dev.queue.read_buffer(bufs[0], 0, 24), np.uint8)
-    expect = np.zeros(24, np.uint8)
-    expect[:8] = 9
-    expect[4:20] = np.frombuffer(np.arange(4, dtype=np.uint32).tobytes(), np.uint8)
-    expect[8:16] = 7
-    assert (a == expect).all()
-    b = np.frombuffer(dev.queue.read_buffer(bufs[1], 0, 24), np.uint8)
-    assert (b[:16] == 5).all() and (b[16:20] == 3).all() and (b[20:] == 5).all()

@@ -488,11 +488,10 @@ class Renderer:
         self.ctx.inputs.settings = s
         self.ctx.inputs.camera = camera
         self.ctx.inputs.drawables.begin_frame(scene.terrain, camera, self.ctx.inputs.terrain_lod_m)
+        self.gpu.device.queue.write_buffer(
+            self.ctx.frame_buffer, 0, pack_frame(camera, scene.sun, s.width, s.height, s.seconds, s.exposure,
+                                                   s.snow, s.frozen_sea))
         notify(self, "compiling pipelines, baking impostors, rendering" if self.last is None else "rendering")
-        self.ctx.uploads.begin()   # the Frame block goes with the frame's other writes (graph.run submits them)
-        self.ctx.uploads.write(
-            self.gpu.device, self.ctx.frame_buffer, 0, pack_frame(camera, scene.sun, s.width, s.height, s.seconds,
-                                                                  s.exposure, s.snow, s.frozen_sea))
         # timings=False (the default without a readback): nothing in the frame waits; the
         # timestamps come from an earlier frame (ctx.last_gpu_ms), the stats' gpu_ms are None.
         stats = self.graph.run(self.ctx, sync=sync, wait=timings)

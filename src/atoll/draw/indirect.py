@@ -52,7 +52,7 @@ class IndirectSlots:
         data = records.tobytes()
         offset = slot * self.slot_bytes
         if self._written.get(slot) != data:
-            ctx.uploads.write(device, self.buffer, offset, data)
+            device.queue.write_buffer(self.buffer, offset, data)
             self._written[slot] = data
         multi_draw_indexed_indirect(rp, self.buffer, offset=offset, count=len(records))
 

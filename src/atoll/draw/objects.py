@@ -330,7 +330,7 @@ class ObjectsDrawable:
             if phase == "main":
                 lights = pack_lights(ctx.inputs.scene.lights)
                 if lights != self._lights_written:   # the lamps stand still: nothing to upload
-                    ctx.uploads.write(ctx.device, self.lights, 0, lights)
+                    ctx.device.queue.write_buffer(self.lights, 0, lights)
                     self._lights_written = lights
         elif phase in ("shadow", "point_shadow"):
             pipeline = self._light_pipeline(ctx, phase, "depth32float")

@@ -131,10 +131,7 @@ class VegetationCull:
             return
         data = np.concatenate(records).tobytes()
         if self._written.get(first_slot) != data:   # a still view uploads nothing
-            if ctx is not None:   # with the frame's other writes (gpu/encoding.py Uploads)
-                ctx.uploads.write(self.device, self.views, first_slot * VIEW_BYTES, data)
-            else:
-                self.device.queue.write_buffer(self.views, first_slot * VIEW_BYTES, data)
+            self.device.queue.write_buffer(self.views, first_slot * VIEW_BYTES, data)
             self._written[first_slot] = data
         cp = ctx.compute_pass(encoder) if ctx is not None else encoder.begin_compute_pass(label="vegetation-cull")
         cp.set_pipeline(self.pipeline)

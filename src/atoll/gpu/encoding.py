@@ -9,14 +9,10 @@ identity, held by the key so their handles stay valid), and handed to wgpu-nativ
 afterwards. The first begin with a key goes through wgpu-py's own begin_*_pass (its checks,
 its struct building), whose descriptor is taken on its way to the library call.
 
-Uploads (below) gathers a frame's small buffer writes into one staged write.
-
 This leans on wgpu-py's backend internals (wgpu 0.32: `_api.libf`, the encoder classes'
 constructor); where they are not there, every pass goes the public way."""
 
 from __future__ import annotations
-
-import wgpu
 
 try:
     from wgpu.backends.wgpu_native import _api
@@ -131,67 +127,3 @@ class PassDescriptors:
                 self._kept.clear()
             self._kept[key] = take.struct
         return out
-
-
-class Uploads:
-    """A frame's small buffer writes gathered into one staged write.
-
-    Each queue.write_buffer costs wgpu-native a staging allocation: 50-180 us of the main thread
-    a call inside a frame on lavapipe (the same call takes ~8 us on an idle queue), and a moving
-    camera makes ~17 a frame. Between begin() and finish() the writes are copied here instead;
-    finish() writes them all into one staging buffer (the arena) with a single write_buffer and
-    returns a command buffer of copies from it to their buffers, which the frame submits ahead
-    of its own commands. That is what the queue's writes do (they land before the next submit's
-    commands, in call order), so the GPU sees the same bytes at the same point. Outside a frame
-    (setup, tests, tools) every write goes straight to the queue; so do large ones, and any that
-    the queue would refuse (not 4-byte aligned), so that its error stays where it was."""
-
-    LARGEST = 64 << 10   # bytes: bigger writes go straight to the queue (a staging copy of its own)
-    MIN_ARENA = 64 << 10
-    GATHER = True        # False: every write goes straight to the queue (tests compare the two)
-
-    def __init__(self):
-        self.active = False
-        self._pending: list = []   # (buffer, offset, bytes, arena offset)
-        self._size = 0
-        self._arena = None
-
-    def __len__(self) -> int:
-        return len(self._pending)
-
-    def begin(self) -> None:
-        self.active = self.GATHER
-
-    def write(self, device, buffer, offset: int, data) -> None:
-        if not self.active:
-            return device.queue.write_buffer(buffer, offset, data)
-        blob = data if isinstance(data, bytes) else memoryview(data).tobytes()
-        n = len(blob)
-        if n == 0 or n > self.LARGEST or n % 4 or offset % 4:
-            return device.queue.write_buffer(buffer, offset, data)
-        self._pending.append((buffer, offset, blob, self._size))
-        self._size += n
-
-    def finish(self, device):
-        """The copies of the writes since begin() as a command buffer to submit first (None when
-        there were none); writing goes on being gathered until end()."""
-        if not self._pending:
-            return None
-        if self._arena is None or self._arena.size < self._size:
-            size = max(self.MIN_ARENA, 1 << (self._size - 1).bit_length())
-            self._arena = device.create_buffer(label="atoll-uploads", size=size,
-                                               usage=wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST)
-        pending, self._pending, self._size = self._pending, [], 0
-        device.queue.write_buffer(self._arena, 0, b"".join(p[2] for p in pending))
-        encoder = device.create_command_encoder(label="uploads")
-        for buffer, offset, blob, at in pending:
-            encoder.copy_buffer_to_buffer(self._arena, at, buffer, offset, len(blob))
-        return encoder.finish()
-
-    def end(self, device) -> None:
-        """Stop gathering; what is still gathered goes to the queue as the writes it stood for (a
-        frame that failed while encoding: later submits see them, as they would have)."""
-        self.active = False
-        pending, self._pending, self._size = self._pending, [], 0
-        for buffer, offset, blob, _ in pending:
-            device.queue.write_buffer(buffer, offset, blob)

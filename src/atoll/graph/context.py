@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import wgpu
 
-from ..gpu.encoding import PassDescriptors, Uploads
+from ..gpu.encoding import PassDescriptors
 from ..gpu.wgsl import compile_wgsl, wgsl_files
 
 # The cache holds ~150 objects for one frame; keys that carry a size (font atlas, ocean grid,
@@ -121,7 +121,6 @@ class FrameContext:
     _buffers: dict = field(default_factory=dict)   # (pass, buffer) -> GPUBuffer
     _neutral_inputs: dict = field(default_factory=dict)
     pass_descriptors: PassDescriptors = field(default_factory=PassDescriptors)   # kept pass descriptors (gpu/encoding.py)
-    uploads: Uploads = field(default_factory=Uploads)   # a frame's buffer writes, staged at once (gpu/encoding.py)
 
     def __post_init__(self):
         if self.cache is None:
@@ -263,13 +262,13 @@ class FrameContext:
         which the GPU itself changes)."""
         buf = self.pass_buffer(p, name, offset + len(data))
         if p.buffer_decl(name).kind == "storage_rw":
-            self.uploads.write(self.device, buf, offset, data)
+            self.device.queue.write_buffer(buf, offset, data)
             return
         key = (p.name, name, offset)
         kept = self._written.get(key)
         if kept is not None and kept[0] is buf and kept[1] == data:
             return
-        self.uploads.write(self.device, buf, offset, data)
+        self.device.queue.write_buffer(buf, offset, data)
         self._written[key] = (buf, bytes(data))
 
     def settings_buffer(self, p):
@@ -290,7 +289,7 @@ class FrameContext:
             self._buffers[key] = buf
             self._uploaded.pop(name, None)
         if self._uploaded.get(name) != data:
-            self.uploads.write(self.device, buf, 0, data)
+            self.device.queue.write_buffer(buf, 0, data)
             self._uploaded[name] = data
         self._settings_values[name] = (buf, dict(values))
         return buf

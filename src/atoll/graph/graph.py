@@ -302,13 +302,11 @@ class FrameGraph:
         if ctx.timer:
             ctx.timer.reset()
         wall: dict[str, tuple[float, float]] = {}
-        ctx.uploads.begin()   # the frame's buffer writes, staged at once ahead of its commands (gpu/encoding.py)
         try:
             buffers, cpu = self._encode(ctx, per_pass=sync, wall=wall if sync else None)
-        except BaseException as e:
-            ctx.uploads.end(ctx.device)   # what was written still lands before the next submit
-            if isinstance(e, PassError) or not isinstance(e, Exception):
-                raise
+        except PassError:
+            raise
+        except Exception:
             # wgpu reports most validation errors only when an encoder is finished. Encode the
             # frame again with one encoder per pass, so that the error can name its pass. (One
             # encoder for the whole frame in the normal case: lavapipe's timestamps are only
@@ -316,16 +314,9 @@ class FrameGraph:
             ctx.draws, ctx.triangles = {}, {}
             if ctx.timer:
                 ctx.timer.reset()
-            try:
-                self._encode(ctx, per_pass=True)
-            finally:
-                ctx.uploads.end(ctx.device)
+            self._encode(ctx, per_pass=True)
             raise
-        try:
-            upload = ctx.uploads.finish(ctx.device)
-            ctx.device.queue.submit([upload, *buffers] if upload is not None else buffers)
-        finally:
-            ctx.uploads.end(ctx.device)
+        ctx.device.queue.submit(buffers)
         wait = wait or sync
         if ctx.timer:
             ctx.timer.submitted()
@@ -397,8 +388,7 @@ class FrameGraph:
                     encoder = None
                 if wall is not None:
                     t1, c1 = time.perf_counter(), time.process_time()
-                    upload = ctx.uploads.finish(ctx.device)
-                    ctx.device.queue.submit([upload, *buffers] if upload is not None else buffers)
+                    ctx.device.queue.submit(buffers)
                     buffers = []
                     self.wait(ctx)
                     wall[p.name] = ((time.perf_counter() - t1) * 1e3, (time.process_time() - c1) * 1e3)
