@@ -250,6 +250,11 @@ class TerrainDrawable:
             tris += self.sea.index_count // 3
         ctx.count(draws=len(draws) + int(sea), triangles=tris)
 
+    def skirted(self, draws) -> np.ndarray:
+        """A patch list's (first, count) rows with the skirts it needs, from the kept records (the
+        caustics draw the camera's list the prepass has already made them for)."""
+        return self._records(draws)[0][:, [2, 0]].astype(np.int64)
+
     def _records(self, draws) -> tuple[np.ndarray, int]:
         """The indirect records of a patch list and its triangles; the last views' are kept (the
         numpy of one costs ~30 us, a frame has ~10 views, the same ones while nothing moves)."""

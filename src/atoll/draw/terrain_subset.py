@@ -67,7 +67,7 @@ class TerrainSubset:
         if self._kept is None or self._kept[0] != draws:   # a still view: the same records
             fc = np.asarray(draws, np.int64).reshape(-1, 2)
             if drawable.skirts is not None and len(fc):
-                fc = drawable.skirts.records(fc)
+                fc = drawable.skirted(draws)
             records = self.records(fc)
             self._kept = (draws, records, int(records[:, 0].astype(np.int64).sum()) // 3)
         records, tris = self._kept[1], self._kept[2]
